@@ -1,0 +1,273 @@
+"""Heading controllers of the paper, section 3: SMC, ASMC and SMC with an NDO.
+
+All three share the feedback linearisation of eq. (7), ``delta_c = (u - a2 r|r|) / a3``,
+the control ``u = -k r + u0`` of eq. (11) and the sliding variable of eq. (10)
+``s = h1 (r - r_d) + h2 (psi - psi_d)`` with ``A_c^T h = 0``, i.e. ``h2 = (k - a1) h1``.
+They differ in the switching gain and the disturbance estimate:
+
+=========  ====================================  ==========================================
+name       switching gain                        disturbance estimate ``d_hat``
+=========  ====================================  ==========================================
+``smc``    constant ``eta`` (eq. 18)             0
+``asmc``   ``eta_hat``, ``eta_hat_dot = |s|/alpha``  0
+           clipped to ``[eta_min, eta_max]``
+           (eqs. 19-24)
+``smc_ndo`` constant ``eta0`` (eq. 32)           NDO, eqs. (25)-(31)
+=========  ====================================  ==========================================
+
+Units are SI and radians: ``eta`` in rad/s^2, ``phi`` in rad/s, ``k`` in 1/s.
+
+The controllers are designed on the 1-DOF coefficients (:class:`~seapilot.vessel.YawCoefficients`)
+and know nothing about the plant they drive.  Each holds its parameters; its state (the
+adaptive gain, the observer's ``z``) lives in arrays the engine owns and integrates.  The
+command is evaluated once per step (zero-order hold); the state is integrated by the same
+RK4 as the plant.
+
+The reference enters as ``psi_d, r_d, a_d`` (heading, rate, acceleration); for course keeping
+all three are zero and the laws reduce exactly to the paper's eqs. (18), (24) and (32).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ConfigError
+from .vessel import YawCoefficients
+
+RK4_REAL_STABILITY = 2.785293563405282
+"""RK4 is stable for ``x_dot = -a x`` while ``a dt`` stays below this value."""
+
+
+# ---------------------------------------------------------------------------------------
+# The equations (floats or arrays; numba-compatible)
+# ---------------------------------------------------------------------------------------
+
+def heading_error(psi, psi_d):
+    """Heading error ``psi - psi_d`` wrapped to (-pi, pi]."""
+    return math.pi - np.mod(math.pi - (psi - psi_d), 2.0 * math.pi)
+
+
+def sliding_variable(r_error, psi_error, h1, h2):
+    """Sliding variable ``s = h1 (r - r_d) + h2 (psi - psi_d)``, eq. (10)."""
+    return h1 * r_error + h2 * psi_error
+
+
+def sliding_mode_command(r, r_d, a_d, s, d_bar_hat, gain, k, phi, h1, h2, a2, a3):
+    """Rudder command of eqs. (18), (24) and (32), with reference feed-forward.
+
+    ``u = -k r + a_d + (h2/h1) r_d - d_bar_hat - (gain/h1) tanh(s/phi)`` and
+    ``delta_c = (u - a2 r|r|) / a3``; ``d_bar_hat = a4 d_hat`` is the estimate of the
+    disturbance acceleration (0 for SMC and ASMC).
+    """
+    u = -k * r + a_d + (h2 / h1) * r_d - d_bar_hat - (gain / h1) * np.tanh(s / phi)
+    return (u - a2 * r * np.abs(r)) / a3
+
+
+def adaptive_gain_rate(s, eta_hat, alpha, eta_max):
+    """Adaptation law eq. (20), ``|s| / alpha``, stopped at the upper bound."""
+    return np.abs(s) / alpha * (eta_hat < eta_max)
+
+
+def ndo_state_rate(z, r, delta, a, a1, a2, a3, a4):
+    """Observer state derivative, eq. (31)."""
+    return -a * z + a * (-(a1 + a) / a4 * r - a2 / a4 * r * np.abs(r) - a3 / a4 * delta)
+
+
+def ndo_estimate(z, r, a, a4):
+    """Disturbance estimate ``d_hat = z + p(r)``, ``p = a r / a4``, eqs. (25), (29)."""
+    return z + a / a4 * r
+
+
+# ---------------------------------------------------------------------------------------
+# Components
+# ---------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class _SlidingModeBase:
+    design: YawCoefficients
+    k: float = 0.1
+    phi: float = 1.0
+    h1: float = 1.0
+
+    name = "base"
+    label = "base"
+    state_names: tuple[str, ...] = field(default=(), init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if not self.phi > 0:
+            raise ConfigError(f"controllers.{self.name}.phi", f"must be > 0, got {self.phi}")
+        if not self.h1 > 0:
+            raise ConfigError(f"controllers.{self.name}.h1", f"must be > 0, got {self.h1}")
+        if not self.k - self.design.a1 > 0:
+            raise ConfigError(
+                f"controllers.{self.name}.k",
+                f"must exceed a1 = {self.design.a1:.4f} 1/s so that h2 > 0, got {self.k}",
+            )
+
+    @property
+    def h2(self) -> float:
+        """``h2 = (k - a1) h1`` from ``A_c^T h = 0``."""
+        return (self.k - self.design.a1) * self.h1
+
+    def initial_state(self, n_runs: int) -> np.ndarray:
+        """Controller state at ``t = 0``, shape ``(n_states, n_runs)``."""
+        return np.zeros((len(self.state_names), n_runs))
+
+    def state_derivative(self, r, psi, delta, state, psi_d, r_d):
+        """Time derivative of the controller state (shape of ``state``)."""
+        return np.zeros_like(state)
+
+    def project(self, state):
+        """Keep the state in its admissible set after a step."""
+        return state
+
+    def _s(self, r, psi, psi_d, r_d):
+        return sliding_variable(r - r_d, heading_error(psi, psi_d), self.h1, self.h2)
+
+
+@dataclass(frozen=True)
+class SMC(_SlidingModeBase):
+    """Sliding mode controller, eq. (18).
+
+    Parameters
+    ----------
+    design : YawCoefficients
+        Design model (eq. 6 coefficients).
+    k : float
+        State-feedback gain, 1/s.
+    phi : float
+        Boundary-layer thickness of ``tanh(s/phi)``, rad/s.
+    h1 : float
+        Scale of the sliding vector (``h2`` follows from ``A_c^T h = 0``).
+    eta : float
+        Switching gain, rad/s^2.
+    """
+
+    eta: float = 2.0
+    name = "smc"
+    label = "SMC"
+
+    def command(self, r, psi, delta, state, psi_d, r_d, a_d):
+        """Rudder command and internals (``s``) at the start of a step."""
+        s = self._s(r, psi, psi_d, r_d)
+        dc = sliding_mode_command(r, r_d, a_d, s, 0.0, self.eta, self.k, self.phi, self.h1,
+                                  self.h2, self.design.a2, self.design.a3)
+        return dc, {"s": s}
+
+
+@dataclass(frozen=True)
+class ASMC(_SlidingModeBase):
+    """Adaptive sliding mode controller, eqs. (19)-(24).
+
+    Parameters
+    ----------
+    design : YawCoefficients
+        Design model.
+    k, phi, h1 : float
+        As :class:`SMC`.
+    alpha : float
+        Adaptation gain of ``eta_hat_dot = |s| / alpha``; ``|s|`` is in rad/s, so
+        ``alpha`` is in s^-1 ... chosen in ``docs/reproduction.md``.
+    eta0 : float
+        Initial gain ``eta_hat(0)``, rad/s^2.
+    eta_min, eta_max : float
+        Bounds of the adaptive gain, rad/s^2.
+    """
+
+    alpha: float = 0.2
+    eta0: float = 1.0
+    eta_min: float = 1.0
+    eta_max: float = 10.0
+    name = "asmc"
+    label = "ASMC"
+    state_names: tuple[str, ...] = field(default=("eta_hat",), init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not self.alpha > 0:
+            raise ConfigError("controllers.asmc.alpha", f"must be > 0, got {self.alpha}")
+        if not 0 < self.eta_min <= self.eta_max:
+            raise ConfigError(
+                "controllers.asmc.eta_min",
+                f"must satisfy 0 < eta_min <= eta_max, got {self.eta_min}, {self.eta_max}",
+            )
+        if not self.eta_min <= self.eta0 <= self.eta_max:
+            raise ConfigError(
+                "controllers.asmc.eta0", f"must lie in [eta_min, eta_max], got {self.eta0}"
+            )
+
+    def initial_state(self, n_runs: int) -> np.ndarray:
+        return np.full((1, n_runs), float(self.eta0))
+
+    def command(self, r, psi, delta, state, psi_d, r_d, a_d):
+        s = self._s(r, psi, psi_d, r_d)
+        eta_hat = state[0]
+        dc = sliding_mode_command(r, r_d, a_d, s, 0.0, eta_hat, self.k, self.phi, self.h1,
+                                  self.h2, self.design.a2, self.design.a3)
+        return dc, {"s": s, "eta_hat": eta_hat}
+
+    def state_derivative(self, r, psi, delta, state, psi_d, r_d):
+        s = self._s(r, psi, psi_d, r_d)
+        return adaptive_gain_rate(s, state[0], self.alpha, self.eta_max)[None, :]
+
+    def project(self, state):
+        return np.clip(state, self.eta_min, self.eta_max)
+
+
+@dataclass(frozen=True)
+class SMCNDO(_SlidingModeBase):
+    """Sliding mode controller with a nonlinear disturbance observer, eqs. (25)-(32).
+
+    Parameters
+    ----------
+    design : YawCoefficients
+        Design model.
+    k, phi, h1 : float
+        As :class:`SMC`.
+    eta0 : float
+        Switching gain on the estimation error, rad/s^2.
+    ndo_gain : float
+        Observer gain ``a = L(r, psi)``, 1/s; the estimate converges at this rate.
+    """
+
+    eta0: float = 1.5
+    ndo_gain: float = 23.0
+    name = "smc_ndo"
+    label = "SMCNDO"
+    state_names: tuple[str, ...] = field(default=("z",), init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not self.ndo_gain > 0:
+            raise ConfigError("controllers.smc_ndo.ndo_gain", f"must be > 0, got {self.ndo_gain}")
+
+    def check_step(self, dt_s: float) -> None:
+        """Reject an observer gain that RK4 cannot integrate stably at ``dt_s``."""
+        if self.ndo_gain * dt_s >= RK4_REAL_STABILITY:
+            raise ConfigError(
+                "controllers.smc_ndo.ndo_gain",
+                f"ndo_gain * dt must be < {RK4_REAL_STABILITY:.3f} for a stable RK4 observer, "
+                f"got {self.ndo_gain} * {dt_s} = {self.ndo_gain * dt_s:.3f}",
+            )
+
+    def estimate(self, r, state):
+        """Disturbance moment estimate ``d_hat`` (N m)."""
+        return ndo_estimate(state[0], r, self.ndo_gain, self.design.a4)
+
+    def command(self, r, psi, delta, state, psi_d, r_d, a_d):
+        s = self._s(r, psi, psi_d, r_d)
+        d_hat = self.estimate(r, state)
+        dc = sliding_mode_command(r, r_d, a_d, s, self.design.a4 * d_hat, self.eta0, self.k,
+                                  self.phi, self.h1, self.h2, self.design.a2, self.design.a3)
+        return dc, {"s": s, "d_hat": d_hat}
+
+    def state_derivative(self, r, psi, delta, state, psi_d, r_d):
+        c = self.design
+        return ndo_state_rate(state[0], r, delta, self.ndo_gain, c.a1, c.a2, c.a3, c.a4)[None, :]
+
+
+CONTROLLERS: dict[str, type[_SlidingModeBase]] = {"smc_ndo": SMCNDO, "asmc": ASMC, "smc": SMC}
+"""Controller classes by scenario name, in the paper's table order."""

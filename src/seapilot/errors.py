@@ -1,0 +1,34 @@
+"""Exceptions raised by seapilot.
+
+Every problem a user can fix (a bad scenario value, an unknown key, an unwritable output
+folder) is raised as :class:`ConfigError`, whose message is one line naming the field and
+what is allowed.  The command-line interface turns it into that line on stderr and exit
+status 2; library users can catch it like any ``ValueError``.
+"""
+
+from __future__ import annotations
+
+
+class SeapilotError(Exception):
+    """Base class of all seapilot errors."""
+
+
+class ConfigError(SeapilotError, ValueError):
+    """Invalid user input: a scenario field, a command-line option or an output path.
+
+    Parameters
+    ----------
+    field : str
+        Dotted name of the offending field (``"sea.hs_m"``) or option (``"--seeds"``).
+    message : str
+        What is allowed, phrased to follow the field name (``"must be > 0, got -1"``).
+    """
+
+    def __init__(self, field: str, message: str) -> None:
+        self.field = field
+        self.message = message
+        super().__init__(f"{field}: {message}")
+
+
+class SimulationError(SeapilotError, RuntimeError):
+    """A simulation left the physically meaningful region (non-finite or runaway state)."""

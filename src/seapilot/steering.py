@@ -1,0 +1,97 @@
+"""Steering machine: command saturation, dead band, rate limit and servo time constant.
+
+Structure (Perez; van Amerongen; paper Fig. 2): the commanded angle is saturated to
+``+-max_angle``, the error ``e = sat(delta_c) - delta`` passes a dead band (no motion while
+``|e| < dead_band``), is divided by the servo time constant and rate-limited, and is
+integrated to give the rudder angle::
+
+    delta_dot = sat_rate( db(sat(delta_c) - delta) / t_c )
+
+``time_constant_s = 0`` selects the ideal servo: the rate that closes the error within the
+step (``e / dt``, rate-limited) is held over the step, the fastest servo possible.
+
+A mechanical stop keeps ``|delta| <= max_angle`` after every step, whatever the command.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ConfigError
+
+
+@dataclass(frozen=True)
+class SteeringMachine:
+    """Steering machine parameters (radians and seconds).
+
+    Parameters
+    ----------
+    max_angle_rad : float
+        Rudder angle limit (the paper's 25 deg, the stall angle).
+    max_rate_rad_s : float
+        Rudder rate limit (the paper's 15 deg/s).
+    dead_band_rad : float
+        Dead band on the angle error (the paper's delta_min = 0.5 deg).
+    time_constant_s : float
+        Servo time constant ``t_c``; 0 selects the ideal per-step servo.
+    """
+
+    max_angle_rad: float = math.radians(25.0)
+    max_rate_rad_s: float = math.radians(15.0)
+    dead_band_rad: float = math.radians(0.5)
+    time_constant_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not self.max_angle_rad > 0:
+            raise ConfigError("steering.max_angle_deg", f"must be > 0, got {self.max_angle_rad}")
+        if not self.max_rate_rad_s > 0:
+            raise ConfigError("steering.max_rate_deg_s", f"must be > 0, got {self.max_rate_rad_s}")
+        if not self.dead_band_rad >= 0:
+            raise ConfigError("steering.dead_band_deg", f"must be >= 0, got {self.dead_band_rad}")
+        if not self.time_constant_s >= 0:
+            raise ConfigError(
+                "steering.time_constant_s", f"must be >= 0, got {self.time_constant_s}"
+            )
+
+    @classmethod
+    def from_degrees(
+        cls,
+        max_angle_deg: float = 25.0,
+        max_rate_deg_s: float = 15.0,
+        dead_band_deg: float = 0.5,
+        time_constant_s: float = 1.0,
+    ) -> SteeringMachine:
+        """Build from limits given in degrees (the units of the paper and of scenarios)."""
+        return cls(
+            max_angle_rad=math.radians(max_angle_deg),
+            max_rate_rad_s=math.radians(max_rate_deg_s),
+            dead_band_rad=math.radians(dead_band_deg),
+            time_constant_s=time_constant_s,
+        )
+
+    def effective_time_constant(self, dt_s: float) -> float:
+        """Time constant used in :func:`rudder_rate`: ``dt`` for the ideal servo."""
+        return self.time_constant_s if self.time_constant_s > 0 else dt_s
+
+    @property
+    def holds_rate_over_step(self) -> bool:
+        """True for the ideal servo, whose rate is computed once per step and held."""
+        return self.time_constant_s == 0
+
+
+def rudder_rate(delta, delta_c, max_angle, max_rate, dead_band, time_constant):
+    """Rudder rate of the steering machine for a command ``delta_c`` at angle ``delta``.
+
+    Works on floats and arrays and compiles with numba (one implementation for all engines).
+    """
+    error = np.minimum(np.maximum(delta_c, -max_angle), max_angle) - delta
+    error = error * (np.abs(error) >= dead_band)
+    return np.minimum(np.maximum(error / time_constant, -max_rate), max_rate)
+
+
+def rudder_stop(delta, max_angle):
+    """Mechanical stop: clip the rudder angle to ``+-max_angle``."""
+    return np.minimum(np.maximum(delta, -max_angle), max_angle)

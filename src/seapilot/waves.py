@@ -1,0 +1,467 @@
+"""Sea states, wave spectra, the wave yaw moment and its seeded realisation.
+
+Conventions (MSS, Perez): heading ``chi`` = 0 following seas, 90 deg beam seas, 180 deg
+head seas.  Encounter frequency ``w_e = w - w^2 U cos(chi) / g``.
+
+A realisation is a sum of ``n_components`` regular waves whose frequencies are drawn
+uniformly inside equal frequency bins (so that the sum does not repeat within any
+simulated time) with independent uniform phases::
+
+    zeta(t) = sum_n A_n cos(w_e,n t + eps_n),             A_n = sqrt(2 S(w_n) dw)
+    d(t)    = sum_n |F(w_n)| A_n cos(w_e,n t + arg F(w_n) + eps_n)
+
+Every draw comes from the ``numpy.random.Generator`` handed in (see :mod:`seapilot.seeding`).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from functools import cache
+from importlib import resources
+from typing import Protocol
+
+import numpy as np
+from scipy.interpolate import RegularGridInterpolator
+
+from .errors import ConfigError
+
+GRAVITY_M_S2 = 9.81
+
+
+# ---------------------------------------------------------------------------------------
+# Spectra
+# ---------------------------------------------------------------------------------------
+
+def ittc_spectrum(omega, hs_m: float, period_s: float, period: str = "T1"):
+    """ITTC (modified Pierson-Moskowitz) spectrum ``S(w) = A w^-5 exp(-B w^-4)``, m^2 s.
+
+    Parameters
+    ----------
+    omega : array_like
+        Wave frequencies, rad/s (> 0).
+    hs_m : float
+        Significant wave height.
+    period_s : float
+        Characteristic period, of the kind named by ``period``.
+    period : {"T1", "T0", "Tz"}
+        Mean (centroid) period T1, modal (peak) period T0, or zero-crossing period Tz.
+
+    Examples
+    --------
+    >>> from scipy.integrate import quad
+    >>> m0 = quad(ittc_spectrum, 0.05, 20, args=(1.5, 7.5))[0]
+    >>> round(4 * m0**0.5, 3)
+    1.5
+    """
+    constants = {"T1": (173.0, 691.0), "T0": (487.0, 1949.0), "Tz": (123.0, 495.0)}
+    if period not in constants:
+        raise ConfigError("sea.spectrum", f"period kind must be one of T1, T0, Tz, got {period!r}")
+    ca, cb = constants[period]
+    w = np.asarray(omega, dtype=float)
+    a = ca * hs_m**2 / period_s**4
+    b = cb / period_s**4
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        s = a * w**-5.0 * np.exp(-b * w**-4.0)
+    return np.where(w > 0, s, 0.0)
+
+
+def jonswap_spectrum(omega, hs_m: float, peak_period_s: float, gamma: float = 3.3):
+    """JONSWAP spectrum in (Hs, peak period, gamma), m^2 s (DESIGN.md section 3).
+
+    ``S = (1 - 0.287 ln gamma) (5/16) Hs^2 w0^4 w^-5 exp(-1.25 (w0/w)^4) gamma^Y`` with
+    ``Y = exp(-(w - w0)^2 / (2 sigma^2 w0^2))``, sigma 0.07 below ``w0`` and 0.09 above.
+    """
+    w = np.asarray(omega, dtype=float)
+    w0 = 2.0 * math.pi / peak_period_s
+    sigma = np.where(w <= w0, 0.07, 0.09)
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        y = np.exp(-((w - w0) ** 2) / (2.0 * sigma**2 * w0**2))
+        s = (
+            (1.0 - 0.287 * math.log(gamma))
+            * (5.0 / 16.0)
+            * hs_m**2
+            * w0**4
+            * w**-5.0
+            * np.exp(-1.25 * (w0 / w) ** 4)
+            * gamma**y
+        )
+    return np.where(w > 0, s, 0.0)
+
+
+@dataclass(frozen=True)
+class WaveSpectrum:
+    """A named wave spectrum with its parameters.
+
+    Parameters
+    ----------
+    kind : {"ittc_t1", "ittc_t0", "ittc_tz", "jonswap"}
+        ITTC in (Hs, mean period T1), (Hs, modal period T0), (Hs, zero-crossing Tz), or
+        JONSWAP in (Hs, peak period, gamma).
+    hs_m : float
+        Significant wave height, m.
+    period_s : float
+        The period the kind names, s.
+    gamma : float
+        JONSWAP peak enhancement (ignored by the ITTC kinds).
+    """
+
+    kind: str = "ittc_t1"
+    hs_m: float = 1.5
+    period_s: float = 7.5
+    gamma: float = 3.3
+
+    KINDS = ("ittc_t1", "ittc_t0", "ittc_tz", "jonswap")
+
+    def __post_init__(self) -> None:
+        if self.kind not in self.KINDS:
+            raise ConfigError("sea.spectrum", f"must be one of {', '.join(self.KINDS)}, got {self.kind!r}")
+        if not self.hs_m > 0:
+            raise ConfigError("sea.hs_m", f"must be > 0, got {self.hs_m}")
+        if not self.period_s > 0:
+            raise ConfigError("sea.period_s", f"must be > 0, got {self.period_s}")
+        if self.kind == "jonswap" and not 1.0 <= self.gamma <= 10.0:
+            raise ConfigError("sea.gamma", f"must be in [1, 10], got {self.gamma}")
+
+    def density(self, omega):
+        """Spectral density ``S(w)``, m^2 s, at wave frequencies ``omega`` (rad/s)."""
+        if self.kind == "jonswap":
+            return jonswap_spectrum(omega, self.hs_m, self.period_s, self.gamma)
+        return ittc_spectrum(omega, self.hs_m, self.period_s, self.kind[5:].capitalize())
+
+    @property
+    def peak_frequency_rad_s(self) -> float:
+        """Modal frequency ``w0``."""
+        if self.kind == "jonswap":
+            return 2.0 * math.pi / self.period_s
+        t0 = {"ittc_t1": 1.296, "ittc_t0": 1.0, "ittc_tz": 1.0 / 0.710}[self.kind] * self.period_s
+        return 2.0 * math.pi / t0
+
+    def frequency_range(self, fraction: float = 1e-3) -> tuple[float, float]:
+        """Frequencies between which all but ``fraction`` of the energy lies (rad/s)."""
+        w0 = self.peak_frequency_rad_s
+        w = np.linspace(0.2 * w0, 12.0 * w0, 20001)
+        cum = np.cumsum(self.density(w))
+        cum /= cum[-1]
+        lo = w[np.searchsorted(cum, 0.5 * fraction)]
+        hi = w[np.searchsorted(cum, 1.0 - 0.5 * fraction)]
+        return float(lo), float(hi)
+
+
+def encounter_frequency(omega, speed_m_s: float, heading_rad: float):
+    """Encounter frequency ``w - w^2 U cos(chi) / g`` (chi = 0 following seas)."""
+    w = np.asarray(omega, dtype=float)
+    return w - w**2 * speed_m_s * math.cos(heading_rad) / GRAVITY_M_S2
+
+
+# ---------------------------------------------------------------------------------------
+# Yaw-moment RAO
+# ---------------------------------------------------------------------------------------
+
+class RaoTable:
+    """Complex force RAO on a (speed, heading, frequency) grid, one degree of freedom.
+
+    Interpolation is linear in speed, heading and frequency on the complex value
+    ``|F| exp(i arg F)`` (robust where the phase flips across headings).  Headings in
+    (180, 360) deg use port-starboard symmetry (same amplitude, opposite sign).  Below the
+    lowest tabulated frequency the RAO falls linearly to zero at ``w = 0``; above the
+    highest it is held.  Speeds beyond the table raise :class:`ConfigError`.
+
+    Attributes
+    ----------
+    speeds_m_s, headings_deg, omegas_rad_s : ndarray
+        Grid axes.
+    values : ndarray, complex, shape (n_speed, n_heading, n_omega)
+        RAO in N m (or N) per metre of wave amplitude.
+    """
+
+    def __init__(self, speeds_m_s, headings_deg, omegas_rad_s, values) -> None:
+        self.speeds_m_s = np.asarray(speeds_m_s, dtype=float)
+        self.headings_deg = np.asarray(headings_deg, dtype=float)
+        self.omegas_rad_s = np.asarray(omegas_rad_s, dtype=float)
+        self.values = np.asarray(values, dtype=complex)
+        grid = (self.speeds_m_s, self.headings_deg, self.omegas_rad_s)
+        self._re = RegularGridInterpolator(grid, self.values.real, method="linear")
+        self._im = RegularGridInterpolator(grid, self.values.imag, method="linear")
+
+    @classmethod
+    def from_csv(cls, path_or_text, amplitude_column: str = "amplitude_N_m_per_m",
+                 dof: str | None = None) -> RaoTable:
+        """Read a table in the layout of ``data/naval_vessel_yaw_moment_rao.csv``."""
+        if isinstance(path_or_text, str) and "\n" in path_or_text:
+            lines = path_or_text.splitlines()
+        else:
+            with open(path_or_text, encoding="utf-8") as fh:
+                lines = fh.read().splitlines()
+        rows = list(csv.DictReader(line for line in lines if line and not line.startswith("#")))
+        if dof is not None:
+            rows = [row for row in rows if row["dof"] == dof]
+        speeds = np.unique([float(row["speed_m_s"]) for row in rows])
+        headings = np.unique([float(row["heading_deg"]) for row in rows])
+        omegas = np.unique([float(row["omega_rad_s"]) for row in rows])
+        values = np.full((speeds.size, headings.size, omegas.size), np.nan, dtype=complex)
+        for row in rows:
+            i = np.searchsorted(speeds, float(row["speed_m_s"]))
+            j = np.searchsorted(headings, float(row["heading_deg"]))
+            k = np.searchsorted(omegas, float(row["omega_rad_s"]))
+            values[i, j, k] = float(row[amplitude_column]) * np.exp(
+                1j * math.radians(float(row["phase"]))
+            )
+        if np.isnan(values).any():
+            raise ConfigError("rao", "table is not a full speed x heading x frequency grid")
+        return cls(speeds, headings, omegas, values)
+
+    def __call__(self, omega, speed_m_s: float, heading_rad: float) -> np.ndarray:
+        """Complex RAO at wave frequencies ``omega`` for one speed and heading."""
+        chi = math.degrees(heading_rad) % 360.0
+        sign = 1.0
+        if chi > 180.0:
+            chi, sign = 360.0 - chi, -1.0
+        top = self.speeds_m_s[-1]
+        if speed_m_s < self.speeds_m_s[0] - 1e-9 or speed_m_s > top + 1e-6:
+            raise ConfigError(
+                "vessel.speed_kn",
+                f"the RAO table covers {self.speeds_m_s[0] / 0.514444:.1f}-{top / 0.514444:.1f} kn, "
+                f"got {speed_m_s / 0.514444:.2f} kn",
+            )
+        w = np.asarray(omega, dtype=float)
+        w_tab = np.clip(w, self.omegas_rad_s[0], self.omegas_rad_s[-1])
+        u = min(max(speed_m_s, self.speeds_m_s[0]), top)
+        pts = np.column_stack([np.full(w.size, u), np.full(w.size, chi), w_tab])
+        f = self._re(pts) + 1j * self._im(pts)
+        taper = np.where(w < self.omegas_rad_s[0], np.maximum(w, 0.0) / self.omegas_rad_s[0], 1.0)
+        return sign * f * taper
+
+
+@cache
+def naval_vessel_yaw_rao() -> RaoTable:
+    """The yaw-moment RAO of the paper's naval vessel, shipped as package data.
+
+    Strip-theory figures of Perez & Blanke, published with MSS (``forceRAO_navalvessel``);
+    see ``seapilot/data/ATTRIBUTION.md``.
+    """
+    text = resources.files("seapilot").joinpath("data/naval_vessel_yaw_moment_rao.csv").read_text(
+        encoding="utf-8"
+    )
+    return RaoTable.from_csv(text)
+
+
+# ---------------------------------------------------------------------------------------
+# Fast synthesis of sums of cosines
+# ---------------------------------------------------------------------------------------
+
+def synthesise(omega, coefficients, step_s: float, n_samples: int, start_s: float = 0.0):
+    """Evaluate ``Re sum_n c_mn exp(i w_n t)`` on ``t = start + k step``, ``k < n_samples``.
+
+    Uses ``exp(i w (K B + b) h) = exp(i w K B h) exp(i w b h)``: two small tables of
+    complex exponentials and one matrix product, instead of ``n_samples x n_components``
+    cosines.  Exact to rounding.
+
+    Parameters
+    ----------
+    omega : ndarray, shape (n_components,)
+        Angular frequencies, rad/s.
+    coefficients : ndarray, complex, shape (n_signals, n_components)
+        Complex amplitudes ``A_n exp(i theta_n)`` of each signal.
+    step_s : float
+        Sample spacing.
+    n_samples : int
+        Number of samples.
+    start_s : float
+        Time of the first sample.
+
+    Returns
+    -------
+    ndarray, shape (n_signals, n_samples)
+    """
+    omega = np.asarray(omega, dtype=float)
+    c = np.atleast_2d(np.asarray(coefficients, dtype=complex))
+    block = max(8, int(math.sqrt(n_samples)))
+    n_blocks = -(-n_samples // block)
+    inner = np.exp(1j * np.outer(np.arange(block) * step_s, omega))  # (B, n)
+    outer = np.exp(1j * np.outer(start_s + np.arange(n_blocks) * (block * step_s), omega))  # (K, n)
+    out = (c[:, None, :] * outer[None, :, :]) @ inner.T  # (m, K, B)
+    return out.real.reshape(c.shape[0], n_blocks * block)[:, :n_samples]
+
+
+# ---------------------------------------------------------------------------------------
+# Disturbances: what the engine asks for
+# ---------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class DisturbanceSeries:
+    """A disturbance sampled on ``t = k step`` for one run.
+
+    Attributes
+    ----------
+    moment_Nm : ndarray
+        Wave yaw moment ``d(t)``.
+    elevation_m : ndarray or None
+        Wave elevation at the ship, where the disturbance has one.
+    """
+
+    moment_Nm: np.ndarray
+    elevation_m: np.ndarray | None = None
+
+
+class Disturbance(Protocol):
+    """Anything that can produce a yaw-moment time series for a seeded run."""
+
+    def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
+        """Sample the disturbance on ``t = k step_s`` for ``k < n_samples``."""
+        ...
+
+
+@dataclass(frozen=True)
+class NoDisturbance:
+    """Calm water: zero moment."""
+
+    def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
+        return DisturbanceSeries(np.zeros(n_samples))
+
+
+@dataclass(frozen=True)
+class ConstantMoment:
+    """A constant yaw moment (validation against the analytic SMC offset, users' studies).
+
+    Parameters
+    ----------
+    moment_Nm : float
+        The moment.
+    """
+
+    moment_Nm: float
+
+    def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
+        return DisturbanceSeries(np.full(n_samples, float(self.moment_Nm)))
+
+
+@dataclass(frozen=True)
+class SinusoidalMoment:
+    """A sinusoidal yaw moment ``amplitude sin(w t + phase)``.
+
+    Parameters
+    ----------
+    amplitude_Nm : float
+        Amplitude.
+    frequency_rad_s : float
+        Angular frequency (> 0).
+    phase_rad : float
+        Phase at ``t = 0``.
+    """
+
+    amplitude_Nm: float
+    frequency_rad_s: float
+    phase_rad: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not self.frequency_rad_s > 0:
+            raise ConfigError("sea.frequency_rad_s", f"must be > 0, got {self.frequency_rad_s}")
+
+    def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
+        t = np.arange(n_samples) * step_s
+        return DisturbanceSeries(self.amplitude_Nm * np.sin(self.frequency_rad_s * t + self.phase_rad))
+
+
+def _wave_components(spectrum: WaveSpectrum, n_components: int, rng: np.random.Generator):
+    """Random-frequency-in-bin components: frequencies, amplitudes ``sqrt(2 S dw)``, phases."""
+    lo, hi = spectrum.frequency_range()
+    edges = np.linspace(lo, hi, n_components + 1)
+    width = edges[1] - edges[0]
+    omega = edges[:-1] + width * rng.random(n_components)
+    phase = 2.0 * math.pi * rng.random(n_components)
+    amplitude = np.sqrt(2.0 * spectrum.density(omega) * width)
+    return omega, amplitude, phase
+
+
+@dataclass(frozen=True)
+class RaoWaveMoment:
+    """Wave yaw moment from the vessel's RAO at encounter frequency (the ``rao`` reading).
+
+    Parameters
+    ----------
+    spectrum : WaveSpectrum
+        Sea state.
+    heading_rad : float
+        Wave heading relative to the ship (0 following, pi head seas).
+    speed_m_s : float
+        Ship speed.
+    rao : RaoTable
+        Yaw-moment RAO.
+    n_components : int
+        Number of regular wave components.
+    """
+
+    spectrum: WaveSpectrum
+    heading_rad: float
+    speed_m_s: float
+    rao: RaoTable
+    n_components: int = 200
+
+    def __post_init__(self) -> None:
+        if self.n_components < 10:
+            raise ConfigError("sea.n_components", f"must be >= 10, got {self.n_components}")
+        self.rao(np.array([1.0]), self.speed_m_s, self.heading_rad)  # validates the speed
+
+    def theoretical_rms_Nm(self) -> float:
+        """``sqrt(integral S(w) |F(w)|^2 dw)`` over the synthesis frequency range."""
+        lo, hi = self.spectrum.frequency_range()
+        w = np.linspace(lo, hi, 4001)
+        f = np.abs(self.rao(w, self.speed_m_s, self.heading_rad))
+        return float(np.sqrt(np.trapezoid(self.spectrum.density(w) * f**2, w)))
+
+    def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
+        omega, amp, eps = _wave_components(self.spectrum, self.n_components, rng)
+        w_e = encounter_frequency(omega, self.speed_m_s, self.heading_rad)
+        f = self.rao(omega, self.speed_m_s, self.heading_rad)
+        coeff = np.vstack([amp * f * np.exp(1j * eps), amp * np.exp(1j * eps)])
+        moment, elevation = synthesise(w_e, coeff, step_s, n_samples)
+        return DisturbanceSeries(moment, elevation)
+
+
+@dataclass(frozen=True)
+class WaveShapedMoment:
+    """A moment with the spectral shape of the waves at wave frequency (``wave-shaped``).
+
+    ``d(t) = K sum_n A_n cos(w_n t + eps_n)`` with ``K = rms_moment / (Hs / 4)``, so that the
+    moment's theoretical RMS is ``rms_moment_Nm`` and its spectrum is ``K^2 S(w)``.  The
+    wave elevation is the same sum at encounter frequency without ``K``.
+
+    Parameters
+    ----------
+    spectrum : WaveSpectrum
+        Sea state.
+    heading_rad : float
+        Wave heading (used for the encounter frequency of the elevation only).
+    speed_m_s : float
+        Ship speed.
+    rms_moment_Nm : float
+        Theoretical RMS of the moment (the paper reports 713313.61 N m).
+    n_components : int
+        Number of regular wave components.
+    """
+
+    spectrum: WaveSpectrum
+    heading_rad: float
+    speed_m_s: float
+    rms_moment_Nm: float = 713313.61
+    n_components: int = 200
+
+    def __post_init__(self) -> None:
+        if not self.rms_moment_Nm > 0:
+            raise ConfigError("sea.rms_moment_Nm", f"must be > 0, got {self.rms_moment_Nm}")
+        if self.n_components < 10:
+            raise ConfigError("sea.n_components", f"must be >= 10, got {self.n_components}")
+
+    def theoretical_rms_Nm(self) -> float:
+        """The target RMS moment."""
+        return float(self.rms_moment_Nm)
+
+    def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
+        omega, amp, eps = _wave_components(self.spectrum, self.n_components, rng)
+        gain = self.rms_moment_Nm / (self.spectrum.hs_m / 4.0)
+        w_e = encounter_frequency(omega, self.speed_m_s, self.heading_rad)
+        moment = synthesise(omega, gain * amp * np.exp(1j * eps), step_s, n_samples)[0]
+        elevation = synthesise(w_e, amp * np.exp(1j * eps), step_s, n_samples)[0]
+        return DisturbanceSeries(moment, elevation)
