@@ -271,3 +271,48 @@ class SMCNDO(_SlidingModeBase):
 
 CONTROLLERS: dict[str, type[_SlidingModeBase]] = {"smc_ndo": SMCNDO, "asmc": ASMC, "smc": SMC}
 """Controller classes by scenario name, in the paper's table order."""
+
+
+@dataclass(frozen=True)
+class OpenLoop:
+    """Open-loop rudder schedule: ``delta_c(t)`` held piecewise constant.
+
+    For manoeuvres, validation and steering-machine tests.  The controller's only state
+    is a clock, so it needs nothing from the engine beyond the common interface.
+
+    Parameters
+    ----------
+    times_s : tuple of float
+        Increasing switching times; the command ``commands_rad[i]`` holds from
+        ``times_s[i]`` until the next time.
+    commands_rad : tuple of float
+        Rudder commands, rad.
+    """
+
+    times_s: tuple[float, ...] = (0.0,)
+    commands_rad: tuple[float, ...] = (0.0,)
+    name = "open_loop"
+    label = "open loop"
+    state_names: tuple[str, ...] = field(default=("clock_s",), init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if len(self.times_s) != len(self.commands_rad) or not self.times_s:
+            raise ConfigError("controllers.open_loop", "times_s and commands_rad must have "
+                                                      "the same non-zero length")
+        if np.any(np.diff(self.times_s) <= 0):
+            raise ConfigError("controllers.open_loop.times_s", "must be increasing")
+
+    def initial_state(self, n_runs: int) -> np.ndarray:
+        return np.zeros((1, n_runs))
+
+    def command(self, r, psi, delta, state, psi_d, r_d, a_d):
+        # Half a microsecond of slack so that a switch at t = k dt acts at step k.
+        i = np.searchsorted(np.asarray(self.times_s), state[0] + 5e-7, side="right") - 1
+        dc = np.asarray(self.commands_rad)[np.maximum(i, 0)]
+        return dc, {"s": np.full_like(r, np.nan)}
+
+    def state_derivative(self, r, psi, delta, state, psi_d, r_d):
+        return np.ones_like(state)
+
+    def project(self, state):
+        return state

@@ -37,6 +37,8 @@ GRAVITY_M_S2 = 9.81
 def ittc_spectrum(omega, hs_m: float, period_s: float, period: str = "T1"):
     """ITTC (modified Pierson-Moskowitz) spectrum ``S(w) = A w^-5 exp(-B w^-4)``, m^2 s.
 
+    ``B = 691 / T1^4``, ``1949 / T0^4`` or ``495 / Tz^4`` and ``A = B Hs^2 / 4``.
+
     Parameters
     ----------
     omega : array_like
@@ -55,13 +57,14 @@ def ittc_spectrum(omega, hs_m: float, period_s: float, period: str = "T1"):
     >>> round(4 * m0**0.5, 3)
     1.5
     """
-    constants = {"T1": (173.0, 691.0), "T0": (487.0, 1949.0), "Tz": (123.0, 495.0)}
-    if period not in constants:
+    # The published A constants (173, 487, 123) are B/4 rounded; A = B Hs^2 / 4 exactly
+    # makes every form integrate to Hs^2/16 (m0 = A / 4B).
+    b_constants = {"T1": 691.0, "T0": 1949.0, "Tz": 495.0}
+    if period not in b_constants:
         raise ConfigError("sea.spectrum", f"period kind must be one of T1, T0, Tz, got {period!r}")
-    ca, cb = constants[period]
     w = np.asarray(omega, dtype=float)
-    a = ca * hs_m**2 / period_s**4
-    b = cb / period_s**4
+    b = b_constants[period] / period_s**4
+    a = b * hs_m**2 / 4.0
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
         s = a * w**-5.0 * np.exp(-b * w**-4.0)
     return np.where(w > 0, s, 0.0)

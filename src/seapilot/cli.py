@@ -1,0 +1,137 @@
+"""Command-line interface: ``seapilot reproduce | run | scenarios``.
+
+Errors a user can fix print one line ``seapilot: error: <field>: <what is allowed>`` on
+stderr and exit with status 2, without a traceback and without partial output.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from . import __version__
+from .errors import ConfigError, SeapilotError
+
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports a bad option in one line (no usage dump) with exit 2."""
+
+    def error(self, message: str):  # noqa: D401 - argparse API
+        raise ConfigError("options", message)
+
+
+def _positive_int(option: str):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}") from None
+        if value < 1:
+            raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}")
+        return value
+    return parse
+
+
+def _positive_float(option: str):
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}") from None
+        if not value > 0 or value != value or value == float("inf"):
+            raise argparse.ArgumentTypeError(f"must be a positive finite number, got {text!r}")
+        return value
+    return parse
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser (exposed for documentation and tests)."""
+    parser = _Parser(prog="seapilot", description="Ship heading autopilots in waves.")
+    parser.add_argument("--version", action="version", version=f"seapilot {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    rep = sub.add_parser("reproduce", help="reproduce Table 2 and Figures 3-8 of Liu (2019)")
+    rep.add_argument("--out", default="results/liu2019", help="output folder")
+    rep.add_argument("--seeds", type=_positive_int("--seeds"), default=None,
+                     help="number of wave seeds (default 40)")
+    rep.add_argument("--duration", type=_positive_float("--duration"), default=None,
+                     help="simulated time per run, s (default 600)")
+    rep.add_argument("--reading", default="rao", choices=None,
+                     help="reading of the wave moment: rao (default) or wave-shaped")
+    rep.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+
+    run = sub.add_parser("run", help="run a scenario file (all its controllers and seeds)")
+    run.add_argument("scenario", help="scenario TOML file or packaged name")
+    run.add_argument("--out", default=None, help="output folder (default results/NAME)")
+    run.add_argument("--seeds", type=_positive_int("--seeds"), default=None)
+    run.add_argument("--duration", type=_positive_float("--duration"), default=None)
+    run.add_argument("--no-figures", action="store_true")
+
+    sub.add_parser("scenarios", help="list the packaged scenarios")
+    return parser
+
+
+def _cmd_reproduce(args) -> int:
+    from .reproduce import reproduce
+
+    start = time.perf_counter()
+    rep = reproduce(args.reading, args.out, args.seeds, args.duration, not args.no_figures)
+    print(rep.report)
+    print(f"\nwrote {len(rep.files)} files to {rep.out_dir} in "
+          f"{time.perf_counter() - start:.1f} s")
+    return 0
+
+
+def _cmd_run(args) -> int:
+    from .runner import run_scenario_files
+    from .scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    overrides = {}
+    if args.seeds is not None:
+        overrides["seeds"] = args.seeds
+    if args.duration is not None:
+        overrides["duration_s"] = args.duration
+    if overrides:
+        scenario = scenario.with_overrides(simulation=overrides)
+    out = Path(args.out) if args.out else Path("results") / scenario.name
+    start = time.perf_counter()
+    summary, files = run_scenario_files(scenario, out, figures=not args.no_figures)
+    print(summary)
+    print(f"\nwrote {len(files)} files to {out} in {time.perf_counter() - start:.1f} s")
+    return 0
+
+
+def _cmd_scenarios(args) -> int:
+    from .scenario import PACKAGED, load_scenario
+
+    for name in PACKAGED:
+        print(f"{name:24s} {load_scenario(name).description}")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``seapilot`` command; returns the exit status."""
+    try:
+        args = build_parser().parse_args(argv)
+        handler = {"reproduce": _cmd_reproduce, "run": _cmd_run,
+                   "scenarios": _cmd_scenarios}[args.command]
+        return handler(args)
+    except ConfigError as exc:
+        print(f"seapilot: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except SeapilotError as exc:
+        print(f"seapilot: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("seapilot: interrupted; no partial output was written", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,134 @@
+"""Performance metrics: the RMSE rows of the paper's Table 2 and the rudder spectrum.
+
+All functions accept a :class:`~seapilot.engine.BatchResult` or
+:class:`~seapilot.engine.SimulationResult` and work along the time axis, returning one value
+per run.  The reference of every RMSE is the desired value: heading ``psi_d``, yaw rate
+zero, rudder zero (course keeping), so the "RMSE" of the paper is the RMS about those.
+
+The rudder rate is the realised rate ``(delta_{k+1} - delta_k) / dt``: RK4 makes it the
+step average of the servo rate, which the rate limit bounds.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.signal import welch
+
+from .controllers import heading_error
+
+TABLE2_ROWS = (
+    ("yaw_deg", "Yaw angle", "degree"),
+    ("yaw_rate_deg_s", "Yaw rate", "degree/s"),
+    ("rudder_deg", "Rudder angle", "degree"),
+    ("rudder_rate_deg_s", "Rudder rate", "degree/s"),
+    ("wave_moment_Nm", "Wave moment", "N m"),
+    ("ndo_estimate_Nm", "NDO", "N m"),
+)
+"""Rows of Table 2: key, the paper's label, unit."""
+
+PAPER_TABLE2 = {
+    "SMCNDO": {"yaw_deg": 0.44, "yaw_rate_deg_s": 0.39, "rudder_deg": 8.89,
+               "rudder_rate_deg_s": 7.66, "wave_moment_Nm": 713313.61,
+               "ndo_estimate_Nm": 699968.28},
+    "ASMC": {"yaw_deg": 0.60, "yaw_rate_deg_s": 0.48, "rudder_deg": 9.12,
+             "rudder_rate_deg_s": 8.51, "wave_moment_Nm": 713313.61},
+    "SMC": {"yaw_deg": 0.64, "yaw_rate_deg_s": 0.48, "rudder_deg": 8.67,
+            "rudder_rate_deg_s": 7.66, "wave_moment_Nm": 713313.61},
+}
+"""The paper's Table 2 (Liu 2019), RMSE values, 14 entries."""
+
+
+def rms(x, axis: int = -1):
+    """Root mean square along ``axis``, ignoring nothing (NaN propagates)."""
+    x = np.asarray(x, dtype=float)
+    return np.sqrt(np.mean(x * x, axis=axis))
+
+
+def yaw_rmse_deg(result):
+    """RMS heading error ``psi - psi_d`` in degrees."""
+    return np.degrees(rms(heading_error(result.yaw_rad, result.heading_reference_rad)))
+
+
+def yaw_rate_rmse_deg_s(result):
+    """RMS yaw rate in deg/s."""
+    return np.degrees(rms(result.yaw_rate_rad_s))
+
+
+def rudder_rmse_deg(result):
+    """RMS rudder angle in degrees."""
+    return np.degrees(rms(result.rudder_rad))
+
+
+def rudder_rate(result):
+    """Realised rudder rate ``diff(delta) / dt`` in rad/s (one sample fewer)."""
+    return np.diff(result.rudder_rad, axis=-1) / result.dt_s
+
+
+def rudder_rate_rmse_deg_s(result):
+    """RMS realised rudder rate in deg/s."""
+    return np.degrees(rms(rudder_rate(result)))
+
+
+def wave_moment_rms_Nm(result):
+    """RMS wave yaw moment in N m."""
+    return rms(result.wave_moment_Nm)
+
+
+def ndo_estimate_rms_Nm(result):
+    """RMS of the NDO estimate ``d_hat`` in N m (NaN for controllers without an NDO)."""
+    return rms(result.disturbance_estimate_Nm)
+
+
+METRICS = {
+    "yaw_deg": yaw_rmse_deg,
+    "yaw_rate_deg_s": yaw_rate_rmse_deg_s,
+    "rudder_deg": rudder_rmse_deg,
+    "rudder_rate_deg_s": rudder_rate_rmse_deg_s,
+    "wave_moment_Nm": wave_moment_rms_Nm,
+    "ndo_estimate_Nm": ndo_estimate_rms_Nm,
+}
+"""Table 2 metrics by row key."""
+
+
+def table2_metrics(result) -> dict[str, np.ndarray]:
+    """All Table 2 metrics of a result, one value per run for each row key."""
+    return {key: np.atleast_1d(fn(result)) for key, fn in METRICS.items()}
+
+
+def rudder_psd(result, nperseg: int = 1024):
+    """Power spectral density of the rudder angle (Welch), averaged over runs.
+
+    Returns
+    -------
+    omega_rad_s : ndarray
+        Angular frequencies.
+    psd_deg2_s_rad : ndarray
+        One-sided PSD of the rudder angle in deg^2 per (rad/s), so that its integral over
+        ``omega`` is the variance in deg^2.
+    """
+    fs = 1.0 / result.dt_s
+    x = np.degrees(np.atleast_2d(result.rudder_rad))
+    nperseg = min(nperseg, x.shape[-1])
+    f, p = welch(x, fs=fs, nperseg=nperseg, axis=-1)
+    return 2.0 * math.pi * f, np.mean(p, axis=0) / (2.0 * math.pi)
+
+
+def summarise(values: np.ndarray) -> dict[str, float]:
+    """Mean, standard deviation and 95 % interval of the mean over runs.
+
+    The interval is the Student-t interval of the mean (``mean +- t_{0.975} std / sqrt(n)``).
+    """
+    from scipy.stats import t as student_t
+
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    n = v.size
+    if n == 0:
+        return {"mean": math.nan, "std": math.nan, "ci95_low": math.nan, "ci95_high": math.nan,
+                "n": 0}
+    mean = float(v.mean())
+    std = float(v.std(ddof=1)) if n > 1 else 0.0
+    half = float(student_t.ppf(0.975, n - 1) * std / math.sqrt(n)) if n > 1 else 0.0
+    return {"mean": mean, "std": std, "ci95_low": mean - half, "ci95_high": mean + half, "n": n}

@@ -1,0 +1,381 @@
+"""Scenarios: validated TOML descriptions of a simulation campaign.
+
+A scenario names the vessel, the sea, the steering machine, the controllers and their
+gains, the step, duration and seeds, with units in the key names and nothing executable.
+It is validated field by field on load: a wrong value raises
+:class:`~seapilot.errors.ConfigError` naming the dotted field and what is allowed.
+
+The paper's scenario ships with the package as ``liu2019`` (the ``rao`` reading of the
+wave moment) and ``liu2019_wave_shaped``; see ``docs/scenarios.md`` for the full reference,
+generated from :data:`SCHEMA`.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field, fields, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from .controllers import CONTROLLERS
+from .errors import ConfigError
+from .steering import SteeringMachine
+from .vessel import NAVAL_VESSEL, YawModel, knots_to_m_s
+from .waves import (
+    ConstantMoment,
+    NoDisturbance,
+    RaoWaveMoment,
+    SinusoidalMoment,
+    WaveShapedMoment,
+    WaveSpectrum,
+    naval_vessel_yaw_rao,
+)
+
+PACKAGED = {"liu2019": "liu2019.toml", "liu2019_wave_shaped": "liu2019_wave_shaped.toml"}
+"""Scenario names shipped with the package and their files."""
+
+READINGS = {"rao": "liu2019", "wave-shaped": "liu2019_wave_shaped"}
+"""Readings of the paper's wave moment and the packaged scenario of each."""
+
+
+def _opt(doc: str, **rules: Any):
+    return {"doc": doc, **rules}
+
+
+@dataclass(frozen=True)
+class SimulationConfig:
+    """``[simulation]``: step, duration and seeds."""
+
+    dt_s: float = field(default=0.1, metadata=_opt("RK4 step, s", gt=0.0, le=1.0))
+    duration_s: float = field(default=600.0, metadata=_opt("Simulated time, s", gt=0.0,
+                                                          le=86400.0))
+    seeds: int = field(default=40, metadata=_opt("Number of wave seeds", ge=1, le=100000))
+    first_seed: int = field(default=0, metadata=_opt("First seed; runs use first_seed, "
+                                                     "first_seed+1, ...", ge=0))
+
+    @property
+    def n_steps(self) -> int:
+        """Number of RK4 steps."""
+        return int(round(self.duration_s / self.dt_s))
+
+    @property
+    def seed_list(self) -> tuple[int, ...]:
+        """The seeds of the runs."""
+        return tuple(range(self.first_seed, self.first_seed + self.seeds))
+
+
+@dataclass(frozen=True)
+class VesselConfig:
+    """``[vessel]``: which vessel, at which speed, on which plant model."""
+
+    preset: str = field(default="naval_vessel", metadata=_opt("Vessel particulars",
+                                                               choices=("naval_vessel",)))
+    speed_kn: float = field(default=15.0, metadata=_opt("Forward speed, kn", gt=0.0, le=40.0))
+    plant: str = field(default="yaw1dof", metadata=_opt("Plant model", choices=("yaw1dof",)))
+
+    @property
+    def speed_m_s(self) -> float:
+        """Speed in m/s."""
+        return knots_to_m_s(self.speed_kn)
+
+
+@dataclass(frozen=True)
+class SeaConfig:
+    """``[sea]``: the disturbance acting on the vessel."""
+
+    disturbance: str = field(default="irregular", metadata=_opt(
+        "Kind of yaw-moment disturbance",
+        choices=("irregular", "constant", "sinusoidal", "none")))
+    moment: str = field(default="rao", metadata=_opt(
+        "Reading of the irregular wave moment: the vessel's RAO at encounter frequency, or a "
+        "moment with the wave spectrum's shape scaled to rms_moment_Nm",
+        choices=("rao", "wave_shaped")))
+    spectrum: str = field(default="ittc_t1", metadata=_opt(
+        "Wave spectrum", choices=WaveSpectrum.KINDS))
+    hs_m: float = field(default=1.5, metadata=_opt("Significant wave height, m", gt=0.0,
+                                                  le=20.0))
+    period_s: float = field(default=7.5, metadata=_opt(
+        "Spectrum period, s (T1, T0, Tz or peak period, as the spectrum names)", gt=0.0,
+        le=30.0))
+    gamma: float = field(default=3.3, metadata=_opt("JONSWAP peak enhancement", ge=1.0,
+                                                   le=10.0))
+    heading_deg: float = field(default=135.0, metadata=_opt(
+        "Wave heading relative to the ship, deg (0 following, 90 beam, 180 head seas)",
+        ge=-360.0, le=360.0))
+    n_components: int = field(default=200, metadata=_opt("Regular wave components", ge=10,
+                                                        le=5000))
+    rms_moment_Nm: float = field(default=713313.61, metadata=_opt(
+        "RMS moment of the wave_shaped reading, N m", gt=0.0))
+    moment_Nm: float = field(default=0.0, metadata=_opt(
+        "Moment of the constant disturbance, or amplitude of the sinusoidal one, N m"))
+    frequency_rad_s: float = field(default=0.5, metadata=_opt(
+        "Frequency of the sinusoidal disturbance, rad/s", gt=0.0))
+
+
+@dataclass(frozen=True)
+class SteeringConfig:
+    """``[steering]``: the steering machine."""
+
+    max_angle_deg: float = field(default=25.0, metadata=_opt("Rudder angle limit, deg", gt=0.0,
+                                                            le=90.0))
+    max_rate_deg_s: float = field(default=15.0, metadata=_opt("Rudder rate limit, deg/s",
+                                                             gt=0.0, le=100.0))
+    dead_band_deg: float = field(default=0.5, metadata=_opt("Dead band on the angle error, deg",
+                                                           ge=0.0, le=10.0))
+    time_constant_s: float = field(default=0.8, metadata=_opt(
+        "Servo time constant, s (0: ideal servo, rate held over each step)", ge=0.0, le=20.0))
+
+
+SECTIONS = {
+    "simulation": SimulationConfig,
+    "vessel": VesselConfig,
+    "sea": SeaConfig,
+    "steering": SteeringConfig,
+}
+
+
+def controller_fields(name: str) -> dict[str, Any]:
+    """Gain names of a controller and their defaults (everything but the design model)."""
+    cls = CONTROLLERS[name]
+    return {f.name: f.default for f in fields(cls) if f.init and f.name != "design"}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario.
+
+    Attributes
+    ----------
+    name : str
+        Scenario name.
+    description : str
+        Free text.
+    simulation, vessel, sea, steering : dataclasses
+        The validated sections.
+    controllers : dict of str to dict
+        Controllers to run, in order, with their gains (``{"smc": {"eta": 2.0}, ...}``).
+    source : str
+        Where the scenario was read from.
+    """
+
+    name: str = "scenario"
+    description: str = ""
+    simulation: SimulationConfig = SimulationConfig()
+    vessel: VesselConfig = VesselConfig()
+    sea: SeaConfig = SeaConfig()
+    steering: SteeringConfig = SteeringConfig()
+    controllers: dict = field(default_factory=lambda: {n: {} for n in CONTROLLERS})
+    source: str = "<built>"
+
+    # -- building the components ----------------------------------------------------
+    def plant(self) -> YawModel:
+        """The plant at the scenario's speed."""
+        return YawModel(NAVAL_VESSEL, self.vessel.speed_m_s)
+
+    def steering_machine(self) -> SteeringMachine:
+        """The steering machine."""
+        s = self.steering
+        return SteeringMachine.from_degrees(s.max_angle_deg, s.max_rate_deg_s, s.dead_band_deg,
+                                            s.time_constant_s)
+
+    def disturbance(self):
+        """The yaw-moment disturbance."""
+        sea = self.sea
+        if sea.disturbance == "none":
+            return NoDisturbance()
+        if sea.disturbance == "constant":
+            return ConstantMoment(sea.moment_Nm)
+        if sea.disturbance == "sinusoidal":
+            return SinusoidalMoment(sea.moment_Nm, sea.frequency_rad_s)
+        spectrum = WaveSpectrum(sea.spectrum, sea.hs_m, sea.period_s, sea.gamma)
+        heading = math.radians(sea.heading_deg)
+        if sea.moment == "rao":
+            return RaoWaveMoment(spectrum, heading, self.vessel.speed_m_s, naval_vessel_yaw_rao(),
+                                 sea.n_components)
+        return WaveShapedMoment(spectrum, heading, self.vessel.speed_m_s, sea.rms_moment_Nm,
+                                sea.n_components)
+
+    def controller(self, name: str):
+        """Controller ``name`` with the scenario's gains, designed on the plant's coefficients."""
+        if name not in CONTROLLERS:
+            raise ConfigError("controller", f"must be one of {', '.join(CONTROLLERS)}, got {name!r}")
+        gains = self.controllers.get(name, {})
+        ctl = CONTROLLERS[name](design=self.plant().coefficients, **gains)
+        if hasattr(ctl, "check_step"):
+            ctl.check_step(self.simulation.dt_s)
+        return ctl
+
+    def with_overrides(self, **sections: dict[str, Any]) -> Scenario:
+        """A copy with fields of some sections replaced, validated like the file.
+
+        Examples
+        --------
+        >>> s = load_scenario("liu2019").with_overrides(simulation={"seeds": 3})
+        >>> s.simulation.seeds
+        3
+        """
+        changes = {}
+        for section, values in sections.items():
+            current = getattr(self, section)
+            merged = {f.name: getattr(current, f.name) for f in fields(current)}
+            merged.update(values)
+            changes[section] = _build_section(section, merged)
+        out = replace(self, **changes)
+        out.validate()
+        return out
+
+    def validate(self) -> None:
+        """Cross-field checks, and build every component once so its checks run."""
+        self.plant()
+        self.steering_machine()
+        self.disturbance()
+        for name in self.controllers:
+            self.controller(name)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dictionary in the file layout (for writing and reports)."""
+        out: dict[str, Any] = {"name": self.name, "description": self.description}
+        for section in SECTIONS:
+            value = getattr(self, section)
+            out[section] = {f.name: getattr(value, f.name) for f in fields(value)}
+        out["controllers"] = {name: dict(gains) for name, gains in self.controllers.items()}
+        return out
+
+
+def _check_value(path: str, value: Any, kind: type, rules: dict[str, Any]) -> Any:
+    if kind is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ConfigError(path, f"must be a number, got {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ConfigError(path, f"must be finite, got {value!r}")
+    elif kind is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(path, f"must be an integer, got {value!r}")
+    elif kind is str:
+        if not isinstance(value, str):
+            raise ConfigError(path, f"must be a string, got {value!r}")
+    if "choices" in rules and value not in rules["choices"]:
+        raise ConfigError(path, f"must be one of {', '.join(map(str, rules['choices']))}, "
+                                f"got {value!r}")
+    for rule, test, text in (("gt", lambda v, b: v > b, ">"), ("ge", lambda v, b: v >= b, ">="),
+                             ("lt", lambda v, b: v < b, "<"), ("le", lambda v, b: v <= b, "<=")):
+        if rule in rules and not test(value, rules[rule]):
+            raise ConfigError(path, f"must be {text} {rules[rule]}, got {value!r}")
+    return value
+
+
+_TYPES = {"float": float, "int": int, "str": str}
+
+
+def _build_section(section: str, data: Any):
+    cls = SECTIONS[section]
+    if not isinstance(data, dict):
+        raise ConfigError(section, f"must be a table, got {data!r}")
+    known = {f.name: f for f in fields(cls)}
+    for key in data:
+        if key not in known:
+            raise ConfigError(f"{section}.{key}",
+                              f"unknown key; allowed: {', '.join(sorted(known))}")
+    values = {}
+    for name, f in known.items():
+        if name in data:
+            kind = _TYPES[f.type] if isinstance(f.type, str) else f.type
+            values[name] = _check_value(f"{section}.{name}", data[name], kind, dict(f.metadata))
+    return cls(**values)
+
+
+def _build_controllers(data: Any) -> dict[str, dict[str, float]]:
+    if not isinstance(data, dict) or not data:
+        raise ConfigError("controllers", "must be a table with at least one of "
+                                         f"{', '.join(CONTROLLERS)}")
+    out = {}
+    for name, gains in data.items():
+        if name not in CONTROLLERS:
+            raise ConfigError(f"controllers.{name}",
+                              f"unknown controller; allowed: {', '.join(CONTROLLERS)}")
+        if not isinstance(gains, dict):
+            raise ConfigError(f"controllers.{name}", f"must be a table of gains, got {gains!r}")
+        allowed = controller_fields(name)
+        for key, value in gains.items():
+            if key not in allowed:
+                raise ConfigError(f"controllers.{name}.{key}",
+                                  f"unknown gain; allowed: {', '.join(sorted(allowed))}")
+            _check_value(f"controllers.{name}.{key}", value, float, {})
+        out[name] = {key: float(value) for key, value in gains.items()}
+    return out
+
+
+def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario:
+    """Validate a scenario given as a dictionary in the file layout."""
+    allowed = {"name", "description", "controllers", *SECTIONS}
+    for key in data:
+        if key not in allowed:
+            raise ConfigError(key, f"unknown key; allowed: {', '.join(sorted(allowed))}")
+    kwargs: dict[str, Any] = {}
+    for key in ("name", "description"):
+        if key in data:
+            kwargs[key] = _check_value(key, data[key], str, {})
+    for section in SECTIONS:
+        kwargs[section] = _build_section(section, data.get(section, {}))
+    kwargs["controllers"] = _build_controllers(data.get("controllers",
+                                                        {n: {} for n in CONTROLLERS}))
+    scenario = Scenario(source=source, **kwargs)
+    scenario.validate()
+    return scenario
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """Load and validate a scenario: a packaged name (``"liu2019"``) or a TOML file path.
+
+    Examples
+    --------
+    >>> s = load_scenario("liu2019")
+    >>> s.sea.hs_m, s.sea.heading_deg, list(s.controllers)
+    (1.5, 135.0, ['smc_ndo', 'asmc', 'smc'])
+    """
+    key = str(name_or_path)
+    if key in PACKAGED:
+        text = resources.files("seapilot").joinpath("scenarios", PACKAGED[key]).read_text(
+            encoding="utf-8")
+        source = f"packaged:{key}"
+    else:
+        path = Path(key)
+        if not path.is_file():
+            raise ConfigError("scenario", f"no such file or packaged scenario: {key!r} "
+                                          f"(packaged: {', '.join(PACKAGED)})")
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ConfigError("scenario", f"cannot read {key!r}: {exc}") from None
+        source = str(path)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError("scenario", f"malformed TOML in {key!r}: {exc}") from None
+    return scenario_from_dict(data, source=source)
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int | float):
+        return repr(value)
+    text = str(value).replace("\\", "\\\\").replace('"', '\\"')
+    return f'"{text}"'
+
+
+def scenario_to_toml(scenario: Scenario) -> str:
+    """The scenario as TOML text that :func:`load_scenario` reads back to an equal scenario."""
+    data = scenario.to_dict()
+    lines = [f"name = {_toml_value(data['name'])}",
+             f"description = {_toml_value(data['description'])}"]
+    for section in SECTIONS:
+        lines += ["", f"[{section}]"]
+        lines += [f"{key} = {_toml_value(value)}" for key, value in data[section].items()]
+    for name, gains in data["controllers"].items():
+        lines += ["", f"[controllers.{name}]"]
+        lines += [f"{key} = {_toml_value(value)}" for key, value in gains.items()]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,164 @@
+"""Spectra, encounter frequency, RAO interpolation and the seeded wave realisation."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from seapilot.errors import ConfigError
+from seapilot.seeding import generator
+from seapilot.waves import (
+    RaoWaveMoment,
+    WaveShapedMoment,
+    WaveSpectrum,
+    encounter_frequency,
+    ittc_spectrum,
+    naval_vessel_yaw_rao,
+    synthesise,
+)
+
+U = 7.71667
+CHI = math.radians(135.0)
+
+
+def moment(spectrum, w, k=0):
+    return quad(lambda x: x**k * spectrum.density(x), 1e-3, 60.0, limit=400, points=[
+        0.5 * spectrum.peak_frequency_rad_s, spectrum.peak_frequency_rad_s,
+        2 * spectrum.peak_frequency_rad_s])[0]
+
+
+@pytest.mark.parametrize("kind", ["ittc_t1", "ittc_t0", "ittc_tz"])
+@pytest.mark.parametrize(("hs", "period"), [(1.5, 7.5), (4.0, 11.0), (0.5, 4.0)])
+def test_ittc_spectra_integrate_to_hs2_over_16(kind, hs, period):
+    s = WaveSpectrum(kind, hs, period)
+    assert moment(s, None) == pytest.approx(hs**2 / 16.0, rel=2e-3)
+
+
+@pytest.mark.parametrize("gamma", [1.0, 2.0, 3.3, 5.0])
+def test_jonswap_integrates_to_hs2_over_16(gamma):
+    # (1 - 0.287 ln gamma) is an approximate normalisation (Fossen 2011): within 1.5 %.
+    s = WaveSpectrum("jonswap", 2.0, 9.0, gamma)
+    assert moment(s, None) == pytest.approx(4.0 / 16.0, rel=0.015)
+
+
+def test_ittc_period_relations():
+    # The three ITTC forms describe one spectrum when T0 = 1.296 T1 and Tz = 0.710 T0.
+    t1 = 7.5
+    t0, tz = 1.296 * t1, 0.710 * 1.296 * t1
+    w = np.linspace(0.2, 4.0, 400)
+    s1 = ittc_spectrum(w, 1.5, t1, "T1")
+    np.testing.assert_allclose(ittc_spectrum(w, 1.5, t0, "T0"), s1, rtol=2e-3, atol=1e-6)
+    np.testing.assert_allclose(ittc_spectrum(w, 1.5, tz, "Tz"), s1, rtol=5e-3, atol=1e-5)
+    s = WaveSpectrum("ittc_t1", 1.5, t1)
+    m0, m1, m2 = (moment(s, None, k) for k in (0, 1, 2))
+    assert 2 * math.pi * m0 / m1 == pytest.approx(t1, rel=2e-3)  # centroid period T1
+    assert 2 * math.pi * math.sqrt(m0 / m2) == pytest.approx(tz, rel=1e-2)
+    assert 2 * math.pi / s.peak_frequency_rad_s == pytest.approx(t0)
+
+
+def test_bad_spectrum_parameters_name_the_field():
+    with pytest.raises(ConfigError, match="sea.hs_m"):
+        WaveSpectrum("ittc_t1", -1.0, 7.5)
+    with pytest.raises(ConfigError, match="sea.period_s"):
+        WaveSpectrum("ittc_t1", 1.0, 0.0)
+    with pytest.raises(ConfigError, match="sea.spectrum"):
+        WaveSpectrum("bretschneider", 1.0, 7.0)
+
+
+def test_encounter_frequency():
+    w = np.array([0.5, 1.0])
+    np.testing.assert_allclose(encounter_frequency(w, U, math.pi), w + w**2 * U / 9.81)
+    np.testing.assert_allclose(encounter_frequency(w, U, 0.0), w - w**2 * U / 9.81)
+    np.testing.assert_allclose(encounter_frequency(w, U, math.pi / 2), w)
+    np.testing.assert_allclose(encounter_frequency(w, 0.0, CHI), w)
+
+
+def test_rao_on_grid_points_and_symmetry():
+    rao = naval_vessel_yaw_rao()
+    i, j = 3, list(rao.headings_deg).index(135.0)
+    w = rao.omegas_rad_s[5:15]
+    f = rao(w, rao.speeds_m_s[i], math.radians(135.0))
+    np.testing.assert_allclose(f, rao.values[i, j, 5:15], rtol=1e-12)
+    # 1.1543 MN m at w = 1.14 for 135 deg, as tabulated (strip theory), order of magnitude
+    assert 1e6 < abs(rao(np.array([1.14032]), U, CHI)[0]) < 1e7
+    mirrored = rao(w, U, math.radians(360.0 - 135.0))
+    np.testing.assert_allclose(mirrored, -f, rtol=1e-12)
+    # linear interpolation in heading lies between the neighbours' amplitudes
+    mid = np.abs(rao(np.array([1.0]), U, math.radians(140.0)))[0]
+    lo, hi = sorted(np.abs(rao(np.array([1.0]), U, math.radians(h)))[0] for h in (135.0, 150.0))
+    assert lo - 1 <= mid <= hi + 1
+
+
+def test_rao_speed_beyond_table_is_an_error():
+    with pytest.raises(ConfigError, match="vessel.speed_kn"):
+        naval_vessel_yaw_rao()(np.array([1.0]), 12.0, CHI)
+
+
+def test_theoretical_rms_moment_close_to_paper():
+    m = RaoWaveMoment(WaveSpectrum(), CHI, U, naval_vessel_yaw_rao())
+    # DESIGN.md: ~0.74 MN m; the paper reports 0.713 MN m from one realisation.
+    assert m.theoretical_rms_Nm() == pytest.approx(0.742e6, rel=0.01)
+
+
+def test_realised_moment_variance_matches_spectral_integral():
+    m = RaoWaveMoment(WaveSpectrum(), CHI, U, naval_vessel_yaw_rao())
+    variances = [np.var(m.realise(0.05, 12001, generator(s)).moment_Nm) for s in range(60)]
+    # 60 seeds x 600 s: the mean variance is within a few percent of integral S |F|^2.
+    assert np.mean(variances) == pytest.approx(m.theoretical_rms_Nm() ** 2, rel=0.04)
+
+
+def test_wave_elevation_has_the_significant_height():
+    m = RaoWaveMoment(WaveSpectrum("ittc_t1", 2.0, 8.0), CHI, U, naval_vessel_yaw_rao())
+    hs = [4 * np.std(m.realise(0.05, 12001, generator(s)).elevation_m) for s in range(40)]
+    assert np.mean(hs) == pytest.approx(2.0, rel=0.03)
+
+
+def test_wave_shaped_moment_rms_and_shape():
+    m = WaveShapedMoment(WaveSpectrum(), CHI, U, rms_moment_Nm=713313.61)
+    series = [m.realise(0.05, 12001, generator(s)) for s in range(40)]
+    assert np.mean([np.std(s.moment_Nm) for s in series]) == pytest.approx(713313.61, rel=0.03)
+    # same components: the moment is the elevation's wave-frequency twin, so its mean
+    # frequency is the wave spectrum's 2 pi / T1, well below the encounter frequencies.
+    d = series[0].moment_Nm
+    f = np.fft.rfftfreq(d.size, 0.05) * 2 * np.pi
+    p = np.abs(np.fft.rfft(d)) ** 2
+    assert np.sum(f * p) / np.sum(p) == pytest.approx(2 * np.pi / 7.5, rel=0.08)
+
+
+def test_same_seed_same_bits_different_seed_different():
+    m = RaoWaveMoment(WaveSpectrum(), CHI, U, naval_vessel_yaw_rao())
+    a = m.realise(0.05, 2001, generator(7)).moment_Nm
+    b = m.realise(0.05, 2001, generator(7)).moment_Nm
+    c = m.realise(0.05, 2001, generator(8)).moment_Nm
+    assert np.array_equal(a, b)
+    assert not np.allclose(a, c)
+
+
+def _max_late_autocorrelation(x, step):
+    x = x - x.mean()
+    n = x.size
+    acf = np.correlate(x, x, "full")[n - 1:] / (np.arange(n, 0, -1) * x.var())
+    lags = np.arange(n) * step
+    return np.max(np.abs(acf[(lags > 60.0) & (lags < 600.0)]))
+
+
+def test_realisation_does_not_repeat_within_the_run():
+    m = RaoWaveMoment(WaveSpectrum(), CHI, U, naval_vessel_yaw_rao())
+    x = m.realise(0.5, 2401, generator(1)).elevation_m  # 1200 s
+    assert _max_late_autocorrelation(x, 0.5) < 0.5
+    # control: equally spaced frequencies (dw = 2 pi / 300 s) repeat after 300 s
+    w = 0.4 + np.arange(200) * 2 * np.pi / 300.0
+    c = np.sqrt(2 * WaveSpectrum().density(w) * 2 * np.pi / 300.0) * np.exp(
+        2j * np.pi * np.random.default_rng(0).random(200))
+    periodic = synthesise(w, c, 0.5, 2401)[0]
+    assert _max_late_autocorrelation(periodic, 0.5) > 0.95
+
+
+def test_fast_synthesis_equals_direct_sum():
+    rng = np.random.default_rng(0)
+    w = rng.uniform(0.2, 3.0, 57)
+    c = rng.normal(size=(2, 57)) + 1j * rng.normal(size=(2, 57))
+    t = 3.0 + np.arange(5003) * 0.07
+    direct = np.real(c @ np.exp(1j * np.outer(w, t)))
+    np.testing.assert_allclose(synthesise(w, c, 0.07, 5003, start_s=3.0), direct, atol=1e-10)
