@@ -161,6 +161,7 @@ def simulate_batch(
     elevations_m: np.ndarray | None = None,
     reference: Reference | None = None,
     seeds: tuple[int, ...] | None = None,
+    controller_sampling: str = "step",
 ) -> BatchResult:
     """Integrate a batch of closed-loop runs.
 
@@ -185,6 +186,9 @@ def simulate_batch(
         Desired heading; default course keeping at 0.
     seeds : tuple of int, optional
         Seeds of the runs, kept in the result.
+    controller_sampling : {"step", "stage"}
+        ``"step"`` (default): the command is computed once per step and held (a digital
+        autopilot); ``"stage"``: recomputed at every RK4 stage (a continuous controller).
 
     Returns
     -------
@@ -201,13 +205,19 @@ def simulate_batch(
     max_angle, max_rate = steering.max_angle_rad, steering.max_rate_rad_s
     dead_band, t_c = steering.dead_band_rad, steering.effective_time_constant(dt_s)
     hold_rate = steering.holds_rate_over_step
+    if controller_sampling not in ("step", "stage"):
+        raise ValueError(f"controller_sampling must be 'step' or 'stage', got {controller_sampling!r}")
+    per_stage = controller_sampling == "stage"
 
     x0 = plant.initial_state(n_runs)
     nx = x0.shape[0]
     y = np.vstack([x0, np.zeros((1, n_runs)), controller.initial_state(n_runs)])
 
-    def rhs(y, d, delta_c, rate, psi_d, r_d):
+    def rhs(y, d, delta_c, rate, psi_d, r_d, a_d):
         x, delta, c = y[:nx], y[nx], y[nx + 1:]
+        if per_stage:
+            delta_c = controller.command(plant.yaw_rate(x), plant.heading(x), delta, c,
+                                         psi_d, r_d, a_d)[0]
         ddelta = rate if hold_rate else rudder_rate(delta, delta_c, max_angle, max_rate,
                                                     dead_band, t_c)
         parts = [plant.derivative(x, delta, d), ddelta[None, :]]
@@ -242,10 +252,10 @@ def simulate_batch(
         rate = (rudder_rate(delta, delta_c, max_angle, max_rate, dead_band, t_c)
                 if hold_rate else None)
         d0, dm, d1 = moments[:, 2 * k], moments[:, 2 * k + 1], moments[:, 2 * k + 2]
-        k1 = rhs(y, d0, delta_c, rate, psi_d, r_d)
-        k2 = rhs(y + half * k1, dm, delta_c, rate, psi_d, r_d)
-        k3 = rhs(y + half * k2, dm, delta_c, rate, psi_d, r_d)
-        k4 = rhs(y + dt_s * k3, d1, delta_c, rate, psi_d, r_d)
+        k1 = rhs(y, d0, delta_c, rate, psi_d, r_d, a_d)
+        k2 = rhs(y + half * k1, dm, delta_c, rate, psi_d, r_d, a_d)
+        k3 = rhs(y + half * k2, dm, delta_c, rate, psi_d, r_d, a_d)
+        k4 = rhs(y + dt_s * k3, d1, delta_c, rate, psi_d, r_d, a_d)
         y = y + (dt_s / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         y[nx] = rudder_stop(y[nx], max_angle)
         if y.shape[0] > nx + 1:

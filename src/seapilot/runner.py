@@ -79,7 +79,8 @@ def simulate_scenario(
     out = {}
     for name in names:
         batch = simulate_batch(plant, steering, scenario.controller(name), moments, sim.dt_s,
-                               sim.n_steps, elevations_m=elevations, seeds=seeds)
+                               sim.n_steps, elevations_m=elevations, seeds=seeds,
+                               controller_sampling=sim.controller_sampling)
         batch.meta["scenario"] = scenario.name
         out[name] = batch
     return out

@@ -54,6 +54,9 @@ class SimulationConfig:
     seeds: int = field(default=40, metadata=_opt("Number of wave seeds", ge=1, le=100000))
     first_seed: int = field(default=0, metadata=_opt("First seed; runs use first_seed, "
                                                      "first_seed+1, ...", ge=0))
+    controller_sampling: str = field(default="step", metadata=_opt(
+        "step: command computed once per step and held (digital autopilot); stage: "
+        "recomputed at every RK4 stage", choices=("step", "stage")))
 
     @property
     def n_steps(self) -> int:
