@@ -173,8 +173,11 @@ def simulate_batch(
         Steering machine.
     controller : object
         A controller from :mod:`seapilot.controllers`.
-    moments_Nm : ndarray, shape (n_runs, 2 n_steps + 1)
-        Wave yaw moment sampled every ``dt/2``.
+    moments_Nm : ndarray, shape (n_runs, 2 n_steps + 1) or (n_runs, n_dof, 2 n_steps + 1)
+        Wave yaw moment sampled every ``dt/2``; or, for a plant excited in several degrees
+        of freedom (e.g. :class:`~seapilot.fourdof.FourDofModel`: sway, roll, yaw), the
+        stacked excitation, handed to the plant as ``d`` of shape ``(n_dof, n_runs)``.  The
+        recorded ``wave_moment_Nm`` is then row ``plant.yaw_excitation_index``.
     dt_s : float
         RK4 step.
     n_steps : int
@@ -192,8 +195,20 @@ def simulate_batch(
     """
     moments = np.atleast_2d(np.asarray(moments_Nm, dtype=float))
     n_runs = moments.shape[0]
-    if moments.shape[1] < 2 * n_steps + 1:
+    if moments.shape[-1] < 2 * n_steps + 1:
         raise ValueError("moments_Nm must hold 2 n_steps + 1 samples per run")
+    if moments.ndim == 3:
+        # Sample-major (n_samples, n_dof, n_runs) so each sample is the plant's (n_dof, n_runs).
+        yaw_row = getattr(plant, "yaw_excitation_index", -1)
+        yaw_moments = moments[:, yaw_row, :]
+        moments = np.ascontiguousarray(moments.transpose(2, 1, 0))
+    elif moments.ndim == 2:
+        yaw_moments = moments
+        moments = moments.T
+    else:
+        raise ValueError("moments_Nm must have shape (n_runs, n_samples) or "
+                         "(n_runs, n_dof, n_samples)")
+    extra_signals = tuple(getattr(plant, "extra_signals", ()))
     if reference is None:
         reference = Reference.constant(0.0, n_steps)
     if hasattr(controller, "check_step"):
@@ -217,6 +232,8 @@ def simulate_batch(
         return np.concatenate(parts)
 
     rec = {name: np.full((n_steps + 1, n_runs), np.nan) for name, _ in SIGNALS}
+    for name, _ in extra_signals:
+        rec[name] = np.full((n_steps + 1, n_runs), np.nan)
     half = 0.5 * dt_s
     for k in range(n_steps + 1):
         x = y[:nx]
@@ -228,7 +245,9 @@ def simulate_batch(
         rec["yaw_rate_rad_s"][k] = r
         rec["rudder_rad"][k] = delta
         rec["rudder_command_rad"][k] = delta_c
-        rec["wave_moment_Nm"][k] = moments[:, 2 * k]
+        rec["wave_moment_Nm"][k] = yaw_moments[:, 2 * k]
+        for name, row in extra_signals:
+            rec[name][k] = x[row]
         rec["heading_reference_rad"][k] = psi_d
         if elevations_m is not None:
             rec["wave_elevation_m"][k] = elevations_m[:, 2 * k]
@@ -241,7 +260,7 @@ def simulate_batch(
             break
         rate = (rudder_rate(delta, delta_c, max_angle, max_rate, dead_band, t_c)
                 if hold_rate else None)
-        d0, dm, d1 = moments[:, 2 * k], moments[:, 2 * k + 1], moments[:, 2 * k + 2]
+        d0, dm, d1 = moments[2 * k], moments[2 * k + 1], moments[2 * k + 2]
         k1 = rhs(y, d0, delta_c, rate, psi_d, r_d)
         k2 = rhs(y + half * k1, dm, delta_c, rate, psi_d, r_d)
         k3 = rhs(y + half * k2, dm, delta_c, rate, psi_d, r_d)
@@ -258,7 +277,7 @@ def simulate_batch(
                 "is not finite"
             )
 
-    signals = {name: rec[name].T.copy() for name, _ in SIGNALS}
+    signals = {name: rec[name].T.copy() for name, _ in (*SIGNALS, *extra_signals)}
     return BatchResult(
         time_s=np.arange(n_steps + 1) * dt_s,
         seeds=tuple(seeds) if seeds is not None else tuple(range(n_runs)),
