@@ -65,6 +65,7 @@ def simulate_open_loop(
     *,
     steering: SteeringMachine | None = None,
     dt_s: float = 0.1,
+    initial_state: np.ndarray | None = None,
 ) -> OpenLoopRun:
     """Integrate one run with an open-loop rudder command (fixed-step RK4, calm water).
 
@@ -83,6 +84,9 @@ def simulate_open_loop(
         rudder hard over, it does not hover in a dead band).
     dt_s : float
         RK4 step.
+    initial_state : ndarray, shape (n_states,), optional
+        Plant state at ``t = 0`` (e.g. an initial heel for a roll decay); default
+        ``model.initial_state``.
 
     Returns
     -------
@@ -94,6 +98,8 @@ def simulate_open_loop(
     tracked = isinstance(model, FourDofModel)
     n_steps = int(round(duration_s / dt_s))
     x0 = model.initial_state(1)
+    if initial_state is not None:
+        x0 = np.asarray(initial_state, dtype=float).reshape(x0.shape)
     nx = x0.shape[0]
     y = np.vstack([x0, np.zeros((3, 1))])  # plant, rudder, north, east
 
