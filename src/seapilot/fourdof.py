@@ -19,9 +19,10 @@ Readings and decisions (see also ``docs/fourdof.md``):
 * **N_bauv.**  The coefficient's name says ``b|u v|`` (as the ``Y_bauv`` and ``K_bauv`` terms
   of the same model), the published MSS code writes ``b|u b|``.  The name is used by default
   (``n_bauv_reading="b|uv|"``): the naming scheme of the model is systematic, the sway and
-  roll rows carry the same ``b|uv|`` term, and ``b|u b|`` would make a yaw moment that is even
-  in roll, i.e. the same for a heel to port and to starboard, which no symmetric hull can
-  produce.  ``n_bauv_reading="b|ub|"`` reproduces the published code.
+  roll rows carry the same ``b|uv|`` term with the same subscript, whereas ``b|u b|`` would be
+  a yaw moment quadratic in heel without any sway, a pattern no other term of the model has.
+  ``n_bauv_reading="b|ub|"`` reproduces the published code (the difference is small: 13 kN m
+  at 15 kn and 5 deg heel).
 * **Rudder inflow.**  The inflow speed of both rudders is the surge speed ``u`` (no wake, no
   propeller slipstream).  The effective angle of attack is by default the rudder angle
   itself, as in the 1-DOF model's ``N_delta delta``: the hull derivatives were identified on
