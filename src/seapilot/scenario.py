@@ -203,7 +203,8 @@ class Scenario:
     def controller(self, name: str):
         """Controller ``name`` with the scenario's gains, designed on the plant's coefficients."""
         if name not in CONTROLLERS:
-            raise ConfigError("controller", f"must be one of {', '.join(CONTROLLERS)}, got {name!r}")
+            raise ConfigError("controller",
+                              f"must be one of {', '.join(CONTROLLERS)}, got {name!r}")
         gains = self.controllers.get(name, {})
         ctl = CONTROLLERS[name](design=self.plant().coefficients, **gains)
         if hasattr(ctl, "check_step"):
