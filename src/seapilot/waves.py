@@ -256,12 +256,35 @@ def naval_vessel_yaw_rao() -> RaoTable:
 # Fast synthesis of sums of cosines
 # ---------------------------------------------------------------------------------------
 
+def _phasors(omega, step_s: float, count: int, start_s: float = 0.0):
+    """``exp(i w (start + j step))`` for ``j < count``, shape ``(count, n_components)``.
+
+    Built by doubling: rows ``[m, 2m)`` are rows ``[0, m)`` times ``exp(i w m step)``, so
+    ``log2(count)`` vectorised complex products replace ``count`` complex exponentials.
+    Each row passes through at most ``log2(count)`` roundings (relative error ~1e-15),
+    no worse than ``exp`` evaluated at a phase of thousands of radians.
+    """
+    table = np.empty((count, omega.size), dtype=complex)
+    table[0] = np.exp(1j * omega * start_s)
+    power = np.exp(1j * omega * step_s)  # exp(i w filled step)
+    filled = 1
+    while filled < count:
+        m = min(filled, count - filled)
+        np.multiply(table[:m], power, out=table[filled:filled + m])
+        filled += m
+        power = power * power
+    return table
+
+
 def synthesise(omega, coefficients, step_s: float, n_samples: int, start_s: float = 0.0):
     """Evaluate ``Re sum_n c_mn exp(i w_n t)`` on ``t = start + k step``, ``k < n_samples``.
 
     Uses ``exp(i w (K B + b) h) = exp(i w K B h) exp(i w b h)``: two small tables of
-    complex exponentials and one matrix product, instead of ``n_samples x n_components``
-    cosines.  Exact to rounding.
+    complex exponentials and, per signal, one real matrix product in which only the real
+    part ``Re a Re e - Im a Im e`` is formed (half the work of a complex product), instead
+    of ``n_samples x n_components`` cosines.  Each signal is computed on its own, so its
+    samples do not depend on which other signals are synthesised with it.  Exact to
+    rounding (relative error ~1e-14 of the amplitude).
 
     Parameters
     ----------
@@ -279,15 +302,71 @@ def synthesise(omega, coefficients, step_s: float, n_samples: int, start_s: floa
     Returns
     -------
     ndarray, shape (n_signals, n_samples)
+
+    Examples
+    --------
+    >>> x = synthesise(np.array([1.0]), np.array([[2.0 + 0j]]), 0.5 * np.pi, 3)
+    >>> np.round(x, 12) + 0.0
+    array([[ 2.,  0., -2.]])
     """
     omega = np.asarray(omega, dtype=float)
     c = np.atleast_2d(np.asarray(coefficients, dtype=complex))
+    n = omega.size
     block = max(8, int(math.sqrt(n_samples)))
     n_blocks = -(-n_samples // block)
-    inner = np.exp(1j * np.outer(np.arange(block) * step_s, omega))  # (B, n)
-    outer = np.exp(1j * np.outer(start_s + np.arange(n_blocks) * (block * step_s), omega))  # (K, n)
-    out = (c[:, None, :] * outer[None, :, :]) @ inner.T  # (m, K, B)
-    return out.real.reshape(c.shape[0], n_blocks * block)[:, :n_samples]
+    # Interleaved (re, im) views: [Re a, Im a] . [Re e, -Im e] = Re(a e), in one GEMM.
+    basis = np.conj(_phasors(omega, step_s, block)).view(np.float64).reshape(block, 2 * n)
+    outer = _phasors(omega, block * step_s, n_blocks, start_s)  # (K, n)
+    out = np.empty((c.shape[0], n_blocks * block))
+    for i in range(c.shape[0]):
+        a = (c[i] * outer).view(np.float64).reshape(n_blocks, 2 * n)
+        np.matmul(a, basis.T, out=out[i].reshape(n_blocks, block))
+    return out[:, :n_samples]
+
+
+def realise_batch(disturbance, step_s: float, n_samples: int, rngs, elevation: bool = True):
+    """Realise a disturbance for several runs at once.
+
+    Disturbances with a ``realise_many`` method (the irregular-wave ones) share the work
+    that does not depend on the seed; every run's samples are bit-identical to
+    ``disturbance.realise(step_s, n_samples, rng)``.
+
+    Parameters
+    ----------
+    disturbance : Disturbance
+        Any disturbance of this module.
+    step_s : float
+        Sample spacing.
+    n_samples : int
+        Samples per run.
+    rngs : sequence of numpy.random.Generator
+        One generator per run (:func:`seapilot.seeding.generator`).
+    elevation : bool
+        Also return the wave elevation (a campaign's metrics do not need it).
+
+    Returns
+    -------
+    moments_Nm : ndarray, shape (n_runs, n_samples)
+    elevations_m : ndarray, shape (n_runs, n_samples), or None
+        NaN where the disturbance has no elevation; None when ``elevation`` is False.
+
+    Examples
+    --------
+    >>> m, e = realise_batch(ConstantMoment(5.0), 0.05, 3, [None, None])
+    >>> m.tolist()
+    [[5.0, 5.0, 5.0], [5.0, 5.0, 5.0]]
+    """
+    if hasattr(disturbance, "realise_many"):
+        moments, elevations = disturbance.realise_many(step_s, n_samples, rngs, elevation)
+        return moments, elevations
+    moments = np.empty((len(rngs), n_samples))
+    elevations = np.full((len(rngs), n_samples), np.nan) if elevation else None
+    for i, rng in enumerate(rngs):
+        series = disturbance.realise(step_s, n_samples, rng)
+        moments[i] = series.moment_Nm
+        if elevation and series.elevation_m is not None:
+            elevations[i] = series.elevation_m
+    return moments, elevations
 
 
 # ---------------------------------------------------------------------------------------
@@ -370,9 +449,14 @@ class SinusoidalMoment:
         return DisturbanceSeries(moment)
 
 
-def _wave_components(spectrum: WaveSpectrum, n_components: int, rng: np.random.Generator):
-    """Random-frequency-in-bin components: frequencies, amplitudes ``sqrt(2 S dw)``, phases."""
-    lo, hi = spectrum.frequency_range()
+def _wave_components(spectrum: WaveSpectrum, n_components: int, rng: np.random.Generator,
+                     frequency_range: tuple[float, float] | None = None):
+    """Random-frequency-in-bin components: frequencies, amplitudes ``sqrt(2 S dw)``, phases.
+
+    ``frequency_range`` (``spectrum.frequency_range()``, the default) may be handed in by
+    callers realising many seeds of one sea state, to compute it once.
+    """
+    lo, hi = spectrum.frequency_range() if frequency_range is None else frequency_range
     edges = np.linspace(lo, hi, n_components + 1)
     width = edges[1] - edges[0]
     omega = edges[:-1] + width * rng.random(n_components)
@@ -418,12 +502,31 @@ class RaoWaveMoment:
         return float(np.sqrt(np.trapezoid(self.spectrum.density(w) * f**2, w)))
 
     def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
-        omega, amp, eps = _wave_components(self.spectrum, self.n_components, rng)
-        w_e = encounter_frequency(omega, self.speed_m_s, self.heading_rad)
-        f = self.rao(omega, self.speed_m_s, self.heading_rad)
-        coeff = np.vstack([amp * f * np.exp(1j * eps), amp * np.exp(1j * eps)])
-        moment, elevation = synthesise(w_e, coeff, step_s, n_samples)
-        return DisturbanceSeries(moment, elevation)
+        moments, elevations = self.realise_many(step_s, n_samples, [rng])
+        return DisturbanceSeries(moments[0], elevations[0])
+
+    def realise_many(self, step_s: float, n_samples: int, rngs, elevation: bool = True):
+        """Moment and elevation of several runs, shape ``(n_runs, n_samples)`` each.
+
+        The frequency range and the RAO interpolation are done once for all runs; run
+        ``i`` equals ``realise(step_s, n_samples, rngs[i])`` bit for bit.  With
+        ``elevation=False`` the elevation is not synthesised (None is returned).
+        """
+        band = self.spectrum.frequency_range()
+        parts = [_wave_components(self.spectrum, self.n_components, rng, band) for rng in rngs]
+        omegas = np.concatenate([p[0] for p in parts])
+        raos = self.rao(omegas, self.speed_m_s, self.heading_rad).reshape(len(parts), -1)
+        moments = np.empty((len(parts), n_samples))
+        elevations = np.empty((len(parts), n_samples)) if elevation else None
+        for i, (omega, amp, eps) in enumerate(parts):
+            w_e = encounter_frequency(omega, self.speed_m_s, self.heading_rad)
+            wave = amp * np.exp(1j * eps)
+            rows = np.vstack([raos[i] * wave, wave]) if elevation else (raos[i] * wave)[None]
+            out = synthesise(w_e, rows, step_s, n_samples)
+            moments[i] = out[0]
+            if elevation:
+                elevations[i] = out[1]
+        return moments, elevations
 
 
 @dataclass(frozen=True)

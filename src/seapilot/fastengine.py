@@ -1,0 +1,442 @@
+"""Compiled batch engine for campaigns: thousands of runs, metrics without time series.
+
+The same closed loop as :func:`seapilot.engine.simulate_batch` (zero-order-hold command at
+the start of each step, classical RK4 over plant, rudder and controller state with the
+wave moment at ``t``, ``t + dt/2``, ``t + dt``, then the rudder stop and the controller's
+projection), compiled with numba for the 1-DOF yaw plant and the sliding-mode family
+(SMC, ASMC, SMC+NDO).  The equations are not rewritten: the kernels of
+:mod:`seapilot.vessel`, :mod:`seapilot.steering` and :mod:`seapilot.controllers` are
+compiled as they are and called here.
+
+Every run has its own parameters (plant coefficients, gains, steering machine) and its own
+row of the wave-moment table, so a campaign of different speeds, sea states, controllers
+and gains is one call.  Runs are integrated a few at a time, interleaved step by step,
+so that the processor overlaps their independent chains of arithmetic.
+
+The Table 2 metrics are accumulated inside the loop (sums of squares), so memory stays
+at the wave table however many runs there are; the recorded signals are optional.
+Anything the compiled kernel does not cover (another plant or controller) goes through
+:func:`seapilot.engine.simulate_batch` unchanged.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numba
+import numpy as np
+
+from . import controllers as ctl
+from . import engine
+from . import steering as st
+from . import vessel as ve
+from .errors import SimulationError
+from .metrics import TABLE2_ROWS, table2_metrics
+
+# One implementation of each equation: the library's own kernels, compiled.
+_jit = numba.njit(cache=True)
+yaw_acceleration = _jit(ve.yaw_acceleration)
+rudder_rate = _jit(st.rudder_rate)
+rudder_stop = _jit(st.rudder_stop)
+heading_error = _jit(ctl.heading_error)
+sliding_variable = _jit(ctl.sliding_variable)
+sliding_mode_command = _jit(ctl.sliding_mode_command)
+adaptive_gain_rate = _jit(ctl.adaptive_gain_rate)
+ndo_state_rate = _jit(ctl.ndo_state_rate)
+ndo_estimate = _jit(ctl.ndo_estimate)
+
+KINDS = {ctl.SMC: 0, ctl.ASMC: 1, ctl.SMCNDO: 2}
+"""Controller classes the kernel integrates, and their codes."""
+
+# Columns of the per-run parameter table.
+(PA1, PA2, PA3, PA4, DA1, DA2, DA3, DA4, K, PHI, H1, H2, GAIN, ALPHA, ETA_MIN, ETA_MAX,
+ NDO_GAIN, C0, MAX_ANGLE, MAX_RATE, DEAD_BAND, T_C, HOLD_RATE) = range(23)
+N_PARAMS = 23
+
+RECORDED = ("yaw_rad", "yaw_rate_rad_s", "rudder_rad", "rudder_command_rad", "wave_moment_Nm",
+            "sliding_variable", "adaptive_gain", "disturbance_estimate_Nm")
+"""Signals the kernel can record, in the order of its recording array."""
+
+METRIC_KEYS = tuple(key for key, _, _ in TABLE2_ROWS)
+LANES = 8
+"""Runs integrated together, step by step (instruction-level parallelism)."""
+
+
+@_jit
+def _command(kind, r, psi, c, psi_d, r_d, a_d, p):
+    s = sliding_variable(r - r_d, heading_error(psi, psi_d), p[H1], p[H2])
+    d_hat = math.nan
+    d_bar = 0.0
+    gain = p[GAIN]
+    if kind == 1:
+        gain = c
+    elif kind == 2:
+        d_hat = ndo_estimate(c, r, p[NDO_GAIN], p[DA4])
+        d_bar = p[DA4] * d_hat
+    dc = sliding_mode_command(r, r_d, a_d, s, d_bar, gain, p[K], p[PHI], p[H1], p[H2],
+                              p[DA2], p[DA3])
+    return dc, s, d_hat
+
+
+@_jit
+def _rhs(kind, r, psi, delta, c, d, delta_c, rate, psi_d, r_d, a_d, per_stage, p):
+    if per_stage:
+        delta_c = _command(kind, r, psi, c, psi_d, r_d, a_d, p)[0]
+    if p[HOLD_RATE] > 0.0:
+        ddelta = rate
+    else:
+        ddelta = rudder_rate(delta, delta_c, p[MAX_ANGLE], p[MAX_RATE], p[DEAD_BAND], p[T_C])
+    dr = yaw_acceleration(r, delta, d, p[PA1], p[PA2], p[PA3], p[PA4])
+    dc = 0.0
+    if kind == 1:
+        s = sliding_variable(r - r_d, heading_error(psi, psi_d), p[H1], p[H2])
+        dc = adaptive_gain_rate(s, c, p[ALPHA], p[ETA_MAX])
+    elif kind == 2:
+        dc = ndo_state_rate(c, r, delta, p[NDO_GAIN], p[DA1], p[DA2], p[DA3], p[DA4])
+    return dr, r, ddelta, dc
+
+
+@_jit
+def _run_block(first, last, kinds, params, rows, moments, psi_ref, r_ref, a_ref, dt, n_steps,
+               per_stage, record, rec, acc, status):
+    """Runs ``first..last-1``, interleaved step by step; results into acc, status, rec."""
+    n = last - first
+    r = np.zeros(n)
+    psi = np.zeros(n)
+    delta = np.zeros(n)
+    c = np.empty(n)
+    alive = np.ones(n, dtype=np.bool_)
+    for j in range(n):
+        c[j] = params[first + j, C0]
+    half = 0.5 * dt
+    sixth = dt / 6.0
+    for k in range(n_steps + 1):
+        psi_d = psi_ref[k]
+        r_d = r_ref[k]
+        a_d = a_ref[k]
+        for j in range(n):
+            if not alive[j]:
+                continue
+            i = first + j
+            p = params[i]
+            kind = kinds[i]
+            row = rows[i]
+            rj, pj, dj, cj = r[j], psi[j], delta[j], c[j]
+            delta_c, s, d_hat = _command(kind, rj, pj, cj, psi_d, r_d, a_d, p)
+            d0 = moments[row, 2 * k]
+            e = heading_error(pj, psi_d)
+            acc[i, 0] += e * e
+            acc[i, 1] += rj * rj
+            acc[i, 2] += dj * dj
+            acc[i, 4] += d0 * d0
+            if kind == 2:
+                acc[i, 5] += d_hat * d_hat
+            if record:
+                rec[0, i, k] = pj
+                rec[1, i, k] = rj
+                rec[2, i, k] = dj
+                rec[3, i, k] = delta_c
+                rec[4, i, k] = d0
+                rec[5, i, k] = s
+                if kind == 1:
+                    rec[6, i, k] = cj
+                elif kind == 2:
+                    rec[7, i, k] = d_hat
+            if k == n_steps:
+                continue
+            rate = 0.0
+            if p[HOLD_RATE] > 0.0:
+                rate = rudder_rate(dj, delta_c, p[MAX_ANGLE], p[MAX_RATE], p[DEAD_BAND], p[T_C])
+            dm = moments[row, 2 * k + 1]
+            d1 = moments[row, 2 * k + 2]
+            k1r, k1p, k1d, k1c = _rhs(kind, rj, pj, dj, cj, d0, delta_c, rate, psi_d, r_d,
+                                      a_d, per_stage, p)
+            k2r, k2p, k2d, k2c = _rhs(kind, rj + half * k1r, pj + half * k1p, dj + half * k1d,
+                                      cj + half * k1c, dm, delta_c, rate, psi_d, r_d, a_d,
+                                      per_stage, p)
+            k3r, k3p, k3d, k3c = _rhs(kind, rj + half * k2r, pj + half * k2p, dj + half * k2d,
+                                      cj + half * k2c, dm, delta_c, rate, psi_d, r_d, a_d,
+                                      per_stage, p)
+            k4r, k4p, k4d, k4c = _rhs(kind, rj + dt * k3r, pj + dt * k3p, dj + dt * k3d,
+                                      cj + dt * k3c, d1, delta_c, rate, psi_d, r_d, a_d,
+                                      per_stage, p)
+            rn = rj + sixth * (k1r + 2.0 * k2r + 2.0 * k3r + k4r)
+            pn = pj + sixth * (k1p + 2.0 * k2p + 2.0 * k3p + k4p)
+            dn = rudder_stop(dj + sixth * (k1d + 2.0 * k2d + 2.0 * k3d + k4d), p[MAX_ANGLE])
+            cn = cj + sixth * (k1c + 2.0 * k2c + 2.0 * k3c + k4c)
+            if kind == 1:
+                cn = min(max(cn, p[ETA_MIN]), p[ETA_MAX])
+            rate_real = (dn - dj) / dt
+            acc[i, 3] += rate_real * rate_real
+            if not (math.isfinite(rn) and math.isfinite(pn) and math.isfinite(dn)
+                    and math.isfinite(cn)):
+                status[i] = k + 1
+                alive[j] = False
+            r[j], psi[j], delta[j], c[j] = rn, pn, dn, cn
+
+
+@_jit
+def _run_all(kinds, params, rows, moments, psi_ref, r_ref, a_ref, dt, n_steps, per_stage,
+             record, rec, acc, status, lanes):
+    n_runs = kinds.shape[0]
+    for first in range(0, n_runs, lanes):
+        _run_block(first, min(first + lanes, n_runs), kinds, params, rows, moments, psi_ref,
+                   r_ref, a_ref, dt, n_steps, per_stage, record, rec, acc, status)
+
+
+def supports(plant, controller) -> bool:
+    """True if the compiled kernel integrates this plant and controller exactly.
+
+    Examples
+    --------
+    >>> from seapilot.scenario import load_scenario
+    >>> s = load_scenario("liu2019")
+    >>> supports(s.plant(), s.controller("smc_ndo"))
+    True
+    """
+    return type(plant) is ve.YawModel and type(controller) in KINDS
+
+
+def _per_run(value, n_runs: int, name: str) -> list:
+    if isinstance(value, Sequence) and not isinstance(value, str):
+        if len(value) != n_runs:
+            raise ValueError(f"{name}: need one per run ({n_runs}), got {len(value)}")
+        return list(value)
+    return [value] * n_runs
+
+
+def _parameter_row(plant, steering: st.SteeringMachine, controller, dt_s: float) -> np.ndarray:
+    p = np.zeros(N_PARAMS)
+    a = plant.coefficients
+    d = controller.design
+    p[[PA1, PA2, PA3, PA4]] = a.a1, a.a2, a.a3, a.a4
+    p[[DA1, DA2, DA3, DA4]] = d.a1, d.a2, d.a3, d.a4
+    p[[K, PHI, H1, H2]] = controller.k, controller.phi, controller.h1, controller.h2
+    if isinstance(controller, ctl.SMC):
+        p[GAIN] = controller.eta
+    elif isinstance(controller, ctl.ASMC):
+        p[[ALPHA, ETA_MIN, ETA_MAX]] = controller.alpha, controller.eta_min, controller.eta_max
+    else:
+        p[GAIN], p[NDO_GAIN] = controller.eta0, controller.ndo_gain
+    p[C0] = controller.initial_state(1)[0, 0] if controller.state_names else 0.0
+    p[[MAX_ANGLE, MAX_RATE, DEAD_BAND]] = (steering.max_angle_rad, steering.max_rate_rad_s,
+                                           steering.dead_band_rad)
+    p[T_C] = steering.effective_time_constant(dt_s)
+    p[HOLD_RATE] = 1.0 if steering.holds_rate_over_step else 0.0
+    return p
+
+
+def _integrate(plants, steerings, controllers, moments, rows, dt_s, n_steps, reference,
+               controller_sampling, record, lanes):
+    n_runs = len(rows)
+    if reference is None:
+        reference = engine.Reference.constant(0.0, n_steps)
+    if controller_sampling not in ("step", "stage"):
+        raise ValueError("controller_sampling must be 'step' or 'stage', "
+                         f"got {controller_sampling!r}")
+    params = np.empty((n_runs, N_PARAMS))
+    kinds = np.empty(n_runs, dtype=np.int64)
+    cache: dict[tuple[int, int, int], np.ndarray] = {}
+    for i, (plant, steer, con) in enumerate(zip(plants, steerings, controllers, strict=True)):
+        key = (id(plant), id(steer), id(con))
+        if key not in cache:
+            if hasattr(con, "check_step"):
+                con.check_step(dt_s)
+            cache[key] = _parameter_row(plant, steer, con, dt_s)
+        params[i] = cache[key]
+        kinds[i] = KINDS[type(con)]
+    acc = np.zeros((n_runs, len(METRIC_KEYS)))
+    status = np.zeros(n_runs, dtype=np.int64)
+    rec = (np.full((len(RECORDED), n_runs, n_steps + 1), np.nan) if record
+           else np.empty((len(RECORDED), 0, 0)))
+    ref = [np.ascontiguousarray(x, dtype=float) for x in
+           (reference.heading_rad, reference.rate_rad_s, reference.acceleration_rad_s2)]
+    _run_all(kinds, params, np.asarray(rows, dtype=np.int64), moments, *ref, float(dt_s),
+             int(n_steps), controller_sampling == "stage", record, rec, acc, status, lanes)
+    return kinds, acc, status, rec
+
+
+def _metrics_from_sums(kinds, acc, n_steps: int, dt_s: float) -> dict[str, np.ndarray]:
+    n = n_steps + 1
+    out = {
+        "yaw_deg": np.degrees(np.sqrt(acc[:, 0] / n)),
+        "yaw_rate_deg_s": np.degrees(np.sqrt(acc[:, 1] / n)),
+        "rudder_deg": np.degrees(np.sqrt(acc[:, 2] / n)),
+        "rudder_rate_deg_s": np.degrees(np.sqrt(acc[:, 3] / max(n_steps, 1))),
+        "wave_moment_Nm": np.sqrt(acc[:, 4] / n),
+        "ndo_estimate_Nm": np.where(kinds == 2, np.sqrt(acc[:, 5] / n), np.nan),
+    }
+    return out
+
+
+def _raise_diverged(status, dt_s: float) -> None:
+    bad = np.flatnonzero(status)
+    if bad.size:
+        i = bad[np.argmin(status[bad])]
+        raise SimulationError(f"simulation diverged at t = {status[i] * dt_s:.2f} s "
+                              f"(run {i}): a state is not finite")
+
+
+def simulate_metrics(
+    plant,
+    steering: st.SteeringMachine | Sequence[st.SteeringMachine],
+    controller,
+    moments_Nm: np.ndarray,
+    dt_s: float,
+    n_steps: int,
+    *,
+    wave_rows: np.ndarray | None = None,
+    reference: engine.Reference | None = None,
+    controller_sampling: str = "step",
+    on_divergence: str = "raise",
+    lanes: int = LANES,
+) -> dict[str, np.ndarray]:
+    """Table 2 metrics of many closed-loop runs, without storing their time series.
+
+    Parameters
+    ----------
+    plant, steering, controller : object or sequence of objects
+        One for all runs, or one per run (runs may differ in speed, gains, controller).
+    moments_Nm : ndarray, shape (n_rows, 2 n_steps + 1)
+        Wave yaw moments sampled every ``dt/2``; run ``i`` uses row ``wave_rows[i]``.
+    dt_s : float
+        RK4 step.
+    n_steps : int
+        Number of steps.
+    wave_rows : ndarray of int, optional
+        Row of ``moments_Nm`` of each run (default: run ``i`` uses row ``i``).  Runs of
+        different controllers in the same sea share a row (common random numbers).
+    reference : Reference, optional
+        Desired heading, shared by all runs (default course keeping at 0).
+    controller_sampling : {"step", "stage"}
+        As :func:`seapilot.engine.simulate_batch`.
+    on_divergence : {"raise", "nan"}
+        A run whose state stops being finite raises :class:`SimulationError`, or gets NaN
+        metrics.
+    lanes : int
+        Runs interleaved in the compiled loop (a speed knob only; results do not change).
+
+    Returns
+    -------
+    dict of str to ndarray, shape (n_runs,)
+        The keys of :data:`seapilot.metrics.TABLE2_ROWS`, equal to
+        ``metrics.table2_metrics(engine.simulate_batch(...))`` to rounding.
+
+    Examples
+    --------
+    >>> from seapilot.scenario import load_scenario
+    >>> from seapilot.runner import realise_disturbance
+    >>> s = load_scenario("liu2019").with_overrides(simulation={"duration_s": 20, "seeds": 3})
+    >>> moments, _ = realise_disturbance(s, s.simulation.seed_list)
+    >>> m = simulate_metrics(s.plant(), s.steering_machine(), s.controller("smc_ndo"),
+    ...                      moments, s.simulation.dt_s, s.simulation.n_steps)
+    >>> m["yaw_deg"].shape
+    (3,)
+    """
+    moments = np.ascontiguousarray(np.atleast_2d(moments_Nm), dtype=float)
+    if moments.ndim != 2 or moments.shape[1] < 2 * n_steps + 1:
+        raise ValueError("moments_Nm must have shape (n_rows, >= 2 n_steps + 1)")
+    rows = (np.arange(moments.shape[0]) if wave_rows is None
+            else np.asarray(wave_rows, dtype=np.int64))
+    if rows.size and (rows.min() < 0 or rows.max() >= moments.shape[0]):
+        raise ValueError("wave_rows must index rows of moments_Nm")
+    if on_divergence not in ("raise", "nan"):
+        raise ValueError(f"on_divergence must be 'raise' or 'nan', got {on_divergence!r}")
+    n_runs = rows.size
+    plants = _per_run(plant, n_runs, "plant")
+    steerings = _per_run(steering, n_runs, "steering")
+    controllers = _per_run(controller, n_runs, "controller")
+    fast = np.array([supports(p, c) for p, c in zip(plants, controllers, strict=True)], bool)
+    out = {key: np.full(n_runs, np.nan) for key in METRIC_KEYS}
+    idx = np.flatnonzero(fast)
+    if idx.size:
+        kinds, acc, status, _ = _integrate([plants[i] for i in idx], [steerings[i] for i in idx],
+                                           [controllers[i] for i in idx], moments, rows[idx],
+                                           dt_s, n_steps, reference, controller_sampling, False,
+                                           lanes)
+        if on_divergence == "raise":
+            _raise_diverged(status, dt_s)
+        values = _metrics_from_sums(kinds, acc, n_steps, dt_s)
+        for key in METRIC_KEYS:
+            values[key][status > 0] = np.nan
+            out[key][idx] = values[key]
+    # Anything else: the reference engine, one batch per distinct set of components.
+    groups: dict[tuple[int, int, int], list[int]] = {}
+    for i in np.flatnonzero(~fast):
+        groups.setdefault((id(plants[i]), id(steerings[i]), id(controllers[i])), []).append(i)
+    for members in groups.values():
+        i0 = members[0]
+        try:
+            batch = engine.simulate_batch(plants[i0], steerings[i0], controllers[i0],
+                                          moments[rows[members]], dt_s, n_steps,
+                                          reference=reference,
+                                          controller_sampling=controller_sampling)
+        except SimulationError:
+            if on_divergence == "raise":
+                raise
+            continue
+        for key, value in table2_metrics(batch).items():
+            if key in out:
+                out[key][members] = value
+    return out
+
+
+def simulate_batch(
+    plant,
+    steering: st.SteeringMachine,
+    controller,
+    moments_Nm: np.ndarray,
+    dt_s: float,
+    n_steps: int,
+    *,
+    elevations_m: np.ndarray | None = None,
+    reference: engine.Reference | None = None,
+    seeds: tuple[int, ...] | None = None,
+    controller_sampling: str = "step",
+) -> engine.BatchResult:
+    """Compiled drop-in for :func:`seapilot.engine.simulate_batch` (time series recorded).
+
+    Same arguments and result; the signals agree with the reference engine to rounding.
+    Plants and controllers the kernel does not cover are passed to the reference engine.
+
+    Examples
+    --------
+    >>> from seapilot.scenario import load_scenario
+    >>> from seapilot.runner import realise_disturbance
+    >>> s = load_scenario("liu2019").with_overrides(simulation={"duration_s": 10, "seeds": 2})
+    >>> moments, _ = realise_disturbance(s, (0, 1))
+    >>> b = simulate_batch(s.plant(), s.steering_machine(), s.controller("asmc"), moments,
+    ...                    0.1, 100)
+    >>> b.yaw_rad.shape
+    (2, 101)
+    """
+    moments = np.atleast_2d(np.asarray(moments_Nm, dtype=float))
+    if not supports(plant, controller) or moments.ndim != 2:
+        return engine.simulate_batch(plant, steering, controller, moments_Nm, dt_s, n_steps,
+                                     elevations_m=elevations_m, reference=reference,
+                                     seeds=seeds, controller_sampling=controller_sampling)
+    if moments.shape[1] < 2 * n_steps + 1:
+        raise ValueError("moments_Nm must hold 2 n_steps + 1 samples per run")
+    moments = np.ascontiguousarray(moments)
+    n_runs = moments.shape[0]
+    if reference is None:
+        reference = engine.Reference.constant(0.0, n_steps)
+    _, _, status, rec = _integrate([plant] * n_runs, [steering] * n_runs,
+                                   [controller] * n_runs, moments, np.arange(n_runs), dt_s,
+                                   n_steps, reference, controller_sampling, True, LANES)
+    _raise_diverged(status, dt_s)
+    signals = {name: np.full((n_runs, n_steps + 1), np.nan) for name, _ in engine.SIGNALS}
+    for j, name in enumerate(RECORDED):
+        signals[name] = rec[j]
+    signals["heading_reference_rad"] = np.tile(np.asarray(reference.heading_rad, float),
+                                               (n_runs, 1))
+    if elevations_m is not None:
+        signals["wave_elevation_m"] = np.array(np.atleast_2d(elevations_m)[:, 0:2 * n_steps + 1:2])
+    return engine.BatchResult(
+        time_s=np.arange(n_steps + 1) * dt_s,
+        seeds=tuple(seeds) if seeds is not None else tuple(range(n_runs)),
+        controller=controller.name,
+        signals=signals,
+        dt_s=dt_s,
+    )
