@@ -73,6 +73,15 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-figures", action="store_true")
 
     sub.add_parser("scenarios", help="list the packaged scenarios")
+
+    swp = sub.add_parser("sweep", help="run a campaign: a grid of sea states, headings, speeds, "
+                                       "controllers, gains and seeds (resumable)")
+    swp.add_argument("sweep", help="sweep TOML file or packaged name (headings)")
+    swp.add_argument("--out", default=None, help="output folder (default results/NAME)")
+    where = swp.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=_positive_int("--workers"), default=None,
+                       help="run on a local Dask cluster of N worker processes")
+    where.add_argument("--scheduler", default=None, help="run on the Dask scheduler at ADDRESS")
     return parser
 
 
@@ -115,12 +124,18 @@ def _cmd_scenarios(args) -> int:
     return 0
 
 
+def _cmd_sweep(args) -> int:
+    from .sweep_cli import run_sweep_command
+
+    return run_sweep_command(args)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``seapilot`` command; returns the exit status."""
     try:
         args = build_parser().parse_args(argv)
         handler = {"reproduce": _cmd_reproduce, "run": _cmd_run,
-                   "scenarios": _cmd_scenarios}[args.command]
+                   "scenarios": _cmd_scenarios, "sweep": _cmd_sweep}[args.command]
         return handler(args)
     except ConfigError as exc:
         print(f"seapilot: error: {exc}", file=sys.stderr)

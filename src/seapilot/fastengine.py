@@ -36,15 +36,17 @@ from .metrics import TABLE2_ROWS, table2_metrics
 
 # One implementation of each equation: the library's own kernels, compiled.
 _jit = numba.njit(cache=True)
-yaw_acceleration = _jit(ve.yaw_acceleration)
-rudder_rate = _jit(st.rudder_rate)
-rudder_stop = _jit(st.rudder_stop)
-heading_error = _jit(ctl.heading_error)
-sliding_variable = _jit(ctl.sliding_variable)
-sliding_mode_command = _jit(ctl.sliding_mode_command)
-adaptive_gain_rate = _jit(ctl.adaptive_gain_rate)
-ndo_state_rate = _jit(ctl.ndo_state_rate)
-ndo_estimate = _jit(ctl.ndo_estimate)
+# Inlined into the loop at numba-IR level: a call per stage would cost more than its body.
+_inline = numba.njit(cache=True, inline="always")
+yaw_acceleration = _inline(ve.yaw_acceleration)
+rudder_rate = _inline(st.rudder_rate)
+rudder_stop = _inline(st.rudder_stop)
+heading_error = _inline(ctl.heading_error)
+sliding_variable = _inline(ctl.sliding_variable)
+sliding_mode_command = _inline(ctl.sliding_mode_command)
+adaptive_gain_rate = _inline(ctl.adaptive_gain_rate)
+ndo_state_rate = _inline(ctl.ndo_state_rate)
+ndo_estimate = _inline(ctl.ndo_estimate)
 
 KINDS = {ctl.SMC: 0, ctl.ASMC: 1, ctl.SMCNDO: 2}
 """Controller classes the kernel integrates, and their codes."""
@@ -63,37 +65,37 @@ LANES = 8
 """Runs integrated together, step by step (instruction-level parallelism)."""
 
 
-@_jit
-def _command(kind, r, psi, c, psi_d, r_d, a_d, p):
-    s = sliding_variable(r - r_d, heading_error(psi, psi_d), p[H1], p[H2])
+@_inline
+def _command(kind, r, psi, c, psi_d, r_d, a_d, params, i):
+    s = sliding_variable(r - r_d, heading_error(psi, psi_d), params[i, H1], params[i, H2])
     d_hat = math.nan
     d_bar = 0.0
-    gain = p[GAIN]
+    gain = params[i, GAIN]
     if kind == 1:
         gain = c
     elif kind == 2:
-        d_hat = ndo_estimate(c, r, p[NDO_GAIN], p[DA4])
-        d_bar = p[DA4] * d_hat
-    dc = sliding_mode_command(r, r_d, a_d, s, d_bar, gain, p[K], p[PHI], p[H1], p[H2],
-                              p[DA2], p[DA3])
+        d_hat = ndo_estimate(c, r, params[i, NDO_GAIN], params[i, DA4])
+        d_bar = params[i, DA4] * d_hat
+    dc = sliding_mode_command(r, r_d, a_d, s, d_bar, gain, params[i, K], params[i, PHI], params[i, H1], params[i, H2],
+                              params[i, DA2], params[i, DA3])
     return dc, s, d_hat
 
 
-@_jit
-def _rhs(kind, r, psi, delta, c, d, delta_c, rate, psi_d, r_d, a_d, per_stage, p):
+@_inline
+def _rhs(kind, r, psi, delta, c, d, delta_c, rate, psi_d, r_d, a_d, per_stage, params, i):
     if per_stage:
-        delta_c = _command(kind, r, psi, c, psi_d, r_d, a_d, p)[0]
-    if p[HOLD_RATE] > 0.0:
+        delta_c = _command(kind, r, psi, c, psi_d, r_d, a_d, params, i)[0]
+    if params[i, HOLD_RATE] > 0.0:
         ddelta = rate
     else:
-        ddelta = rudder_rate(delta, delta_c, p[MAX_ANGLE], p[MAX_RATE], p[DEAD_BAND], p[T_C])
-    dr = yaw_acceleration(r, delta, d, p[PA1], p[PA2], p[PA3], p[PA4])
+        ddelta = rudder_rate(delta, delta_c, params[i, MAX_ANGLE], params[i, MAX_RATE], params[i, DEAD_BAND], params[i, T_C])
+    dr = yaw_acceleration(r, delta, d, params[i, PA1], params[i, PA2], params[i, PA3], params[i, PA4])
     dc = 0.0
     if kind == 1:
-        s = sliding_variable(r - r_d, heading_error(psi, psi_d), p[H1], p[H2])
-        dc = adaptive_gain_rate(s, c, p[ALPHA], p[ETA_MAX])
+        s = sliding_variable(r - r_d, heading_error(psi, psi_d), params[i, H1], params[i, H2])
+        dc = adaptive_gain_rate(s, c, params[i, ALPHA], params[i, ETA_MAX])
     elif kind == 2:
-        dc = ndo_state_rate(c, r, delta, p[NDO_GAIN], p[DA1], p[DA2], p[DA3], p[DA4])
+        dc = ndo_state_rate(c, r, delta, params[i, NDO_GAIN], params[i, DA1], params[i, DA2], params[i, DA3], params[i, DA4])
     return dr, r, ddelta, dc
 
 
@@ -119,11 +121,10 @@ def _run_block(first, last, kinds, params, rows, moments, psi_ref, r_ref, a_ref,
             if not alive[j]:
                 continue
             i = first + j
-            p = params[i]
             kind = kinds[i]
             row = rows[i]
             rj, pj, dj, cj = r[j], psi[j], delta[j], c[j]
-            delta_c, s, d_hat = _command(kind, rj, pj, cj, psi_d, r_d, a_d, p)
+            delta_c, s, d_hat = _command(kind, rj, pj, cj, psi_d, r_d, a_d, params, i)
             d0 = moments[row, 2 * k]
             e = heading_error(pj, psi_d)
             acc[i, 0] += e * e
@@ -146,27 +147,27 @@ def _run_block(first, last, kinds, params, rows, moments, psi_ref, r_ref, a_ref,
             if k == n_steps:
                 continue
             rate = 0.0
-            if p[HOLD_RATE] > 0.0:
-                rate = rudder_rate(dj, delta_c, p[MAX_ANGLE], p[MAX_RATE], p[DEAD_BAND], p[T_C])
+            if params[i, HOLD_RATE] > 0.0:
+                rate = rudder_rate(dj, delta_c, params[i, MAX_ANGLE], params[i, MAX_RATE], params[i, DEAD_BAND], params[i, T_C])
             dm = moments[row, 2 * k + 1]
             d1 = moments[row, 2 * k + 2]
             k1r, k1p, k1d, k1c = _rhs(kind, rj, pj, dj, cj, d0, delta_c, rate, psi_d, r_d,
-                                      a_d, per_stage, p)
+                                      a_d, per_stage, params, i)
             k2r, k2p, k2d, k2c = _rhs(kind, rj + half * k1r, pj + half * k1p, dj + half * k1d,
                                       cj + half * k1c, dm, delta_c, rate, psi_d, r_d, a_d,
-                                      per_stage, p)
+                                      per_stage, params, i)
             k3r, k3p, k3d, k3c = _rhs(kind, rj + half * k2r, pj + half * k2p, dj + half * k2d,
                                       cj + half * k2c, dm, delta_c, rate, psi_d, r_d, a_d,
-                                      per_stage, p)
+                                      per_stage, params, i)
             k4r, k4p, k4d, k4c = _rhs(kind, rj + dt * k3r, pj + dt * k3p, dj + dt * k3d,
                                       cj + dt * k3c, d1, delta_c, rate, psi_d, r_d, a_d,
-                                      per_stage, p)
+                                      per_stage, params, i)
             rn = rj + sixth * (k1r + 2.0 * k2r + 2.0 * k3r + k4r)
             pn = pj + sixth * (k1p + 2.0 * k2p + 2.0 * k3p + k4p)
-            dn = rudder_stop(dj + sixth * (k1d + 2.0 * k2d + 2.0 * k3d + k4d), p[MAX_ANGLE])
+            dn = rudder_stop(dj + sixth * (k1d + 2.0 * k2d + 2.0 * k3d + k4d), params[i, MAX_ANGLE])
             cn = cj + sixth * (k1c + 2.0 * k2c + 2.0 * k3c + k4c)
             if kind == 1:
-                cn = min(max(cn, p[ETA_MIN]), p[ETA_MAX])
+                cn = min(max(cn, params[i, ETA_MIN]), params[i, ETA_MAX])
             rate_real = (dn - dj) / dt
             acc[i, 3] += rate_real * rate_real
             if not (math.isfinite(rn) and math.isfinite(pn) and math.isfinite(dn)
