@@ -35,9 +35,9 @@ from .errors import SimulationError
 from .metrics import TABLE2_ROWS, table2_metrics
 
 # One implementation of each equation: the library's own kernels, compiled.
-_jit = numba.njit(cache=True)
+_jit = numba.njit(cache=True, error_model="numpy")
 # Inlined into the loop at numba-IR level: a call per stage would cost more than its body.
-_inline = numba.njit(cache=True, inline="always")
+_inline = numba.njit(cache=True, inline="always", error_model="numpy")
 yaw_acceleration = _inline(ve.yaw_acceleration)
 rudder_rate = _inline(st.rudder_rate)
 rudder_stop = _inline(st.rudder_stop)
@@ -61,129 +61,181 @@ RECORDED = ("yaw_rad", "yaw_rate_rad_s", "rudder_rad", "rudder_command_rad", "wa
 """Signals the kernel can record, in the order of its recording array."""
 
 METRIC_KEYS = tuple(key for key, _, _ in TABLE2_ROWS)
-LANES = 8
-"""Runs integrated together, step by step (instruction-level parallelism)."""
+LANES = 16
+"""Runs integrated together, stage by stage (their arithmetic overlaps in the processor)."""
 
 
 @_inline
-def _command(kind, r, psi, c, psi_d, r_d, a_d, params, i):
-    s = sliding_variable(r - r_d, heading_error(psi, psi_d), params[i, H1], params[i, H2])
+def _command(kind, r, e, c, r_d, a_d, q):
+    """Rudder command, sliding variable and NDO estimate for heading error ``e``."""
+    s = sliding_variable(r - r_d, e, q[H1], q[H2])
     d_hat = math.nan
     d_bar = 0.0
-    gain = params[i, GAIN]
+    gain = q[GAIN]
     if kind == 1:
         gain = c
     elif kind == 2:
-        d_hat = ndo_estimate(c, r, params[i, NDO_GAIN], params[i, DA4])
-        d_bar = params[i, DA4] * d_hat
-    dc = sliding_mode_command(r, r_d, a_d, s, d_bar, gain, params[i, K], params[i, PHI], params[i, H1], params[i, H2],
-                              params[i, DA2], params[i, DA3])
+        d_hat = ndo_estimate(c, r, q[NDO_GAIN], q[DA4])
+        d_bar = q[DA4] * d_hat
+    dc = sliding_mode_command(r, r_d, a_d, s, d_bar, gain, q[K], q[PHI], q[H1], q[H2],
+                              q[DA2], q[DA3])
     return dc, s, d_hat
 
 
 @_inline
-def _rhs(kind, r, psi, delta, c, d, delta_c, rate, psi_d, r_d, a_d, per_stage, params, i):
+def _rhs(kind, per_stage, r, psi, delta, c, d, delta_c, rate, psi_d, r_d, a_d, q):
+    """Derivatives of ``(r, psi, delta, controller state)`` of one run."""
     if per_stage:
-        delta_c = _command(kind, r, psi, c, psi_d, r_d, a_d, params, i)[0]
-    if params[i, HOLD_RATE] > 0.0:
+        delta_c = _command(kind, r, heading_error(psi, psi_d), c, r_d, a_d, q)[0]
+    if q[HOLD_RATE] > 0.0:
         ddelta = rate
     else:
-        ddelta = rudder_rate(delta, delta_c, params[i, MAX_ANGLE], params[i, MAX_RATE], params[i, DEAD_BAND], params[i, T_C])
-    dr = yaw_acceleration(r, delta, d, params[i, PA1], params[i, PA2], params[i, PA3], params[i, PA4])
+        ddelta = rudder_rate(delta, delta_c, q[MAX_ANGLE], q[MAX_RATE], q[DEAD_BAND], q[T_C])
+    dr = yaw_acceleration(r, delta, d, q[PA1], q[PA2], q[PA3], q[PA4])
     dc = 0.0
     if kind == 1:
-        s = sliding_variable(r - r_d, heading_error(psi, psi_d), params[i, H1], params[i, H2])
-        dc = adaptive_gain_rate(s, c, params[i, ALPHA], params[i, ETA_MAX])
+        s = sliding_variable(r - r_d, heading_error(psi, psi_d), q[H1], q[H2])
+        dc = adaptive_gain_rate(s, c, q[ALPHA], q[ETA_MAX])
     elif kind == 2:
-        dc = ndo_state_rate(c, r, delta, params[i, NDO_GAIN], params[i, DA1], params[i, DA2], params[i, DA3], params[i, DA4])
+        dc = ndo_state_rate(c, r, delta, q[NDO_GAIN], q[DA1], q[DA2], q[DA3], q[DA4])
     return dr, r, ddelta, dc
 
 
-@_jit
-def _run_block(first, last, kinds, params, rows, moments, psi_ref, r_ref, a_ref, dt, n_steps,
-               per_stage, record, rec, acc, status):
-    """Runs ``first..last-1``, interleaved step by step; results into acc, status, rec."""
-    n = last - first
-    r = np.zeros(n)
-    psi = np.zeros(n)
-    delta = np.zeros(n)
-    c = np.empty(n)
-    alive = np.ones(n, dtype=np.bool_)
-    for j in range(n):
-        c[j] = params[first + j, C0]
+@_inline
+def _rk4_lanes(kind, per_stage, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_, dc_,
+               rate_, n, k, psi_d, r_d, a_d, dt):
+    """One RK4 step of every lane, then the rudder stop and the controller's bounds.
+
+    All lanes share the parameters ``q``, so the divisions of the kernels by parameters
+    are loop-invariant; the per-lane state and inputs are 1-D arrays, and ``kind`` and
+    ``per_stage`` are constants here, so that the compiler can vectorise across lanes.
+    """
     half = 0.5 * dt
     sixth = dt / 6.0
+    for j in range(n):
+        r, psi, delta, c = r_[j], psi_[j], delta_[j], c_[j]
+        d0, dm, d1, dcj, rate = d0_[j], dm_[j], d1_[j], dc_[j], rate_[j]
+        a_r, a_p, a_d_, a_c = _rhs(kind, per_stage, r, psi, delta, c, d0, dcj, rate, psi_d,
+                                   r_d, a_d, q)
+        b_r, b_p, b_d, b_c = _rhs(kind, per_stage, r + half * a_r, psi + half * a_p,
+                                  delta + half * a_d_, c + half * a_c, dm, dcj, rate, psi_d,
+                                  r_d, a_d, q)
+        c_r, c_p, c_d, c_c = _rhs(kind, per_stage, r + half * b_r, psi + half * b_p,
+                                  delta + half * b_d, c + half * b_c, dm, dcj, rate, psi_d,
+                                  r_d, a_d, q)
+        e_r, e_p, e_d, e_c = _rhs(kind, per_stage, r + dt * c_r, psi + dt * c_p,
+                                  delta + dt * c_d, c + dt * c_c, d1, dcj, rate, psi_d, r_d,
+                                  a_d, q)
+        # k1 + 2 k2 + 2 k3 + k4, summed in that order as the reference engine does.
+        rn = r + sixth * (a_r + 2.0 * b_r + 2.0 * c_r + e_r)
+        pn = psi + sixth * (a_p + 2.0 * b_p + 2.0 * c_p + e_p)
+        dn = rudder_stop(delta + sixth * (a_d_ + 2.0 * b_d + 2.0 * c_d + e_d), q[MAX_ANGLE])
+        cn = c + sixth * (a_c + 2.0 * b_c + 2.0 * c_c + e_c)
+        if kind == 1:
+            cn = min(max(cn, q[ETA_MIN]), q[ETA_MAX])
+        rate_real = (dn - delta) / dt
+        rates_[j] += rate_real * rate_real
+        # NaN or inf anywhere makes this sum non-finite; the first such step is kept.
+        probe = rn + pn + dn + cn
+        bad_[j] += (bad_[j] == 0.0) * (probe - probe != 0.0) * (k + 1.0)
+        r_[j], psi_[j], delta_[j], c_[j] = rn, pn, dn, cn
+
+
+@_jit
+def _run_block(kind, runs, params, rows, moments, psi_ref, r_ref, a_ref, dt, n_steps,
+               per_stage, record, rec, acc, status):
+    """Integrate the runs ``runs`` (same parameters, controller ``kind``) together."""
+    n = runs.shape[0]
+    p = params[runs[0]]
+    # A tuple of scalars: loop-invariant, no reference counting in the loops.
+    q = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12], p[13],
+         p[14], p[15], p[16], p[17], p[18], p[19], p[20], p[21], p[22])
+    r_ = np.zeros(n)
+    psi_ = np.zeros(n)
+    delta_ = np.zeros(n)
+    c_ = np.full(n, q[C0])
+    rates_ = np.zeros(n)
+    bad_ = np.zeros(n)
+    d0_ = np.zeros(n)
+    dm_ = np.zeros(n)
+    d1_ = np.zeros(n)
+    dc_ = np.zeros(n)
+    rate_ = np.zeros(n)
+    sums = np.zeros((6, n))
     for k in range(n_steps + 1):
         psi_d = psi_ref[k]
         r_d = r_ref[k]
         a_d = a_ref[k]
         for j in range(n):
-            if not alive[j]:
-                continue
-            i = first + j
-            kind = kinds[i]
-            row = rows[i]
-            rj, pj, dj, cj = r[j], psi[j], delta[j], c[j]
-            delta_c, s, d_hat = _command(kind, rj, pj, cj, psi_d, r_d, a_d, params, i)
-            d0 = moments[row, 2 * k]
-            e = heading_error(pj, psi_d)
-            acc[i, 0] += e * e
-            acc[i, 1] += rj * rj
-            acc[i, 2] += dj * dj
-            acc[i, 4] += d0 * d0
+            r, psi, delta, c = r_[j], psi_[j], delta_[j], c_[j]
+            e = heading_error(psi, psi_d)
+            dcj, s, d_hat = _command(kind, r, e, c, r_d, a_d, q)
+            d0 = moments[rows[j], 2 * k]
+            sums[0, j] += e * e
+            sums[1, j] += r * r
+            sums[2, j] += delta * delta
+            sums[4, j] += d0 * d0
             if kind == 2:
-                acc[i, 5] += d_hat * d_hat
+                sums[5, j] += d_hat * d_hat
             if record:
-                rec[0, i, k] = pj
-                rec[1, i, k] = rj
-                rec[2, i, k] = dj
-                rec[3, i, k] = delta_c
+                i = runs[j]
+                rec[0, i, k] = psi
+                rec[1, i, k] = r
+                rec[2, i, k] = delta
+                rec[3, i, k] = dcj
                 rec[4, i, k] = d0
                 rec[5, i, k] = s
                 if kind == 1:
-                    rec[6, i, k] = cj
+                    rec[6, i, k] = c
                 elif kind == 2:
                     rec[7, i, k] = d_hat
-            if k == n_steps:
-                continue
-            rate = 0.0
-            if params[i, HOLD_RATE] > 0.0:
-                rate = rudder_rate(dj, delta_c, params[i, MAX_ANGLE], params[i, MAX_RATE], params[i, DEAD_BAND], params[i, T_C])
-            dm = moments[row, 2 * k + 1]
-            d1 = moments[row, 2 * k + 2]
-            k1r, k1p, k1d, k1c = _rhs(kind, rj, pj, dj, cj, d0, delta_c, rate, psi_d, r_d,
-                                      a_d, per_stage, params, i)
-            k2r, k2p, k2d, k2c = _rhs(kind, rj + half * k1r, pj + half * k1p, dj + half * k1d,
-                                      cj + half * k1c, dm, delta_c, rate, psi_d, r_d, a_d,
-                                      per_stage, params, i)
-            k3r, k3p, k3d, k3c = _rhs(kind, rj + half * k2r, pj + half * k2p, dj + half * k2d,
-                                      cj + half * k2c, dm, delta_c, rate, psi_d, r_d, a_d,
-                                      per_stage, params, i)
-            k4r, k4p, k4d, k4c = _rhs(kind, rj + dt * k3r, pj + dt * k3p, dj + dt * k3d,
-                                      cj + dt * k3c, d1, delta_c, rate, psi_d, r_d, a_d,
-                                      per_stage, params, i)
-            rn = rj + sixth * (k1r + 2.0 * k2r + 2.0 * k3r + k4r)
-            pn = pj + sixth * (k1p + 2.0 * k2p + 2.0 * k3p + k4p)
-            dn = rudder_stop(dj + sixth * (k1d + 2.0 * k2d + 2.0 * k3d + k4d), params[i, MAX_ANGLE])
-            cn = cj + sixth * (k1c + 2.0 * k2c + 2.0 * k3c + k4c)
-            if kind == 1:
-                cn = min(max(cn, params[i, ETA_MIN]), params[i, ETA_MAX])
-            rate_real = (dn - dj) / dt
-            acc[i, 3] += rate_real * rate_real
-            if not (math.isfinite(rn) and math.isfinite(pn) and math.isfinite(dn)
-                    and math.isfinite(cn)):
-                status[i] = k + 1
-                alive[j] = False
-            r[j], psi[j], delta[j], c[j] = rn, pn, dn, cn
+            if k < n_steps:
+                d0_[j] = d0
+                dm_[j] = moments[rows[j], 2 * k + 1]
+                d1_[j] = moments[rows[j], 2 * k + 2]
+                dc_[j] = dcj
+                if q[HOLD_RATE] > 0.0:
+                    rate_[j] = rudder_rate(delta, dcj, q[MAX_ANGLE], q[MAX_RATE],
+                                           q[DEAD_BAND], q[T_C])
+        if k == n_steps:
+            break
+        # Constant kind and sampling in each branch: a specialised loop for each.
+        if per_stage:
+            _rk4_lanes(kind, True, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_, dc_,
+                       rate_, n, k, psi_d, r_d, a_d, dt)
+        elif kind == 2:
+            _rk4_lanes(2, False, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_, dc_,
+                       rate_, n, k, psi_d, r_d, a_d, dt)
+        elif kind == 0:
+            _rk4_lanes(0, False, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_, dc_,
+                       rate_, n, k, psi_d, r_d, a_d, dt)
+        else:
+            _rk4_lanes(kind, False, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_, dc_,
+                       rate_, n, k, psi_d, r_d, a_d, dt)
+    for j in range(n):
+        i = runs[j]
+        status[i] = int(bad_[j])
+        sums[3, j] = rates_[j]
+        for m in range(6):
+            acc[i, m] = sums[m, j]
 
 
 @_jit
-def _run_all(kinds, params, rows, moments, psi_ref, r_ref, a_ref, dt, n_steps, per_stage,
-             record, rec, acc, status, lanes):
-    n_runs = kinds.shape[0]
-    for first in range(0, n_runs, lanes):
-        _run_block(first, min(first + lanes, n_runs), kinds, params, rows, moments, psi_ref,
-                   r_ref, a_ref, dt, n_steps, per_stage, record, rec, acc, status)
+def _run_all(groups, kinds, params, rows, moments, psi_ref, r_ref, a_ref, dt, n_steps,
+             per_stage, record, rec, acc, status, lanes):
+    """Blocks of up to ``lanes`` runs with identical parameters (``groups``), in turn."""
+    order = np.argsort(groups, kind="mergesort")
+    n_runs = groups.shape[0]
+    start = 0
+    while start < n_runs:
+        group = groups[order[start]]
+        stop = start
+        while stop < n_runs and stop - start < lanes and groups[order[stop]] == group:
+            stop += 1
+        runs = order[start:stop].copy()
+        _run_block(kinds[runs[0]], runs, params, rows[runs], moments, psi_ref, r_ref, a_ref,
+                   dt, n_steps, per_stage, record, rec, acc, status)
+        start = stop
 
 
 def supports(plant, controller) -> bool:
@@ -253,8 +305,11 @@ def _integrate(plants, steerings, controllers, moments, rows, dt_s, n_steps, ref
            else np.empty((len(RECORDED), 0, 0)))
     ref = [np.ascontiguousarray(x, dtype=float) for x in
            (reference.heading_rad, reference.rate_rad_s, reference.acceleration_rad_s2)]
-    _run_all(kinds, params, np.asarray(rows, dtype=np.int64), moments, *ref, float(dt_s),
-             int(n_steps), controller_sampling == "stage", record, rec, acc, status, lanes)
+    # Runs with identical parameters are integrated together, lane by lane.
+    _, groups = np.unique(np.column_stack([params, kinds]), axis=0, return_inverse=True)
+    _run_all(groups.reshape(-1).astype(np.int64), kinds, params,
+             np.asarray(rows, dtype=np.int64), moments, *ref, float(dt_s), int(n_steps),
+             controller_sampling == "stage", record, rec, acc, status, lanes)
     return kinds, acc, status, rec
 
 
