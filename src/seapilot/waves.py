@@ -239,6 +239,56 @@ class RaoTable:
         return sign * f * taper
 
 
+    def at(self, speed_m_s: float, heading_rad: float):
+        """The RAO at one speed and heading, as a function of frequency.
+
+        Linear interpolation being separable, the table is interpolated once in speed
+        and heading and then only along frequency for each call: the values of
+        :meth:`__call__` (to rounding) at a fraction of the cost for many frequencies.
+
+        Examples
+        --------
+        >>> rao = naval_vessel_yaw_rao()
+        >>> w = np.linspace(0.3, 2.0, 5)
+        >>> f = rao.at(7.7, 2.0)
+        >>> bool(np.allclose(f(w), rao(w, 7.7, 2.0), rtol=1e-12, atol=0))
+        True
+        """
+        self(np.array([1.0]), speed_m_s, heading_rad)  # the same speed check
+        chi = math.degrees(heading_rad) % 360.0
+        sign = 1.0
+        if chi > 180.0:
+            chi, sign = 360.0 - chi, -1.0
+        u = min(max(speed_m_s, self.speeds_m_s[0]), self.speeds_m_s[-1])
+        i = int(np.clip(np.searchsorted(self.speeds_m_s, u, side="right") - 1, 0,
+                        max(self.speeds_m_s.size - 2, 0)))
+        j = int(np.clip(np.searchsorted(self.headings_deg, chi, side="right") - 1, 0,
+                        max(self.headings_deg.size - 2, 0)))
+        wi = _fraction(self.speeds_m_s, i, u)
+        wj = _fraction(self.headings_deg, j, chi)
+        i1 = min(i + 1, self.speeds_m_s.size - 1)
+        j1 = min(j + 1, self.headings_deg.size - 1)
+        v = self.values
+        row = ((1 - wi) * ((1 - wj) * v[i, j] + wj * v[i, j1])
+               + wi * ((1 - wj) * v[i1, j] + wj * v[i1, j1]))
+        grid = self.omegas_rad_s
+
+        def rao(omega):
+            w = np.asarray(omega, dtype=float)
+            f = np.interp(w, grid, row.real) + 1j * np.interp(w, grid, row.imag)
+            taper = np.where(w < grid[0], np.maximum(w, 0.0) / grid[0], 1.0)
+            return sign * f * taper
+
+        return rao
+
+
+def _fraction(axis, i, x):
+    """Linear-interpolation weight of ``x`` between ``axis[i]`` and ``axis[i + 1]``."""
+    if axis.size < 2:
+        return 0.0
+    return float((x - axis[i]) / (axis[i + 1] - axis[i]))
+
+
 @cache
 def naval_vessel_yaw_rao() -> RaoTable:
     """The yaw-moment RAO of the paper's naval vessel, shipped as package data.
@@ -256,16 +306,17 @@ def naval_vessel_yaw_rao() -> RaoTable:
 # Fast synthesis of sums of cosines
 # ---------------------------------------------------------------------------------------
 
-def _phasors(omega, step_s: float, count: int, start_s: float = 0.0):
-    """``exp(i w (start + j step))`` for ``j < count``, shape ``(count, n_components)``.
+def _phasors(omega, step_s: float, count: int, first=None):
+    """``first * exp(i w j step)`` for ``j < count``, shape ``(count, n_components)``.
 
     Built by doubling: rows ``[m, 2m)`` are rows ``[0, m)`` times ``exp(i w m step)``, so
     ``log2(count)`` vectorised complex products replace ``count`` complex exponentials.
-    Each row passes through at most ``log2(count)`` roundings (relative error ~1e-15),
-    no worse than ``exp`` evaluated at a phase of thousands of radians.
+    Each row passes through at most ``2 log2(count)`` roundings (relative error ~1e-15),
+    no worse than ``exp`` evaluated at a phase of thousands of radians.  ``first``
+    (default 1) is the first row.
     """
     table = np.empty((count, omega.size), dtype=complex)
-    table[0] = np.exp(1j * omega * start_s)
+    table[0] = 1.0 if first is None else first
     power = np.exp(1j * omega * step_s)  # exp(i w filled step)
     filled = 1
     while filled < count:
@@ -279,12 +330,15 @@ def _phasors(omega, step_s: float, count: int, start_s: float = 0.0):
 def synthesise(omega, coefficients, step_s: float, n_samples: int, start_s: float = 0.0):
     """Evaluate ``Re sum_n c_mn exp(i w_n t)`` on ``t = start + k step``, ``k < n_samples``.
 
-    Uses ``exp(i w (K B + b) h) = exp(i w K B h) exp(i w b h)``: two small tables of
-    complex exponentials and, per signal, one real matrix product in which only the real
-    part ``Re a Re e - Im a Im e`` is formed (half the work of a complex product), instead
-    of ``n_samples x n_components`` cosines.  Each signal is computed on its own, so its
-    samples do not depend on which other signals are synthesised with it.  Exact to
-    rounding (relative error ~1e-14 of the amplitude).
+    The samples are cut into blocks of ``2M + 1`` centred on ``t_K``.  With
+    ``a_Kn = c_n exp(i w_n t_K)`` (a table built by repeated multiplication) the sample
+    ``m`` steps from the centre is ``sum_n Re a_Kn cos(w_n m h) - Im a_Kn sin(w_n m h)``;
+    cosine and sine being even and odd in ``m``, two real matrix products for
+    ``m = 0..M``, ``C = Re a @ cos`` and ``S = Im a @ sin``, give both halves of every
+    block (``C - S`` after the centre, ``C + S`` before it): ``n_samples x n_components``
+    multiply-adds in all, a quarter of a complex product and no cosines per sample.  Each
+    signal is computed on its own, so its samples do not depend on which other signals
+    are synthesised with it.  Exact to rounding (relative error ~1e-15 of the amplitude).
 
     Parameters
     ----------
@@ -311,16 +365,21 @@ def synthesise(omega, coefficients, step_s: float, n_samples: int, start_s: floa
     """
     omega = np.asarray(omega, dtype=float)
     c = np.atleast_2d(np.asarray(coefficients, dtype=complex))
-    n = omega.size
-    block = max(8, int(math.sqrt(n_samples)))
-    n_blocks = -(-n_samples // block)
-    # Interleaved (re, im) views: [Re a, Im a] . [Re e, -Im e] = Re(a e), in one GEMM.
-    basis = np.conj(_phasors(omega, step_s, block)).view(np.float64).reshape(block, 2 * n)
-    outer = _phasors(omega, block * step_s, n_blocks, start_s)  # (K, n)
-    out = np.empty((c.shape[0], n_blocks * block))
+    half = max(4, int(math.sqrt(n_samples)) // 2)
+    length = 2 * half + 1
+    n_blocks = -(-n_samples // length)
+    e = _phasors(omega, step_s, half + 1)  # exp(i w m h), m = 0..M
+    cos_table = np.ascontiguousarray(e.real.T)  # (n, M + 1)
+    sin_table = np.ascontiguousarray(e.imag.T)
+    centre = np.exp(1j * omega * (start_s + half * step_s))
+    out = np.empty((c.shape[0], n_blocks * length))
     for i in range(c.shape[0]):
-        a = (c[i] * outer).view(np.float64).reshape(n_blocks, 2 * n)
-        np.matmul(a, basis.T, out=out[i].reshape(n_blocks, block))
+        a = _phasors(omega, length * step_s, n_blocks, c[i] * centre)  # (K, n)
+        cc = np.ascontiguousarray(a.real) @ cos_table
+        ss = np.ascontiguousarray(a.imag) @ sin_table
+        blocks = out[i].reshape(n_blocks, length)
+        np.subtract(cc, ss, out=blocks[:, half:])
+        np.add(cc, ss, out=blocks[:, half::-1])
     return out[:, :n_samples]
 
 
@@ -515,7 +574,8 @@ class RaoWaveMoment:
         band = self.spectrum.frequency_range()
         parts = [_wave_components(self.spectrum, self.n_components, rng, band) for rng in rngs]
         omegas = np.concatenate([p[0] for p in parts])
-        raos = self.rao(omegas, self.speed_m_s, self.heading_rad).reshape(len(parts), -1)
+        rao = self.rao.at(self.speed_m_s, self.heading_rad)
+        raos = rao(omegas).reshape(len(parts), -1)
         moments = np.empty((len(parts), n_samples))
         elevations = np.empty((len(parts), n_samples)) if elevation else None
         for i, (omega, amp, eps) in enumerate(parts):

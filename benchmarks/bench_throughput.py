@@ -1,0 +1,151 @@
+"""Throughput of the campaign engine against a scalar pure-Python RK4 loop, on one core.
+
+(a) The batch path of a campaign: ``waves.realise_batch`` (irregular waves, the liu2019 sea,
+    one realisation per seed) and ``fastengine.simulate_metrics`` (compiled RK4, Table 2
+    metrics accumulated in the loop) for ``--runs`` runs (default 1000) of SMC+NDO, 600 s at
+    dt = 0.1 s.  Best wall time of ``--repeats`` repetitions, numba compilation excluded
+    (warmed up first and reported).
+(b) The baseline: the same closed loop (same waves, ZOH command, steering machine, NDO,
+    RK4 stages, rudder stop) written as a straightforward scalar loop in plain Python
+    floats, for ``--baseline-runs`` runs, wave synthesis included.  Its metrics are
+    checked against the batch engine's for the same seeds.
+
+The process is pinned to one CPU and every thread pool (numba, BLAS) is limited to one
+thread.  The last line is ``throughput_ratio=<batch/baseline> run_steps_per_s=<batch>``.
+
+    python benchmarks/bench_throughput.py [--runs 1000] [--baseline-runs 6]
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("NUMBA_NUM_THREADS", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_var] = "1"  # one core: set before numpy and numba start their pools
+
+import argparse  # noqa: E402
+import math  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from seapilot import fastengine  # noqa: E402
+from seapilot.scenario import load_scenario  # noqa: E402
+from seapilot.seeding import generator  # noqa: E402
+from seapilot.waves import realise_batch  # noqa: E402
+
+
+def batch(scenario, seeds):
+    """Waves and compiled closed loop for all seeds: the Table 2 metrics."""
+    sim = scenario.simulation
+    rngs = [generator(seed, "waves") for seed in seeds]
+    moments, _ = realise_batch(scenario.disturbance(), 0.5 * sim.dt_s, 2 * sim.n_steps + 1,
+                               rngs, elevation=False)
+    return fastengine.simulate_metrics(scenario.plant(), scenario.steering_machine(),
+                                       scenario.controller("smc_ndo"), moments, sim.dt_s,
+                                       sim.n_steps)
+
+
+def baseline_run(scenario, seed):
+    """One run as a plain scalar Python loop; returns (yaw RMSE deg, rudder RMSE deg)."""
+    sim = scenario.simulation
+    dt, n = sim.dt_s, sim.n_steps
+    d = scenario.disturbance().realise(0.5 * dt, 2 * n + 1, generator(seed, "waves"))
+    d = d.moment_Nm.tolist()
+    con = scenario.controller("smc_ndo")
+    a1, a2, a3, a4 = (con.design.a1, con.design.a2, con.design.a3, con.design.a4)
+    k, phi, h1, h2, eta0, lam = con.k, con.phi, con.h1, con.h2, con.eta0, con.ndo_gain
+    sm = scenario.steering_machine()
+    dmax, rmax, db, tc = (sm.max_angle_rad, sm.max_rate_rad_s, sm.dead_band_rad,
+                          sm.effective_time_constant(dt))
+
+    def f(r, delta, z, dd, dc):
+        e = min(max(dc, -dmax), dmax) - delta
+        if abs(e) < db:
+            e = 0.0
+        rate = min(max(e / tc, -rmax), rmax)
+        r_dot = a1 * r + a2 * r * abs(r) + a3 * delta + a4 * dd
+        z_dot = -lam * z + lam * (-(a1 + lam) / a4 * r - a2 / a4 * r * abs(r) - a3 / a4 * delta)
+        return r_dot, r, rate, z_dot
+
+    r = psi = delta = z = 0.0
+    sum_psi = sum_delta = 0.0
+    half = 0.5 * dt
+    for step in range(n + 1):
+        e_psi = math.pi - (math.pi - psi) % (2.0 * math.pi)
+        s = h1 * r + h2 * e_psi
+        d_hat = z + lam / a4 * r
+        u = -k * r - a4 * d_hat - (eta0 / h1) * math.tanh(s / phi)
+        dc = (u - a2 * r * abs(r)) / a3
+        sum_psi += e_psi * e_psi
+        sum_delta += delta * delta
+        if step == n:
+            break
+        d0, dm, d1 = d[2 * step], d[2 * step + 1], d[2 * step + 2]
+        k1 = f(r, delta, z, d0, dc)
+        k2 = f(r + half * k1[0], delta + half * k1[2], z + half * k1[3], dm, dc)
+        k3 = f(r + half * k2[0], delta + half * k2[2], z + half * k2[3], dm, dc)
+        k4 = f(r + dt * k3[0], delta + dt * k3[2], z + dt * k3[3], d1, dc)
+        r += dt / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
+        psi += dt / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
+        delta += dt / 6.0 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])
+        delta = min(max(delta, -dmax), dmax)
+        z += dt / 6.0 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3])
+    return (math.degrees(math.sqrt(sum_psi / (n + 1))), math.degrees(math.sqrt(sum_delta / (n + 1))))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=1000)
+    parser.add_argument("--baseline-runs", type=int, default=6)
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    if hasattr(os, "sched_setaffinity"):
+        cpu = sorted(os.sched_getaffinity(0))[-1]
+        os.sched_setaffinity(0, {cpu})
+        print(f"pinned to CPU {cpu}; load average {os.getloadavg()[0]:.2f} "
+              f"on {os.cpu_count()} CPUs")
+    scenario = load_scenario("liu2019")
+    steps = scenario.simulation.n_steps
+    print(f"scenario liu2019: SMC+NDO, irregular waves (rao), "
+          f"{scenario.simulation.duration_s:g} s at dt = {scenario.simulation.dt_s:g} s "
+          f"({steps} steps)")
+
+    start = time.perf_counter()
+    batch(scenario.with_overrides(simulation={"duration_s": 1.0}), [0, 1])
+    print(f"numba warm-up (compile or load from cache): {time.perf_counter() - start:.2f} s")
+
+    seeds = list(range(args.runs))
+    walls, cpus = [], []
+    for _ in range(args.repeats):
+        w0, c0 = time.perf_counter(), time.process_time()
+        metrics = batch(scenario, seeds)
+        walls.append(time.perf_counter() - w0)
+        cpus.append(time.process_time() - c0)
+    rw, rc = args.runs * steps / min(walls), args.runs * steps / min(cpus)
+    sim = scenario.simulation
+    w0 = time.perf_counter()
+    realise_batch(scenario.disturbance(), 0.5 * sim.dt_s, 2 * steps + 1,
+                  [generator(s, "waves") for s in seeds], elevation=False)
+    wave_share = (time.perf_counter() - w0) / min(walls)
+    print(f"(a) batch engine: {args.runs} runs in {min(walls):.3f} s wall (best of "
+          f"{args.repeats}; CPU {min(cpus):.3f} s), waves ~{100 * wave_share:.0f} % of it: "
+          f"{rw:.4g} run-steps/s wall, {rc:.4g} CPU")
+
+    w0 = time.perf_counter()
+    base = [baseline_run(scenario, s) for s in range(args.baseline_runs)]
+    bw = time.perf_counter() - w0
+    rb = args.baseline_runs * steps / bw
+    print(f"(b) pure-Python scalar RK4: {args.baseline_runs} runs in {bw:.2f} s: "
+          f"{rb:.4g} run-steps/s")
+    yaw = np.array([b[0] for b in base])
+    rudder = np.array([b[1] for b in base])
+    n = args.baseline_runs
+    agree = max(np.max(np.abs(yaw / metrics["yaw_deg"][:n] - 1)),
+                np.max(np.abs(rudder / metrics["rudder_deg"][:n] - 1)))
+    print(f"baseline vs batch metrics, largest relative difference: {agree:.2e}")
+    print(f"throughput_ratio={rw / rb:.1f} run_steps_per_s={rw:.0f}")
+
+
+if __name__ == "__main__":
+    main()
