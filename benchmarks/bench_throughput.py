@@ -91,7 +91,8 @@ def baseline_run(scenario, seed):
         delta += dt / 6.0 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])
         delta = min(max(delta, -dmax), dmax)
         z += dt / 6.0 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3])
-    return (math.degrees(math.sqrt(sum_psi / (n + 1))), math.degrees(math.sqrt(sum_delta / (n + 1))))
+    return (math.degrees(math.sqrt(sum_psi / (n + 1))),
+            math.degrees(math.sqrt(sum_delta / (n + 1))))
 
 
 def main() -> None:

@@ -67,6 +67,9 @@ SWEEP_KEYS = {
 PACKAGED_SWEEPS = {"headings": "headings.toml"}
 """Sweep files shipped with the package."""
 
+CONNECT_TIMEOUT_S = 10.0
+"""How long to wait for a Dask scheduler given with ``--scheduler``."""
+
 ALLOWED_AXES = "hs_m, period_s, heading_deg, speed_kn, controller, controllers.<name>.<gain>, seeds"
 
 
@@ -468,7 +471,7 @@ def _dask_client(workers: int | None, scheduler: str | None):
 
     if scheduler is not None:
         try:
-            client = Client(scheduler, timeout="10s")
+            client = Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s")
         except (OSError, TimeoutError, ValueError) as exc:
             raise ConfigError("--scheduler", f"cannot connect to {scheduler!r}: {exc}") from None
         try:
@@ -535,34 +538,35 @@ def run_sweep(sweep: Sweep, out_dir: str | Path, *, workers: int | None = None,
     chunks = sweep.chunks()
     n_combos = math.prod(len(v) for _, v in sweep.control_axes)
     ckpt = checkpoint_dir(out, sweep)
-    try:
-        ckpt.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ConfigError("--out", f"cannot write to {str(out)!r}: {exc.strerror or exc}") from None
-    (ckpt.parent / "README").write_text(
-        "Completed chunks of interrupted sweeps; run the same command again to resume.\n",
-        encoding="utf-8")
-
     done: dict[int, np.ndarray] = {}
-    for chunk in chunks:
-        path = ckpt / f"chunk-{chunk.index:06d}.npy"
-        if path.exists():
-            array = _load_checkpoint(path, (n_combos, len(chunk.seeds), len(METRICS)))
-            if array is not None:
-                done[chunk.index] = array
-    resumed = len(done)
-    if resumed:
-        log(f"resuming: {resumed} of {len(chunks)} chunks already done in {ckpt}")
-    pending = [c for c in chunks if c.index not in done]
-    bar = _progress(sweep.n_runs, sum(chunks[i].n_runs for i in done), quiet)
+    # Connect first: an unreachable scheduler must leave nothing behind.
+    with _executor(workers, scheduler) as client:
+        try:
+            ckpt.mkdir(parents=True, exist_ok=True)
+            (ckpt.parent / "README").write_text(
+                "Completed chunks of interrupted sweeps; run the same command again to "
+                "resume.\n", encoding="utf-8")
+        except OSError as exc:
+            raise ConfigError("--out", f"cannot write to {str(out)!r}: "
+                                       f"{exc.strerror or exc}") from None
+        for chunk in chunks:
+            path = ckpt / f"chunk-{chunk.index:06d}.npy"
+            if path.exists():
+                array = _load_checkpoint(path, (n_combos, len(chunk.seeds), len(METRICS)))
+                if array is not None:
+                    done[chunk.index] = array
+        resumed = len(done)
+        if resumed:
+            log(f"resuming: {resumed} of {len(chunks)} chunks already done in {ckpt}")
+        pending = [c for c in chunks if c.index not in done]
+        bar = _progress(sweep.n_runs, sum(chunks[i].n_runs for i in done), quiet)
 
-    def finish(chunk: Chunk, array: np.ndarray) -> None:
-        _save_atomic(ckpt / f"chunk-{chunk.index:06d}.npy", array)
-        done[chunk.index] = array
-        bar.update(chunk.n_runs)
+        def finish(chunk: Chunk, array: np.ndarray) -> None:
+            _save_atomic(ckpt / f"chunk-{chunk.index:06d}.npy", array)
+            done[chunk.index] = array
+            bar.update(chunk.n_runs)
 
-    try:
-        with _executor(workers, scheduler) as client:
+        try:
             if client is None:
                 for chunk in pending:
                     finish(chunk, run_chunk(chunk))
@@ -574,8 +578,8 @@ def run_sweep(sweep: Sweep, out_dir: str | Path, *, workers: int | None = None,
                 futures = {client.submit(run_chunk, c, pure=False): c for c in pending}
                 for future in as_completed(futures):
                     finish(futures[future], future.result())
-    finally:
-        bar.close()
+        finally:
+            bar.close()
 
     dataset = assemble(sweep, chunks, done)
     with staged_output(out) as stage:

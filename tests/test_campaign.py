@@ -1,0 +1,228 @@
+"""Sweeps: validation, equality with single runs, outputs, resume after SIGKILL, Dask."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import xarray as xr
+
+from seapilot import campaign, runner
+from seapilot.cli import main
+from seapilot.metrics import summarise, table2_metrics
+from seapilot.scenario import load_scenario
+
+SRC = str(Path(__file__).resolve().parents[1] / "src")
+
+TINY = """
+[sweep]
+base = "liu2019"
+duration_s = 30
+seeds_per_chunk = 2
+[axes]
+heading_deg = [90, 135, 300]
+hs_m = [1.5, 2.5]
+"controllers.smc.eta" = [1.0, 2.0]
+seeds = 3
+"""
+
+
+def run_cli(args, capsys):
+    status = main(args)
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def read(path):
+    with xr.open_dataset(path, engine="scipy") as ds:
+        return ds.load()
+
+
+def test_packaged_example_sweep():
+    sw = campaign.load_sweep("headings")
+    assert [n for n, _ in sw.axes] == ["heading_deg", "hs_m", "controller"]
+    assert sw.shape == (12, 3, 3, 50) and sw.n_runs == 5400
+    assert sw.base.vessel.speed_kn == 15.0 and sw.n_steps == 6000
+
+
+def test_sweep_point_equals_runner_simulate(tmp_path):
+    sw = campaign.sweep_from_text('[sweep]\nbase = "liu2019"\nduration_s = 40\n'
+                                  '[axes]\nheading_deg = [135, 60]\nseeds = [4, 1, 9]\n')
+    res = campaign.run_sweep(sw, tmp_path / "out", quiet=True, plots=False)
+    base = load_scenario("liu2019").with_overrides(simulation={"duration_s": 40.0})
+    # Waves of the sweep point are those runner.simulate realises, bit for bit.
+    chunk = sw.chunks()[0]
+    assert chunk.scenario.sea == base.sea
+    batches = runner.simulate_scenario(base, seeds=[4, 1, 9])
+    for name, batch in batches.items():
+        want = table2_metrics(batch)
+        got = res.dataset.sel(controller=name, heading_deg=135.0)
+        for key, values in want.items():
+            np.testing.assert_allclose(got[key].values, values, rtol=1e-9, atol=0)
+    one = runner.simulate(base, "asmc", seed=9)
+    assert float(res.dataset["rudder_deg"].sel(controller="asmc", heading_deg=135.0,
+                                                seed=9)) == pytest.approx(
+        float(np.degrees(np.sqrt(np.mean(one.rudder_rad ** 2)))), rel=1e-9)
+
+
+def test_outputs_dataset_csv_summary_and_plots(tmp_path, capsys):
+    path = tmp_path / "tiny.toml"
+    path.write_text(TINY)
+    out = tmp_path / "res"
+    status, stdout, err = run_cli(["sweep", str(path), "--out", str(out)], capsys)
+    assert status == 0, err
+    assert "108 runs" in stdout
+    ds = read(out / "results.nc")
+    assert dict(ds.sizes) == {"controller": 3, "heading_deg": 3, "hs_m": 2,
+                              "controllers_smc_eta": 2, "seed": 3}
+    assert set(ds.data_vars) == set(campaign.METRICS)
+    assert ds["yaw_deg"].attrs["units"] == "degree"
+    # NDO estimate only where there is an NDO; the SMC gain axis changes only SMC.
+    assert np.isnan(ds["ndo_estimate_Nm"].sel(controller="smc")).all()
+    assert np.isfinite(ds["ndo_estimate_Nm"].sel(controller="smc_ndo")).all()
+    smc = ds["rudder_deg"].sel(controller="smc")
+    assert not np.allclose(smc.isel(controllers_smc_eta=0), smc.isel(controllers_smc_eta=1))
+    asmc = ds["rudder_deg"].sel(controller="asmc")
+    np.testing.assert_array_equal(asmc.isel(controllers_smc_eta=0),
+                                  asmc.isel(controllers_smc_eta=1))
+    # Heading 300 is the mirror of 60: a different sea from 90 and 135.
+    assert np.all(ds["wave_moment_Nm"] > 0)
+    tidy = pd.read_csv(out / "metrics.csv")
+    assert len(tidy) == 108
+    summary = pd.read_csv(out / "summary.csv")
+    row = summary[(summary.controller == "smc_ndo") & (summary.heading_deg == 135)
+                  & (summary.hs_m == 2.5) & (summary.controllers_smc_eta == 1.0)
+                  & (summary.metric == "yaw_deg")].iloc[0]
+    want = summarise(ds["yaw_deg"].sel(controller="smc_ndo", heading_deg=135.0, hs_m=2.5,
+                                       controllers_smc_eta=1.0).values)
+    assert row["mean"] == pytest.approx(want["mean"], rel=1e-9)
+    assert row["ci95_high"] == pytest.approx(want["ci95_high"], rel=1e-9)
+    pngs = sorted(p.name for p in out.glob("polar_*.png"))
+    assert len(pngs) == 4 and all((out / p).stat().st_size > 10000 for p in pngs)
+    assert not (out / ".checkpoint").exists()
+
+
+BAD = [
+    ("[sweep]\nbase = 'liu2019'\n[axes]\nwind_kn = [1, 2]\n", "axes.wind_kn: unknown axis"),
+    ("[sweep]\nbase = 'liu2019'\n[axes]\nhs_m = [1.0, -2.0]\n", "axes.hs_m: value -2.0"),
+    ("[sweep]\nbase = 'liu2019'\n[axes]\nspeed_kn = [15, 20]\n", "axes.speed_kn: value 20.0"),
+    ("[sweep]\nbase = 'liu2019'\n[axes]\nhs_m = []\n", "axes.hs_m: must be a non-empty list"),
+    ("[sweep]\nbase = 'liu2019'\n[axes]\n\"controllers.smc.gamma\" = [1]\n",
+     "axes.controllers.smc.gamma: unknown axis"),
+    ("[sweep]\nbase = 'liu2019'\n[axes]\ncontroller = ['smc']\n\"controllers.asmc.alpha\" = [1]\n",
+     "axes.controllers.asmc.alpha: sweeps a gain of a controller that is not run"),
+    ("[sweep]\nbase = 'liu2019'\n[axes]\ncontroller = ['pid']\n", "axes.controller: must name"),
+    ("[sweep]\nbase = 'liu2019'\n[axes]\nseeds = 0\n", "axes.seeds: must be between"),
+    ("[sweep]\nbase = 'nowhere'\n", "sweep.base: scenario: no such file"),
+    ("[sweep]\nbase = 'liu2019'\nchunk = 3\n", "sweep.chunk: unknown key"),
+    ("[sweep\nbase = 'liu2019'\n", "sweep: malformed TOML"),
+    ("[axes]\nhs_m = [1.0]\n", "sweep: missing [sweep] table"),
+    ("[sweep]\nbase = 'liu2019'\n[axes]\n\"controllers.asmc.eta0\" = [20.0]\n",
+     "axes.controllers.asmc.eta0: value 20.0"),
+]
+
+
+@pytest.mark.parametrize("text, needle", BAD)
+def test_bad_sweep_one_line_exit_2_nothing_written(text, needle, tmp_path, capsys):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    out = tmp_path / "never"
+    status, _, err = run_cli(["sweep", str(path), "--out", str(out)], capsys)
+    assert status == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0], err
+    assert not out.exists()
+
+
+def test_workers_and_scheduler_are_exclusive(tmp_path, capsys):
+    status, _, err = run_cli(["sweep", "headings", "--workers", "2", "--scheduler",
+                              "tcp://127.0.0.1:1", "--out", str(tmp_path / "x")], capsys)
+    assert status == 2 and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "x").exists()
+
+
+def _env():
+    env = dict(os.environ)
+    env["PYTHONPATH"] = SRC + os.pathsep + env.get("PYTHONPATH", "")
+    return env
+
+
+RESUMABLE = """
+[sweep]
+base = "liu2019"
+duration_s = 300
+seeds_per_chunk = 4
+[axes]
+heading_deg = [0, 30, 60, 90, 120, 150, 180, 210, 240, 270]
+hs_m = [1.5, 3.0]
+seeds = 12
+"""
+
+
+def test_sigkill_mid_sweep_then_resume_equals_uninterrupted(tmp_path):
+    path = tmp_path / "resume.toml"
+    path.write_text(RESUMABLE)
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "seapilot.cli", "sweep", str(path), "--out", str(out)]
+    proc = subprocess.Popen(cmd, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    n_chunks = 60
+    seen = 0
+    deadline = time.monotonic() + 120
+    try:
+        while time.monotonic() < deadline and proc.poll() is None:
+            seen = len(list(out.glob(".checkpoint/*/chunk-*.npy")))
+            if seen >= 3:
+                proc.send_signal(signal.SIGKILL)
+                break
+            time.sleep(0.002)
+    finally:
+        proc.wait()
+    assert proc.returncode == -signal.SIGKILL, "the sweep ended before it could be killed"
+    done = len(list(out.glob(".checkpoint/*/chunk-*.npy")))
+    assert 3 <= done < n_chunks
+    assert not (out / "results.nc").exists()
+    # No temporary files count as chunks; a torn write never lands under the final name.
+    for p in out.glob(".checkpoint/*/chunk-*.npy"):
+        assert np.load(p).shape == (3, 4, len(campaign.METRICS))
+
+    again = subprocess.run(cmd, env=_env(), capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr
+    assert f"resuming: {done} of {n_chunks} chunks" in again.stderr
+    resumed = read(out / "results.nc")
+
+    fresh = campaign.run_sweep(campaign.load_sweep(path), tmp_path / "fresh", quiet=True,
+                               plots=False)
+    for key in campaign.METRICS:
+        np.testing.assert_array_equal(resumed[key].values, fresh.dataset[key].values)
+    assert not (out / ".checkpoint").exists()
+
+
+def test_dask_local_cluster_gives_the_in_process_results(tmp_path):
+    path = tmp_path / "tiny.toml"
+    path.write_text(TINY)
+    sw = campaign.load_sweep(path)
+    local = campaign.run_sweep(sw, tmp_path / "local", quiet=True, plots=False)
+    cmd = [sys.executable, "-m", "seapilot.cli", "sweep", str(path), "--out",
+           str(tmp_path / "dask"), "--workers", "2"]
+    res = subprocess.run(cmd, env=_env(), capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert "dask: 2 workers" in res.stderr
+    distributed = read(tmp_path / "dask" / "results.nc")
+    for key in campaign.METRICS:
+        np.testing.assert_array_equal(distributed[key].values, local.dataset[key].values)
+
+
+def test_unreachable_scheduler_is_a_clear_error(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(campaign, "CONNECT_TIMEOUT_S", 1.0)
+    path = tmp_path / "tiny.toml"
+    path.write_text(TINY)
+    status, _, err = run_cli(["sweep", str(path), "--out", str(tmp_path / "o"),
+                              "--scheduler", "tcp://127.0.0.1:9"], capsys)
+    assert status == 2
+    assert "--scheduler: cannot connect" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "o").exists()

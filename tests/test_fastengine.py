@@ -1,0 +1,127 @@
+"""The compiled batch engine against the reference engine: same equations, 1e-9 agreement."""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from seapilot import engine, fastengine
+from seapilot.controllers import ASMC, SMC, SMCNDO, OpenLoop
+from seapilot.errors import SimulationError
+from seapilot.metrics import table2_metrics
+from seapilot.runner import realise_disturbance
+from seapilot.scenario import load_scenario
+from seapilot.steering import SteeringMachine
+from seapilot.vessel import NAVAL_VESSEL, YawModel, knots_to_m_s
+
+RTOL = 1e-9
+SCEN = load_scenario("liu2019").with_overrides(simulation={"duration_s": 60.0, "seeds": 3})
+SIM = SCEN.simulation
+MOMENTS, ELEVATIONS = realise_disturbance(SCEN, SIM.seed_list)
+
+
+def assert_signals_close(a, b):
+    for name in a.signals:
+        x, y = a.signals[name], b.signals[name]
+        assert np.array_equal(np.isnan(x), np.isnan(y)), name
+        finite = ~np.isnan(x)
+        if finite.any():
+            scale = np.max(np.abs(x[finite])) or 1.0
+            assert np.max(np.abs(x[finite] - y[finite])) <= RTOL * scale, name
+
+
+def assert_metrics_close(a, b):
+    assert a.keys() == b.keys()
+    for key in a:
+        np.testing.assert_array_equal(np.isnan(a[key]), np.isnan(b[key]), err_msg=key)
+        ok = ~np.isnan(a[key])
+        np.testing.assert_allclose(b[key][ok], a[key][ok], rtol=RTOL, atol=0, err_msg=key)
+
+
+@pytest.mark.parametrize("name", ["smc_ndo", "asmc", "smc"])
+@pytest.mark.parametrize("sampling", ["step", "stage"])
+def test_batch_reproduces_reference_engine(name, sampling):
+    plant, steering, con = SCEN.plant(), SCEN.steering_machine(), SCEN.controller(name)
+    ref = engine.simulate_batch(plant, steering, con, MOMENTS, SIM.dt_s, SIM.n_steps,
+                                elevations_m=ELEVATIONS, controller_sampling=sampling)
+    fast = fastengine.simulate_batch(plant, steering, con, MOMENTS, SIM.dt_s, SIM.n_steps,
+                                     elevations_m=ELEVATIONS, controller_sampling=sampling)
+    assert_signals_close(ref, fast)
+    metrics = fastengine.simulate_metrics(plant, steering, con, MOMENTS, SIM.dt_s, SIM.n_steps,
+                                          controller_sampling=sampling)
+    assert_metrics_close(table2_metrics(ref), metrics)
+    # The controller really acted: the runs are not trivially zero.
+    assert np.all(metrics["rudder_deg"] > 0.1)
+
+
+def test_ideal_servo_and_a_turning_reference():
+    steering = SteeringMachine.from_degrees(time_constant_s=0.0)  # rate held over the step
+    n = SIM.n_steps
+    t = np.arange(n + 1) * SIM.dt_s
+    ref = engine.Reference(0.2 * np.sin(0.05 * t), 0.01 * np.cos(0.05 * t),
+                           -0.0005 * np.sin(0.05 * t))
+    for name in ("smc_ndo", "asmc", "smc"):
+        con = SCEN.controller(name)
+        a = engine.simulate_batch(SCEN.plant(), steering, con, MOMENTS, SIM.dt_s, n,
+                                  reference=ref)
+        b = fastengine.simulate_batch(SCEN.plant(), steering, con, MOMENTS, SIM.dt_s, n,
+                                      reference=ref)
+        assert_signals_close(a, b)
+
+
+def test_mixed_runs_in_one_call_equal_separate_batches():
+    # Different speeds, controllers and gains, sharing wave rows, in one call.
+    plants = [YawModel(NAVAL_VESSEL, knots_to_m_s(v)) for v in (10.0, 15.0)]
+    cases = []
+    for plant in plants:
+        d = plant.coefficients
+        cases += [SMCNDO(design=d, eta0=1.0, ndo_gain=10.0), ASMC(design=d, alpha=2.25),
+                  SMC(design=d, eta=3.0), SMC(design=d, k=0.2)]
+    steering = SCEN.steering_machine()
+    plant_list, con_list, rows = [], [], []
+    for c_index, con in enumerate(cases):
+        plant = plants[c_index // 4]
+        for row in (2, 0):
+            plant_list.append(plant)
+            con_list.append(con)
+            rows.append(row)
+    got = fastengine.simulate_metrics(plant_list, steering, con_list, MOMENTS, SIM.dt_s,
+                                      SIM.n_steps, wave_rows=np.array(rows), lanes=3)
+    for i, (plant, con, row) in enumerate(zip(plant_list, con_list, rows, strict=True)):
+        ref = table2_metrics(engine.simulate_batch(plant, steering, con, MOMENTS[[row]],
+                                                   SIM.dt_s, SIM.n_steps))
+        assert_metrics_close(ref, {k: v[[i]] for k, v in got.items()})
+
+
+def test_unsupported_components_fall_back_to_the_reference_engine():
+    con = OpenLoop(times_s=(0.0, 10.0), commands_rad=(0.1, -0.1))
+    plant = YawModel(replace(NAVAL_VESSEL, n_rr_kg_m2=-150e6))  # the kernel has no OpenLoop
+    got = fastengine.simulate_metrics(plant, SCEN.steering_machine(), con, MOMENTS, SIM.dt_s,
+                                      SIM.n_steps)
+    ref = table2_metrics(engine.simulate_batch(plant, SCEN.steering_machine(), con, MOMENTS,
+                                               SIM.dt_s, SIM.n_steps))
+    assert not fastengine.supports(plant, con)
+    assert_metrics_close(ref, got)
+
+
+def test_divergence_raises_or_gives_nan():
+    moments = MOMENTS.copy()
+    moments[1, 101] = math.inf
+    con = SCEN.controller("smc_ndo")
+    with pytest.raises(SimulationError, match="diverged at t = 5.10 s"):
+        fastengine.simulate_metrics(SCEN.plant(), SCEN.steering_machine(), con, moments,
+                                    SIM.dt_s, SIM.n_steps)
+    got = fastengine.simulate_metrics(SCEN.plant(), SCEN.steering_machine(), con, moments,
+                                      SIM.dt_s, SIM.n_steps, on_divergence="nan")
+    assert np.isnan(got["yaw_deg"][1]) and np.isfinite(got["yaw_deg"][[0, 2]]).all()
+
+
+def test_metrics_need_no_time_series():
+    # 200 runs of 60 s: the result is six numbers per run, nothing of length n_steps.
+    con = SCEN.controller("smc")
+    rows = np.arange(200) % 3
+    got = fastengine.simulate_metrics(SCEN.plant(), SCEN.steering_machine(), con, MOMENTS,
+                                      SIM.dt_s, SIM.n_steps, wave_rows=rows)
+    assert all(v.shape == (200,) for v in got.values())
+    np.testing.assert_array_equal(got["yaw_deg"][rows == 1], got["yaw_deg"][1])
