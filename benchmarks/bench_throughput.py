@@ -13,7 +13,7 @@
 The process is pinned to one CPU and every thread pool (numba, BLAS) is limited to one
 thread.  The last line is ``throughput_ratio=<batch/baseline> run_steps_per_s=<batch>``.
 
-    python benchmarks/bench_throughput.py [--runs 1000] [--baseline-runs 6]
+    python benchmarks/bench_throughput.py [--runs 1000] [--baseline-runs 16]
 """
 
 from __future__ import annotations
@@ -98,7 +98,7 @@ def baseline_run(scenario, seed):
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=1000)
-    parser.add_argument("--baseline-runs", type=int, default=6)
+    parser.add_argument("--baseline-runs", type=int, default=16)
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     if hasattr(os, "sched_setaffinity"):
@@ -125,19 +125,25 @@ def main() -> None:
         cpus.append(time.process_time() - c0)
     rw, rc = args.runs * steps / min(walls), args.runs * steps / min(cpus)
     sim = scenario.simulation
-    w0 = time.perf_counter()
-    realise_batch(scenario.disturbance(), 0.5 * sim.dt_s, 2 * steps + 1,
-                  [generator(s, "waves") for s in seeds], elevation=False)
-    wave_share = (time.perf_counter() - w0) / min(walls)
+    wave_walls = []
+    for _ in range(args.repeats):
+        w0 = time.perf_counter()
+        realise_batch(scenario.disturbance(), 0.5 * sim.dt_s, 2 * steps + 1,
+                      [generator(s, "waves") for s in seeds], elevation=False)
+        wave_walls.append(time.perf_counter() - w0)
+    wave_share = min(wave_walls) / min(walls)
     print(f"(a) batch engine: {args.runs} runs in {min(walls):.3f} s wall (best of "
           f"{args.repeats}; CPU {min(cpus):.3f} s), waves ~{100 * wave_share:.0f} % of it: "
           f"{rw:.4g} run-steps/s wall, {rc:.4g} CPU")
 
-    w0 = time.perf_counter()
-    base = [baseline_run(scenario, s) for s in range(args.baseline_runs)]
-    bw = time.perf_counter() - w0
+    base_walls = []
+    for _ in range(2):
+        w0 = time.perf_counter()
+        base = [baseline_run(scenario, s) for s in range(args.baseline_runs)]
+        base_walls.append(time.perf_counter() - w0)
+    bw = min(base_walls)
     rb = args.baseline_runs * steps / bw
-    print(f"(b) pure-Python scalar RK4: {args.baseline_runs} runs in {bw:.2f} s: "
+    print(f"(b) pure-Python scalar RK4: {args.baseline_runs} runs in {bw:.2f} s (best of 2): "
           f"{rb:.4g} run-steps/s")
     yaw = np.array([b[0] for b in base])
     rudder = np.array([b[1] for b in base])

@@ -306,25 +306,42 @@ def naval_vessel_yaw_rao() -> RaoTable:
 # Fast synthesis of sums of cosines
 # ---------------------------------------------------------------------------------------
 
-def _phasors(omega, step_s: float, count: int, first=None):
-    """``first * exp(i w j step)`` for ``j < count``, shape ``(count, n_components)``.
+def _phasor_rows(omega, step_s, count, first_re, first_im):
+    """``first_n exp(i w_n j step)`` for ``j < count``: real and imaginary parts, (n, count).
 
-    Built by doubling: rows ``[m, 2m)`` are rows ``[0, m)`` times ``exp(i w m step)``, so
-    ``log2(count)`` vectorised complex products replace ``count`` complex exponentials.
-    Each row passes through at most ``2 log2(count)`` roundings (relative error ~1e-15),
-    no worse than ``exp`` evaluated at a phase of thousands of radians.  ``first``
-    (default 1) is the first row.
+    Built by doubling: entries ``[m, 2m)`` of a row are entries ``[0, m)`` times
+    ``exp(i w m step)``, so ``log2(count)`` rounds of complex products replace ``count``
+    complex exponentials.  Each entry passes through at most ``2 log2(count)`` roundings
+    (relative error ~1e-15), no worse than ``exp`` at a phase of thousands of radians.
+    Compiled with numba by :func:`_phasor_kernel` (plain Python works, slowly).
     """
-    table = np.empty((count, omega.size), dtype=complex)
-    table[0] = 1.0 if first is None else first
-    power = np.exp(1j * omega * step_s)  # exp(i w filled step)
-    filled = 1
-    while filled < count:
-        m = min(filled, count - filled)
-        np.multiply(table[:m], power, out=table[filled:filled + m])
-        filled += m
-        power = power * power
-    return table
+    n = omega.shape[0]
+    re = np.empty((n, count))
+    im = np.empty((n, count))
+    for k in range(n):
+        pr = math.cos(omega[k] * step_s)
+        pi = math.sin(omega[k] * step_s)
+        re[k, 0] = first_re[k]
+        im[k, 0] = first_im[k]
+        filled = 1
+        while filled < count:
+            m = min(filled, count - filled)
+            for j in range(m):
+                a = re[k, j]
+                b = im[k, j]
+                re[k, filled + j] = a * pr - b * pi
+                im[k, filled + j] = a * pi + b * pr
+            filled += m
+            pr, pi = pr * pr - pi * pi, pr * pi + pi * pr
+    return re, im
+
+
+@cache
+def _phasor_kernel():
+    """:func:`_phasor_rows` compiled (numba imported on first use, not with the module)."""
+    import numba
+
+    return numba.njit(cache=True, error_model="numpy")(_phasor_rows)
 
 
 def synthesise(omega, coefficients, step_s: float, n_samples: int, start_s: float = 0.0):
@@ -363,20 +380,22 @@ def synthesise(omega, coefficients, step_s: float, n_samples: int, start_s: floa
     >>> np.round(x, 12) + 0.0
     array([[ 2.,  0., -2.]])
     """
-    omega = np.asarray(omega, dtype=float)
+    omega = np.ascontiguousarray(omega, dtype=float)
     c = np.atleast_2d(np.asarray(coefficients, dtype=complex))
+    phasors = _phasor_kernel()
     half = max(4, int(math.sqrt(n_samples)) // 2)
     length = 2 * half + 1
     n_blocks = -(-n_samples // length)
-    e = _phasors(omega, step_s, half + 1)  # exp(i w m h), m = 0..M
-    cos_table = np.ascontiguousarray(e.real.T)  # (n, M + 1)
-    sin_table = np.ascontiguousarray(e.imag.T)
+    ones = np.ones(omega.size)
+    cos_table, sin_table = phasors(omega, step_s, half + 1, ones, 0.0 * ones)  # (n, M + 1)
     centre = np.exp(1j * omega * (start_s + half * step_s))
     out = np.empty((c.shape[0], n_blocks * length))
     for i in range(c.shape[0]):
-        a = _phasors(omega, length * step_s, n_blocks, c[i] * centre)  # (K, n)
-        cc = np.ascontiguousarray(a.real) @ cos_table
-        ss = np.ascontiguousarray(a.imag) @ sin_table
+        first = c[i] * centre
+        a_re, a_im = phasors(omega, length * step_s, n_blocks, np.ascontiguousarray(first.real),
+                             np.ascontiguousarray(first.imag))  # (n, K)
+        cc = a_re.T @ cos_table
+        ss = a_im.T @ sin_table
         blocks = out[i].reshape(n_blocks, length)
         np.subtract(cc, ss, out=blocks[:, half:])
         np.add(cc, ss, out=blocks[:, half::-1])
