@@ -226,3 +226,27 @@ def test_unreachable_scheduler_is_a_clear_error(tmp_path, capsys, monkeypatch):
     assert status == 2
     assert "--scheduler: cannot connect" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "o").exists()
+
+
+def test_ctrl_c_keeps_checkpoints_and_says_how_to_resume(tmp_path):
+    path = tmp_path / "resume.toml"
+    path.write_text(RESUMABLE)
+    out = tmp_path / "interrupted"
+    cmd = [sys.executable, "-m", "seapilot.cli", "sweep", str(path), "--out", str(out)]
+    proc = subprocess.Popen(cmd, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        if len(list(out.glob(".checkpoint/*/chunk-*.npy"))) >= 2:
+            proc.send_signal(signal.SIGINT)
+            break
+        time.sleep(0.002)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines()[-1].startswith("seapilot: interrupted; completed chunks "
+                                                   "are kept in")
+    assert not (out / "results.nc").exists()
+    kept = len(list(out.glob(".checkpoint/*/chunk-*.npy")))
+    again = subprocess.run(cmd, env=_env(), capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr
+    assert f"resuming: {kept} of 60 chunks" in again.stderr

@@ -194,6 +194,12 @@ def run_chunk(chunk: Chunk) -> np.ndarray:
     """Simulate a chunk: metrics of shape ``(n_combos, n_seeds, n_metrics)``.
 
     This is what a Dask worker runs; it depends only on the chunk.
+
+    Examples
+    --------
+    >>> sw = sweep_from_text('[sweep]\\nbase = "liu2019"\\nduration_s = 5\\n[axes]\\nseeds = 2\\n')
+    >>> run_chunk(sw.chunks()[0]).shape
+    (3, 2, 6)
     """
     from . import fastengine
     from .seeding import generator
@@ -274,7 +280,29 @@ def _axis_name_ok(name: str) -> bool:
 
 
 def sweep_from_text(text: str, source: str = "<text>", base_dir: Path | None = None) -> Sweep:
-    """Validate a sweep given as TOML text (see the module docstring for the layout)."""
+    """Validate a sweep given as TOML text (see the module docstring for the layout).
+
+    Parameters
+    ----------
+    text : str
+        The sweep file's content.
+    source : str
+        Where it came from (messages; the default name is its stem).
+    base_dir : Path, optional
+        Folder against which a relative ``base`` path is resolved.
+
+    Raises
+    ------
+    ConfigError
+        On the first problem, naming the field.
+
+    Examples
+    --------
+    >>> sw = sweep_from_text('[sweep]\\nbase = "liu2019"\\n[axes]\\nhs_m = [1.0, 2.0]\\n'
+    ...                      'seeds = 5\\n')
+    >>> [name for name, _ in sw.axes], sw.n_runs
+    (['controller', 'hs_m'], 30)
+    """
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -430,7 +458,13 @@ def _load_checkpoint(path: Path, shape: tuple[int, ...]) -> np.ndarray | None:
 
 
 def checkpoint_dir(out_dir: str | Path, sweep: Sweep) -> Path:
-    """Folder holding the completed chunks of ``sweep`` run into ``out_dir``."""
+    """Folder holding the completed chunks of ``sweep`` run into ``out_dir``.
+
+    Examples
+    --------
+    >>> checkpoint_dir("results/h", load_sweep("headings")).parent.as_posix()
+    'results/h/.checkpoint'
+    """
     return Path(out_dir) / ".checkpoint" / sweep.fingerprint()
 
 
@@ -599,12 +633,36 @@ def run_sweep(sweep: Sweep, out_dir: str | Path, *, workers: int | None = None,
 # ---------------------------------------------------------------------------------------
 
 def dim_name(axis: str) -> str:
-    """Dataset dimension of an axis (dots become underscores: ``controllers_smc_eta``)."""
+    """Dataset dimension of an axis (dots become underscores).
+
+    Examples
+    --------
+    >>> dim_name("controllers.smc.eta")
+    'controllers_smc_eta'
+    """
     return axis.replace(".", "_")
 
 
-def assemble(sweep: Sweep, chunks: list[Chunk], done: dict[int, np.ndarray]):
-    """The xarray Dataset of a completed sweep: axes and seed as dimensions."""
+def assemble(sweep: Sweep, chunks: list[Chunk], done: dict[int, np.ndarray]) -> Any:
+    """The xarray Dataset of a completed sweep: axes and seed as dimensions.
+
+    Parameters
+    ----------
+    sweep : Sweep
+        The sweep.
+    chunks : list of Chunk
+        ``sweep.chunks()``.
+    done : dict of int to ndarray
+        Result of every chunk by index (:func:`run_chunk`).
+
+    Examples
+    --------
+    >>> sw = sweep_from_text('[sweep]\\nbase = "liu2019"\\nduration_s = 5\\n[axes]\\nseeds = 2\\n')
+    >>> chunks = sw.chunks()
+    >>> ds = assemble(sw, chunks, {c.index: run_chunk(c) for c in chunks})
+    >>> dict(ds.sizes)
+    {'controller': 3, 'seed': 2}
+    """
     import xarray as xr
 
     sea_shape = tuple(len(v) for _, v in sweep.sea_axes)
@@ -634,14 +692,31 @@ def assemble(sweep: Sweep, chunks: list[Chunk], done: dict[int, np.ndarray]):
     return ds
 
 
-def tidy_metrics(dataset):
-    """One row per run: the axes, the seed and the metrics (a ``pandas.DataFrame``)."""
-    frame = dataset[list(METRICS)].to_dataframe().reset_index()
-    return frame
+def tidy_metrics(dataset) -> Any:
+    """One row per run: the axes, the seed and the metrics (a ``pandas.DataFrame``).
+
+    Examples
+    --------
+    >>> sw = sweep_from_text('[sweep]\\nbase = "liu2019"\\nduration_s = 5\\n[axes]\\nseeds = 2\\n')
+    >>> ds = assemble(sw, sw.chunks(), {c.index: run_chunk(c) for c in sw.chunks()})
+    >>> tidy_metrics(ds).shape
+    (6, 8)
+    """
+    return dataset[list(METRICS)].to_dataframe().reset_index()
 
 
-def summary_table(dataset):
-    """Mean, std and 95 % interval over seeds of each metric at each grid point."""
+def summary_table(dataset) -> Any:
+    """Mean, std and 95 % interval over seeds of each metric at each grid point.
+
+    :func:`seapilot.metrics.summarise` of every grid point and metric, tidy.
+
+    Examples
+    --------
+    >>> sw = sweep_from_text('[sweep]\\nbase = "liu2019"\\nduration_s = 5\\n[axes]\\nseeds = 3\\n')
+    >>> ds = assemble(sw, sw.chunks(), {c.index: run_chunk(c) for c in sw.chunks()})
+    >>> list(summary_table(ds).columns)
+    ['controller', 'metric', 'mean', 'std', 'ci95_low', 'ci95_high', 'n']
+    """
     import pandas as pd
 
     frame = tidy_metrics(dataset)
@@ -655,8 +730,20 @@ def summary_table(dataset):
     return pd.DataFrame(rows)
 
 
-def write_results(sweep: Sweep, dataset, folder: Path, plots: bool = True) -> list[str]:
-    """Write results.nc, metrics.csv, summary.csv, sweep.toml, base.toml and polar PNGs."""
+def write_results(sweep: Sweep, dataset: Any, folder: Path, plots: bool = True) -> list[str]:
+    """Write results.nc, metrics.csv, summary.csv, sweep.toml, base.toml and polar PNGs.
+
+    Returns the names of the files written into ``folder`` (see ``docs/campaigns.md``).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> sw = sweep_from_text('[sweep]\\nbase = "liu2019"\\nduration_s = 5\\n[axes]\\nseeds = 2\\n')
+    >>> ds = assemble(sw, sw.chunks(), {c.index: run_chunk(c) for c in sw.chunks()})
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     write_results(sw, ds, Path(d))
+    ['results.nc', 'metrics.csv', 'summary.csv', 'sweep.toml', 'base.toml']
+    """
     folder = Path(folder)
     # netCDF3 through scipy: no HDF5 library needed to write or read it.
     dataset.to_netcdf(folder / "results.nc", engine="scipy")
@@ -670,10 +757,20 @@ def write_results(sweep: Sweep, dataset, folder: Path, plots: bool = True) -> li
     return files
 
 
-def save_polar_plots(dataset, folder: Path) -> list[str]:
+def save_polar_plots(dataset: Any, folder: Path) -> list[str]:
     """Polar plots of yaw and rudder RMSE (mean over seeds) against heading, per controller.
 
     One PNG per combination of the other axes; none when heading is not swept.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> sw = sweep_from_text('[sweep]\\nbase = "liu2019"\\nduration_s = 5\\n[axes]\\n'
+    ...                      'heading_deg = [60, 120]\\nseeds = 2\\n')
+    >>> ds = assemble(sw, sw.chunks(), {c.index: run_chunk(c) for c in sw.chunks()})
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     save_polar_plots(ds, Path(d))
+    ['polar.png']
     """
     from matplotlib.figure import Figure
 

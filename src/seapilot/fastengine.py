@@ -313,7 +313,7 @@ def _integrate(plants, steerings, controllers, moments, rows, dt_s, n_steps, ref
     return kinds, acc, status, rec
 
 
-def _metrics_from_sums(kinds, acc, n_steps: int, dt_s: float) -> dict[str, np.ndarray]:
+def _metrics_from_sums(kinds, acc, n_steps: int) -> dict[str, np.ndarray]:
     n = n_steps + 1
     out = {
         "yaw_deg": np.degrees(np.sqrt(acc[:, 0] / n)),
@@ -413,7 +413,7 @@ def simulate_metrics(
                                            lanes)
         if on_divergence == "raise":
             _raise_diverged(status, dt_s)
-        values = _metrics_from_sums(kinds, acc, n_steps, dt_s)
+        values = _metrics_from_sums(kinds, acc, n_steps)
         for key in METRIC_KEYS:
             values[key][status > 0] = np.nan
             out[key][idx] = values[key]
