@@ -16,6 +16,8 @@ from seapilot import campaign, runner
 from seapilot.cli import main
 from seapilot.metrics import summarise, table2_metrics
 from seapilot.scenario import load_scenario
+from seapilot.seeding import generator
+from seapilot.waves import realise_batch
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 
@@ -58,6 +60,11 @@ def test_sweep_point_equals_runner_simulate(tmp_path):
     # Waves of the sweep point are those runner.simulate realises, bit for bit.
     chunk = sw.chunks()[0]
     assert chunk.scenario.sea == base.sea
+    sim = base.simulation
+    ours, _ = realise_batch(chunk.scenario.disturbance(), 0.5 * sim.dt_s, 2 * sim.n_steps + 1,
+                            [generator(s, "waves") for s in chunk.seeds], elevation=False)
+    theirs, _ = runner.realise_disturbance(base, chunk.seeds)
+    assert np.array_equal(ours, theirs)
     batches = runner.simulate_scenario(base, seeds=[4, 1, 9])
     for name, batch in batches.items():
         want = table2_metrics(batch)

@@ -202,15 +202,21 @@ def run_chunk(chunk: Chunk) -> np.ndarray:
     (3, 2, 6)
     """
     from . import fastengine
+    from .runner import realise_disturbance
     from .seeding import generator
+    from .vessel import YawModel
     from .waves import realise_batch
 
     s = chunk.scenario
     sim = s.simulation
-    rngs = [generator(seed, "waves") for seed in chunk.seeds]
-    moments, _ = realise_batch(s.disturbance(), 0.5 * sim.dt_s, 2 * sim.n_steps + 1, rngs,
-                               elevation=False)
     plant, steering = s.plant(), s.steering_machine()
+    if type(plant) is YawModel:
+        # The runner's waves (same generator, bit for bit), without the unused elevation.
+        rngs = [generator(seed, "waves") for seed in chunk.seeds]
+        moments, _ = realise_batch(s.disturbance(), 0.5 * sim.dt_s, 2 * sim.n_steps + 1,
+                                   rngs, elevation=False)
+    else:
+        moments, _ = realise_disturbance(s, chunk.seeds)
     controllers = []
     for combo in chunk.combos:
         name, scenario = _combo_scenario(s, chunk.control_names, combo)
