@@ -9,6 +9,8 @@
     RK4 stages, rudder stop) written as a straightforward scalar loop in plain Python
     floats, for ``--baseline-runs`` runs, wave synthesis included.  Its metrics are
     checked against the batch engine's for the same seeds.
+(c) For context only: the reference numpy engine (``engine.simulate_batch``, vectorised
+    over runs, recording every signal) on the same waves.
 
 The process is pinned to one CPU and every thread pool (numba, BLAS) is limited to one
 thread.  The last line is ``throughput_ratio=<batch/baseline> run_steps_per_s=<batch>``.
@@ -29,7 +31,7 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from seapilot import fastengine  # noqa: E402
+from seapilot import engine, fastengine  # noqa: E402
 from seapilot.scenario import load_scenario  # noqa: E402
 from seapilot.seeding import generator  # noqa: E402
 from seapilot.waves import realise_batch  # noqa: E402
@@ -151,6 +153,17 @@ def main() -> None:
     agree = max(np.max(np.abs(yaw / metrics["yaw_deg"][:n] - 1)),
                 np.max(np.abs(rudder / metrics["rudder_deg"][:n] - 1)))
     print(f"baseline vs batch metrics, largest relative difference: {agree:.2e}")
+
+    # For context: the reference numpy engine, vectorised over runs (waves excluded).
+    n_ref = min(args.runs, 200)
+    moments, _ = realise_batch(scenario.disturbance(), 0.5 * sim.dt_s, 2 * steps + 1,
+                               [generator(s, "waves") for s in range(n_ref)], elevation=False)
+    w0 = time.perf_counter()
+    engine.simulate_batch(scenario.plant(), scenario.steering_machine(),
+                          scenario.controller("smc_ndo"), moments, sim.dt_s, steps)
+    re_ = n_ref * steps / (time.perf_counter() - w0)
+    print(f"(c) for context, engine.simulate_batch (numpy, {n_ref} runs, no waves): "
+          f"{re_:.4g} run-steps/s")
     print(f"throughput_ratio={rw / rb:.1f} run_steps_per_s={rw:.0f}")
 
 
