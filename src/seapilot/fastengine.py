@@ -10,8 +10,10 @@ compiled as they are and called here.
 
 Every run has its own parameters (plant coefficients, gains, steering machine) and its own
 row of the wave-moment table, so a campaign of different speeds, sea states, controllers
-and gains is one call.  Runs are integrated a few at a time, interleaved step by step,
-so that the processor overlaps their independent chains of arithmetic.
+and gains is one call.  Runs with identical parameters are integrated together in lanes
+of :data:`LANES`: the command (``tanh``, the heading wrap) is evaluated lane by lane once
+per step, then the four RK4 stages run as one loop over the lanes that the compiler
+vectorises (SMC, SMC+NDO), with the parameter divisions hoisted out of it.
 
 The Table 2 metrics are accumulated inside the loop (sums of squares), so memory stays
 at the wave table however many runs there are; the recorded signals are optional.

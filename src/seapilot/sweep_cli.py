@@ -7,12 +7,15 @@ import time
 from pathlib import Path
 
 from .campaign import checkpoint_dir, load_sweep, run_sweep
+from .errors import ConfigError
 
 
 def run_sweep_command(args) -> int:
     """Handler of ``seapilot sweep``; returns the exit status."""
     sweep = load_sweep(args.sweep)
     out = Path(args.out) if args.out else Path("results") / sweep.name
+    if out.exists() and not out.is_dir():
+        raise ConfigError("--out", f"{str(out)!r} exists and is not a folder")
 
     def log(message: str) -> None:
         print(f"seapilot: {message}", file=sys.stderr)
