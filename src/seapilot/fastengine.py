@@ -144,14 +144,14 @@ def _rk4_lanes(kind, per_stage, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_,
 
 
 @_jit
-def _run_block(kind, runs, params, rows, moments, psi_ref, r_ref, a_ref, dt, n_steps,
+def _run_block(kind, q, runs, rows, moments, psi_ref, r_ref, a_ref, dt, n_steps,
                per_stage, record, rec, acc, status):
-    """Integrate the runs ``runs`` (same parameters, controller ``kind``) together."""
+    """Integrate the runs ``runs`` (same parameters ``q``, controller ``kind``) together.
+
+    ``q`` comes in as an argument, a tuple of scalars, so that the compiler knows it
+    invariant and hoists the kernels' divisions by parameters out of the loops.
+    """
     n = runs.shape[0]
-    p = params[runs[0]]
-    # A tuple of scalars: loop-invariant, no reference counting in the loops.
-    q = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12], p[13],
-         p[14], p[15], p[16], p[17], p[18], p[19], p[20], p[21], p[22])
     r_ = np.zeros(n)
     psi_ = np.zeros(n)
     delta_ = np.zeros(n)
@@ -235,8 +235,12 @@ def _run_all(groups, kinds, params, rows, moments, psi_ref, r_ref, a_ref, dt, n_
         while stop < n_runs and stop - start < lanes and groups[order[stop]] == group:
             stop += 1
         runs = order[start:stop].copy()
-        _run_block(kinds[runs[0]], runs, params, rows[runs], moments, psi_ref, r_ref, a_ref,
-                   dt, n_steps, per_stage, record, rec, acc, status)
+        p = params[runs[0]]
+        # A tuple of scalars: loop-invariant, no reference counting in the loops.
+        q = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12], p[13],
+             p[14], p[15], p[16], p[17], p[18], p[19], p[20], p[21], p[22])
+        _run_block(kinds[runs[0]], q, runs, rows[runs], moments, psi_ref, r_ref, a_ref, dt,
+                   n_steps, per_stage, record, rec, acc, status)
         start = stop
 
 
