@@ -257,3 +257,16 @@ def test_ctrl_c_keeps_checkpoints_and_says_how_to_resume(tmp_path):
     again = subprocess.run(cmd, env=_env(), capture_output=True, text=True, timeout=300)
     assert again.returncode == 0, again.stderr
     assert f"resuming: {kept} of 60 chunks" in again.stderr
+
+
+def test_existing_scheduler_by_address(tmp_path):
+    from distributed import LocalCluster
+
+    sw = campaign.sweep_from_text(TINY)
+    local = campaign.run_sweep(sw, tmp_path / "local", quiet=True, plots=False)
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                      dashboard_address=None) as cluster:
+        res = campaign.run_sweep(sw, tmp_path / "remote", scheduler=cluster.scheduler_address,
+                                 quiet=True, plots=False)
+    for key in campaign.METRICS:
+        np.testing.assert_array_equal(res.dataset[key].values, local.dataset[key].values)
