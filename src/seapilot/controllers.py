@@ -169,15 +169,16 @@ class ASMC(_SlidingModeBase):
     k, phi, h1 : float
         As :class:`SMC`.
     alpha : float
-        Adaptation gain of ``eta_hat_dot = |s| / alpha``; ``|s|`` is in rad/s, so
-        ``alpha`` is in s^-1 ... chosen in ``docs/reproduction.md``.
+        Adaptation gain of ``eta_hat_dot = |s| / alpha``, in s^2 (``|s|`` in rad/s,
+        ``eta_hat`` in rad/s^2).  The paper does not give it; 2.17 is chosen inside the
+        window where the paper's yaw ordering holds (``docs/reproduction.md``).
     eta0 : float
         Initial gain ``eta_hat(0)``, rad/s^2.
     eta_min, eta_max : float
         Bounds of the adaptive gain, rad/s^2.
     """
 
-    alpha: float = 0.2
+    alpha: float = 2.17
     eta0: float = 1.0
     eta_min: float = 1.0
     eta_max: float = 10.0

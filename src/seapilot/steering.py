@@ -36,7 +36,9 @@ class SteeringMachine:
     dead_band_rad : float
         Dead band on the angle error (the paper's delta_min = 0.5 deg).
     time_constant_s : float
-        Servo time constant ``t_c``; 0 selects the ideal per-step servo.
+        Servo time constant ``t_c``; 0 selects the ideal per-step servo.  The default 1 s
+        is the convention of Fossen's vessel models; the packaged Liu (2019) scenarios use
+        0.8 s (see ``docs/reproduction.md``).
     """
 
     max_angle_rad: float = math.radians(25.0)

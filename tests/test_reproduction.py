@@ -1,0 +1,48 @@
+"""Fidelity of the reproduction against the paper's Table 2 (published figures).
+
+Each reading runs the packaged scenario as shipped (40 seeds x 600 s); the thresholds are
+the issue's: MARE over the 14 entries <= 20 % (rao) and <= 10 % (wave-shaped), SMCNDO yaw
+below SMC, SMC/SMCNDO rudder-rate ratio in 0.9-1.1 (paper 1.00), and for the rao reading
+the wave moment and NDO estimate within 8 % of the paper.
+"""
+
+import pytest
+
+from seapilot.reproduce import reproduce
+
+
+@pytest.fixture(scope="module", params=["rao", "wave-shaped"])
+def reproduction(request):
+    return reproduce(request.param, out_dir=None, figures=False)
+
+
+def test_mare_within_bound(reproduction):
+    bound = {"rao": 0.20, "wave-shaped": 0.10}[reproduction.reading]
+    assert len(reproduction.table.comparison()) == 14
+    assert reproduction.table.mare() <= bound
+
+
+def test_ndo_beats_smc_in_yaw(reproduction):
+    t = reproduction.table
+    assert t.mean("SMCNDO", "yaw_deg") < t.mean("SMC", "yaw_deg")
+
+
+def test_rudder_rate_ratio_like_paper(reproduction):
+    t = reproduction.table
+    ratio = t.mean("SMC", "rudder_rate_deg_s") / t.mean("SMCNDO", "rudder_rate_deg_s")
+    assert 0.9 <= ratio <= 1.1
+
+
+def test_wave_moment_and_ndo_estimate_near_paper(reproduction):
+    # rao: a physical result (+-8 %); wave-shaped: the moment is scaled to the paper's RMS,
+    # so only the realisation scatter of 40 seeds x 600 s separates them (+-2 %).
+    tol = {"rao": 0.08, "wave-shaped": 0.02}[reproduction.reading]
+    t = reproduction.table
+    assert t.mean("SMCNDO", "wave_moment_Nm") == pytest.approx(713313.61, rel=tol)
+    assert t.mean("SMCNDO", "ndo_estimate_Nm") == pytest.approx(699968.28, rel=0.08)
+
+
+def test_seed_spread_is_reported(reproduction):
+    s = reproduction.table.stats["SMC"]["yaw_deg"]
+    assert s["n"] == 40 and s["std"] > 0
+    assert s["ci95_low"] < s["mean"] < s["ci95_high"]
