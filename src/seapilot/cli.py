@@ -64,6 +64,8 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--reading", default="rao", choices=None,
                      help="reading of the wave moment: rao (default) or wave-shaped")
     rep.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    rep.add_argument("--plant", default=None,
+                     help="plant model: yaw1dof (default, the paper's) or fourdof")
 
     run = sub.add_parser("run", help="run a scenario file (all its controllers and seeds)")
     run.add_argument("scenario", help="scenario TOML file or packaged name")
@@ -80,7 +82,8 @@ def _cmd_reproduce(args) -> int:
     from .reproduce import reproduce
 
     start = time.perf_counter()
-    rep = reproduce(args.reading, args.out, args.seeds, args.duration, not args.no_figures)
+    rep = reproduce(args.reading, args.out, args.seeds, args.duration, not args.no_figures,
+                    plant=args.plant)
     print(rep.report)
     print(f"\nwrote {len(rep.files)} files to {rep.out_dir} in "
           f"{time.perf_counter() - start:.1f} s")

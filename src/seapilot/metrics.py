@@ -17,6 +17,7 @@ import numpy as np
 from scipy.signal import welch
 
 from .controllers import heading_error
+from .vessel import KNOT_M_S
 
 TABLE2_ROWS = (
     ("yaw_deg", "Yaw angle", "degree"),
@@ -27,6 +28,12 @@ TABLE2_ROWS = (
     ("ndo_estimate_Nm", "NDO", "N m"),
 )
 """Rows of Table 2: key, the paper's label, unit."""
+
+PLANT_ROWS = (
+    ("roll_deg", "Roll angle", "degree"),
+    ("speed_loss_kn", "Speed loss", "kn"),
+)
+"""Rows added for plants that record roll and surge (the 4-DOF model), not in the paper."""
 
 PAPER_TABLE2 = {
     "SMCNDO": {"yaw_deg": 0.44, "yaw_rate_deg_s": 0.39, "rudder_deg": 8.89,
@@ -92,9 +99,56 @@ METRICS = {
 """Table 2 metrics by row key."""
 
 
+def roll_rmse_deg(result):
+    """RMS roll angle in degrees (the desired roll is zero)."""
+    return np.degrees(rms(result.roll_rad))
+
+
+def speed_loss_kn(result):
+    """Mean over the run of ``u0 - u`` in knots, ``u0`` the surge speed at ``t = 0``.
+
+    The runs start at the design speed, so ``u0`` is the speed the thrust holds on a
+    straight course in calm water; the loss is what waves and steering cost.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> r = SimpleNamespace(surge_speed_m_s=np.array([7.0, 6.0, 5.0]) * KNOT_M_S)
+    >>> float(speed_loss_kn(r))
+    1.0
+    """
+    u = np.asarray(result.surge_speed_m_s, dtype=float)
+    return np.mean(u[..., :1] - u, axis=-1) / KNOT_M_S
+
+
+PLANT_METRICS = {
+    "roll_deg": (roll_rmse_deg, "roll_rad"),
+    "speed_loss_kn": (speed_loss_kn, "surge_speed_m_s"),
+}
+"""Plant metrics by row key: function and the signal it needs."""
+
+
 def table2_metrics(result) -> dict[str, np.ndarray]:
-    """All Table 2 metrics of a result, one value per run for each row key."""
-    return {key: np.atleast_1d(fn(result)) for key, fn in METRICS.items()}
+    """All Table 2 metrics of a result, one value per run for each row key.
+
+    The :data:`PLANT_ROWS` (roll, speed loss) are added when the result records the
+    signals they need (4-DOF plant); a 1-DOF result has exactly the :data:`TABLE2_ROWS`.
+
+    Examples
+    --------
+    >>> from seapilot.runner import simulate_scenario
+    >>> from seapilot.scenario import load_scenario
+    >>> s = load_scenario("liu2019").with_overrides(
+    ...     simulation={"duration_s": 5.0, "seeds": 1}, vessel={"plant": "fourdof"})
+    >>> list(table2_metrics(simulate_scenario(s, ["smc"])["smc"]))[-2:]
+    ['roll_deg', 'speed_loss_kn']
+    """
+    out = {key: np.atleast_1d(fn(result)) for key, fn in METRICS.items()}
+    signals = getattr(result, "signals", {})
+    for key, (fn, needs) in PLANT_METRICS.items():
+        if needs in signals:
+            out[key] = np.atleast_1d(fn(result))
+    return out
 
 
 def rudder_psd(result, nperseg: int = 1024):

@@ -100,6 +100,12 @@ def figure_hydrodynamic_moment(results, vessel, speed_m_s: float, run: int = 0) 
         "hydrodynamic yaw moment (MN m)", "Comparison of hydrodynamic yaw moment")
 
 
+def figure_roll(results, run: int = 0) -> Figure:
+    """Roll angle responses (4-DOF plant; not in the paper)."""
+    return _compare(results, run, lambda b: np.degrees(b.roll_rad), "roll angle (deg)",
+                    "Comparison of roll angle responses (4-DOF plant)")
+
+
 def save_paper_figures(results, out_dir: str | Path, vessel, speed_m_s: float,
                        run: int = 0, dpi: int = 110) -> list[Path]:
     """Write Figures 3-8 as PNG files into ``out_dir``; returns the paths."""

@@ -16,11 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .metrics import PAPER_TABLE2, TABLE2_ROWS, summarise, table2_metrics
+from .metrics import PAPER_TABLE2, PLANT_ROWS, TABLE2_ROWS, summarise, table2_metrics
 from .outputs import staged_output
-from .plotting import save_paper_figures
+from .plotting import figure_roll, save_paper_figures
 from .runner import simulate_scenario
-from .scenario import READINGS, Scenario, load_scenario, scenario_to_toml
+from .scenario import PLANTS, READINGS, Scenario, load_scenario, scenario_to_toml
 from .vessel import NAVAL_VESSEL
 
 COLUMNS = {"smc_ndo": "SMCNDO", "asmc": "ASMC", "smc": "SMC"}
@@ -45,6 +45,11 @@ class Table2:
     def __post_init__(self) -> None:
         self.stats = {col: {m: summarise(v) for m, v in rows.items()}
                       for col, rows in self.per_run.items()}
+
+    def rows(self) -> list[str]:
+        """Metric keys of the table: the paper's six, then the plant rows that exist."""
+        present = {m for rows in self.per_run.values() for m in rows}
+        return [m for m, _, _ in (*TABLE2_ROWS, *PLANT_ROWS) if m in present]
 
     def mean(self, column: str, metric: str) -> float:
         """Mean over seeds of one entry (NaN where the entry does not exist)."""
@@ -77,8 +82,8 @@ class Table2:
         import pandas as pd
 
         data = {col: [self.mean(col, m) if m != "ndo_estimate_Nm" or col == "SMCNDO"
-                      else np.nan for m, _, _ in TABLE2_ROWS] for col in self.stats}
-        return pd.DataFrame(data, index=[m for m, _, _ in TABLE2_ROWS])
+                      else np.nan for m in self.rows()] for col in self.stats}
+        return pd.DataFrame(data, index=self.rows())
 
 
 def table2_from_results(results) -> Table2:
@@ -97,12 +102,15 @@ def _fmt(value: float) -> str:
 
 
 def table2_csv(table: Table2) -> str:
-    """``table2.csv``: header ``metric,SMCNDO,ASMC,SMC``, seed means."""
+    """``table2.csv``: header ``metric,SMCNDO,ASMC,SMC``, seed means.
+
+    The paper's six rows; for the 4-DOF plant also ``roll_deg`` and ``speed_loss_kn``.
+    """
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     columns = [c for c in COLUMNS.values() if c in table.stats]
     writer.writerow(["metric", *columns])
-    for metric, _, _ in TABLE2_ROWS:
+    for metric in table.rows():
         writer.writerow([metric, *(_fmt(table.mean(c, metric)) for c in columns)])
     return buf.getvalue()
 
@@ -112,7 +120,7 @@ def spread_csv(table: Table2) -> str:
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(["metric", "controller", "mean", "std", "ci95_low", "ci95_high", "n_seeds"])
-    for metric, _, _ in TABLE2_ROWS:
+    for metric in table.rows():
         for column, rows in table.stats.items():
             s = rows[metric]
             if s["n"]:
@@ -146,11 +154,11 @@ def format_comparison(table: Table2, title: str) -> str:
     columns = [c for c in COLUMNS.values() if c in table.stats]
     head = f"{'metric':<20}" + "".join(f"{c:>32}" for c in columns)
     lines += [head, " " * 20 + "".join(f"{'seapilot   paper     diff':>32}" for _ in columns)]
-    for metric, _, _ in TABLE2_ROWS:
+    for metric in table.rows():
         cells = []
         for column in columns:
             ours = table.mean(column, metric)
-            paper = PAPER_TABLE2[column].get(metric)
+            paper = PAPER_TABLE2.get(column, {}).get(metric)
             if not np.isfinite(ours):
                 cells.append(f"{'':>32}")
             elif paper is None:
@@ -178,7 +186,7 @@ class Reproduction:
 
 def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu2019",
               seeds: int | None = None, duration_s: float | None = None,
-              figures: bool = True) -> Reproduction:
+              figures: bool = True, plant: str | None = None) -> Reproduction:
     """Reproduce Table 2 and Figures 3-8 of the paper.
 
     Parameters
@@ -193,6 +201,12 @@ def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu201
         Simulated time per run (default: the scenario's, 600 s).
     figures : bool
         Write the PNG figures.
+    plant : {"yaw1dof", "fourdof"}, optional
+        Plant model (default: the scenario's, the paper's 1-DOF ``yaw1dof``).  On
+        ``fourdof`` the same controllers (designed on the 1-DOF coefficients) steer the
+        4-DOF ship in the same seeded waves, with sway and roll excitation added; the
+        table gains the rows ``roll_deg`` and ``speed_loss_kn`` and a roll figure is
+        written.
 
     Returns
     -------
@@ -208,16 +222,22 @@ def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu201
 
     if reading not in READINGS:
         raise ConfigError("--reading", f"must be one of {', '.join(READINGS)}, got {reading!r}")
+    if plant is not None and plant not in PLANTS:
+        raise ConfigError("--plant", f"must be one of {', '.join(PLANTS)}, got {plant!r}")
     scenario = load_scenario(READINGS[reading])
     overrides = {}
     if seeds is not None:
         overrides["seeds"] = seeds
     if duration_s is not None:
         overrides["duration_s"] = duration_s
-    if overrides:
-        scenario = scenario.with_overrides(simulation=overrides)
+    sections = {"simulation": overrides} if overrides else {}
+    if plant is not None and plant != scenario.vessel.plant:
+        sections["vessel"] = {"plant": plant}
+    if sections:
+        scenario = scenario.with_overrides(**sections)
     sim = scenario.simulation
-    title = (f"Table 2 ({reading} reading): RMSE, mean over {sim.seeds} seeds x "
+    on_plant = "" if scenario.vessel.plant == "yaw1dof" else f", {scenario.vessel.plant} plant"
+    title = (f"Table 2 ({reading} reading{on_plant}): RMSE, mean over {sim.seeds} seeds x "
              f"{sim.duration_s:g} s, beside Liu (2019)")
 
     def compute(stage: Path | None):
@@ -240,6 +260,9 @@ def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu201
                 paths = save_paper_figures(results, stage, NAVAL_VESSEL,
                                            scenario.vessel.speed_m_s)
                 files += [p.name for p in paths]
+                if "roll_deg" in table.rows():
+                    figure_roll(results).savefig(stage / "fig_roll.png", dpi=110)
+                    files.append("fig_roll.png")
         report = format_comparison(table, title)
         if stage is not None:
             (stage / "table2_report.txt").write_text(report + "\n", encoding="utf-8")

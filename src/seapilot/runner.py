@@ -18,23 +18,39 @@ from .seeding import generator
 
 
 def realise_disturbance(scenario: Scenario, seeds) -> tuple[np.ndarray, np.ndarray]:
-    """Wave moment and elevation of each seed, sampled every ``dt/2``.
+    """Wave excitation and elevation of each seed, sampled every ``dt/2``.
 
     Returns
     -------
-    moments_Nm, elevations_m : ndarray, shape (n_seeds, 2 n_steps + 1)
+    moments_Nm : ndarray, shape (n_seeds, 2 n_steps + 1) or (n_seeds, 3, 2 n_steps + 1)
+        Wave yaw moment; for a disturbance with several degrees of freedom (the 4-DOF
+        plant's :class:`~seapilot.fourdof.FourDofWaveForces`) the sway force, roll moment
+        and yaw moment stacked, as :func:`~seapilot.engine.simulate_batch` takes them.
+    elevations_m : ndarray, shape (n_seeds, 2 n_steps + 1)
         Elevation is NaN for disturbances without waves.
+
+    Examples
+    --------
+    >>> s = load_scenario("liu2019").with_overrides(simulation={"duration_s": 1.0},
+    ...                                             vessel={"plant": "fourdof"})
+    >>> realise_disturbance(s, [0, 1])[0].shape
+    (2, 3, 21)
     """
     sim = scenario.simulation
     n_samples = 2 * sim.n_steps + 1
     disturbance = scenario.disturbance()
-    moments = np.empty((len(seeds), n_samples))
+    moments = None
     elevations = np.full((len(seeds), n_samples), np.nan)
     for i, seed in enumerate(seeds):
         series = disturbance.realise(0.5 * sim.dt_s, n_samples, generator(seed, "waves"))
-        moments[i] = series.moment_Nm
+        excitation = getattr(series, "excitation", series.moment_Nm)
+        if moments is None:
+            moments = np.empty((len(seeds), *np.shape(excitation)))
+        moments[i] = excitation
         if series.elevation_m is not None:
             elevations[i] = series.elevation_m
+    if moments is None:
+        moments = np.empty((0, n_samples))
     return moments, elevations
 
 

@@ -21,6 +21,7 @@ from typing import Any
 
 from .controllers import CONTROLLERS
 from .errors import ConfigError
+from .fourdof import NAVAL_VESSEL_4DOF, FourDofModel, FourDofWaveForces
 from .steering import SteeringMachine
 from .vessel import NAVAL_VESSEL, YawModel, knots_to_m_s
 from .waves import (
@@ -38,6 +39,9 @@ PACKAGED = {"liu2019": "liu2019.toml", "liu2019_wave_shaped": "liu2019_wave_shap
 
 READINGS = {"rao": "liu2019", "wave-shaped": "liu2019_wave_shaped"}
 """Readings of the paper's wave moment and the packaged scenario of each."""
+
+PLANTS = ("yaw1dof", "fourdof")
+"""Plant models: the paper's 1-DOF yaw model, the 4-DOF surge-sway-roll-yaw model."""
 
 
 def _opt(doc: str, **rules: Any):
@@ -76,7 +80,10 @@ class VesselConfig:
     preset: str = field(default="naval_vessel", metadata=_opt("Vessel particulars",
                                                                choices=("naval_vessel",)))
     speed_kn: float = field(default=15.0, metadata=_opt("Forward speed, kn", gt=0.0, le=40.0))
-    plant: str = field(default="yaw1dof", metadata=_opt("Plant model", choices=("yaw1dof",)))
+    plant: str = field(default="yaw1dof", metadata=_opt(
+        "Plant model: yaw1dof (the paper's eq. 6) or fourdof (surge-sway-roll-yaw, "
+        "docs/fourdof.md); controllers are designed on the 1-DOF coefficients either way",
+        choices=PLANTS))
 
     @property
     def speed_m_s(self) -> float:
@@ -173,8 +180,10 @@ class Scenario:
     source: str = "<built>"
 
     # -- building the components ----------------------------------------------------
-    def plant(self) -> YawModel:
-        """The plant at the scenario's speed."""
+    def plant(self) -> YawModel | FourDofModel:
+        """The plant (``vessel.plant``) at the scenario's speed."""
+        if self.vessel.plant == "fourdof":
+            return FourDofModel(NAVAL_VESSEL, NAVAL_VESSEL_4DOF, self.vessel.speed_m_s)
         return YawModel(NAVAL_VESSEL, self.vessel.speed_m_s)
 
     def steering_machine(self) -> SteeringMachine:
@@ -184,8 +193,20 @@ class Scenario:
                                             s.time_constant_s)
 
     def disturbance(self):
-        """The yaw-moment disturbance."""
+        """The disturbance of the scenario's sea.
+
+        A yaw moment; for the 4-DOF plant in irregular waves the sway force, roll moment and
+        yaw moment of :class:`~seapilot.fourdof.FourDofWaveForces`, drawn from the same
+        seeded waves as the 1-DOF yaw moment.  Constant and sinusoidal moments act in yaw
+        only on either plant.
+        """
         sea = self.sea
+        fourdof = self.vessel.plant == "fourdof"
+        if fourdof and sea.disturbance == "irregular" and sea.moment != "rao":
+            # A wave-shaped moment has no sway or roll counterpart; waves without roll
+            # excitation on a rolling ship would be a silently different sea.
+            raise ConfigError("sea.moment", f"must be rao with vessel.plant = fourdof (sway, "
+                                            f"roll and yaw from the RAOs), got {sea.moment!r}")
         if sea.disturbance == "none":
             return NoDisturbance()
         if sea.disturbance == "constant":
@@ -194,6 +215,8 @@ class Scenario:
             return SinusoidalMoment(sea.moment_Nm, sea.frequency_rad_s)
         spectrum = WaveSpectrum(sea.spectrum, sea.hs_m, sea.period_s, sea.gamma)
         heading = math.radians(sea.heading_deg)
+        if fourdof:
+            return FourDofWaveForces(spectrum, heading, self.vessel.speed_m_s, sea.n_components)
         if sea.moment == "rao":
             return RaoWaveMoment(spectrum, heading, self.vessel.speed_m_s, naval_vessel_yaw_rao(),
                                  sea.n_components)
