@@ -67,6 +67,46 @@ from .waves import (
 N_BAUV_READINGS = ("b|uv|", "b|ub|")
 """Readings of the ``N_bauv`` term: the coefficient's name, or the published MSS code."""
 
+REGRESSORS = ("u|u|", "vr", "rr", "pr", "|u|v", "ur", "v|v|", "v|r|", "r|v|", "b|uv|", "b|ur|",
+              "buu", "|u|p", "p|p|", "p", "bbb", "b", "|u|r", "r|r|", "bu|r|", "bu|u|", "b|u||b|")
+"""Products of the state the hull forces are linear in (``b`` is the roll angle ``phi``).
+
+:attr:`FourDofModel.force_matrix` holds the coefficient of each in X, Y, K and N; the
+forces are one matrix product, which is what makes the model fast on batches of runs.
+"""
+
+
+def _regressors(x: np.ndarray) -> np.ndarray:
+    """The :data:`REGRESSORS` of a state ``(>= 5, n_runs)``, shape ``(22, n_runs)``."""
+    u, v, p, r, b = x[0], x[1], x[2], x[3], x[4]
+    au, av, ar = np.abs(u), np.abs(v), np.abs(r)
+    bu, bau = b * u, b * au
+    out = np.empty((len(REGRESSORS), *np.shape(u)))
+    # Row assignment into one array: np.stack of 22 rows costs more than the products.
+    out[0] = u * au
+    out[1] = v * r
+    out[2] = r * r
+    out[3] = p * r
+    out[4] = au * v
+    out[5] = u * r
+    out[6] = v * av
+    out[7] = v * ar
+    out[8] = r * av
+    out[9] = bau * av
+    out[10] = bau * ar
+    out[11] = bu * u
+    out[12] = au * p
+    out[13] = p * np.abs(p)
+    out[14] = p
+    out[15] = b * b * b
+    out[16] = b
+    out[17] = au * r
+    out[18] = r * ar
+    out[19] = bu * ar
+    out[20] = bu * au
+    out[21] = bau * np.abs(b)
+    return out
+
 
 @dataclass(frozen=True)
 class FourDofCoefficients:
@@ -258,6 +298,12 @@ class FourDofModel:
         set_(self, "_coefficients", yaw_coefficients(self.vessel, self.speed_m_s))
         mass_matrix = self.mass_matrix
         set_(self, "_mass_inverse", np.linalg.inv(mass_matrix))
+        set_(self, "_force_matrix", self._build_force_matrix())
+        vessel, h = self.vessel, self.hydro
+        set_(self, "_pressure_area_per_u2",
+             0.5 * vessel.rho_kg_m3 * vessel.rudder_area_m2 * vessel.rudder_count)
+        set_(self, "_induced_drag_factor",
+             1.0 / (h.rudder_span_efficiency * math.pi * h.rudder_aspect_ratio))
         u0 = self.speed_m_s
         zero_drag = -self.rudder_forces(np.array([[u0], [0.0], [0.0], [0.0]]), np.zeros(1)).x_N
         set_(self, "_thrust", float(-self.hydro.x_uau_kg_m * u0 * abs(u0) + zero_drag[0]))
@@ -297,6 +343,44 @@ class FourDofModel:
             [0.0, m * xg - h.n_vdot_kg_m, -h.n_pdot_kg_m2, v.izz_kg_m2 - v.n_rdot_kg_m2],
         ])
 
+    def _build_force_matrix(self) -> np.ndarray:
+        h, v = self.hydro, self.vessel
+        m, xg, zg = v.mass_kg, v.xg_m, self.zg_m
+        rows = {
+            # Surge: resistance, the X_vr cross-flow term and the rigid-body Coriolis terms.
+            0: {"u|u|": h.x_uau_kg_m, "vr": h.x_vr_per_mass * m + m, "rr": m * xg,
+                "pr": -m * zg},
+            # Sway: hydrodynamics, then the rigid-body -m u r in the "ur" entry.
+            1: {"|u|v": h.y_auv_kg_s, "ur": h.y_ur_kg - m, "v|v|": h.y_vav_kg_m,
+                "v|r|": h.y_var_kg, "r|v|": h.y_rav_kg, "b|uv|": h.y_bauv_kg_m_rad,
+                "b|ur|": h.y_baur_kg_rad, "buu": h.y_buu_kg_m_rad},
+            # Roll: as sway, plus damping, restoring (linear and cubic) and m z_G u r.
+            2: {"|u|v": h.k_auv_kg_m_s, "ur": h.k_ur_kg_m + m * zg, "v|v|": h.k_vav_kg,
+                "v|r|": h.k_var_kg_m, "r|v|": h.k_rav_kg_m, "b|uv|": h.k_bauv_kg_rad,
+                "b|ur|": h.k_baur_kg_m_rad, "buu": h.k_buu_kg_rad, "|u|p": h.k_aup_kg_m2_s,
+                "p|p|": h.k_pap_kg_m2, "p": h.k_p_kg_m2_s,
+                "bbb": h.k_bbb_per_weight * m * GRAVITY_M_S2, "b": -self.restoring_Nm_rad},
+            # Yaw: the 1-DOF derivatives N_|u|r, N_r|r| plus the sway and roll couplings.
+            3: {"|u|v": h.n_auv_kg_m_s, "|u|r": v.n_ur_kg_m2_s, "r|r|": v.n_rr_kg_m2,
+                "r|v|": h.n_rav_kg_m,
+                ("b|uv|" if h.n_bauv_reading == "b|uv|" else "b|u||b|"): h.n_bauv_kg_rad,
+                "bu|r|": h.n_buar_kg_m_rad, "bu|u|": h.n_buau_kg_rad, "ur": -m * xg},
+        }
+        matrix = np.zeros((4, len(REGRESSORS)))
+        for row, terms in rows.items():
+            for name, value in terms.items():
+                matrix[row, REGRESSORS.index(name)] = value
+        return matrix
+
+    @property
+    def force_matrix(self) -> np.ndarray:
+        """Coefficients of the :data:`REGRESSORS` in the hull forces ``[X, Y, K, N]``, (4, 22).
+
+        Hydrodynamic and rigid-body Coriolis terms of DESIGN.md section 7 together; the
+        rudders, the thrust and the waves are added in :meth:`forces`.
+        """
+        return self._force_matrix.copy()
+
     @property
     def mass_inverse(self) -> np.ndarray:
         """Inverse of :attr:`mass_matrix` (computed once)."""
@@ -335,21 +419,25 @@ class FourDofModel:
         -------
         RudderForces
         """
-        h, vessel = self.hydro, self.vessel
+        lift, drag, alpha = self._lift_drag(x, delta)
+        depth, lever = self.rudder_depth_m, self.vessel.rudder_lever_m
+        return RudderForces(-drag, lift, -depth * lift, -lever * lift, alpha)
+
+    def _lift_drag(self, x: np.ndarray, delta):
+        """Lift, drag and effective angle of attack of all rudders together."""
+        h = self.hydro
         u = x[0]
         alpha = np.asarray(delta, dtype=float)
         if self.rudder_flow_angle:
-            transverse = x[1] - vessel.rudder_lever_m * x[3] - self.rudder_depth_m * x[2]
+            transverse = x[1] - self.vessel.rudder_lever_m * x[3] - self.rudder_depth_m * x[2]
             alpha = alpha - np.arctan2(transverse, u)
         alpha = np.clip(alpha, -h.rudder_stall_rad, h.rudder_stall_rad)
-        pressure_area = (0.5 * vessel.rho_kg_m3 * vessel.rudder_area_m2 * vessel.rudder_count
-                         * u * u)
-        lift_coefficient = vessel.lift_slope_per_rad * alpha
+        pressure_area = self._pressure_area_per_u2 * u * u
+        lift_coefficient = self.vessel.lift_slope_per_rad * alpha
         lift = pressure_area * lift_coefficient
-        drag = pressure_area * (h.rudder_cd0 + lift_coefficient**2
-                                / (h.rudder_span_efficiency * math.pi * h.rudder_aspect_ratio))
-        return RudderForces(-drag, lift, -self.rudder_depth_m * lift,
-                            -vessel.rudder_lever_m * lift, alpha)
+        drag = pressure_area * (h.rudder_cd0
+                                + self._induced_drag_factor * lift_coefficient**2)
+        return lift, drag, alpha
 
     def forces(self, x: np.ndarray, delta, d=0.0) -> np.ndarray:
         """Total generalised force ``[X, Y, K, N]`` on the hull, shape (4, n_runs).
@@ -364,35 +452,21 @@ class FourDofModel:
             Wave excitation: a yaw moment (scalar or shape (n_runs,), N m), or sway force,
             roll moment and yaw moment stacked, shape (3, n_runs).
         """
-        h, vessel = self.hydro, self.vessel
-        m, xg, zg = vessel.mass_kg, vessel.xg_m, self.zg_m
-        u, v, p, r, b = x[0], x[1], x[2], x[3], x[4]
-        au, av, ar = np.abs(u), np.abs(v), np.abs(r)
-        auv, aur = au * av, au * ar
-        wave_y, wave_k, wave_n = _split_excitation(d)
-        rudder = self.rudder_forces(x, delta)
-
-        x_force = (h.x_uau_kg_m * u * au + h.x_vr_per_mass * m * v * r
-                   + m * (r * v + xg * r * r - zg * p * r)
-                   + self._thrust + rudder.x_N)
-        y_force = (h.y_auv_kg_s * au * v + h.y_ur_kg * u * r + h.y_vav_kg_m * v * av
-                   + h.y_var_kg * v * ar + h.y_rav_kg * r * av + h.y_bauv_kg_m_rad * b * auv
-                   + h.y_baur_kg_rad * b * aur + h.y_buu_kg_m_rad * b * u * u
-                   - m * u * r + rudder.y_N + wave_y)
-        k_force = (h.k_auv_kg_m_s * au * v + h.k_ur_kg_m * u * r + h.k_vav_kg * v * av
-                   + h.k_var_kg_m * v * ar + h.k_rav_kg_m * r * av + h.k_bauv_kg_rad * b * auv
-                   + h.k_baur_kg_m_rad * b * aur + h.k_buu_kg_rad * b * u * u
-                   + h.k_aup_kg_m2_s * au * p + h.k_pap_kg_m2 * p * np.abs(p)
-                   + h.k_p_kg_m2_s * p + h.k_bbb_per_weight * m * GRAVITY_M_S2 * b**3
-                   - self.restoring_Nm_rad * b
-                   + m * zg * u * r + rudder.k_Nm + wave_k)
-        bauv = auv if h.n_bauv_reading == "b|uv|" else au * np.abs(b)
-        n_force = (h.n_auv_kg_m_s * au * v + vessel.n_ur_kg_m2_s * au * r
-                   + vessel.n_rr_kg_m2 * r * ar + h.n_rav_kg_m * r * av
-                   + h.n_bauv_kg_rad * b * bauv + h.n_buar_kg_m_rad * b * u * ar
-                   + h.n_buau_kg_rad * b * u * au
-                   - m * xg * u * r + rudder.n_Nm + wave_n)
-        return np.stack(np.broadcast_arrays(x_force, y_force, k_force, n_force))
+        lift, drag, _ = self._lift_drag(x, delta)
+        tau = self._force_matrix @ _regressors(x)
+        tau[0] += self._thrust - drag
+        tau[1] += lift
+        tau[2] -= self.rudder_depth_m * lift
+        tau[3] -= self.vessel.rudder_lever_m * lift
+        d = np.asarray(d, dtype=float)
+        if d.ndim == 2:
+            if d.shape[0] != 3:
+                raise ValueError("a stacked wave excitation must have 3 rows (Y, K, N), "
+                                 f"got {d.shape}")
+            tau[1:] += d
+        else:
+            tau[3] += d
+        return tau
 
     def derivative(self, x: np.ndarray, delta, d) -> np.ndarray:
         """``[u_dot, v_dot, p_dot, r_dot, phi_dot, psi_dot]``, shape (6, n_runs).
@@ -459,16 +533,6 @@ class FourDofModel:
         damping = -(h.k_p_kg_m2_s + h.k_aup_kg_m2_s * u0)
         omega_n = math.sqrt(stiffness / inertia)
         return omega_n, damping / (2.0 * math.sqrt(stiffness * inertia))
-
-
-def _split_excitation(d):
-    """Sway force, roll moment and yaw moment from a yaw-only or stacked excitation."""
-    d = np.asarray(d, dtype=float)
-    if d.ndim == 2:
-        if d.shape[0] != 3:
-            raise ValueError(f"a stacked wave excitation must have 3 rows (Y, K, N), got {d.shape}")
-        return d[0], d[1], d[2]
-    return 0.0, 0.0, d
 
 
 # ---------------------------------------------------------------------------------------
