@@ -1,4 +1,4 @@
-"""Command-line interface: ``seapilot reproduce | run | scenarios``.
+"""Command-line interface: ``seapilot reproduce | run | scenarios | manoeuvres``.
 
 Errors a user can fix print one line ``seapilot: error: <field>: <what is allowed>`` on
 stderr and exit with status 2, without a traceback and without partial output.
@@ -75,6 +75,13 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-figures", action="store_true")
 
     sub.add_parser("scenarios", help="list the packaged scenarios")
+
+    man = sub.add_parser("manoeuvres", help="turning circle and zig-zag of the 4-DOF model")
+    man.add_argument("--out", default="results/fourdof", help="output folder")
+    man.add_argument("--rudder", default="25", help="turning-circle rudder angle, deg")
+    man.add_argument("--zigzag", default="10/10", help="zig-zag RUDDER/HEADING, deg")
+    man.add_argument("--duration", type=_positive_float("--duration"), default=None,
+                     help="length of each run, s (default 300 turning circle, 150 zig-zag)")
     return parser
 
 
@@ -118,12 +125,21 @@ def _cmd_scenarios(args) -> int:
     return 0
 
 
+def _cmd_manoeuvres(args) -> int:
+    from .manoeuvres import manoeuvres_command
+
+    text, paths = manoeuvres_command(args.out, args.rudder, args.zigzag, args.duration)
+    print(text)
+    print(f"\nwrote {', '.join(p.name for p in paths.values())} to {args.out}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``seapilot`` command; returns the exit status."""
     try:
         args = build_parser().parse_args(argv)
         handler = {"reproduce": _cmd_reproduce, "run": _cmd_run,
-                   "scenarios": _cmd_scenarios}[args.command]
+                   "scenarios": _cmd_scenarios, "manoeuvres": _cmd_manoeuvres}[args.command]
         return handler(args)
     except ConfigError as exc:
         print(f"seapilot: error: {exc}", file=sys.stderr)

@@ -31,6 +31,7 @@ import numpy as np
 
 from .errors import ConfigError
 from .fourdof import FourDofModel
+from .outputs import staged_output
 from .steering import SteeringMachine, rudder_rate, rudder_stop
 
 
@@ -394,8 +395,11 @@ def write_manoeuvre_report(
     *,
     rudder_deg: float = 25.0,
     zigzag_deg: tuple[float, float] = (10.0, 10.0),
+    duration_s: float | None = None,
 ) -> dict[str, Path]:
     """Run the turning circle and the zig-zag and write a figure and a CSV table.
+
+    The files appear together or not at all (:func:`seapilot.outputs.staged_output`).
 
     Parameters
     ----------
@@ -407,23 +411,38 @@ def write_manoeuvre_report(
         Rudder angle of the turning circle, deg.
     zigzag_deg : (float, float)
         Rudder angle and switching heading of the zig-zag, deg.
+    duration_s : float, optional
+        Length of both runs (default: 300 s turning circle, 150 s zig-zag).
 
     Returns
     -------
     dict
         Paths of the ``"figure"`` (PNG) and the ``"table"`` (CSV).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     paths = write_manoeuvre_report(FourDofModel(), tmp)
+    ...     sorted(p.name for p in paths.values())
+    ['fourdof_manoeuvres.csv', 'fourdof_manoeuvres.png']
     """
+    out = Path(out_dir)
+    run_length = {} if duration_s is None else {"duration_s": duration_s}
+    with staged_output(out) as stage:
+        circle = turning_circle(model, rudder_deg, **run_length)
+        zz = zigzag(model, *zigzag_deg, **run_length)
+        _write_report_files(model, circle, zz, stage)
+    return {"figure": out / "fourdof_manoeuvres.png", "table": out / "fourdof_manoeuvres.csv"}
+
+
+def _write_report_files(model, circle: TurningCircle, zz: Zigzag, out: Path) -> None:
     # The object-oriented Agg canvas leaves pyplot's global backend and figures alone.
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    out = Path(out_dir)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ConfigError("--out", f"cannot create {out}: {exc}") from exc
-    circle = turning_circle(model, rudder_deg)
-    zz = zigzag(model, *zigzag_deg)
+    rudder_deg = math.degrees(circle.rudder_rad)
+    zigzag_deg = (math.degrees(zz.rudder_rad), math.degrees(zz.heading_rad))
 
     fig = Figure(figsize=(11, 4.5), constrained_layout=True)
     FigureCanvasAgg(fig)
@@ -451,10 +470,69 @@ def write_manoeuvre_report(
     figure_path = out / "fourdof_manoeuvres.png"
     fig.savefig(figure_path, dpi=120)
 
-    table_path = out / "fourdof_manoeuvres.csv"
-    with open(table_path, "w", newline="", encoding="utf-8") as fh:
+    with open(out / "fourdof_manoeuvres.csv", "w", newline="", encoding="utf-8") as fh:
         writer = csv.writer(fh)
         writer.writerow(["quantity", "value", "unit"])
         for quantity, value, unit in manoeuvre_table(circle, zz):
             writer.writerow([quantity, f"{value:.4g}", unit])
-    return {"figure": figure_path, "table": table_path}
+
+
+def _angle_option(option: str, text: str, upper_deg: float) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not 0.0 < value <= upper_deg:
+        raise ConfigError(option, f"must be an angle in (0, {upper_deg:g}] deg, got {text!r}")
+    return value
+
+
+def manoeuvres_command(out_dir: str | Path = "results/fourdof", rudder: str = "25",
+                       zigzag_spec: str = "10/10",
+                       duration_s: float | None = None) -> tuple[str, dict[str, Path]]:
+    """``seapilot manoeuvres``: turning circle and zig-zag of the 4-DOF model, to files.
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        Output folder (``--out``).
+    rudder : str
+        Turning-circle rudder angle, deg (``--rudder``, in (0, 35]; the stall angle is 25).
+    zigzag_spec : str
+        Zig-zag ``"rudder/heading"`` in deg (``--zigzag``), each in (0, 35] and (0, 90].
+    duration_s : float, optional
+        Length of both runs, s (``--duration``).
+
+    Returns
+    -------
+    table : str
+        The measured figures, printable.
+    paths : dict
+        As :func:`write_manoeuvre_report`.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     text, _ = manoeuvres_command(tmp, "20", "5/5")
+    >>> "zig-zag 5/5: first overshoot" in text
+    True
+    """
+    rudder_deg = _angle_option("--rudder", rudder, 35.0)
+    parts = str(zigzag_spec).split("/")
+    if len(parts) != 2:
+        raise ConfigError("--zigzag", f"must be RUDDER/HEADING in deg, e.g. 10/10, got "
+                                      f"{zigzag_spec!r}")
+    zz_deg = (_angle_option("--zigzag", parts[0], 35.0), _angle_option("--zigzag", parts[1], 90.0))
+    try:
+        paths = write_manoeuvre_report(FourDofModel(), out_dir, rudder_deg=rudder_deg,
+                                       zigzag_deg=zz_deg, duration_s=duration_s)
+    except ConfigError as exc:
+        if exc.field != "manoeuvre.duration_s":
+            raise
+        raise ConfigError("--duration", f"{exc.message}; give a longer --duration") from None
+    with open(paths["table"], encoding="utf-8") as fh:
+        rows = list(csv.reader(fh))[1:]
+    width = max(len(q) for q, _, _ in rows)
+    text = "\n".join(f"{q:<{width}}  {v:>9} {u}" for q, v, u in rows)
+    return text, paths
