@@ -272,8 +272,11 @@ class FourDofModel:
 
     Notes
     -----
-    The mass matrix is constant; its inverse is computed once.  ``derivative`` is
-    vectorised over runs (the last axis) and allocates only small arrays.
+    The mass matrix is constant; its inverse is computed once.  The hull forces are linear
+    in 22 products of the state (:data:`REGRESSORS`), so :meth:`forces` is one product of
+    the constant :attr:`force_matrix` with those products, plus rudders, thrust and waves;
+    ``derivative`` is vectorised over runs (the last axis): the engine calls it four times
+    a step on batches of seeds.
     """
 
     vessel: VesselParticulars = NAVAL_VESSEL
