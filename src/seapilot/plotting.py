@@ -27,35 +27,58 @@ def _colour(name: str) -> str | None:
     return COLOURS.get(name)
 
 
+ZOOM_S = 100.0
+"""Length of the zoomed window under each full-run time series."""
+
+
+def _zoom_window(t) -> tuple[float, float]:
+    end = float(t[-1])
+    return (max(0.0, end - ZOOM_S), end)
+
+
 def figure_wave_disturbance(results, run: int = 0) -> Figure:
-    """Fig. 3: wave elevation, wave yaw moment and the NDO estimate."""
-    fig = Figure(figsize=(8, 5.5), layout="constrained")
-    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    """Fig. 3: wave elevation, wave yaw moment and the NDO estimate (last 100 s zoomed)."""
+    fig = Figure(figsize=(8, 6.5), layout="constrained")
+    ax1, ax2, ax3 = fig.subplots(3, 1)
     first = next(iter(results.values()))
     t = first.time_s
-    ax1.plot(t, first.wave_elevation_m[run], lw=0.8, color="#1f77b4")
+    ax1.plot(t, first.wave_elevation_m[run], lw=0.6, color="#1f77b4")
     ax1.set_ylabel("wave elevation (m)")
     ax1.set_title("Wave disturbance")
-    ax2.plot(t, first.wave_moment_Nm[run] / 1e6, lw=0.9, color="k", label="wave moment d")
-    if "smc_ndo" in results:
-        ax2.plot(t, results["smc_ndo"].disturbance_estimate_Nm[run] / 1e6, lw=0.8, ls="--",
-                 color=COLOURS["smc_ndo"], label="NDO estimate")
-    ax2.set_ylabel("yaw moment (MN m)")
-    ax2.set_xlabel("time (s)")
-    ax2.legend(loc="upper right")
+    for ax, lw in ((ax2, 0.5), (ax3, 1.1)):
+        ax.plot(t, first.wave_moment_Nm[run] / 1e6, lw=lw, color="k", label="wave moment d")
+        if "smc_ndo" in results:
+            ax.plot(t, results["smc_ndo"].disturbance_estimate_Nm[run] / 1e6, lw=lw, ls="--",
+                    color=COLOURS["smc_ndo"], label="NDO estimate")
+        ax.set_ylabel("yaw moment (MN m)")
+    window = _zoom_window(t)
+    ax3.set_xlim(*window)
+    ax3.set_title(f"last {window[1] - window[0]:g} s", fontsize="medium")
+    for ax in (ax1, ax2, ax3):
+        ax.set_xlabel("time (s)")
+        ax.grid(alpha=0.3)
+    ax2.legend(loc="upper right", ncols=2)
     return fig
 
 
 def _compare(results, run: int, values, ylabel: str, title: str) -> Figure:
-    fig = Figure(figsize=(8, 4), layout="constrained")
-    ax = fig.subplots()
+    """Full run on top, the last ``ZOOM_S`` seconds below (a 600 s trace is unreadable)."""
+    fig = Figure(figsize=(8, 5.5), layout="constrained")
+    full, zoom = fig.subplots(2, 1)
+    window = None
     for name, batch in results.items():
-        ax.plot(batch.time_s, values(batch)[run], lw=0.8, color=_colour(name), label=_label(name))
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel(ylabel)
-    ax.set_title(title)
-    ax.legend(loc="upper right")
-    ax.grid(alpha=0.3)
+        y = values(batch)[run]
+        for ax, lw in ((full, 0.5), (zoom, 1.1)):
+            ax.plot(batch.time_s, y, lw=lw, color=_colour(name), label=_label(name))
+        window = _zoom_window(batch.time_s)
+    full.set_title(title)
+    zoom.set_xlim(*window)
+    zoom.set_title(f"last {window[1] - window[0]:g} s", fontsize="medium")
+    for ax in (full, zoom):
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+    full.legend(loc="upper right", ncols=len(results))
     return fig
 
 
