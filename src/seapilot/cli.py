@@ -1,4 +1,4 @@
-"""Command-line interface: ``seapilot reproduce | run | scenarios``.
+"""Command-line interface: ``seapilot reproduce | run | report | scenarios``.
 
 Errors a user can fix print one line ``seapilot: error: <field>: <what is allowed>`` on
 stderr and exit with status 2, without a traceback and without partial output.
@@ -64,6 +64,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--reading", default="rao", choices=None,
                      help="reading of the wave moment: rao (default) or wave-shaped")
     rep.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    rep.add_argument("--no-report", action="store_true", help="skip report.html")
 
     run = sub.add_parser("run", help="run a scenario file (all its controllers and seeds)")
     run.add_argument("scenario", help="scenario TOML file or packaged name")
@@ -71,6 +72,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--seeds", type=_positive_int("--seeds"), default=None)
     run.add_argument("--duration", type=_positive_float("--duration"), default=None)
     run.add_argument("--no-figures", action="store_true")
+    run.add_argument("--no-report", action="store_true", help="skip report.html")
+
+    rpt = sub.add_parser("report", help="write DIR/report.html from an output folder")
+    rpt.add_argument("dir", metavar="DIR", help="output folder of reproduce or run")
 
     sub.add_parser("scenarios", help="list the packaged scenarios")
     return parser
@@ -80,7 +85,8 @@ def _cmd_reproduce(args) -> int:
     from .reproduce import reproduce
 
     start = time.perf_counter()
-    rep = reproduce(args.reading, args.out, args.seeds, args.duration, not args.no_figures)
+    rep = reproduce(args.reading, args.out, args.seeds, args.duration, not args.no_figures,
+                    not args.no_report)
     print(rep.report)
     print(f"\nwrote {len(rep.files)} files to {rep.out_dir} in "
           f"{time.perf_counter() - start:.1f} s")
@@ -101,9 +107,17 @@ def _cmd_run(args) -> int:
         scenario = scenario.with_overrides(simulation=overrides)
     out = Path(args.out) if args.out else Path("results") / scenario.name
     start = time.perf_counter()
-    summary, files = run_scenario_files(scenario, out, figures=not args.no_figures)
+    summary, files = run_scenario_files(scenario, out, figures=not args.no_figures,
+                                        report=not args.no_report)
     print(summary)
     print(f"\nwrote {len(files)} files to {out} in {time.perf_counter() - start:.1f} s")
+    return 0
+
+
+def _cmd_report(args) -> int:
+    from .report import write_report
+
+    print(f"wrote {write_report(args.dir)}")
     return 0
 
 
@@ -120,7 +134,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         handler = {"reproduce": _cmd_reproduce, "run": _cmd_run,
-                   "scenarios": _cmd_scenarios}[args.command]
+                   "scenarios": _cmd_scenarios, "report": _cmd_report}[args.command]
         return handler(args)
     except ConfigError as exc:
         print(f"seapilot: error: {exc}", file=sys.stderr)

@@ -19,6 +19,7 @@ import numpy as np
 from .metrics import PAPER_TABLE2, TABLE2_ROWS, summarise, table2_metrics
 from .outputs import staged_output
 from .plotting import save_paper_figures
+from .report import write_report
 from .runner import simulate_scenario
 from .scenario import READINGS, Scenario, load_scenario, scenario_to_toml
 from .vessel import NAVAL_VESSEL
@@ -178,7 +179,7 @@ class Reproduction:
 
 def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu2019",
               seeds: int | None = None, duration_s: float | None = None,
-              figures: bool = True) -> Reproduction:
+              figures: bool = True, report: bool = True) -> Reproduction:
     """Reproduce Table 2 and Figures 3-8 of the paper.
 
     Parameters
@@ -193,6 +194,8 @@ def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu201
         Simulated time per run (default: the scenario's, 600 s).
     figures : bool
         Write the PNG figures.
+    report : bool
+        Write ``report.html`` (see :mod:`seapilot.report`) with the written files.
 
     Returns
     -------
@@ -240,11 +243,13 @@ def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu201
                 paths = save_paper_figures(results, stage, NAVAL_VESSEL,
                                            scenario.vessel.speed_m_s)
                 files += [p.name for p in paths]
-        report = format_comparison(table, title)
+        text = format_comparison(table, title)
         if stage is not None:
-            (stage / "table2_report.txt").write_text(report + "\n", encoding="utf-8")
+            (stage / "table2_report.txt").write_text(text + "\n", encoding="utf-8")
             files.append("table2_report.txt")
-        return table, files, time.perf_counter() - start, report
+            if report:
+                files.append(write_report(stage, label=str(out_dir)).name)
+        return table, files, time.perf_counter() - start, text
 
     if out_dir is None:
         table, files, elapsed, report = compute(None)

@@ -138,12 +138,14 @@ def metrics_csv(results) -> str:
     return pd.concat(frames, ignore_index=True).to_csv(index=False, float_format="%.8g")
 
 
-def run_scenario_files(scenario: Scenario, out_dir, figures: bool = True) -> tuple[str, list[str]]:
+def run_scenario_files(scenario: Scenario, out_dir, figures: bool = True,
+                       report: bool = True) -> tuple[str, list[str]]:
     """Run a scenario and write its results into ``out_dir`` atomically.
 
     Files: ``metrics.csv`` (per run), ``summary.csv`` (mean, std, 95 % interval over
     seeds), ``timeseries_seed<N>.csv`` (first seed), ``scenario.toml`` (as run) and, with
-    ``figures``, the PNG figures of :func:`seapilot.plotting.save_paper_figures`.
+    ``figures``, the PNG figures of :func:`seapilot.plotting.save_paper_figures`; with
+    ``report``, ``report.html`` (:func:`seapilot.report.write_report`) over all of them.
 
     Returns
     -------
@@ -175,6 +177,10 @@ def run_scenario_files(scenario: Scenario, out_dir, figures: bool = True) -> tup
         if figures:
             files += [p.name for p in save_paper_figures(results, stage, NAVAL_VESSEL,
                                                          scenario.vessel.speed_m_s)]
+        if report:
+            from .report import write_report
+
+            files.append(write_report(stage, scenario.name, label=str(out_dir)).name)
     frame = table.to_pandas()
     summary = (f"{scenario.name}: RMSE, mean over {sim.seeds} seeds x {sim.duration_s:g} s\n"
                + frame.to_string(float_format=lambda v: f"{v:.4g}"))
