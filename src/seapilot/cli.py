@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from . import __version__
-from .errors import ConfigError, SeapilotError
+from .errors import ConfigError, SeapilotError, one_line
 
 EXIT_USAGE = 2
 
@@ -140,7 +140,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"seapilot: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except SeapilotError as exc:
-        print(f"seapilot: error: {exc}", file=sys.stderr)
+        print(f"seapilot: error: {one_line(str(exc))}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("seapilot: interrupted; no partial output was written", file=sys.stderr)

@@ -37,6 +37,17 @@ SIGNALS = (
 )
 """Recorded signals: name and meaning.  Units are in the names."""
 
+MAX_YAW_RATE_RAD_S = 1.0
+"""Runaway bound on the yaw rate, rad/s (57 deg/s).
+
+A ship's yaw rate is limited by its rudder and its damping: the paper's vessel turns at
+about 4 deg/s with full rudder, and no displacement ship turns at tens of degrees per
+second.  A run beyond this bound has left the region where the manoeuvring model means
+anything (a disturbance or a gain far out of range), so :func:`simulate_batch` stops it
+with a :class:`~seapilot.errors.SimulationError` instead of returning numbers that look
+like results.
+"""
+
 
 @dataclass(frozen=True)
 class Reference:
@@ -150,6 +161,7 @@ class SimulationResult:
         return frame
 
 
+@np.errstate(over="ignore", invalid="ignore")  # a diverging run is reported, not warned
 def simulate_batch(
     plant,
     steering: SteeringMachine,
@@ -162,6 +174,7 @@ def simulate_batch(
     reference: Reference | None = None,
     seeds: tuple[int, ...] | None = None,
     controller_sampling: str = "step",
+    max_yaw_rate_rad_s: float = MAX_YAW_RATE_RAD_S,
 ) -> BatchResult:
     """Integrate a batch of closed-loop runs.
 
@@ -189,10 +202,30 @@ def simulate_batch(
     controller_sampling : {"step", "stage"}
         ``"step"`` (default): the command is computed once per step and held (a digital
         autopilot); ``"stage"``: recomputed at every RK4 stage (a continuous controller).
+    max_yaw_rate_rad_s : float
+        Runaway bound (default :data:`MAX_YAW_RATE_RAD_S`): a run whose ``|r|`` exceeds
+        it stops the batch.
 
     Returns
     -------
     BatchResult
+
+    Raises
+    ------
+    SimulationError
+        If a state becomes non-finite or the yaw rate exceeds ``max_yaw_rate_rad_s``;
+        the message names the time, the state and the run's seed.
+
+    Examples
+    --------
+    >>> from seapilot.scenario import load_scenario
+    >>> s = load_scenario("liu2019")
+    >>> n = 50
+    >>> moments = np.full((2, 2 * n + 1), 2e5)  # two runs, constant 0.2 MN m
+    >>> b = simulate_batch(s.plant(), s.steering_machine(), s.controller("smc"), moments,
+    ...                    0.1, n)
+    >>> b.signals["yaw_rad"].shape
+    (2, 51)
     """
     moments = np.atleast_2d(np.asarray(moments_Nm, dtype=float))
     n_runs = moments.shape[0]
@@ -206,7 +239,8 @@ def simulate_batch(
     dead_band, t_c = steering.dead_band_rad, steering.effective_time_constant(dt_s)
     hold_rate = steering.holds_rate_over_step
     if controller_sampling not in ("step", "stage"):
-        raise ValueError(f"controller_sampling must be 'step' or 'stage', got {controller_sampling!r}")
+        raise ValueError(
+            f"controller_sampling must be 'step' or 'stage', got {controller_sampling!r}")
     per_stage = controller_sampling == "stage"
 
     x0 = plant.initial_state(n_runs)
@@ -266,6 +300,15 @@ def simulate_batch(
             raise SimulationError(
                 f"simulation diverged at t = {(k + 1) * dt_s:.2f} s: state {names[bad]} "
                 "is not finite"
+            )
+        r_next = np.abs(plant.yaw_rate(y[:nx]))
+        if (r_next > max_yaw_rate_rad_s).any():
+            run = int(np.argmax(r_next))
+            seed = f" (seed {seeds[run]})" if seeds is not None else ""
+            raise SimulationError(
+                f"simulation ran away at t = {(k + 1) * dt_s:.2f} s{seed}: state "
+                f"yaw_rate_rad_s = {r_next[run]:.3g} rad/s exceeds the bound "
+                f"{max_yaw_rate_rad_s:g} rad/s ({np.degrees(max_yaw_rate_rad_s):.0f} deg/s)"
             )
 
     signals = {name: rec[name].T.copy() for name, _ in SIGNALS}

@@ -9,6 +9,29 @@ status 2; library users can catch it like any ``ValueError``.
 from __future__ import annotations
 
 
+def one_line(text: str) -> str:
+    """``text`` with control characters escaped, so that an error stays one printable line.
+
+    A field name or value read from a file can hold anything (``"\\r"`` is a valid TOML
+    key); printed raw it would split or overwrite the error line.
+
+    Parameters
+    ----------
+    text : str
+        Any text.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> one_line("sea.\\r: unknown key")
+    'sea.\\\\r: unknown key'
+    """
+    return "".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in text)
+
+
 class SeapilotError(Exception):
     """Base class of all seapilot errors."""
 
@@ -27,7 +50,7 @@ class ConfigError(SeapilotError, ValueError):
     def __init__(self, field: str, message: str) -> None:
         self.field = field
         self.message = message
-        super().__init__(f"{field}: {message}")
+        super().__init__(one_line(f"{field}: {message}"))
 
 
 class SimulationError(SeapilotError, RuntimeError):

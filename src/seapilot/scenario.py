@@ -40,6 +40,11 @@ READINGS = {"rao": "liu2019", "wave-shaped": "liu2019_wave_shaped"}
 """Readings of the paper's wave moment and the packaged scenario of each."""
 
 
+MAX_SAMPLES = 20_000_000
+"""Bound on steps x seeds of a scenario: a batch holds every run's signals in memory
+(about 110 bytes a step and run, so 2 GB at the bound; the paper's campaign is 240 000)."""
+
+
 def _opt(doc: str, **rules: Any):
     return {"doc": doc, **rules}
 
@@ -48,7 +53,7 @@ def _opt(doc: str, **rules: Any):
 class SimulationConfig:
     """``[simulation]``: step, duration and seeds."""
 
-    dt_s: float = field(default=0.1, metadata=_opt("RK4 step, s", gt=0.0, le=1.0))
+    dt_s: float = field(default=0.1, metadata=_opt("RK4 step, s", ge=0.001, le=1.0))
     duration_s: float = field(default=600.0, metadata=_opt("Simulated time, s", gt=0.0,
                                                           le=86400.0))
     seeds: int = field(default=40, metadata=_opt("Number of wave seeds", ge=1, le=100000))
@@ -75,7 +80,9 @@ class VesselConfig:
 
     preset: str = field(default="naval_vessel", metadata=_opt("Vessel particulars",
                                                                choices=("naval_vessel",)))
-    speed_kn: float = field(default=15.0, metadata=_opt("Forward speed, kn", gt=0.0, le=40.0))
+    # Below 1 kn the rudder (whose moment scales with U^2) has no authority and the
+    # speed-scaled manoeuvring coefficients no meaning; the model then divides by ~0.
+    speed_kn: float = field(default=15.0, metadata=_opt("Forward speed, kn", ge=1.0, le=40.0))
     plant: str = field(default="yaw1dof", metadata=_opt("Plant model", choices=("yaw1dof",)))
 
     @property
@@ -97,10 +104,12 @@ class SeaConfig:
         choices=("rao", "wave_shaped")))
     spectrum: str = field(default="ittc_t1", metadata=_opt(
         "Wave spectrum", choices=WaveSpectrum.KINDS))
-    hs_m: float = field(default=1.5, metadata=_opt("Significant wave height, m", gt=0.0,
+    # Lower bounds: a centimetre and a second; below them the spectra underflow to zero
+    # (and period_s**4 to a division by zero) and no ship yaws to such seas.
+    hs_m: float = field(default=1.5, metadata=_opt("Significant wave height, m", ge=0.01,
                                                   le=20.0))
     period_s: float = field(default=7.5, metadata=_opt(
-        "Spectrum period, s (T1, T0, Tz or peak period, as the spectrum names)", gt=0.0,
+        "Spectrum period, s (T1, T0, Tz or peak period, as the spectrum names)", ge=1.0,
         le=30.0))
     gamma: float = field(default=3.3, metadata=_opt("JONSWAP peak enhancement", ge=1.0,
                                                    le=10.0))
@@ -110,9 +119,10 @@ class SeaConfig:
     n_components: int = field(default=200, metadata=_opt("Regular wave components", ge=10,
                                                         le=5000))
     rms_moment_Nm: float = field(default=713313.61, metadata=_opt(
-        "RMS moment of the wave_shaped reading, N m", gt=0.0))
+        "RMS moment of the wave_shaped reading, N m", gt=0.0, le=1e8))
     moment_Nm: float = field(default=0.0, metadata=_opt(
-        "Moment of the constant disturbance, or amplitude of the sinusoidal one, N m"))
+        "Moment of the constant disturbance, or amplitude of the sinusoidal one, N m",
+        ge=-1e8, le=1e8))
     frequency_rad_s: float = field(default=0.5, metadata=_opt(
         "Frequency of the sinusoidal disturbance, rad/s", gt=0.0))
 
@@ -231,6 +241,15 @@ class Scenario:
 
     def validate(self) -> None:
         """Cross-field checks, and build every component once so its checks run."""
+        sim = self.simulation
+        if sim.n_steps < 1:
+            raise ConfigError("simulation.duration_s", f"must be at least one step "
+                                                       f"(dt_s = {sim.dt_s}), got {sim.duration_s}")
+        if sim.n_steps * sim.seeds > MAX_SAMPLES:
+            raise ConfigError("simulation.seeds", f"(duration_s / dt_s) x seeds must be <= "
+                                                  f"{MAX_SAMPLES:.0e} (all runs are held in "
+                                                  f"memory), got {sim.n_steps * sim.seeds:.3g}; "
+                                                  "split the seeds with first_seed")
         self.plant()
         self.steering_machine()
         self.disturbance()

@@ -1,0 +1,197 @@
+"""Fuzzed scenario files and command lines: every input runs or fails in one clear line.
+
+The documents are mutations of the packaged scenario (random keys, values of the wrong
+type, extreme numbers, NaN and infinities, missing sections, garbage bytes).  Each is run
+in-process through ``cli.main`` with a tiny duration; the outcome must be exit 0 with a
+silent stderr, or exit 2 with exactly one ``seapilot: error:`` line, never a traceback.
+"""
+
+import contextlib
+import io
+import math
+import os
+import tempfile
+import warnings
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+import tomli_w
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from seapilot.cli import main
+from seapilot.scenario import SECTIONS as SCHEMA
+from seapilot.scenario import controller_fields
+
+# A longer campaign: SEAPILOT_FUZZ_EXAMPLES=2000 python -m pytest tests/test_fuzz.py
+EXAMPLES = int(os.environ.get("SEAPILOT_FUZZ_EXAMPLES", "0")) or None
+
+PACKAGED = tomllib.loads(resources.files("seapilot").joinpath("scenarios", "liu2019.toml")
+                         .read_text())
+SECTIONS = ["simulation", "vessel", "sea", "steering", "controllers"]
+KEYS = sorted({k for sec in SECTIONS[:-1] for k in PACKAGED[sec]}
+              | {"k", "phi", "eta", "eta0", "alpha", "ndo_gain", "eta_min", "eta_max", "h1"})
+
+extreme = st.sampled_from([0, -1, 1, 1e-300, -1e-300, 1e300, -1e300, math.nan, math.inf,
+                           -math.inf, 2**63 - 1, -(2**63), 2**70, 0.001, 1e8, -1e8, 1e9])
+values = st.one_of(
+    extreme,
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.integers(min_value=-10**6, max_value=10**6),
+    st.booleans(),
+    st.text(max_size=8),
+    st.lists(st.integers(0, 3), max_size=3),
+    st.dictionaries(st.text(max_size=3), st.integers(), max_size=2),
+    st.sampled_from(["rao", "wave_shaped", "irregular", "constant", "sinusoidal", "none",
+                     "jonswap", "ittc_t1", "stage", "step", "naval_vessel", "yaw1dof"]),
+)
+
+
+def in_bounds(draw, f):
+    """A value the schema allows for field ``f`` (explores valid corners deeply)."""
+    rules = dict(f.metadata)
+    if "choices" in rules:
+        return draw(st.sampled_from(rules["choices"]))
+    low = rules.get("ge", rules.get("gt", -1e8))
+    high = rules.get("le", rules.get("lt", 1e8))
+    if f.type in ("int", int):
+        return draw(st.integers(int(math.ceil(low)), int(min(high, 10**6))))
+    return draw(st.floats(low, high, exclude_min="gt" in rules, exclude_max="lt" in rules)
+                | st.sampled_from([low, high]).filter(lambda v: ("gt" not in rules or v > low)))
+
+
+@st.composite
+def mutated(draw):
+    data = {k: (dict(v) if isinstance(v, dict) else v) for k, v in PACKAGED.items()}
+    data["controllers"] = {k: dict(v) for k, v in PACKAGED["controllers"].items()}
+    for _ in range(draw(st.integers(0, 4))):
+        name, cls = draw(st.sampled_from(sorted(SCHEMA.items())))
+        f = draw(st.sampled_from([f for f in cls.__dataclass_fields__.values() if f.init]))
+        data.setdefault(name, {})[f.name] = in_bounds(draw, f)
+    for _ in range(draw(st.integers(0, 2))):
+        ctl = draw(st.sampled_from(sorted(PACKAGED["controllers"])))
+        gain = draw(st.sampled_from(sorted(controller_fields(ctl))))
+        data["controllers"][ctl][gain] = draw(extreme | st.floats(-1e3, 1e3))
+    for _ in range(draw(st.integers(0, 3))):
+        action = draw(st.sampled_from(["set", "set", "set", "drop_key", "drop_section",
+                                       "new_key", "replace_section", "top"]))
+        section = draw(st.sampled_from(SECTIONS))
+        table = data.get(section)
+        if section == "controllers" and isinstance(table, dict) and table:
+            name = draw(st.sampled_from(sorted(table)))
+            table = table[name] if isinstance(table[name], dict) else table
+        if action == "set" and isinstance(table, dict):
+            table[draw(st.sampled_from(sorted(table) or KEYS))] = draw(values)
+        elif action == "drop_key" and isinstance(table, dict) and table:
+            table.pop(draw(st.sampled_from(sorted(table))))
+        elif action == "drop_section":
+            data.pop(section, None)
+        elif action == "new_key" and isinstance(table, dict):
+            table[draw(st.sampled_from(KEYS) | st.text(min_size=1, max_size=6))] = draw(values)
+        elif action == "replace_section":
+            data[section] = draw(values)
+        else:
+            data[draw(st.sampled_from(["name", "description", "wind", *SECTIONS]))] = \
+                draw(values)
+    return data
+
+
+def dump(data):
+    try:
+        return tomli_w.dumps(data).encode()
+    except (TypeError, ValueError):  # not representable in TOML: write the raw text
+        return repr(data).encode()
+
+
+@st.composite
+def documents(draw):
+    text = dump(draw(mutated()))
+    if draw(st.booleans()) and draw(st.booleans()):
+        at = draw(st.integers(0, len(text)))
+        text = text[:at] + draw(st.binary(min_size=1, max_size=12)) + text[at:]
+    return text
+
+
+def run_main(args):
+    """``main(args)`` -> (status, stderr); a warning counts as stderr, as it would in a shell."""
+    err = io.StringIO()
+    with warnings.catch_warnings(record=True) as caught, contextlib.redirect_stderr(err), \
+            contextlib.redirect_stdout(io.StringIO()):
+        warnings.simplefilter("always")
+        try:
+            status = main(args)
+        except SystemExit as exc:  # --help and --version print and exit 0, as argparse does
+            status = exc.code
+    text = err.getvalue() + "".join(f"{w.category.__name__}: {w.message}\n" for w in caught)
+    return status, text
+
+
+def check(status, err):
+    assert "Traceback" not in err
+    if status == 0:
+        assert err == "", err
+    else:
+        assert status == 2, err
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("seapilot: error: "), err
+
+
+@settings(max_examples=EXAMPLES or 120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(documents(), st.booleans())
+def test_fuzzed_scenario_files(text, figures):
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "fuzz.toml"
+        path.write_bytes(text)
+        out = Path(tmp) / "out"
+        args = ["run", str(path), "--out", str(out), "--seeds", "1", "--duration", "0.5"]
+        status, err = run_main(args if figures else [*args, "--no-figures", "--no-report"])
+        check(status, err)
+        if status == 2:
+            assert not out.exists()
+        else:
+            assert (out / "metrics.csv").is_file()
+
+
+def tame(value: str, limit: float) -> str:
+    """Keep a valid number small so that a fuzz example stays fast."""
+    try:
+        number = float(value)
+    except ValueError:
+        return value
+    return "0.5" if math.isfinite(number) and number > limit else value
+
+
+option_values = st.one_of(st.text(max_size=6), st.sampled_from(
+    ["0", "-1", "1", "2", "nan", "inf", "-inf", "1e309", "0.5", "", "--", "x", "1.5", "3"]))
+
+
+@settings(max_examples=EXAMPLES or 80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.sampled_from(["reproduce", "run", "report", "scenarios", "sweep", "", "--version"]),
+       st.lists(st.tuples(st.sampled_from(["--seeds", "--duration", "--reading", "--out",
+                                           "--no-figures", "--no-report", "--frob", "-h"]),
+                          option_values), max_size=4))
+def test_fuzzed_command_lines(command, options):
+    with tempfile.TemporaryDirectory() as tmp:
+        args = [command] if command else []
+        if command == "run":
+            args.append("liu2019")
+        if command == "report":
+            args.append(tmp)
+        for option, value in options:
+            if option in ("--no-figures", "--no-report", "-h", "--frob"):
+                args.append(option)
+                continue
+            if option == "--out":
+                value = str(Path(tmp) / (value.replace("/", "_").replace("\0", "") or "o"))
+            args += [option, tame(value, 2.0 if option == "--seeds" else 1.0)]
+        if command in ("reproduce", "run") and "--out" not in args:
+            args += ["--out", str(Path(tmp) / "default")]
+        if command in ("reproduce", "run"):
+            # the defaults are 40 seeds x 600 s: keep the example small when not given
+            if "--seeds" not in args:
+                args += ["--seeds", "1"]
+            if "--duration" not in args:
+                args += ["--duration", "0.5"]
+        status, err = run_main(args)
+        check(status, err)
