@@ -83,6 +83,16 @@ class BatchResult:
         Recorded signals (see :data:`SIGNALS`); a signal a controller lacks is NaN.
     dt_s : float
         Step.
+    meta : dict
+        Free-form provenance (``{"scenario": "liu2019"}``).
+
+    Examples
+    --------
+    >>> from seapilot import load_scenario, simulate_scenario
+    >>> s = load_scenario("liu2019").with_overrides(simulation={"duration_s": 5, "seeds": 2})
+    >>> b = simulate_scenario(s, ["smc"])["smc"]
+    >>> b.n_runs, b.yaw_rad.shape, b.run(1).seed
+    (2, (2, 51), 1)
     """
 
     time_s: np.ndarray
@@ -104,7 +114,13 @@ class BatchResult:
         return len(self.seeds)
 
     def run(self, i: int) -> SimulationResult:
-        """The ``i``-th run as a :class:`SimulationResult`."""
+        """The ``i``-th run as a :class:`SimulationResult`.
+
+        Parameters
+        ----------
+        i : int
+            Index of the run (not its seed).
+        """
         return SimulationResult(
             time_s=self.time_s,
             seed=self.seeds[i],
@@ -124,7 +140,29 @@ class BatchResult:
 
 @dataclass
 class SimulationResult:
-    """Time series of one run (same fields as :class:`BatchResult`, 1-D arrays)."""
+    """Time series of one run (the fields of :class:`BatchResult`, 1-D arrays).
+
+    Attributes
+    ----------
+    time_s : ndarray
+        Sample times ``k dt``.
+    seed : int
+        Wave seed.
+    controller : str
+        Controller name.
+    signals : dict of str to ndarray
+        Recorded signals (see :data:`SIGNALS`), also readable as attributes.
+    dt_s : float
+        Step.
+    meta : dict
+        Free-form provenance.
+
+    Examples
+    --------
+    >>> r = SimulationResult(np.arange(3) * 0.1, 3, "smc", {"yaw_rad": np.zeros(3)}, 0.1)
+    >>> r.yaw_rad.shape, list(r.to_pandas(degrees=True).columns)
+    ((3,), ['controller', 'time_s', 'yaw_deg'])
+    """
 
     time_s: np.ndarray
     seed: int

@@ -93,12 +93,38 @@ METRICS = {
 
 
 def table2_metrics(result) -> dict[str, np.ndarray]:
-    """All Table 2 metrics of a result, one value per run for each row key."""
+    """All Table 2 metrics of a result, one value per run for each row key.
+
+    Parameters
+    ----------
+    result : BatchResult or SimulationResult
+        Simulated runs.
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``{row key of TABLE2_ROWS: values, shape (n_runs,)}``.
+
+    Examples
+    --------
+    >>> from seapilot import load_scenario, simulate_scenario
+    >>> s = load_scenario("liu2019").with_overrides(simulation={"duration_s": 20, "seeds": 3})
+    >>> m = table2_metrics(simulate_scenario(s, ["smc"])["smc"])
+    >>> m["yaw_deg"].shape, bool((m["rudder_deg"] > 0).all())
+    ((3,), True)
+    """
     return {key: np.atleast_1d(fn(result)) for key, fn in METRICS.items()}
 
 
 def rudder_psd(result, nperseg: int = 1024):
     """Power spectral density of the rudder angle (Welch), averaged over runs.
+
+    Parameters
+    ----------
+    result : BatchResult or SimulationResult
+        Simulated runs.
+    nperseg : int
+        Welch segment length in samples (shortened to the run length).
 
     Returns
     -------
@@ -107,6 +133,15 @@ def rudder_psd(result, nperseg: int = 1024):
     psd_deg2_s_rad : ndarray
         One-sided PSD of the rudder angle in deg^2 per (rad/s), so that its integral over
         ``omega`` is the variance in deg^2.
+
+    Examples
+    --------
+    >>> from seapilot.engine import SimulationResult
+    >>> t = np.arange(4096) * 0.1
+    >>> r = SimulationResult(t, 0, "smc", {"rudder_rad": np.radians(2) * np.sin(t)}, 0.1)
+    >>> w, p = rudder_psd(r)
+    >>> round(float(w[np.argmax(p)]), 1), round(float(np.trapezoid(p, w)), 1)  # 1 rad/s, 2 deg^2
+    (1.0, 2.0)
     """
     fs = 1.0 / result.dt_s
     x = np.degrees(np.atleast_2d(result.rudder_rad))
@@ -119,6 +154,22 @@ def summarise(values: np.ndarray) -> dict[str, float]:
     """Mean, standard deviation and 95 % interval of the mean over runs.
 
     The interval is the Student-t interval of the mean (``mean +- t_{0.975} std / sqrt(n)``).
+
+    Parameters
+    ----------
+    values : array_like
+        One value per run; NaNs are left out.
+
+    Returns
+    -------
+    dict
+        ``mean``, ``std`` (ddof 1), ``ci95_low``, ``ci95_high`` and ``n``.
+
+    Examples
+    --------
+    >>> s = summarise([1.0, 2.0, 3.0, np.nan])
+    >>> s["mean"], s["std"], s["n"], round(s["ci95_high"], 3)
+    (2.0, 1.0, 3, 4.484)
     """
     from scipy.stats import t as student_t
 

@@ -102,7 +102,38 @@ def figure_hydrodynamic_moment(results, vessel, speed_m_s: float, run: int = 0) 
 
 def save_paper_figures(results, out_dir: str | Path, vessel, speed_m_s: float,
                        run: int = 0, dpi: int = 110) -> list[Path]:
-    """Write Figures 3-8 as PNG files into ``out_dir``; returns the paths."""
+    """Write Figures 3-8 as PNG files into ``out_dir``; returns the paths.
+
+    Parameters
+    ----------
+    results : dict of str to BatchResult
+        One batch per controller (:func:`seapilot.runner.simulate_scenario`).
+    out_dir : str or Path
+        Existing folder to write into.
+    vessel : VesselParticulars
+        Vessel, for the rudder and hydrodynamic moments.
+    speed_m_s : float
+        Forward speed, m/s.
+    run : int
+        Index of the run shown in the time-series figures.
+    dpi : int
+        Resolution of the PNG files.
+
+    Returns
+    -------
+    list of Path
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from seapilot import load_scenario, simulate_scenario
+    >>> from seapilot.vessel import NAVAL_VESSEL
+    >>> s = load_scenario("liu2019").with_overrides(simulation={"duration_s": 10, "seeds": 1})
+    >>> paths = save_paper_figures(simulate_scenario(s), tempfile.mkdtemp(), NAVAL_VESSEL,
+    ...                            s.vessel.speed_m_s, dpi=40)
+    >>> [p.name for p in paths][:2]
+    ['fig3_wave_disturbance.png', 'fig4_yaw.png']
+    """
     out_dir = Path(out_dir)
     n_delta = vessel.rudder_derivative(speed_m_s)
     figures = {

@@ -166,7 +166,31 @@ def format_comparison(table: Table2, title: str) -> str:
 
 @dataclass
 class Reproduction:
-    """What :func:`reproduce` produced."""
+    """What :func:`reproduce` produced.
+
+    Attributes
+    ----------
+    scenario : Scenario
+        The scenario run (with the seeds and duration overrides).
+    reading : str
+        ``"rao"`` or ``"wave-shaped"``.
+    table : Table2
+        Statistics over seeds and the comparison with the paper.
+    out_dir : Path or None
+        Output folder, ``None`` if nothing was written.
+    files : list of str
+        Names of the files written.
+    elapsed_s : float
+        Wall time of the computation.
+    report : str
+        The printable comparison table.
+
+    Examples
+    --------
+    >>> rep = reproduce(out_dir=None, seeds=1, duration_s=10, figures=False)
+    >>> rep.files, rep.scenario.simulation.seeds, "MARE" in rep.report
+    ([], 1, True)
+    """
 
     scenario: Scenario
     reading: str

@@ -107,7 +107,7 @@ def simulate(scenario: Scenario | str = "liu2019", controller: str = "smc_ndo",
     --------
     >>> s = load_scenario("liu2019").with_overrides(simulation={"duration_s": 30})
     >>> r = simulate(s, "smc", seed=1)
-    >>> r.time_s[-1], r.to_pandas().shape[0]
+    >>> float(r.time_s[-1]), r.to_pandas().shape[0]
     (30.0, 301)
     """
     if isinstance(scenario, str):

@@ -171,6 +171,12 @@ class Scenario:
         Controllers to run, in order, with their gains (``{"smc": {"eta": 2.0}, ...}``).
     source : str
         Where the scenario was read from.
+
+    Examples
+    --------
+    >>> s = Scenario(sea=SeaConfig(hs_m=2.5))  # built in code, defaults elsewhere
+    >>> s.sea.hs_m, s.vessel.speed_kn, s.controller("smc").eta
+    (2.5, 15.0, 2.0)
     """
 
     name: str = "scenario"
@@ -211,7 +217,13 @@ class Scenario:
                                 sea.n_components)
 
     def controller(self, name: str):
-        """Controller ``name`` with the scenario's gains, designed on the plant's coefficients."""
+        """Controller ``name`` with the scenario's gains, designed on the plant's coefficients.
+
+        Parameters
+        ----------
+        name : str
+            ``"smc_ndo"``, ``"asmc"`` or ``"smc"``.
+        """
         if name not in CONTROLLERS:
             raise ConfigError("controller", f"must be one of {', '.join(CONTROLLERS)}, got {name!r}")
         gains = self.controllers.get(name, {})
@@ -222,6 +234,12 @@ class Scenario:
 
     def with_overrides(self, **sections: dict[str, Any]) -> Scenario:
         """A copy with fields of some sections replaced, validated like the file.
+
+        Parameters
+        ----------
+        **sections : dict
+            Per section name (``simulation``, ``vessel``, ``sea``, ``steering``), the
+            fields to replace.
 
         Examples
         --------
@@ -331,7 +349,25 @@ def _build_controllers(data: Any) -> dict[str, dict[str, float]]:
 
 
 def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario:
-    """Validate a scenario given as a dictionary in the file layout."""
+    """Validate a scenario given as a dictionary in the file layout.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed TOML document (``{"sea": {"hs_m": 2.0}, ...}``).
+    source : str
+        Where it came from, kept in :attr:`Scenario.source`.
+
+    Returns
+    -------
+    Scenario
+
+    Examples
+    --------
+    >>> s = scenario_from_dict({"sea": {"hs_m": 2.0}, "controllers": {"smc": {"eta": 3}}})
+    >>> s.sea.hs_m, s.controllers
+    (2.0, {'smc': {'eta': 3.0}})
+    """
     allowed = {"name", "description", "controllers", *SECTIONS}
     for key in data:
         if key not in allowed:
@@ -351,6 +387,20 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario
 
 def load_scenario(name_or_path: str | Path) -> Scenario:
     """Load and validate a scenario: a packaged name (``"liu2019"``) or a TOML file path.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A name from :data:`PACKAGED` or the path of a scenario TOML file.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ConfigError
+        If the file is missing, unreadable, malformed or has an invalid field.
 
     Examples
     --------
@@ -390,7 +440,24 @@ def _toml_value(value: Any) -> str:
 
 
 def scenario_to_toml(scenario: Scenario) -> str:
-    """The scenario as TOML text that :func:`load_scenario` reads back to an equal scenario."""
+    """The scenario as TOML text that :func:`load_scenario` reads back to an equal scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario to write.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> import tomllib
+    >>> text = scenario_to_toml(load_scenario("liu2019"))
+    >>> scenario_from_dict(tomllib.loads(text)).to_dict() == load_scenario("liu2019").to_dict()
+    True
+    """
     data = scenario.to_dict()
     lines = [f"name = {_toml_value(data['name'])}",
              f"description = {_toml_value(data['description'])}"]
