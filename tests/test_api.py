@@ -57,6 +57,7 @@ def members(cls):
 
 
 def test_public_api_is_complete():
+    assert set(seapilot.__all__) == {"__version__", *seapilot._EXPORTS}
     for name, obj in public_objects():
         assert obj is not None, name
     assert callable(seapilot.load_scenario) and seapilot.__version__

@@ -11,8 +11,8 @@ import io
 import math
 import os
 import tempfile
-import warnings
 import tomllib
+import warnings
 from importlib import resources
 from pathlib import Path
 

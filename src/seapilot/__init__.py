@@ -41,7 +41,8 @@ _EXPORTS = {
     "rudder_psd": "metrics",
     "save_paper_figures": "plotting",
     # reproduction and reports
-    "reproduce": "reproduce",
+    # named apart from the submodule seapilot.reproduce, which `import` would shadow
+    "reproduce_paper": "reproduce",
     "Reproduction": "reproduce",
     "build_report": "report",
     "write_report": "report",
@@ -50,7 +51,16 @@ _EXPORTS = {
     "SimulationError": "errors",
 }
 
-__all__ = ["__version__", *_EXPORTS]
+_ALIASES = {"reproduce_paper": "reproduce"}
+
+__all__ = [  # noqa: RUF022 - grouped as _EXPORTS, not sorted
+    "__version__",
+    "Scenario", "load_scenario", "scenario_from_dict", "scenario_to_toml", "scenario_reference",
+    "simulate", "simulate_scenario", "simulate_batch", "BatchResult", "SimulationResult",
+    "table2_metrics", "summarise", "rudder_psd", "save_paper_figures",
+    "reproduce_paper", "Reproduction", "build_report", "write_report",
+    "ConfigError", "SimulationError",
+]
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
     from .engine import BatchResult, SimulationResult, simulate_batch
@@ -59,7 +69,8 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
     from .plotting import save_paper_figures
     from .reference import scenario_reference
     from .report import build_report, write_report
-    from .reproduce import Reproduction, reproduce
+    from .reproduce import Reproduction
+    from .reproduce import reproduce as reproduce_paper
     from .runner import simulate, simulate_scenario
     from .scenario import Scenario, load_scenario, scenario_from_dict, scenario_to_toml
 
@@ -68,7 +79,7 @@ def __getattr__(name: str):
     module = _EXPORTS.get(name)
     if module is None:
         raise AttributeError(f"module 'seapilot' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    value = getattr(importlib.import_module(f".{module}", __name__), _ALIASES.get(name, name))
     globals()[name] = value  # later look-ups skip this function
     return value
 

@@ -225,7 +225,8 @@ class Scenario:
             ``"smc_ndo"``, ``"asmc"`` or ``"smc"``.
         """
         if name not in CONTROLLERS:
-            raise ConfigError("controller", f"must be one of {', '.join(CONTROLLERS)}, got {name!r}")
+            raise ConfigError("controller",
+                              f"must be one of {', '.join(CONTROLLERS)}, got {name!r}")
         gains = self.controllers.get(name, {})
         ctl = CONTROLLERS[name](design=self.plant().coefficients, **gains)
         if hasattr(ctl, "check_step"):
