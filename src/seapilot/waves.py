@@ -119,7 +119,8 @@ class WaveSpectrum:
 
     def __post_init__(self) -> None:
         if self.kind not in self.KINDS:
-            raise ConfigError("sea.spectrum", f"must be one of {', '.join(self.KINDS)}, got {self.kind!r}")
+            raise ConfigError("sea.spectrum",
+                              f"must be one of {', '.join(self.KINDS)}, got {self.kind!r}")
         if not self.hs_m > 0:
             raise ConfigError("sea.hs_m", f"must be > 0, got {self.hs_m}")
         if not self.period_s > 0:
@@ -225,7 +226,8 @@ class RaoTable:
         if speed_m_s < self.speeds_m_s[0] - 1e-9 or speed_m_s > top + 1e-6:
             raise ConfigError(
                 "vessel.speed_kn",
-                f"the RAO table covers {self.speeds_m_s[0] / 0.514444:.1f}-{top / 0.514444:.1f} kn, "
+                f"the RAO table covers {self.speeds_m_s[0] / 0.514444:.1f}-"
+                f"{top / 0.514444:.1f} kn, "
                 f"got {speed_m_s / 0.514444:.2f} kn",
             )
         w = np.asarray(omega, dtype=float)
@@ -364,7 +366,8 @@ class SinusoidalMoment:
 
     def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
         t = np.arange(n_samples) * step_s
-        return DisturbanceSeries(self.amplitude_Nm * np.sin(self.frequency_rad_s * t + self.phase_rad))
+        return DisturbanceSeries(
+            self.amplitude_Nm * np.sin(self.frequency_rad_s * t + self.phase_rad))
 
 
 def _wave_components(spectrum: WaveSpectrum, n_components: int, rng: np.random.Generator):
