@@ -1,4 +1,4 @@
-"""Command-line interface: ``seapilot reproduce | run | scenarios | manoeuvres``.
+"""Command-line interface: ``seapilot reproduce | run | report | scenarios | manoeuvres``.
 
 Errors a user can fix print one line ``seapilot: error: <field>: <what is allowed>`` on
 stderr and exit with status 2, without a traceback and without partial output.
@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from . import __version__
-from .errors import ConfigError, SeapilotError
+from .errors import ConfigError, SeapilotError, one_line
 
 EXIT_USAGE = 2
 
@@ -66,6 +66,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     rep.add_argument("--plant", default=None,
                      help="plant model: yaw1dof (default, the paper's) or fourdof")
+    rep.add_argument("--no-report", action="store_true", help="skip report.html")
 
     run = sub.add_parser("run", help="run a scenario file (all its controllers and seeds)")
     run.add_argument("scenario", help="scenario TOML file or packaged name")
@@ -73,6 +74,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--seeds", type=_positive_int("--seeds"), default=None)
     run.add_argument("--duration", type=_positive_float("--duration"), default=None)
     run.add_argument("--no-figures", action="store_true")
+    run.add_argument("--no-report", action="store_true", help="skip report.html")
+
+    rpt = sub.add_parser("report", help="write DIR/report.html from an output folder")
+    rpt.add_argument("dir", metavar="DIR", help="output folder of reproduce or run")
 
     sub.add_parser("scenarios", help="list the packaged scenarios")
 
@@ -90,7 +95,7 @@ def _cmd_reproduce(args) -> int:
 
     start = time.perf_counter()
     rep = reproduce(args.reading, args.out, args.seeds, args.duration, not args.no_figures,
-                    plant=args.plant)
+                    not args.no_report, plant=args.plant)
     print(rep.report)
     print(f"\nwrote {len(rep.files)} files to {rep.out_dir} in "
           f"{time.perf_counter() - start:.1f} s")
@@ -111,9 +116,17 @@ def _cmd_run(args) -> int:
         scenario = scenario.with_overrides(simulation=overrides)
     out = Path(args.out) if args.out else Path("results") / scenario.name
     start = time.perf_counter()
-    summary, files = run_scenario_files(scenario, out, figures=not args.no_figures)
+    summary, files = run_scenario_files(scenario, out, figures=not args.no_figures,
+                                        report=not args.no_report)
     print(summary)
     print(f"\nwrote {len(files)} files to {out} in {time.perf_counter() - start:.1f} s")
+    return 0
+
+
+def _cmd_report(args) -> int:
+    from .report import write_report
+
+    print(f"wrote {write_report(args.dir)}")
     return 0
 
 
@@ -139,13 +152,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         handler = {"reproduce": _cmd_reproduce, "run": _cmd_run,
-                   "scenarios": _cmd_scenarios, "manoeuvres": _cmd_manoeuvres}[args.command]
+                   "scenarios": _cmd_scenarios, "manoeuvres": _cmd_manoeuvres,
+                   "report": _cmd_report}[args.command]
         return handler(args)
     except ConfigError as exc:
         print(f"seapilot: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except SeapilotError as exc:
-        print(f"seapilot: error: {exc}", file=sys.stderr)
+        print(f"seapilot: error: {one_line(str(exc))}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("seapilot: interrupted; no partial output was written", file=sys.stderr)

@@ -37,6 +37,17 @@ SIGNALS = (
 )
 """Recorded signals: name and meaning.  Units are in the names."""
 
+MAX_YAW_RATE_RAD_S = 1.0
+"""Runaway bound on the yaw rate, rad/s (57 deg/s).
+
+A ship's yaw rate is limited by its rudder and its damping: the paper's vessel turns at
+about 4 deg/s with full rudder, and no displacement ship turns at tens of degrees per
+second.  A run beyond this bound has left the region where the manoeuvring model means
+anything (a disturbance or a gain far out of range), so :func:`simulate_batch` stops it
+with a :class:`~seapilot.errors.SimulationError` instead of returning numbers that look
+like results.
+"""
+
 
 @dataclass(frozen=True)
 class Reference:
@@ -72,6 +83,16 @@ class BatchResult:
         Recorded signals (see :data:`SIGNALS`); a signal a controller lacks is NaN.
     dt_s : float
         Step.
+    meta : dict
+        Free-form provenance (``{"scenario": "liu2019"}``).
+
+    Examples
+    --------
+    >>> from seapilot import load_scenario, simulate_scenario
+    >>> s = load_scenario("liu2019").with_overrides(simulation={"duration_s": 5, "seeds": 2})
+    >>> b = simulate_scenario(s, ["smc"])["smc"]
+    >>> b.n_runs, b.yaw_rad.shape, b.run(1).seed
+    (2, (2, 51), 1)
     """
 
     time_s: np.ndarray
@@ -93,7 +114,13 @@ class BatchResult:
         return len(self.seeds)
 
     def run(self, i: int) -> SimulationResult:
-        """The ``i``-th run as a :class:`SimulationResult`."""
+        """The ``i``-th run as a :class:`SimulationResult`.
+
+        Parameters
+        ----------
+        i : int
+            Index of the run (not its seed).
+        """
         return SimulationResult(
             time_s=self.time_s,
             seed=self.seeds[i],
@@ -113,7 +140,29 @@ class BatchResult:
 
 @dataclass
 class SimulationResult:
-    """Time series of one run (same fields as :class:`BatchResult`, 1-D arrays)."""
+    """Time series of one run (the fields of :class:`BatchResult`, 1-D arrays).
+
+    Attributes
+    ----------
+    time_s : ndarray
+        Sample times ``k dt``.
+    seed : int
+        Wave seed.
+    controller : str
+        Controller name.
+    signals : dict of str to ndarray
+        Recorded signals (see :data:`SIGNALS`), also readable as attributes.
+    dt_s : float
+        Step.
+    meta : dict
+        Free-form provenance.
+
+    Examples
+    --------
+    >>> r = SimulationResult(np.arange(3) * 0.1, 3, "smc", {"yaw_rad": np.zeros(3)}, 0.1)
+    >>> r.yaw_rad.shape, list(r.to_pandas(degrees=True).columns)
+    ((3,), ['controller', 'time_s', 'yaw_deg'])
+    """
 
     time_s: np.ndarray
     seed: int
@@ -150,6 +199,7 @@ class SimulationResult:
         return frame
 
 
+@np.errstate(over="ignore", invalid="ignore")  # a diverging run is reported, not warned
 def simulate_batch(
     plant,
     steering: SteeringMachine,
@@ -162,6 +212,7 @@ def simulate_batch(
     reference: Reference | None = None,
     seeds: tuple[int, ...] | None = None,
     controller_sampling: str = "step",
+    max_yaw_rate_rad_s: float = MAX_YAW_RATE_RAD_S,
 ) -> BatchResult:
     """Integrate a batch of closed-loop runs.
 
@@ -192,10 +243,30 @@ def simulate_batch(
     controller_sampling : {"step", "stage"}
         ``"step"`` (default): the command is computed once per step and held (a digital
         autopilot); ``"stage"``: recomputed at every RK4 stage (a continuous controller).
+    max_yaw_rate_rad_s : float
+        Runaway bound (default :data:`MAX_YAW_RATE_RAD_S`): a run whose ``|r|`` exceeds
+        it stops the batch.
 
     Returns
     -------
     BatchResult
+
+    Raises
+    ------
+    SimulationError
+        If a state becomes non-finite or the yaw rate exceeds ``max_yaw_rate_rad_s``;
+        the message names the time, the state and the run's seed.
+
+    Examples
+    --------
+    >>> from seapilot.scenario import load_scenario
+    >>> s = load_scenario("liu2019")
+    >>> n = 50
+    >>> moments = np.full((2, 2 * n + 1), 2e5)  # two runs, constant 0.2 MN m
+    >>> b = simulate_batch(s.plant(), s.steering_machine(), s.controller("smc"), moments,
+    ...                    0.1, n)
+    >>> b.signals["yaw_rad"].shape
+    (2, 51)
     """
     moments = np.atleast_2d(np.asarray(moments_Nm, dtype=float))
     n_runs = moments.shape[0]
@@ -286,6 +357,15 @@ def simulate_batch(
             raise SimulationError(
                 f"simulation diverged at t = {(k + 1) * dt_s:.2f} s: state {names[bad]} "
                 "is not finite"
+            )
+        r_next = np.abs(plant.yaw_rate(y[:nx]))
+        if (r_next > max_yaw_rate_rad_s).any():
+            run = int(np.argmax(r_next))
+            seed = f" (seed {seeds[run]})" if seeds is not None else ""
+            raise SimulationError(
+                f"simulation ran away at t = {(k + 1) * dt_s:.2f} s{seed}: state "
+                f"yaw_rate_rad_s = {r_next[run]:.3g} rad/s exceeds the bound "
+                f"{max_yaw_rate_rad_s:g} rad/s ({np.degrees(max_yaw_rate_rad_s):.0f} deg/s)"
             )
 
     signals = {name: rec[name].T.copy() for name, _ in (*SIGNALS, *extra_signals)}

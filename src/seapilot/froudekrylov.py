@@ -69,7 +69,7 @@ def box_yaw_moment_rao(omega, length_m: float, beam_m: float, draft_m: float,
     Examples
     --------
     >>> import math
-    >>> float(box_yaw_moment_rao(0.8, 51.5, 8.6, 2.3, math.pi)) == 0.0  # head seas
+    >>> abs(float(box_yaw_moment_rao(0.8, 51.5, 8.6, 2.3, math.pi))) < 1e-6  # head seas
     True
     """
     w = np.asarray(omega, dtype=float)

@@ -19,6 +19,7 @@ import numpy as np
 from .metrics import PAPER_TABLE2, PLANT_ROWS, TABLE2_ROWS, summarise, table2_metrics
 from .outputs import staged_output
 from .plotting import figure_roll, save_paper_figures
+from .report import write_report
 from .runner import simulate_scenario
 from .scenario import PLANTS, READINGS, Scenario, load_scenario, scenario_to_toml
 from .vessel import NAVAL_VESSEL
@@ -173,7 +174,31 @@ def format_comparison(table: Table2, title: str) -> str:
 
 @dataclass
 class Reproduction:
-    """What :func:`reproduce` produced."""
+    """What :func:`reproduce` produced.
+
+    Attributes
+    ----------
+    scenario : Scenario
+        The scenario run (with the seeds and duration overrides).
+    reading : str
+        ``"rao"`` or ``"wave-shaped"``.
+    table : Table2
+        Statistics over seeds and the comparison with the paper.
+    out_dir : Path or None
+        Output folder, ``None`` if nothing was written.
+    files : list of str
+        Names of the files written.
+    elapsed_s : float
+        Wall time of the computation.
+    report : str
+        The printable comparison table.
+
+    Examples
+    --------
+    >>> rep = reproduce(out_dir=None, seeds=1, duration_s=10, figures=False)
+    >>> rep.files, rep.scenario.simulation.seeds, "MARE" in rep.report
+    ([], 1, True)
+    """
 
     scenario: Scenario
     reading: str
@@ -186,7 +211,8 @@ class Reproduction:
 
 def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu2019",
               seeds: int | None = None, duration_s: float | None = None,
-              figures: bool = True, plant: str | None = None) -> Reproduction:
+              figures: bool = True, report: bool = True,
+              plant: str | None = None) -> Reproduction:
     """Reproduce Table 2 and Figures 3-8 of the paper.
 
     Parameters
@@ -201,6 +227,8 @@ def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu201
         Simulated time per run (default: the scenario's, 600 s).
     figures : bool
         Write the PNG figures.
+    report : bool
+        Write ``report.html`` (see :mod:`seapilot.report`) with the written files.
     plant : {"yaw1dof", "fourdof"}, optional
         Plant model (default: the scenario's, the paper's 1-DOF ``yaw1dof``).  On
         ``fourdof`` the same controllers (designed on the 1-DOF coefficients) steer the
@@ -263,15 +291,17 @@ def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu201
                 if "roll_deg" in table.rows():
                     figure_roll(results).savefig(stage / "fig_roll.png", dpi=110)
                     files.append("fig_roll.png")
-        report = format_comparison(table, title)
+        text = format_comparison(table, title)
         if stage is not None:
-            (stage / "table2_report.txt").write_text(report + "\n", encoding="utf-8")
+            (stage / "table2_report.txt").write_text(text + "\n", encoding="utf-8")
             files.append("table2_report.txt")
-        return table, files, time.perf_counter() - start, report
+            if report:
+                files.append(write_report(stage, label=str(out_dir)).name)
+        return table, files, time.perf_counter() - start, text
 
     if out_dir is None:
-        table, files, elapsed, report = compute(None)
-        return Reproduction(scenario, reading, table, None, files, elapsed, report)
+        table, files, elapsed, text = compute(None)
+        return Reproduction(scenario, reading, table, None, files, elapsed, text)
     with staged_output(out_dir) as stage:
-        table, files, elapsed, report = compute(stage)
-    return Reproduction(scenario, reading, table, Path(out_dir), files, elapsed, report)
+        table, files, elapsed, text = compute(stage)
+    return Reproduction(scenario, reading, table, Path(out_dir), files, elapsed, text)

@@ -44,6 +44,11 @@ PLANTS = ("yaw1dof", "fourdof")
 """Plant models: the paper's 1-DOF yaw model, the 4-DOF surge-sway-roll-yaw model."""
 
 
+MAX_SAMPLES = 20_000_000
+"""Bound on steps x seeds of a scenario: a batch holds every run's signals in memory
+(about 110 bytes a step and run, so 2 GB at the bound; the paper's campaign is 240 000)."""
+
+
 def _opt(doc: str, **rules: Any):
     return {"doc": doc, **rules}
 
@@ -52,7 +57,7 @@ def _opt(doc: str, **rules: Any):
 class SimulationConfig:
     """``[simulation]``: step, duration and seeds."""
 
-    dt_s: float = field(default=0.1, metadata=_opt("RK4 step, s", gt=0.0, le=1.0))
+    dt_s: float = field(default=0.1, metadata=_opt("RK4 step, s", ge=0.001, le=1.0))
     duration_s: float = field(default=600.0, metadata=_opt("Simulated time, s", gt=0.0,
                                                           le=86400.0))
     seeds: int = field(default=40, metadata=_opt("Number of wave seeds", ge=1, le=100000))
@@ -79,7 +84,9 @@ class VesselConfig:
 
     preset: str = field(default="naval_vessel", metadata=_opt("Vessel particulars",
                                                                choices=("naval_vessel",)))
-    speed_kn: float = field(default=15.0, metadata=_opt("Forward speed, kn", gt=0.0, le=40.0))
+    # Below 1 kn the rudder (whose moment scales with U^2) has no authority and the
+    # speed-scaled manoeuvring coefficients no meaning; the model then divides by ~0.
+    speed_kn: float = field(default=15.0, metadata=_opt("Forward speed, kn", ge=1.0, le=40.0))
     plant: str = field(default="yaw1dof", metadata=_opt(
         "Plant model: yaw1dof (the paper's eq. 6) or fourdof (surge-sway-roll-yaw, "
         "docs/fourdof.md); controllers are designed on the 1-DOF coefficients either way",
@@ -104,10 +111,12 @@ class SeaConfig:
         choices=("rao", "wave_shaped")))
     spectrum: str = field(default="ittc_t1", metadata=_opt(
         "Wave spectrum", choices=WaveSpectrum.KINDS))
-    hs_m: float = field(default=1.5, metadata=_opt("Significant wave height, m", gt=0.0,
+    # Lower bounds: a centimetre and a second; below them the spectra underflow to zero
+    # (and period_s**4 to a division by zero) and no ship yaws to such seas.
+    hs_m: float = field(default=1.5, metadata=_opt("Significant wave height, m", ge=0.01,
                                                   le=20.0))
     period_s: float = field(default=7.5, metadata=_opt(
-        "Spectrum period, s (T1, T0, Tz or peak period, as the spectrum names)", gt=0.0,
+        "Spectrum period, s (T1, T0, Tz or peak period, as the spectrum names)", ge=1.0,
         le=30.0))
     gamma: float = field(default=3.3, metadata=_opt("JONSWAP peak enhancement", ge=1.0,
                                                    le=10.0))
@@ -117,9 +126,10 @@ class SeaConfig:
     n_components: int = field(default=200, metadata=_opt("Regular wave components", ge=10,
                                                         le=5000))
     rms_moment_Nm: float = field(default=713313.61, metadata=_opt(
-        "RMS moment of the wave_shaped reading, N m", gt=0.0))
+        "RMS moment of the wave_shaped reading, N m", gt=0.0, le=1e8))
     moment_Nm: float = field(default=0.0, metadata=_opt(
-        "Moment of the constant disturbance, or amplitude of the sinusoidal one, N m"))
+        "Moment of the constant disturbance, or amplitude of the sinusoidal one, N m",
+        ge=-1e8, le=1e8))
     frequency_rad_s: float = field(default=0.5, metadata=_opt(
         "Frequency of the sinusoidal disturbance, rad/s", gt=0.0))
 
@@ -168,6 +178,12 @@ class Scenario:
         Controllers to run, in order, with their gains (``{"smc": {"eta": 2.0}, ...}``).
     source : str
         Where the scenario was read from.
+
+    Examples
+    --------
+    >>> s = Scenario(sea=SeaConfig(hs_m=2.5))  # built in code, defaults elsewhere
+    >>> s.sea.hs_m, s.vessel.speed_kn, s.controller("smc").eta
+    (2.5, 15.0, 2.0)
     """
 
     name: str = "scenario"
@@ -224,7 +240,13 @@ class Scenario:
                                 sea.n_components)
 
     def controller(self, name: str):
-        """Controller ``name`` with the scenario's gains, designed on the plant's coefficients."""
+        """Controller ``name`` with the scenario's gains, designed on the plant's coefficients.
+
+        Parameters
+        ----------
+        name : str
+            ``"smc_ndo"``, ``"asmc"`` or ``"smc"``.
+        """
         if name not in CONTROLLERS:
             raise ConfigError("controller",
                               f"must be one of {', '.join(CONTROLLERS)}, got {name!r}")
@@ -236,6 +258,12 @@ class Scenario:
 
     def with_overrides(self, **sections: dict[str, Any]) -> Scenario:
         """A copy with fields of some sections replaced, validated like the file.
+
+        Parameters
+        ----------
+        **sections : dict
+            Per section name (``simulation``, ``vessel``, ``sea``, ``steering``), the
+            fields to replace.
 
         Examples
         --------
@@ -255,6 +283,15 @@ class Scenario:
 
     def validate(self) -> None:
         """Cross-field checks, and build every component once so its checks run."""
+        sim = self.simulation
+        if sim.n_steps < 1:
+            raise ConfigError("simulation.duration_s", f"must be at least one step "
+                                                       f"(dt_s = {sim.dt_s}), got {sim.duration_s}")
+        if sim.n_steps * sim.seeds > MAX_SAMPLES:
+            raise ConfigError("simulation.seeds", f"(duration_s / dt_s) x seeds must be <= "
+                                                  f"{MAX_SAMPLES:.0e} (all runs are held in "
+                                                  f"memory), got {sim.n_steps * sim.seeds:.3g}; "
+                                                  "split the seeds with first_seed")
         self.plant()
         self.steering_machine()
         self.disturbance()
@@ -336,7 +373,25 @@ def _build_controllers(data: Any) -> dict[str, dict[str, float]]:
 
 
 def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario:
-    """Validate a scenario given as a dictionary in the file layout."""
+    """Validate a scenario given as a dictionary in the file layout.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed TOML document (``{"sea": {"hs_m": 2.0}, ...}``).
+    source : str
+        Where it came from, kept in :attr:`Scenario.source`.
+
+    Returns
+    -------
+    Scenario
+
+    Examples
+    --------
+    >>> s = scenario_from_dict({"sea": {"hs_m": 2.0}, "controllers": {"smc": {"eta": 3}}})
+    >>> s.sea.hs_m, s.controllers
+    (2.0, {'smc': {'eta': 3.0}})
+    """
     allowed = {"name", "description", "controllers", *SECTIONS}
     for key in data:
         if key not in allowed:
@@ -356,6 +411,20 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario
 
 def load_scenario(name_or_path: str | Path) -> Scenario:
     """Load and validate a scenario: a packaged name (``"liu2019"``) or a TOML file path.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A name from :data:`PACKAGED` or the path of a scenario TOML file.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ConfigError
+        If the file is missing, unreadable, malformed or has an invalid field.
 
     Examples
     --------
@@ -395,7 +464,24 @@ def _toml_value(value: Any) -> str:
 
 
 def scenario_to_toml(scenario: Scenario) -> str:
-    """The scenario as TOML text that :func:`load_scenario` reads back to an equal scenario."""
+    """The scenario as TOML text that :func:`load_scenario` reads back to an equal scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario to write.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> import tomllib
+    >>> text = scenario_to_toml(load_scenario("liu2019"))
+    >>> scenario_from_dict(tomllib.loads(text)).to_dict() == load_scenario("liu2019").to_dict()
+    True
+    """
     data = scenario.to_dict()
     lines = [f"name = {_toml_value(data['name'])}",
              f"description = {_toml_value(data['description'])}"]
