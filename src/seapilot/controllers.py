@@ -269,8 +269,12 @@ class SMCNDO(_SlidingModeBase):
         return ndo_state_rate(state[0], r, delta, self.ndo_gain, c.a1, c.a2, c.a3, c.a4)[None, :]
 
 
-CONTROLLERS: dict[str, type[_SlidingModeBase]] = {"smc_ndo": SMCNDO, "asmc": ASMC, "smc": SMC}
-"""Controller classes by scenario name, in the paper's table order."""
+CONTROLLERS: dict[str, type] = {"smc_ndo": SMCNDO, "asmc": ASMC, "smc": SMC}
+"""Controller classes by scenario name: the paper's three in its table order, then the
+classical baselines of :mod:`seapilot.baselines` (``pid``, ``lqr``)."""
+
+PAPER_CONTROLLERS = ("smc_ndo", "asmc", "smc")
+"""The paper's controllers: what a scenario without a ``[controllers]`` table runs."""
 
 
 @dataclass(frozen=True)
@@ -316,3 +320,9 @@ class OpenLoop:
 
     def project(self, state):
         return state
+
+
+# The baselines build on heading_error above; importing them last avoids an import cycle.
+from .baselines import LQR, PID  # noqa: E402
+
+CONTROLLERS.update(pid=PID, lqr=LQR)

@@ -37,6 +37,15 @@ SIGNALS = (
 )
 """Recorded signals: name and meaning.  Units are in the names."""
 
+SENSING_SIGNALS = (
+    ("measured_yaw_rad", "compass reading"),
+    ("measured_yaw_rate_rad_s", "rate gyro reading"),
+    ("controller_yaw_rad", "heading the controller sees (measured or estimated)"),
+    ("controller_yaw_rate_rad_s", "yaw rate the controller sees"),
+    ("wave_heading_estimate_rad", "wave filter's wave-frequency heading psi_w"),
+)
+"""Signals recorded in addition when sensors or an observer are in the loop."""
+
 
 @dataclass(frozen=True)
 class Reference:
@@ -162,6 +171,8 @@ def simulate_batch(
     reference: Reference | None = None,
     seeds: tuple[int, ...] | None = None,
     controller_sampling: str = "step",
+    sensors=None,
+    observer=None,
 ) -> BatchResult:
     """Integrate a batch of closed-loop runs.
 
@@ -189,6 +200,15 @@ def simulate_batch(
     controller_sampling : {"step", "stage"}
         ``"step"`` (default): the command is computed once per step and held (a digital
         autopilot); ``"stage"``: recomputed at every RK4 stage (a continuous controller).
+    sensors : SensorErrors, optional
+        Compass and gyro errors (:class:`~seapilot.sensors.SensorErrors`); the controller
+        then sees measured ``(r, psi)``, sampled once per step.  Default: perfect sensors.
+    observer : object, optional
+        A state observer (:class:`~seapilot.sensors.WaveFilter`) between the sensors and
+        the controller, updated once per step; the controller sees its estimate.
+
+    With sensors or an observer the controller's own state (ASMC gain, NDO) is driven by
+    the values the controller sees, held over the step; both need ``"step"`` sampling.
 
     Returns
     -------
@@ -208,12 +228,15 @@ def simulate_batch(
     if controller_sampling not in ("step", "stage"):
         raise ValueError(f"controller_sampling must be 'step' or 'stage', got {controller_sampling!r}")
     per_stage = controller_sampling == "stage"
+    sensing = sensors is not None or observer is not None
+    if sensing and per_stage:
+        raise ValueError("sensors and observers need controller_sampling = 'step'")
 
     x0 = plant.initial_state(n_runs)
     nx = x0.shape[0]
     y = np.vstack([x0, np.zeros((1, n_runs)), controller.initial_state(n_runs)])
 
-    def rhs(y, d, delta_c, rate, psi_d, r_d, a_d):
+    def rhs(y, d, delta_c, rate, psi_d, r_d, a_d, seen=None):
         x, delta, c = y[:nx], y[nx], y[nx + 1:]
         if per_stage:
             delta_c = controller.command(plant.yaw_rate(x), plant.heading(x), delta, c,
@@ -222,18 +245,40 @@ def simulate_batch(
                                                     dead_band, t_c)
         parts = [plant.derivative(x, delta, d), ddelta[None, :]]
         if c.shape[0]:
-            parts.append(controller.state_derivative(plant.yaw_rate(x), plant.heading(x),
-                                                     delta, c, psi_d, r_d))
+            r_c, psi_c = seen if seen is not None else (plant.yaw_rate(x), plant.heading(x))
+            parts.append(controller.state_derivative(r_c, psi_c, delta, c, psi_d, r_d))
         return np.concatenate(parts)
 
-    rec = {name: np.full((n_steps + 1, n_runs), np.nan) for name, _ in SIGNALS}
+    names = [name for name, _ in SIGNALS]
+    if sensing:
+        names += [name for name, _ in SENSING_SIGNALS]
+    rec = {name: np.full((n_steps + 1, n_runs), np.nan) for name in names}
     half = 0.5 * dt_s
+    seen, previous_delta = None, None
+    estimate = observer.initial_state(n_runs) if observer is not None else None
     for k in range(n_steps + 1):
         x = y[:nx]
         r, psi, delta = plant.yaw_rate(x), plant.heading(x), y[nx]
         psi_d, r_d, a_d = (reference.heading_rad[k], reference.rate_rad_s[k],
                            reference.acceleration_rad_s2[k])
-        delta_c, internals = controller.command(r, psi, delta, y[nx + 1:], psi_d, r_d, a_d)
+        if sensing:
+            r_m, psi_m = sensors.measure(k, r, psi) if sensors is not None else (r, psi)
+            rec["measured_yaw_rad"][k] = psi_m
+            rec["measured_yaw_rate_rad_s"][k] = r_m
+            if observer is not None:
+                if k > 0:
+                    estimate = observer.predict(estimate, 0.5 * (previous_delta + delta))
+                estimate = observer.correct(estimate, r_m, psi_m)
+                r_m, psi_m = observer.low_frequency(estimate)
+                rec["wave_heading_estimate_rad"][k] = observer.wave_heading(estimate)
+            rec["controller_yaw_rad"][k] = psi_m
+            rec["controller_yaw_rate_rad_s"][k] = r_m
+            seen = (r_m, psi_m)
+            previous_delta = delta.copy()
+            delta_c, internals = controller.command(r_m, psi_m, delta, y[nx + 1:], psi_d, r_d,
+                                                    a_d)
+        else:
+            delta_c, internals = controller.command(r, psi, delta, y[nx + 1:], psi_d, r_d, a_d)
         rec["yaw_rad"][k] = psi
         rec["yaw_rate_rad_s"][k] = r
         rec["rudder_rad"][k] = delta
@@ -252,10 +297,10 @@ def simulate_batch(
         rate = (rudder_rate(delta, delta_c, max_angle, max_rate, dead_band, t_c)
                 if hold_rate else None)
         d0, dm, d1 = moments[:, 2 * k], moments[:, 2 * k + 1], moments[:, 2 * k + 2]
-        k1 = rhs(y, d0, delta_c, rate, psi_d, r_d, a_d)
-        k2 = rhs(y + half * k1, dm, delta_c, rate, psi_d, r_d, a_d)
-        k3 = rhs(y + half * k2, dm, delta_c, rate, psi_d, r_d, a_d)
-        k4 = rhs(y + dt_s * k3, d1, delta_c, rate, psi_d, r_d, a_d)
+        k1 = rhs(y, d0, delta_c, rate, psi_d, r_d, a_d, seen)
+        k2 = rhs(y + half * k1, dm, delta_c, rate, psi_d, r_d, a_d, seen)
+        k3 = rhs(y + half * k2, dm, delta_c, rate, psi_d, r_d, a_d, seen)
+        k4 = rhs(y + dt_s * k3, d1, delta_c, rate, psi_d, r_d, a_d, seen)
         y = y + (dt_s / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         y[nx] = rudder_stop(y[nx], max_angle)
         if y.shape[0] > nx + 1:
@@ -268,7 +313,7 @@ def simulate_batch(
                 "is not finite"
             )
 
-    signals = {name: rec[name].T.copy() for name, _ in SIGNALS}
+    signals = {name: rec[name].T.copy() for name in names}
     return BatchResult(
         time_s=np.arange(n_steps + 1) * dt_s,
         seeds=tuple(seeds) if seeds is not None else tuple(range(n_runs)),

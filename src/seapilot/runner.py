@@ -76,11 +76,15 @@ def simulate_scenario(
     seeds = tuple(seeds) if seeds is not None else scenario.simulation.seed_list
     moments, elevations = realise_disturbance(scenario, seeds)
     plant, steering, sim = scenario.plant(), scenario.steering_machine(), scenario.simulation
+    reference, observer = scenario.reference_signal(), scenario.observer()
+    sensor_model = scenario.sensor_model()
+    sensors = sensor_model.realise(seeds, sim.n_steps) if sensor_model is not None else None
     out = {}
     for name in names:
         batch = simulate_batch(plant, steering, scenario.controller(name), moments, sim.dt_s,
                                sim.n_steps, elevations_m=elevations, seeds=seeds,
-                               controller_sampling=sim.controller_sampling)
+                               controller_sampling=sim.controller_sampling,
+                               reference=reference, sensors=sensors, observer=observer)
         batch.meta["scenario"] = scenario.name
         out[name] = batch
     return out

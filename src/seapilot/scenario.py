@@ -19,7 +19,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from .controllers import CONTROLLERS
+from .controllers import CONTROLLERS, PAPER_CONTROLLERS
 from .errors import ConfigError
 from .steering import SteeringMachine
 from .vessel import NAVAL_VESSEL, YawModel, knots_to_m_s
@@ -33,7 +33,8 @@ from .waves import (
     naval_vessel_yaw_rao,
 )
 
-PACKAGED = {"liu2019": "liu2019.toml", "liu2019_wave_shaped": "liu2019_wave_shaped.toml"}
+PACKAGED = {"liu2019": "liu2019.toml", "liu2019_wave_shaped": "liu2019_wave_shaped.toml",
+            "course_change": "course_change.toml"}
 """Scenario names shipped with the package and their files."""
 
 READINGS = {"rao": "liu2019", "wave-shaped": "liu2019_wave_shaped"}
@@ -131,18 +132,88 @@ class SteeringConfig:
         "Servo time constant, s (0: ideal servo, rate held over each step)", ge=0.0, le=20.0))
 
 
+@dataclass(frozen=True)
+class ReferenceConfig:
+    """``[reference]``: heading orders and the reference model (default: course keeping)."""
+
+    heading_changes_deg: tuple[float, ...] = field(default=(), metadata=_opt(
+        "Heading changes, deg, each relative to the previous order (empty: course keeping)",
+        list_of=float))
+    change_times_s: tuple[float, ...] = field(default=(), metadata=_opt(
+        "When each change is ordered, s (increasing, within the duration)", list_of=float))
+    initial_heading_deg: float = field(default=0.0, metadata=_opt(
+        "Heading order at t = 0, deg (the ship starts on it)", ge=-360.0, le=360.0))
+    max_rate_deg_s: float = field(default=2.0, metadata=_opt(
+        "Limit of the desired turning rate r_d, deg/s", gt=0.0, le=20.0))
+    max_accel_deg_s2: float = field(default=0.5, metadata=_opt(
+        "Limit of the desired yaw acceleration a_d, deg/s^2", gt=0.0, le=10.0))
+    natural_frequency_rad_s: float = field(default=0.15, metadata=_opt(
+        "Natural frequency of the third-order reference model, rad/s", gt=0.0, le=5.0))
+    damping: float = field(default=1.0, metadata=_opt(
+        "Damping ratio of the reference model (>= 1: no overshoot of psi_d)", gt=0.0,
+        le=5.0))
+
+    @property
+    def is_course_keeping(self) -> bool:
+        """True when no change is ordered and the order is 0."""
+        return not self.heading_changes_deg and self.initial_heading_deg == 0.0
+
+
+@dataclass(frozen=True)
+class SensorsConfig:
+    """``[sensors]``: compass and gyro errors and the wave filter (default: perfect)."""
+
+    heading_noise_deg: float = field(default=0.0, metadata=_opt(
+        "Standard deviation of the compass noise per sample, deg", ge=0.0, le=10.0))
+    heading_bias_deg: float = field(default=0.0, metadata=_opt("Compass bias, deg", ge=-10.0,
+                                                              le=10.0))
+    yaw_rate_noise_deg_s: float = field(default=0.0, metadata=_opt(
+        "Standard deviation of the rate-gyro noise per sample, deg/s", ge=0.0, le=10.0))
+    yaw_rate_bias_deg_s: float = field(default=0.0, metadata=_opt("Rate-gyro bias, deg/s",
+                                                                 ge=-5.0, le=5.0))
+    observer: str = field(default="none", metadata=_opt(
+        "State observer between sensors and controller", choices=("none", "wave_filter")))
+    wave_frequency_rad_s: float = field(default=0.0, metadata=_opt(
+        "Wave filter's dominant wave frequency, rad/s (0: encounter frequency of the "
+        "spectral peak, or the sinusoidal disturbance's frequency)", ge=0.0, le=10.0))
+    wave_damping: float = field(default=0.1, metadata=_opt(
+        "Relative damping lambda of the wave filter's wave model", gt=0.0, le=1.0))
+    wave_heading_deg: float = field(default=0.5, metadata=_opt(
+        "Expected standard deviation of the wave-frequency heading, deg", gt=0.0, le=20.0))
+    rate_noise_rad_s2: float = field(default=1e-3, metadata=_opt(
+        "Wave filter's low-frequency yaw-acceleration noise intensity, rad/s^2/sqrt(Hz)",
+        gt=0.0, le=1.0))
+    bias_noise_rad_s: float = field(default=1e-4, metadata=_opt(
+        "Wave filter's rudder-bias random-walk intensity, rad/sqrt(s)", gt=0.0, le=1.0))
+
+    @property
+    def is_perfect(self) -> bool:
+        """True for the paper's perfect sensors without an observer."""
+        return self == SensorsConfig()
+
+
 SECTIONS = {
     "simulation": SimulationConfig,
     "vessel": VesselConfig,
     "sea": SeaConfig,
     "steering": SteeringConfig,
+    "reference": ReferenceConfig,
+    "sensors": SensorsConfig,
 }
+
+OPTIONAL_SECTIONS = ("reference", "sensors")
+"""Sections written to TOML only when they differ from their defaults (course keeping and
+perfect sensors), so that the paper's scenarios read and write as before."""
+
+CONTROLLER_CONTEXT = ("design", "rudder_limit_rad")
+"""Controller fields the scenario fills in (design model, steering limit), not gains."""
 
 
 def controller_fields(name: str) -> dict[str, Any]:
     """Gain names of a controller and their defaults (everything but the design model)."""
     cls = CONTROLLERS[name]
-    return {f.name: f.default for f in fields(cls) if f.init and f.name != "design"}
+    return {f.name: f.default for f in fields(cls)
+            if f.init and f.name not in CONTROLLER_CONTEXT}
 
 
 @dataclass(frozen=True)
@@ -169,7 +240,9 @@ class Scenario:
     vessel: VesselConfig = VesselConfig()
     sea: SeaConfig = SeaConfig()
     steering: SteeringConfig = SteeringConfig()
-    controllers: dict = field(default_factory=lambda: {n: {} for n in CONTROLLERS})
+    reference: ReferenceConfig = ReferenceConfig()
+    sensors: SensorsConfig = SensorsConfig()
+    controllers: dict = field(default_factory=lambda: {n: {} for n in PAPER_CONTROLLERS})
     source: str = "<built>"
 
     # -- building the components ----------------------------------------------------
@@ -205,10 +278,73 @@ class Scenario:
         if name not in CONTROLLERS:
             raise ConfigError("controller", f"must be one of {', '.join(CONTROLLERS)}, got {name!r}")
         gains = self.controllers.get(name, {})
-        ctl = CONTROLLERS[name](design=self.plant().coefficients, **gains)
+        cls = CONTROLLERS[name]
+        context = {"design": self.plant().coefficients}
+        if "rudder_limit_rad" in {f.name for f in fields(cls)}:
+            context["rudder_limit_rad"] = math.radians(self.steering.max_angle_deg)
+        ctl = cls(**context, **gains)
         if hasattr(ctl, "check_step"):
             ctl.check_step(self.simulation.dt_s)
         return ctl
+
+    def reference_signal(self):
+        """The desired heading as an :class:`~seapilot.engine.Reference` (None: course
+        keeping at 0, the engine's default)."""
+        ref = self.reference
+        if ref.is_course_keeping:
+            return None
+        from .reference import ReferenceModel
+
+        model = ReferenceModel(ref.natural_frequency_rad_s, ref.damping,
+                               math.radians(ref.max_rate_deg_s),
+                               math.radians(ref.max_accel_deg_s2))
+        return model.generate([math.radians(c) for c in ref.heading_changes_deg],
+                              ref.change_times_s, self.simulation.dt_s,
+                              self.simulation.n_steps, math.radians(ref.initial_heading_deg))
+
+    def sensor_model(self):
+        """The :class:`~seapilot.sensors.SensorModel` (None for perfect sensors)."""
+        from .sensors import SensorModel
+
+        s = self.sensors
+        model = SensorModel(math.radians(s.heading_noise_deg), math.radians(s.heading_bias_deg),
+                            math.radians(s.yaw_rate_noise_deg_s),
+                            math.radians(s.yaw_rate_bias_deg_s))
+        return None if model.is_perfect else model
+
+    def wave_filter_frequency_rad_s(self) -> float:
+        """The wave filter's ``w0``: given, or from the sea (encounter peak frequency)."""
+        if self.sensors.wave_frequency_rad_s > 0:
+            return self.sensors.wave_frequency_rad_s
+        sea = self.sea
+        if sea.disturbance == "sinusoidal":
+            return sea.frequency_rad_s
+        if sea.disturbance == "irregular":
+            from .waves import encounter_frequency
+
+            w0 = WaveSpectrum(sea.spectrum, sea.hs_m, sea.period_s, sea.gamma).peak_frequency_rad_s
+            we = abs(float(encounter_frequency(w0, self.vessel.speed_m_s,
+                                               math.radians(sea.heading_deg))))
+            if we < 0.05:
+                raise ConfigError("sensors.wave_frequency_rad_s",
+                                  f"must be given (> 0): the encounter frequency of the "
+                                  f"spectral peak is {we:.3f} rad/s, too low for a wave filter")
+            return we
+        raise ConfigError("sensors.wave_frequency_rad_s",
+                          f"must be > 0 for a sea without waves ({sea.disturbance!r})")
+
+    def observer(self):
+        """The state observer (:class:`~seapilot.sensors.WaveFilter`), or None."""
+        s = self.sensors
+        if s.observer == "none":
+            return None
+        from .sensors import WaveFilter
+
+        return WaveFilter(self.plant().coefficients, self.wave_filter_frequency_rad_s(),
+                          s.wave_damping, math.radians(s.wave_heading_deg),
+                          s.rate_noise_rad_s2, s.bias_noise_rad_s,
+                          math.radians(s.heading_noise_deg), math.radians(s.yaw_rate_noise_deg_s),
+                          self.simulation.dt_s)
 
     def with_overrides(self, **sections: dict[str, Any]) -> Scenario:
         """A copy with fields of some sections replaced, validated like the file.
@@ -236,6 +372,26 @@ class Scenario:
         self.disturbance()
         for name in self.controllers:
             self.controller(name)
+        ref = self.reference
+        if len(ref.heading_changes_deg) != len(ref.change_times_s):
+            raise ConfigError("reference.change_times_s",
+                              f"must have one time per heading change "
+                              f"({len(ref.heading_changes_deg)}), got {len(ref.change_times_s)}")
+        times = ref.change_times_s
+        if any(b <= a for a, b in zip(times, times[1:], strict=False)):
+            raise ConfigError("reference.change_times_s", f"must be increasing, got {list(times)}")
+        if times and not (times[0] >= 0 and times[-1] < self.simulation.duration_s):
+            raise ConfigError("reference.change_times_s",
+                              f"must lie in [0, duration_s = {self.simulation.duration_s:g}), "
+                              f"got {list(times)}")
+        if any(abs(c) > 360.0 for c in ref.heading_changes_deg):
+            raise ConfigError("reference.heading_changes_deg",
+                              f"each change must lie in [-360, 360] deg, "
+                              f"got {list(ref.heading_changes_deg)}")
+        if not self.sensors.is_perfect and self.simulation.controller_sampling != "step":
+            raise ConfigError("simulation.controller_sampling",
+                              "must be 'step' when [sensors] adds noise, bias or an observer")
+        self.observer()
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dictionary in the file layout (for writing and reports)."""
@@ -248,6 +404,12 @@ class Scenario:
 
 
 def _check_value(path: str, value: Any, kind: type, rules: dict[str, Any]) -> Any:
+    if "list_of" in rules:
+        if not isinstance(value, list | tuple):
+            raise ConfigError(path, f"must be a list of numbers, got {value!r}")
+        item_rules = {k: v for k, v in rules.items() if k != "list_of"}
+        return tuple(_check_value(f"{path}[{i}]", v, rules["list_of"], item_rules)
+                     for i, v in enumerate(value))
     if kind is float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise ConfigError(path, f"must be a number, got {value!r}")
@@ -270,7 +432,7 @@ def _check_value(path: str, value: Any, kind: type, rules: dict[str, Any]) -> An
     return value
 
 
-_TYPES = {"float": float, "int": int, "str": str}
+_TYPES = {"float": float, "int": int, "str": str, "tuple[float, ...]": tuple}
 
 
 def _build_section(section: str, data: Any):
@@ -324,7 +486,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario
     for section in SECTIONS:
         kwargs[section] = _build_section(section, data.get(section, {}))
     kwargs["controllers"] = _build_controllers(data.get("controllers",
-                                                        {n: {} for n in CONTROLLERS}))
+                                                        {n: {} for n in PAPER_CONTROLLERS}))
     scenario = Scenario(source=source, **kwargs)
     scenario.validate()
     return scenario
@@ -364,6 +526,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
 def _toml_value(value: Any) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
     if isinstance(value, int | float):
         return repr(value)
     text = str(value).replace("\\", "\\\\").replace('"', '\\"')
@@ -375,7 +539,9 @@ def scenario_to_toml(scenario: Scenario) -> str:
     data = scenario.to_dict()
     lines = [f"name = {_toml_value(data['name'])}",
              f"description = {_toml_value(data['description'])}"]
-    for section in SECTIONS:
+    for section, cls in SECTIONS.items():
+        if section in OPTIONAL_SECTIONS and getattr(scenario, section) == cls():
+            continue
         lines += ["", f"[{section}]"]
         lines += [f"{key} = {_toml_value(value)}" for key, value in data[section].items()]
     for name, gains in data["controllers"].items():

@@ -1,0 +1,280 @@
+"""Classical baseline autopilots: PID by pole placement and LQR, both on a Nomoto model.
+
+The design model is the first-order Nomoto model ``T r' + r = K delta`` identified from
+the vessel's eq. (6) coefficients by linearisation about ``r = 0`` (the quadratic damping
+``a2 r|r|`` has zero slope there): ``r' = a1 r + a3 delta`` gives
+
+    T = -1 / a1,      K = -a3 / a1
+
+(``K < 0``: positive rudder turns to port, as in eq. 4).  :func:`nomoto_step_fit` fits
+``K, T`` to a simulated rudder step of the full nonlinear plant instead; for small steps
+it agrees with the linearisation, for large ones it shows the effect of ``a2``.
+
+Both controllers share the structure
+
+    delta_c = delta_ff - kp e - kd (r - r_d) - ki z,     z' = e,     e = psi - psi_d,
+
+with the Nomoto feed-forward ``delta_ff = (T a_d + r_d) / K`` of the reference model's
+rate and acceleration, and the same anti-windup: the integrator is frozen while the rudder
+rests on its stop and the error would drive it further (conditional integration), and
+``|ki z|`` is kept below the rudder limit (:meth:`project`).  They differ in where the
+gains come from:
+
+* :class:`PID`: pole placement, closed-loop characteristic polynomial
+  ``(s^2 + 2 zeta w_n s + w_n^2)(s + p)`` with ``p = integral_ratio * w_n``;
+* :class:`LQR`: the continuous algebraic Riccati equation on ``[z, e, r - r_d]`` with
+  diagonal weights (``scipy.linalg.solve_continuous_are``).
+
+Units are SI and radians; gains act on radians (``kp`` rad/rad, ``kd`` s, ``ki`` 1/s).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.linalg import solve_continuous_are
+
+from .errors import ConfigError
+from .vessel import YawCoefficients
+
+
+def nomoto_from_coefficients(design: YawCoefficients) -> tuple[float, float]:
+    """Nomoto gain ``K`` (1/s) and time constant ``T`` (s) from linearising eq. (6).
+
+    Examples
+    --------
+    >>> from seapilot.vessel import YawModel
+    >>> k, t = nomoto_from_coefficients(YawModel().coefficients)
+    >>> round(k, 4), round(t, 3)
+    (-0.2156, 3.232)
+    """
+    if not design.a1 < 0:
+        raise ConfigError("vessel", f"a1 must be < 0 (a course-stable ship) for a Nomoto "
+                                    f"model, got {design.a1}")
+    return -design.a3 / design.a1, -1.0 / design.a1
+
+
+def nomoto_step_fit(plant, rudder_rad: float, duration_s: float = 60.0,
+                    dt_s: float = 0.05) -> tuple[float, float]:
+    """Fit ``K, T`` to the yaw-rate response of ``plant`` to a rudder step.
+
+    The plant is integrated in calm water with the rudder held at ``rudder_rad`` (no
+    steering machine) and ``r(t) = K delta (1 - exp(-t / T))`` is fitted by least squares.
+
+    Examples
+    --------
+    >>> from seapilot.vessel import YawModel
+    >>> k, t = nomoto_step_fit(YawModel(), math.radians(0.1))
+    >>> round(k, 3), round(t, 2)
+    (-0.216, 3.23)
+    """
+    from scipy.optimize import curve_fit
+
+    from .controllers import OpenLoop
+    from .engine import simulate_batch
+    from .steering import SteeringMachine
+
+    n = int(round(duration_s / dt_s))
+    # An ideal servo with a huge rate limit puts the rudder on the step within one step.
+    steering = SteeringMachine(max_angle_rad=max(abs(rudder_rad) * 2, 1e-6),
+                               max_rate_rad_s=1e6, dead_band_rad=0.0, time_constant_s=0.0)
+    res = simulate_batch(plant, steering, OpenLoop((0.0,), (rudder_rad,)),
+                         np.zeros((1, 2 * n + 1)), dt_s, n)
+    # The ideal servo ramps the rudder over the first step: on average it acts from dt/2.
+    t = res.time_s[1:] - 0.5 * dt_s
+    r = res.yaw_rate_rad_s[0, 1:]
+
+    def model(t, k, t_s):
+        return k * rudder_rad * (1.0 - np.exp(-t / t_s))
+
+    k0, t0 = nomoto_from_coefficients(plant.coefficients)
+    (k, t_s), _ = curve_fit(model, t, r, p0=(k0, t0))
+    return float(k), float(t_s)
+
+
+def nomoto_feedforward(r_d, a_d, gain_k: float, time_constant_s: float):
+    """Rudder that makes the Nomoto model follow ``r_d, a_d``: ``(T a_d + r_d) / K``."""
+    return (time_constant_s * a_d + r_d) / gain_k
+
+
+@dataclass(frozen=True)
+class _IntegralAutopilot:
+    """PID structure and anti-windup shared by :class:`PID` and :class:`LQR`."""
+
+    design: YawCoefficients
+    rudder_limit_rad: float = math.radians(25.0)
+
+    name = "base"
+    label = "base"
+    state_names: tuple[str, ...] = field(default=("heading_integral_rad_s",), init=False,
+                                         repr=False)
+
+    def __post_init__(self) -> None:
+        gain_k, t_s = nomoto_from_coefficients(self.design)
+        object.__setattr__(self, "_nomoto", (gain_k, t_s))
+        kp, kd, ki = self._design_gains(gain_k, t_s)
+        object.__setattr__(self, "_gains", (float(kp), float(kd), float(ki)))
+
+    def _design_gains(self, gain_k: float, t_s: float):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    @property
+    def nomoto(self) -> tuple[float, float]:
+        """Design model ``(K, T)``."""
+        return self._nomoto
+
+    @property
+    def gains(self) -> tuple[float, float, float]:
+        """``(kp, kd, ki)`` acting on radians."""
+        return self._gains
+
+    def closed_loop_poles(self) -> np.ndarray:
+        """Poles of the linear Nomoto model under the feedback (for checks and docs)."""
+        gain_k, t_s = self._nomoto
+        kp, kd, ki = self._gains
+        return np.roots([t_s, 1.0 + gain_k * kd, gain_k * kp, gain_k * ki])
+
+    def initial_state(self, n_runs: int) -> np.ndarray:
+        """Integral of the heading error at ``t = 0`` (zero), shape ``(1, n_runs)``."""
+        return np.zeros((1, n_runs))
+
+    def command(self, r, psi, delta, state, psi_d, r_d, a_d):
+        """Rudder command and internals at the start of a step."""
+        from .controllers import heading_error  # controllers registers this module
+
+        kp, kd, ki = self._gains
+        e = heading_error(psi, psi_d)
+        dc = (nomoto_feedforward(r_d, a_d, *self._nomoto) - kp * e - kd * (r - r_d)
+              - ki * state[0])
+        return dc, {"s": np.full_like(np.asarray(r, dtype=float), np.nan)}
+
+    def state_derivative(self, r, psi, delta, state, psi_d, r_d):
+        """``z' = e``, frozen while the rudder is on its stop and ``e`` pushes it further."""
+        from .controllers import heading_error
+
+        ki = self._gains[2]
+        e = heading_error(psi, psi_d)
+        # The integrator's push on the rudder is -ki e; stop it when that drives into the stop.
+        at_stop = np.abs(delta) >= self.rudder_limit_rad * (1.0 - 1e-9)
+        winding = at_stop & (np.sign(-ki * e) == np.sign(delta))
+        return np.where(winding, 0.0, e)[None, :]
+
+    def project(self, state):
+        """Keep ``|ki z|`` within the rudder limit."""
+        ki = abs(self._gains[2])
+        if ki == 0:
+            return state
+        bound = self.rudder_limit_rad / ki
+        return np.clip(state, -bound, bound)
+
+
+@dataclass(frozen=True)
+class PID(_IntegralAutopilot):
+    """PID heading autopilot by pole placement on the Nomoto model.
+
+    Parameters
+    ----------
+    design : YawCoefficients
+        Design model (its linearisation gives ``K, T``).
+    rudder_limit_rad : float
+        Rudder limit for the anti-windup (the scenario passes the steering machine's).
+    natural_frequency_rad_s : float
+        ``w_n`` of the dominant closed-loop pair, rad/s.
+    damping : float
+        ``zeta`` of the dominant pair.
+    integral_ratio : float
+        Third pole at ``-integral_ratio * w_n`` (slow integral action).
+
+    Examples
+    --------
+    >>> from seapilot.vessel import YawModel
+    >>> pid = PID(YawModel().coefficients, natural_frequency_rad_s=0.2, damping=0.9)
+    >>> sorted(np.round(pid.closed_loop_poles().real, 3))
+    [-0.18, -0.18, -0.02]
+    """
+
+    natural_frequency_rad_s: float = 0.2
+    damping: float = 0.9
+    integral_ratio: float = 0.1
+    name = "pid"
+    label = "PID"
+
+    def __post_init__(self) -> None:
+        for key in ("natural_frequency_rad_s", "damping", "integral_ratio"):
+            value = getattr(self, key)
+            if not value > 0:
+                raise ConfigError(f"controllers.pid.{key}", f"must be > 0, got {value}")
+        super().__post_init__()
+
+    def _design_gains(self, gain_k: float, t_s: float):
+        wn, zeta = self.natural_frequency_rad_s, self.damping
+        p = self.integral_ratio * wn
+        # Match T s^3 + (1 + K kd) s^2 + K kp s + K ki to T (s^2 + 2 zeta wn s + wn^2)(s + p).
+        kd = (t_s * (2 * zeta * wn + p) - 1.0) / gain_k
+        kp = t_s * (wn**2 + 2 * zeta * wn * p) / gain_k
+        ki = t_s * wn**2 * p / gain_k
+        return kp, kd, ki
+
+
+@dataclass(frozen=True)
+class LQR(_IntegralAutopilot):
+    """LQR heading autopilot with integral action on the linearised (Nomoto) model.
+
+    State ``x = [z, e, r - r_d]`` with ``z' = e``, ``e' = r - r_d`` and
+    ``(r - r_d)' = -(r - r_d) / T + (K / T) delta_fb``; cost
+    ``int q_z z^2 + q_e e^2 + q_r (r - r_d)^2 + r_u delta_fb^2 dt`` (radians and seconds),
+    ``delta_fb = -[ki, kp, kd] x``.
+
+    Parameters
+    ----------
+    design : YawCoefficients
+        Design model.
+    rudder_limit_rad : float
+        Rudder limit for the anti-windup.
+    heading_weight : float
+        ``q_e``, 1/rad^2.
+    rate_weight : float
+        ``q_r``, s^2/rad^2.
+    integral_weight : float
+        ``q_z``, 1/(rad^2 s^2).
+    rudder_weight : float
+        ``r_u``, 1/rad^2.
+
+    Examples
+    --------
+    >>> from seapilot.vessel import YawModel
+    >>> lqr = LQR(YawModel().coefficients)
+    >>> bool(np.all(lqr.closed_loop_poles().real < 0))
+    True
+    """
+
+    heading_weight: float = 1.0
+    rate_weight: float = 10.0
+    integral_weight: float = 0.001
+    rudder_weight: float = 3.0
+    name = "lqr"
+    label = "LQR"
+
+    def __post_init__(self) -> None:
+        for key in ("heading_weight", "rudder_weight"):
+            value = getattr(self, key)
+            if not value > 0:
+                raise ConfigError(f"controllers.lqr.{key}", f"must be > 0, got {value}")
+        for key in ("rate_weight", "integral_weight"):
+            value = getattr(self, key)
+            if not value >= 0:
+                raise ConfigError(f"controllers.lqr.{key}", f"must be >= 0, got {value}")
+        super().__post_init__()
+
+    def _design_gains(self, gain_k: float, t_s: float):
+        a = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0 / t_s]])
+        b = np.array([[0.0], [0.0], [gain_k / t_s]])
+        q = np.diag([self.integral_weight, self.heading_weight, self.rate_weight])
+        if self.integral_weight == 0:
+            # (A, Q^1/2) loses detectability of z; a tiny weight keeps the ARE solvable.
+            q[0, 0] = 1e-12
+        p = solve_continuous_are(a, b, q, np.array([[self.rudder_weight]]))
+        ki, kp, kd = (b.T @ p / self.rudder_weight)[0]
+        return kp, kd, ki

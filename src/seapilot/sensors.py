@@ -1,0 +1,239 @@
+"""Imperfect sensors and a wave filter: lifting the paper's Assumption 1.
+
+The paper feeds its controllers the true heading and yaw rate.  Here a compass and a rate
+gyro may add white noise and a constant bias, drawn from each run's ``"sensors"`` random
+stream (:func:`seapilot.seeding.generator`), so waves and noise of one seed are independent
+and reproducible.  The engine samples the sensors once per step, at the controller's
+sampling instants.
+
+A wave filter (:class:`WaveFilter`) is a steady-state discrete Kalman filter on the
+model of Fossen (2011, sec. 11.3.4): the heading is a low-frequency Nomoto part plus a
+narrow-band wave-frequency part,
+
+    xi' = psi_w,   psi_w' = -w0^2 xi - 2 lambda w0 psi_w + K_w w_w,
+    psi_L' = r_L,  r_L' = -(r_L - K (delta + b)) / T + w_r,   b' = w_b,
+    y = [psi_L + psi_w,  r_L + psi_w'] + v,
+
+and gives the controller ``psi_L, r_L`` only, so that it does not chase the first-order
+wave motion (which no rudder can cancel, and which makes the rudder work).  The Nomoto
+``K, T`` come from the design coefficients (:func:`seapilot.baselines.nomoto_from_coefficients`);
+the bias ``b`` absorbs a constant disturbance.  The model is discretised exactly
+(``expm``, Van Loan for the process noise) at the engine step; the gain is the
+steady-state one (``solve_discrete_are``), which is the same for every run, so the filter
+is vectorised over runs like the engine.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import expm, solve_discrete_are
+
+from .errors import ConfigError
+from .seeding import generator
+from .vessel import YawCoefficients
+
+
+@dataclass(frozen=True)
+class SensorErrors:
+    """Realised sensor errors of a batch, added to the true values at each step.
+
+    Attributes
+    ----------
+    heading_rad, yaw_rate_rad_s : ndarray, shape (n_runs, n_steps + 1)
+        Compass and gyro errors (noise plus bias) at the step times.
+    """
+
+    heading_rad: np.ndarray
+    yaw_rate_rad_s: np.ndarray
+
+    @classmethod
+    def perfect(cls, n_runs: int, n_steps: int) -> SensorErrors:
+        """No errors (the paper's Assumption 1)."""
+        z = np.zeros((n_runs, n_steps + 1))
+        return cls(z, z.copy())
+
+    def measure(self, k: int, r, psi):
+        """Measured ``(r, psi)`` at step ``k``."""
+        return r + self.yaw_rate_rad_s[:, k], psi + self.heading_rad[:, k]
+
+
+@dataclass(frozen=True)
+class SensorModel:
+    """White noise and constant bias of the compass and the rate gyro (SI units).
+
+    Parameters
+    ----------
+    heading_noise_rad : float
+        Standard deviation of the compass noise, one sample per step.
+    heading_bias_rad : float
+        Compass bias.
+    yaw_rate_noise_rad_s : float
+        Standard deviation of the gyro noise.
+    yaw_rate_bias_rad_s : float
+        Gyro bias.
+
+    Examples
+    --------
+    >>> m = SensorModel(heading_noise_rad=0.01)
+    >>> e = m.realise((0, 1), n_steps=1000)
+    >>> e.heading_rad.shape, bool(abs(e.heading_rad.std() - 0.01) < 1e-3)
+    ((2, 1001), True)
+    """
+
+    heading_noise_rad: float = 0.0
+    heading_bias_rad: float = 0.0
+    yaw_rate_noise_rad_s: float = 0.0
+    yaw_rate_bias_rad_s: float = 0.0
+
+    @property
+    def is_perfect(self) -> bool:
+        """True when the sensors add nothing."""
+        return not any((self.heading_noise_rad, self.heading_bias_rad,
+                        self.yaw_rate_noise_rad_s, self.yaw_rate_bias_rad_s))
+
+    def realise(self, seeds, n_steps: int) -> SensorErrors:
+        """Errors of each seed's run, from its ``"sensors"`` stream."""
+        seeds = tuple(seeds)
+        heading = np.empty((len(seeds), n_steps + 1))
+        rate = np.empty_like(heading)
+        for i, seed in enumerate(seeds):
+            rng = generator(seed, "sensors")
+            noise = rng.standard_normal((2, n_steps + 1))
+            heading[i] = self.heading_bias_rad + self.heading_noise_rad * noise[0]
+            rate[i] = self.yaw_rate_bias_rad_s + self.yaw_rate_noise_rad_s * noise[1]
+        return SensorErrors(heading, rate)
+
+
+def _discretise(a: np.ndarray, b: np.ndarray, g: np.ndarray, q: np.ndarray, dt_s: float):
+    """Exact zero-order-hold discretisation and Van Loan's discrete process noise."""
+    n = a.shape[0]
+    m = np.zeros((n + b.shape[1], n + b.shape[1]))
+    m[:n, :n], m[:n, n:] = a, b
+    e = expm(m * dt_s)
+    phi, gamma = e[:n, :n], e[:n, n:]
+    v = np.zeros((2 * n, 2 * n))
+    v[:n, :n], v[:n, n:], v[n:, n:] = -a, g @ q @ g.T, a.T
+    ev = expm(v * dt_s)
+    qd = phi @ ev[:n, n:]
+    return phi, gamma, 0.5 * (qd + qd.T)
+
+
+@dataclass(frozen=True)
+class WaveFilter:
+    """Steady-state Kalman wave filter on a Nomoto-plus-wave model (see module docstring).
+
+    Parameters
+    ----------
+    design : YawCoefficients
+        Design model; its linearisation gives the Nomoto ``K, T``.
+    wave_frequency_rad_s : float
+        ``w0``, the dominant encounter frequency of the wave-induced yaw.
+    wave_damping : float
+        ``lambda`` of the wave model (0.05-0.2 typical).
+    wave_heading_rad : float
+        Expected standard deviation of the wave-frequency heading, rad (sets ``K_w``).
+    rate_noise_rad_s2 : float
+        Intensity of the low-frequency yaw acceleration noise ``w_r``, rad/s^2 per sqrt(Hz).
+    bias_noise_rad_s : float
+        Intensity of the rudder-bias random walk ``w_b``, rad per sqrt(s).
+    heading_sigma_rad, yaw_rate_sigma_rad_s : float
+        Measurement noise the filter assumes (floored at 1e-4 so that R stays positive).
+    dt_s : float
+        Sampling step (the engine step).
+
+    Examples
+    --------
+    >>> from seapilot.vessel import YawModel
+    >>> f = WaveFilter(YawModel().coefficients, wave_frequency_rad_s=1.0)
+    >>> f.gain.shape
+    (5, 2)
+    """
+
+    design: YawCoefficients
+    wave_frequency_rad_s: float = 1.0
+    wave_damping: float = 0.1
+    wave_heading_rad: float = math.radians(0.5)
+    rate_noise_rad_s2: float = 1e-3
+    bias_noise_rad_s: float = 1e-4
+    heading_sigma_rad: float = math.radians(0.1)
+    yaw_rate_sigma_rad_s: float = math.radians(0.05)
+    dt_s: float = 0.1
+
+    name = "wave_filter"
+    state_names = ("xi", "psi_w", "psi_L", "r_L", "bias")
+
+    def __post_init__(self) -> None:
+        for field_name in ("wave_frequency_rad_s", "wave_damping", "wave_heading_rad",
+                           "rate_noise_rad_s2", "bias_noise_rad_s", "dt_s"):
+            value = getattr(self, field_name)
+            if not (math.isfinite(value) and value > 0):
+                raise ConfigError(f"sensors.{field_name}", f"must be a finite number > 0, "
+                                                           f"got {value}")
+        a, b, g, q, h, r = self._model()
+        phi, gamma, qd = _discretise(a, b, g, q, self.dt_s)
+        rd = r
+        # Steady-state a-priori covariance of the discrete filter (dual of the LQR Riccati).
+        p = solve_discrete_are(phi.T, h.T, qd, rd)
+        s = h @ p @ h.T + rd
+        gain = p @ h.T @ np.linalg.inv(s)
+        object.__setattr__(self, "_phi", phi)
+        object.__setattr__(self, "_gamma", gamma[:, 0])
+        object.__setattr__(self, "_h", h)
+        object.__setattr__(self, "_gain", gain)
+
+    def _model(self):
+        from .baselines import nomoto_from_coefficients
+
+        gain_k, t_s = nomoto_from_coefficients(self.design)
+        w0, lam = self.wave_frequency_rad_s, self.wave_damping
+        a = np.zeros((5, 5))
+        a[0, 1] = 1.0
+        a[1, 0], a[1, 1] = -w0**2, -2 * lam * w0
+        a[2, 3] = 1.0
+        a[3, 3], a[3, 4] = -1.0 / t_s, gain_k / t_s
+        b = np.zeros((5, 1))
+        b[3, 0] = gain_k / t_s
+        g = np.zeros((5, 3))
+        g[1, 0], g[3, 1], g[4, 2] = 1.0, 1.0, 1.0
+        # psi_w = Kw s / (s^2 + 2 lambda w0 s + w0^2) w has variance Kw^2 / (4 lambda w0)
+        # for unit white noise; Kw follows from the expected wave heading.
+        kw2 = 4.0 * lam * w0 * self.wave_heading_rad**2
+        q = np.diag([kw2, self.rate_noise_rad_s2**2, self.bias_noise_rad_s**2])
+        h = np.array([[0.0, 1.0, 1.0, 0.0, 0.0], [-w0**2, -2 * lam * w0, 0.0, 1.0, 0.0]])
+        r = np.diag([max(self.heading_sigma_rad, 1e-4)**2,
+                     max(self.yaw_rate_sigma_rad_s, 1e-4)**2])
+        return a, b, g, q, h, r
+
+    @property
+    def gain(self) -> np.ndarray:
+        """Steady-state Kalman gain (5 x 2)."""
+        return self._gain
+
+    def initial_state(self, n_runs: int) -> np.ndarray:
+        """A-priori estimate at ``t = 0`` (zero), shape ``(5, n_runs)``."""
+        return np.zeros((5, n_runs))
+
+    def correct(self, prior: np.ndarray, r_m, psi_m) -> np.ndarray:
+        """Measurement update; the heading innovation is wrapped to (-pi, pi]."""
+        from .controllers import heading_error
+
+        y_hat = self._h @ prior
+        innovation = np.stack([heading_error(psi_m, y_hat[0]), r_m - y_hat[1]])
+        return prior + self._gain @ innovation
+
+    def predict(self, posterior: np.ndarray, delta) -> np.ndarray:
+        """Time update over one step with the rudder angle held."""
+        return self._phi @ posterior + self._gamma[:, None] * delta
+
+    @staticmethod
+    def low_frequency(estimate: np.ndarray):
+        """``(r_L, psi_L)`` given to the controller."""
+        return estimate[3], estimate[2]
+
+    @staticmethod
+    def wave_heading(estimate: np.ndarray):
+        """Estimated wave-frequency heading ``psi_w``."""
+        return estimate[1]
