@@ -15,8 +15,9 @@ from matplotlib.figure import Figure
 from .metrics import rudder_psd
 from .vessel import hydrodynamic_moment, rudder_moment
 
-COLOURS = {"smc_ndo": "#1b9e77", "asmc": "#d95f02", "smc": "#7570b3"}
-LABELS = {"smc_ndo": "SMCNDO", "asmc": "ASMC", "smc": "SMC"}
+COLOURS = {"smc_ndo": "#1b9e77", "asmc": "#d95f02", "smc": "#7570b3", "pid": "#e7298a",
+           "lqr": "#66a61e"}
+LABELS = {"smc_ndo": "SMCNDO", "asmc": "ASMC", "smc": "SMC", "pid": "PID", "lqr": "LQR"}
 
 
 def _label(name: str) -> str:
@@ -119,3 +120,25 @@ def save_paper_figures(results, out_dir: str | Path, vessel, speed_m_s: float,
         fig.savefig(path, dpi=dpi)
         paths.append(path)
     return paths
+
+
+def figure_course_change(results, run: int = 0) -> Figure:
+    """Course change: heading (with the reference ``psi_d``) and rudder of every controller."""
+    fig = Figure(figsize=(8, 6), layout="constrained")
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    first = next(iter(results.values()))
+    ax1.plot(first.time_s, np.degrees(first.heading_reference_rad[run]), lw=1.6, color="k",
+             ls="--", label="reference psi_d")
+    for name, batch in results.items():
+        ax1.plot(batch.time_s, np.degrees(batch.yaw_rad[run]), lw=0.8, color=_colour(name),
+                 label=_label(name))
+        ax2.plot(batch.time_s, np.degrees(batch.rudder_rad[run]), lw=0.6, color=_colour(name),
+                 label=_label(name))
+    ax1.set_ylabel("heading (deg)")
+    ax1.set_title("Course change")
+    ax1.legend(loc="best", fontsize=8)
+    ax1.grid(alpha=0.3)
+    ax2.set_ylabel("rudder angle (deg)")
+    ax2.set_xlabel("time (s)")
+    ax2.grid(alpha=0.3)
+    return fig

@@ -23,8 +23,8 @@ from .runner import simulate_scenario
 from .scenario import READINGS, Scenario, load_scenario, scenario_to_toml
 from .vessel import NAVAL_VESSEL
 
-COLUMNS = {"smc_ndo": "SMCNDO", "asmc": "ASMC", "smc": "SMC"}
-"""Controller names and the paper's column labels, in the paper's order."""
+COLUMNS = {"smc_ndo": "SMCNDO", "asmc": "ASMC", "smc": "SMC", "pid": "PID", "lqr": "LQR"}
+"""Controller names and column labels: the paper's, in its order, then the baselines."""
 
 
 @dataclass
@@ -150,7 +150,7 @@ def format_comparison(table: Table2, title: str) -> str:
         cells = []
         for column in columns:
             ours = table.mean(column, metric)
-            paper = PAPER_TABLE2[column].get(metric)
+            paper = PAPER_TABLE2.get(column, {}).get(metric)
             if not np.isfinite(ours):
                 cells.append(f"{'':>32}")
             elif paper is None:

@@ -173,12 +173,22 @@ def run_scenario_files(scenario: Scenario, out_dir, figures: bool = True) -> tup
             f"timeseries_seed{sim.first_seed}.csv": timeseries_csv(results),
             "scenario.toml": scenario_to_toml(scenario),
         }
+        if not scenario.reference.is_course_keeping and scenario.reference.heading_changes_deg:
+            from .manoeuvres import course_change_table
+
+            changes = course_change_table(results, scenario.reference)
+            outputs["course_change.csv"] = changes.to_csv(index=False, float_format="%.6g")
         for name, text in outputs.items():
             (stage / name).write_text(text, encoding="utf-8")
         files = list(outputs)
         if figures:
             files += [p.name for p in save_paper_figures(results, stage, NAVAL_VESSEL,
                                                          scenario.vessel.speed_m_s)]
+            if "course_change.csv" in outputs:
+                from .plotting import figure_course_change
+
+                figure_course_change(results).savefig(stage / "fig_course_change.png", dpi=110)
+                files.append("fig_course_change.png")
     frame = table.to_pandas()
     summary = (f"{scenario.name}: RMSE, mean over {sim.seeds} seeds x {sim.duration_s:g} s\n"
                + frame.to_string(float_format=lambda v: f"{v:.4g}"))
