@@ -111,7 +111,7 @@ def simulate(scenario: Scenario | str = "liu2019", controller: str = "smc_ndo",
     --------
     >>> s = load_scenario("liu2019").with_overrides(simulation={"duration_s": 30})
     >>> r = simulate(s, "smc", seed=1)
-    >>> r.time_s[-1], r.to_pandas().shape[0]
+    >>> float(r.time_s[-1]), r.to_pandas().shape[0]
     (30.0, 301)
     """
     if isinstance(scenario, str):
@@ -174,7 +174,7 @@ def run_scenario_files(scenario: Scenario, out_dir, figures: bool = True) -> tup
             "scenario.toml": scenario_to_toml(scenario),
         }
         if not scenario.reference.is_course_keeping and scenario.reference.heading_changes_deg:
-            from .manoeuvres import course_change_table
+            from .coursechange import course_change_table
 
             changes = course_change_table(results, scenario.reference)
             outputs["course_change.csv"] = changes.to_csv(index=False, float_format="%.6g")

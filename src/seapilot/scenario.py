@@ -276,7 +276,8 @@ class Scenario:
     def controller(self, name: str):
         """Controller ``name`` with the scenario's gains, designed on the plant's coefficients."""
         if name not in CONTROLLERS:
-            raise ConfigError("controller", f"must be one of {', '.join(CONTROLLERS)}, got {name!r}")
+            raise ConfigError("controller",
+                              f"must be one of {', '.join(CONTROLLERS)}, got {name!r}")
         gains = self.controllers.get(name, {})
         cls = CONTROLLERS[name]
         context = {"design": self.plant().coefficients}
