@@ -73,6 +73,11 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-figures", action="store_true")
 
     sub.add_parser("scenarios", help="list the packaged scenarios")
+
+    from .tuning import add_tune_arguments
+    add_tune_arguments(sub.add_parser("tune", help="tune a controller's gains (differential "
+                                                   "evolution on a documented cost)"),
+                       _positive_int, _positive_float)
     return parser
 
 
@@ -119,8 +124,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``seapilot`` command; returns the exit status."""
     try:
         args = build_parser().parse_args(argv)
+        from .tuning import cmd_tune
+
         handler = {"reproduce": _cmd_reproduce, "run": _cmd_run,
-                   "scenarios": _cmd_scenarios}[args.command]
+                   "scenarios": _cmd_scenarios, "tune": cmd_tune}[args.command]
         return handler(args)
     except ConfigError as exc:
         print(f"seapilot: error: {exc}", file=sys.stderr)
