@@ -185,6 +185,11 @@ class SensorsConfig:
         gt=0.0, le=1.0))
     bias_noise_rad_s: float = field(default=1e-4, metadata=_opt(
         "Wave filter's rudder-bias random-walk intensity, rad/sqrt(s)", gt=0.0, le=1.0))
+    filter_heading_sigma_deg: float = field(default=0.1, metadata=_opt(
+        "Least compass noise the wave filter assumes, deg (it assumes the larger of this "
+        "and heading_noise_deg)", gt=0.0, le=10.0))
+    filter_yaw_rate_sigma_deg_s: float = field(default=0.05, metadata=_opt(
+        "Least gyro noise the wave filter assumes, deg/s", gt=0.0, le=10.0))
 
     @property
     def is_perfect(self) -> bool:
@@ -344,7 +349,9 @@ class Scenario:
         return WaveFilter(self.plant().coefficients, self.wave_filter_frequency_rad_s(),
                           s.wave_damping, math.radians(s.wave_heading_deg),
                           s.rate_noise_rad_s2, s.bias_noise_rad_s,
-                          math.radians(s.heading_noise_deg), math.radians(s.yaw_rate_noise_deg_s),
+                          math.radians(max(s.heading_noise_deg, s.filter_heading_sigma_deg)),
+                          math.radians(max(s.yaw_rate_noise_deg_s,
+                                           s.filter_yaw_rate_sigma_deg_s)),
                           self.simulation.dt_s)
 
     def with_overrides(self, **sections: dict[str, Any]) -> Scenario:
