@@ -179,7 +179,9 @@ class PID(_IntegralAutopilot):
     design : YawCoefficients
         Design model (its linearisation gives ``K, T``).
     rudder_limit_rad : float
-        Rudder limit for the anti-windup (the scenario passes the steering machine's).
+        Rudder angle at which the rudder counts as saturated, for the anti-windup (the
+        scenario passes the steering machine's limit less its dead band, since the servo
+        stops within the dead band of a saturated command).
     natural_frequency_rad_s : float
         ``w_n`` of the dominant closed-loop pair, rad/s.
     damping : float

@@ -287,7 +287,10 @@ class Scenario:
         cls = CONTROLLERS[name]
         context = {"design": self.plant().coefficients}
         if "rudder_limit_rad" in {f.name for f in fields(cls)}:
-            context["rudder_limit_rad"] = math.radians(self.steering.max_angle_deg)
+            # A saturated command leaves the servo within its dead band of the stop.
+            st = self.steering
+            context["rudder_limit_rad"] = math.radians(max(st.max_angle_deg - st.dead_band_deg,
+                                                           0.5 * st.max_angle_deg))
         ctl = cls(**context, **gains)
         if hasattr(ctl, "check_step"):
             ctl.check_step(self.simulation.dt_s)
