@@ -66,7 +66,7 @@ def nomoto_step_fit(plant, rudder_rad: float, duration_s: float = 60.0,
     Examples
     --------
     >>> from seapilot.vessel import YawModel
-    >>> k, t = nomoto_step_fit(YawModel(), math.radians(0.1))
+    >>> k, t = nomoto_step_fit(YawModel(), math.radians(0.01))
     >>> round(k, 3), round(t, 2)
     (-0.216, 3.23)
     """
@@ -193,7 +193,7 @@ class PID(_IntegralAutopilot):
     --------
     >>> from seapilot.vessel import YawModel
     >>> pid = PID(YawModel().coefficients, natural_frequency_rad_s=0.2, damping=0.9)
-    >>> sorted(np.round(pid.closed_loop_poles().real, 3))
+    >>> sorted(np.round(pid.closed_loop_poles().real, 3).tolist())
     [-0.18, -0.18, -0.02]
     """
 
