@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 import seapilot
-from seapilot.reference import scenario_reference
+from seapilot.scenariodoc import scenario_reference
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
@@ -129,7 +129,7 @@ def test_import_is_lazy_and_fast():
 
 def test_scenario_reference_is_up_to_date():
     assert (DOCS / "scenarios.md").read_text() == scenario_reference(), (
-        "docs/scenarios.md is stale: python -m seapilot.reference docs/scenarios.md")
+        "docs/scenarios.md is stale: python -m seapilot.scenariodoc docs/scenarios.md")
 
 
 def test_scenario_reference_covers_the_schema():

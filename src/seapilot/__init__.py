@@ -28,7 +28,7 @@ _EXPORTS = {
     "load_scenario": "scenario",
     "scenario_from_dict": "scenario",
     "scenario_to_toml": "scenario",
-    "scenario_reference": "reference",
+    "scenario_reference": "scenariodoc",
     # simulation
     "simulate": "runner",
     "simulate_scenario": "runner",
@@ -67,12 +67,12 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
     from .errors import ConfigError, SimulationError
     from .metrics import rudder_psd, summarise, table2_metrics
     from .plotting import save_paper_figures
-    from .reference import scenario_reference
     from .report import build_report, write_report
     from .reproduce import Reproduction
     from .reproduce import reproduce as reproduce_paper
     from .runner import simulate, simulate_scenario
     from .scenario import Scenario, load_scenario, scenario_from_dict, scenario_to_toml
+    from .scenariodoc import scenario_reference
 
 
 def __getattr__(name: str):

@@ -87,6 +87,10 @@ def build_parser() -> argparse.ArgumentParser:
     man.add_argument("--zigzag", default="10/10", help="zig-zag RUDDER/HEADING, deg")
     man.add_argument("--duration", type=_positive_float("--duration"), default=None,
                      help="length of each run, s (default 300 turning circle, 150 zig-zag)")
+    from .tuning import add_tune_arguments
+    add_tune_arguments(sub.add_parser("tune", help="tune a controller's gains (differential "
+                                                   "evolution on a documented cost)"),
+                       _positive_int, _positive_float)
     return parser
 
 
@@ -151,9 +155,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``seapilot`` command; returns the exit status."""
     try:
         args = build_parser().parse_args(argv)
+        from .tuning import cmd_tune
+
         handler = {"reproduce": _cmd_reproduce, "run": _cmd_run,
                    "scenarios": _cmd_scenarios, "manoeuvres": _cmd_manoeuvres,
-                   "report": _cmd_report}[args.command]
+                   "report": _cmd_report, "tune": cmd_tune}[args.command]
         return handler(args)
     except ConfigError as exc:
         print(f"seapilot: error: {exc}", file=sys.stderr)

@@ -24,8 +24,8 @@ from .runner import simulate_scenario
 from .scenario import PLANTS, READINGS, Scenario, load_scenario, scenario_to_toml
 from .vessel import NAVAL_VESSEL
 
-COLUMNS = {"smc_ndo": "SMCNDO", "asmc": "ASMC", "smc": "SMC"}
-"""Controller names and the paper's column labels, in the paper's order."""
+COLUMNS = {"smc_ndo": "SMCNDO", "asmc": "ASMC", "smc": "SMC", "pid": "PID", "lqr": "LQR"}
+"""Controller names and column labels: the paper's, in its order, then the baselines."""
 
 
 @dataclass

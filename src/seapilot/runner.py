@@ -92,11 +92,15 @@ def simulate_scenario(
     seeds = tuple(seeds) if seeds is not None else scenario.simulation.seed_list
     moments, elevations = realise_disturbance(scenario, seeds)
     plant, steering, sim = scenario.plant(), scenario.steering_machine(), scenario.simulation
+    reference, observer = scenario.reference_signal(), scenario.observer()
+    sensor_model = scenario.sensor_model()
+    sensors = sensor_model.realise(seeds, sim.n_steps) if sensor_model is not None else None
     out = {}
     for name in names:
         batch = simulate_batch(plant, steering, scenario.controller(name), moments, sim.dt_s,
                                sim.n_steps, elevations_m=elevations, seeds=seeds,
-                               controller_sampling=sim.controller_sampling)
+                               controller_sampling=sim.controller_sampling,
+                               reference=reference, sensors=sensors, observer=observer)
         batch.meta["scenario"] = scenario.name
         out[name] = batch
     return out
@@ -187,12 +191,22 @@ def run_scenario_files(scenario: Scenario, out_dir, figures: bool = True,
             f"timeseries_seed{sim.first_seed}.csv": timeseries_csv(results),
             "scenario.toml": scenario_to_toml(scenario),
         }
+        if not scenario.reference.is_course_keeping and scenario.reference.heading_changes_deg:
+            from .coursechange import course_change_table
+
+            changes = course_change_table(results, scenario.reference)
+            outputs["course_change.csv"] = changes.to_csv(index=False, float_format="%.6g")
         for name, text in outputs.items():
             (stage / name).write_text(text, encoding="utf-8")
         files = list(outputs)
         if figures:
             files += [p.name for p in save_paper_figures(results, stage, NAVAL_VESSEL,
                                                          scenario.vessel.speed_m_s)]
+            if "course_change.csv" in outputs:
+                from .plotting import figure_course_change
+
+                figure_course_change(results).savefig(stage / "fig_course_change.png", dpi=110)
+                files.append("fig_course_change.png")
         if report:
             from .report import write_report
 
