@@ -75,3 +75,42 @@ def test_bad_box_is_rejected():
         FroudeKrylovRao(51.5, 0.0, 2.3)
     with pytest.raises(ConfigError, match="block_coefficient"):
         FroudeKrylovRao(51.5, 8.6, 2.3, 1.5)
+
+
+# -- a vessel of the user's own, through the scenario ---------------------------------
+
+from seapilot.runner import realise_disturbance  # noqa: E402
+from seapilot.scenario import load_scenario, scenario_from_dict, scenario_to_toml  # noqa: E402
+
+OWN = {"particulars": {"lpp_m": 80.0, "beam_m": 12.0, "draft_m": 4.0,
+                       "displacement_m3": 2000.0, "izz_kg_m2": 5e8, "n_rdot_kg_m2": -4e8,
+                       "n_ur_kg_m2_s": -3e7, "n_rr_kg_m2": -1e9, "rudder_count": 1},
+       "sea": {"moment": "froude_krylov"}, "simulation": {"duration_s": 300.0, "seeds": 30}}
+
+
+def test_own_particulars_drive_the_coefficients_and_round_trip():
+    s = scenario_from_dict(OWN)
+    paper = load_scenario("liu2019")
+    inertia = (5e8 + 4e8) / (NAVAL_VESSEL.izz_kg_m2 - NAVAL_VESSEL.n_rdot_kg_m2)
+    assert s.plant().coefficients.a3 == pytest.approx(0.5 * paper.plant().coefficients.a3
+                                                       / inertia)
+    assert s.plant().coefficients.a1 < 0
+    again = scenario_from_dict(__import__("tomllib").loads(scenario_to_toml(s)))
+    assert again.particulars == s.particulars
+    assert "[particulars]" not in scenario_to_toml(paper)  # the paper's file stays as it was
+
+
+def test_froude_krylov_realisation_matches_its_spectral_integral():
+    s = scenario_from_dict(OWN)
+    moments, _ = realise_disturbance(s, s.simulation.seed_list)
+    theory = s.disturbance().theoretical_rms_Nm()
+    assert np.mean(np.var(moments, axis=1)) == pytest.approx(theory**2, rel=0.06)
+
+
+def test_other_hull_with_the_naval_vessel_rao_is_refused():
+    with pytest.raises(ConfigError, match="sea.moment"):
+        scenario_from_dict({**OWN, "sea": {"moment": "rao"}})
+    with pytest.raises(ConfigError, match="particulars"):
+        scenario_from_dict({**OWN, "vessel": {"plant": "fourdof"}})
+    with pytest.raises(ConfigError, match="particulars.beam_m"):
+        scenario_from_dict({"particulars": {"beam_m": -1.0}})

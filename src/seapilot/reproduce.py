@@ -22,7 +22,6 @@ from .plotting import figure_roll, save_paper_figures
 from .report import write_report
 from .runner import simulate_scenario
 from .scenario import PLANTS, READINGS, Scenario, load_scenario, scenario_to_toml
-from .vessel import NAVAL_VESSEL
 
 COLUMNS = {"smc_ndo": "SMCNDO", "asmc": "ASMC", "smc": "SMC", "pid": "PID", "lqr": "LQR"}
 """Controller names and column labels: the paper's, in its order, then the baselines."""
@@ -285,7 +284,7 @@ def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu201
                 (stage / name).write_text(text, encoding="utf-8")
                 files.append(name)
             if figures:
-                paths = save_paper_figures(results, stage, NAVAL_VESSEL,
+                paths = save_paper_figures(results, stage, scenario.particulars.vessel(),
                                            scenario.vessel.speed_m_s)
                 files += [p.name for p in paths]
                 if "roll_deg" in table.rows():

@@ -178,7 +178,6 @@ def run_scenario_files(scenario: Scenario, out_dir, figures: bool = True,
     from .plotting import save_paper_figures
     from .reproduce import spread_csv, table2_csv, table2_from_results, timeseries_csv
     from .scenario import scenario_to_toml
-    from .vessel import NAVAL_VESSEL
 
     with staged_output(out_dir) as stage:
         results = simulate_scenario(scenario)
@@ -200,8 +199,9 @@ def run_scenario_files(scenario: Scenario, out_dir, figures: bool = True,
             (stage / name).write_text(text, encoding="utf-8")
         files = list(outputs)
         if figures:
-            files += [p.name for p in save_paper_figures(results, stage, NAVAL_VESSEL,
-                                                         scenario.vessel.speed_m_s)]
+            paths = save_paper_figures(results, stage, scenario.particulars.vessel(),
+                                       scenario.vessel.speed_m_s)
+            files += [p.name for p in paths]
             if "course_change.csv" in outputs:
                 from .plotting import figure_course_change
 

@@ -22,8 +22,9 @@ from typing import Any
 from .controllers import CONTROLLERS, PAPER_CONTROLLERS
 from .errors import ConfigError
 from .fourdof import NAVAL_VESSEL_4DOF, FourDofModel, FourDofWaveForces
+from .froudekrylov import FroudeKrylovRao
 from .steering import SteeringMachine
-from .vessel import NAVAL_VESSEL, YawModel, knots_to_m_s
+from .vessel import NAVAL_VESSEL, VesselParticulars, YawModel, knots_to_m_s
 from .waves import (
     ConstantMoment,
     NoDisturbance,
@@ -107,9 +108,10 @@ class SeaConfig:
         "Kind of yaw-moment disturbance",
         choices=("irregular", "constant", "sinusoidal", "none")))
     moment: str = field(default="rao", metadata=_opt(
-        "Reading of the irregular wave moment: the vessel's RAO at encounter frequency, or a "
-        "moment with the wave spectrum's shape scaled to rms_moment_Nm",
-        choices=("rao", "wave_shaped")))
+        "Irregular wave moment: rao (the naval vessel's strip-theory RAO at encounter "
+        "frequency), wave_shaped (the wave spectrum's shape scaled to rms_moment_Nm), or "
+        "froude_krylov (incident-wave pressure on the particulars' box, scaled by C_b: for "
+        "any hull)", choices=("rao", "wave_shaped", "froude_krylov")))
     spectrum: str = field(default="ittc_t1", metadata=_opt(
         "Wave spectrum", choices=WaveSpectrum.KINDS))
     # Lower bounds: a centimetre and a second; below them the spectra underflow to zero
@@ -214,16 +216,68 @@ class SensorsConfig:
         return self == SensorsConfig()
 
 
+_NV = NAVAL_VESSEL
+
+
+@dataclass(frozen=True)
+class ParticularsConfig:
+    """``[particulars]``: the vessel's particulars (default: the paper's naval vessel).
+
+    Changing the hull (length, beam, draft, displacement) needs a wave moment that follows
+    it: ``sea.moment = "froude_krylov"`` or ``"wave_shaped"`` (the shipped RAO belongs to
+    the naval vessel).  The eq. (6) coefficients are derived from these for any speed.
+    """
+
+    lpp_m: float = field(default=_NV.lpp_m, metadata=_opt("Length between perpendiculars, m",
+                                                          gt=1.0, le=500.0))
+    beam_m: float = field(default=_NV.beam_m, metadata=_opt("Beam, m", gt=0.1, le=100.0))
+    draft_m: float = field(default=_NV.draft_m, metadata=_opt("Draft, m", gt=0.05, le=40.0))
+    displacement_m3: float = field(default=_NV.displacement_m3, metadata=_opt(
+        "Displaced volume, m^3", gt=0.0))
+    rho_kg_m3: float = field(default=_NV.rho_kg_m3, metadata=_opt("Water density, kg/m^3",
+                                                                 ge=990.0, le=1050.0))
+    izz_kg_m2: float = field(default=_NV.izz_kg_m2, metadata=_opt(
+        "Rigid-body yaw inertia, kg m^2", gt=0.0))
+    xg_m: float = field(default=_NV.xg_m, metadata=_opt(
+        "Longitudinal centre of gravity, m (positive forward of the origin)", ge=-100.0,
+        le=100.0))
+    n_rdot_kg_m2: float = field(default=_NV.n_rdot_kg_m2, metadata=_opt(
+        "Added yaw inertia N_rdot, kg m^2 (<= 0)", le=0.0))
+    n_ur_kg_m2_s: float = field(default=_NV.n_ur_kg_m2_s, metadata=_opt(
+        "Linear yaw damping N_|U|r, kg m^2/s (< 0)", lt=0.0))
+    n_rr_kg_m2: float = field(default=_NV.n_rr_kg_m2, metadata=_opt(
+        "Quadratic yaw damping N_r|r|, kg m^2 (<= 0)", le=0.0))
+    rudder_lever_m: float = field(default=_NV.rudder_lever_m, metadata=_opt(
+        "Centre of gravity to rudder stock, m", gt=0.0))
+    rudder_area_m2: float = field(default=_NV.rudder_area_m2, metadata=_opt(
+        "Area of one rudder, m^2", gt=0.0))
+    rudder_count: int = field(default=_NV.rudder_count, metadata=_opt("Number of rudders",
+                                                                      ge=1, le=8))
+    lift_slope_per_deg: float = field(default=_NV.lift_slope_per_deg, metadata=_opt(
+        "Rudder lift slope dC_L/d delta, per degree", gt=0.0, le=0.2))
+
+    HULL = ("lpp_m", "beam_m", "draft_m", "displacement_m3")
+
+    def vessel(self) -> VesselParticulars:
+        """The particulars as a :class:`~seapilot.vessel.VesselParticulars`."""
+        return VesselParticulars(**{f.name: getattr(self, f.name) for f in fields(self)})
+
+    def hull_changed(self) -> bool:
+        """True when the hull differs from the naval vessel's (its RAO then does not apply)."""
+        return any(getattr(self, name) != getattr(_NV, name) for name in self.HULL)
+
+
 SECTIONS = {
     "simulation": SimulationConfig,
     "vessel": VesselConfig,
+    "particulars": ParticularsConfig,
     "sea": SeaConfig,
     "steering": SteeringConfig,
     "reference": ReferenceConfig,
     "sensors": SensorsConfig,
 }
 
-OPTIONAL_SECTIONS = ("reference", "sensors")
+OPTIONAL_SECTIONS = ("particulars", "reference", "sensors")
 """Sections written to TOML only when they differ from their defaults (course keeping and
 perfect sensors), so that the paper's scenarios read and write as before."""
 
@@ -250,6 +304,8 @@ class Scenario:
         Free text.
     simulation, vessel, sea, steering : dataclasses
         The validated sections.
+    particulars : ParticularsConfig
+        The vessel's particulars (default: the naval vessel of the paper).
     reference : ReferenceConfig
         Desired-heading changes for course changing (default: course keeping).
     sensors : SensorsConfig
@@ -272,6 +328,7 @@ class Scenario:
     vessel: VesselConfig = VesselConfig()
     sea: SeaConfig = SeaConfig()
     steering: SteeringConfig = SteeringConfig()
+    particulars: ParticularsConfig = ParticularsConfig()
     reference: ReferenceConfig = ReferenceConfig()
     sensors: SensorsConfig = SensorsConfig()
     controllers: dict = field(default_factory=lambda: {n: {} for n in PAPER_CONTROLLERS})
@@ -281,8 +338,12 @@ class Scenario:
     def plant(self) -> YawModel | FourDofModel:
         """The plant (``vessel.plant``) at the scenario's speed."""
         if self.vessel.plant == "fourdof":
+            if self.particulars != ParticularsConfig():
+                # The 4-DOF coefficients (sway, roll) are the naval vessel's alone.
+                raise ConfigError("particulars", "must be the naval vessel's with "
+                                                 "vessel.plant = fourdof")
             return FourDofModel(NAVAL_VESSEL, NAVAL_VESSEL_4DOF, self.vessel.speed_m_s)
-        return YawModel(NAVAL_VESSEL, self.vessel.speed_m_s)
+        return YawModel(self.particulars.vessel(), self.vessel.speed_m_s)
 
     def steering_machine(self) -> SteeringMachine:
         """The steering machine."""
@@ -316,8 +377,14 @@ class Scenario:
         if fourdof:
             return FourDofWaveForces(spectrum, heading, self.vessel.speed_m_s, sea.n_components)
         if sea.moment == "rao":
+            if self.particulars.hull_changed():
+                raise ConfigError("sea.moment", "rao is the naval vessel's hull; with other "
+                                                "particulars use froude_krylov or wave_shaped")
             return RaoWaveMoment(spectrum, heading, self.vessel.speed_m_s, naval_vessel_yaw_rao(),
                                  sea.n_components)
+        if sea.moment == "froude_krylov":
+            rao = FroudeKrylovRao.for_vessel(self.particulars.vessel())
+            return RaoWaveMoment(spectrum, heading, self.vessel.speed_m_s, rao, sea.n_components)
         return WaveShapedMoment(spectrum, heading, self.vessel.speed_m_s, sea.rms_moment_Nm,
                                 sea.n_components)
 
