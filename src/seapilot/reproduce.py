@@ -69,7 +69,8 @@ class Table2:
                     continue
                 if metric in paper and column in self.stats:
                     ours = self.mean(column, metric)
-                    rows.append({"metric": metric, "controller": column, "seapilot": ours,
+                    label = "all" if metric == "wave_moment_Nm" else column
+                    rows.append({"metric": metric, "controller": label, "seapilot": ours,
                                  "paper": paper[metric], "rel_diff": ours / paper[metric] - 1})
         return rows
 
