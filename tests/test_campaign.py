@@ -123,7 +123,7 @@ BAD = [
      "axes.controllers.smc.gamma: unknown axis"),
     ("[sweep]\nbase = 'liu2019'\n[axes]\ncontroller = ['smc']\n\"controllers.asmc.alpha\" = [1]\n",
      "axes.controllers.asmc.alpha: sweeps a gain of a controller that is not run"),
-    ("[sweep]\nbase = 'liu2019'\n[axes]\ncontroller = ['pid']\n", "axes.controller: must name"),
+    ("[sweep]\nbase = 'liu2019'\n[axes]\ncontroller = ['fuzzy']\n", "axes.controller: must name"),
     ("[sweep]\nbase = 'liu2019'\n[axes]\nseeds = 0\n", "axes.seeds: must be between"),
     ("[sweep]\nbase = 'nowhere'\n", "sweep.base: scenario: no such file"),
     ("[sweep]\nbase = 'liu2019'\nchunk = 3\n", "sweep.chunk: unknown key"),
@@ -270,3 +270,36 @@ def test_existing_scheduler_by_address(tmp_path):
                                  quiet=True, plots=False)
     for key in campaign.METRICS:
         np.testing.assert_array_equal(res.dataset[key].values, local.dataset[key].values)
+
+
+def _runner_metrics(scenario, name, seeds):
+    return table2_metrics(runner.simulate_scenario(scenario, [name], seeds)[name])
+
+
+def test_sweeps_follow_the_runner_for_references_sensors_other_controllers(tmp_path):
+    from seapilot.scenario import scenario_to_toml
+
+    # Course changing (a reference on the compiled path), sensor noise with a wave filter
+    # and PID (both through the reference engine): each sweep equals runner.simulate.
+    noisy = load_scenario("liu2019").with_overrides(
+        simulation={"duration_s": 30.0},
+        sensors={"heading_noise_deg": 0.2, "yaw_rate_noise_deg_s": 0.05})
+    (tmp_path / "noisy.toml").write_text(scenario_to_toml(noisy))
+    cases = [("course_change", ["smc_ndo", "asmc"], 300), ("noisy.toml", ["smc"], 30),
+             ("liu2019", ["pid"], 30)]
+    for base, controllers, duration in cases:
+        text = (f'[sweep]\nbase = "{base}"\nduration_s = {duration}\n[axes]\n'
+                f'controller = {controllers!r}\nseeds = [2, 5]\n').replace("'", '"')
+        path = tmp_path / f"{base.split('.')[0]}_sweep.toml"
+        path.write_text(text)
+        sw = campaign.load_sweep(path)
+        res = campaign.run_sweep(sw, tmp_path / path.stem, quiet=True, plots=False)
+        for name in controllers:
+            scen = sw.base if name in sw.base.controllers else None
+            if scen is None:
+                from dataclasses import replace
+                scen = replace(sw.base, controllers={name: {}})
+            want = _runner_metrics(scen, name, [2, 5])
+            for key, values in want.items():
+                got = res.dataset[key].sel(controller=name).values
+                np.testing.assert_allclose(got, values, rtol=1e-9, atol=0, err_msg=(base, key))

@@ -125,3 +125,16 @@ def test_metrics_need_no_time_series():
                                       SIM.dt_s, SIM.n_steps, wave_rows=rows)
     assert all(v.shape == (200,) for v in got.values())
     np.testing.assert_array_equal(got["yaw_deg"][rows == 1], got["yaw_deg"][1])
+
+
+def test_runaway_bound_as_in_the_reference_engine():
+    con = SCEN.controller("smc")
+    args = (SCEN.plant(), SCEN.steering_machine(), con, MOMENTS, SIM.dt_s, SIM.n_steps)
+    with pytest.raises(SimulationError, match="ran away"):
+        engine.simulate_batch(*args, max_yaw_rate_rad_s=1e-4)
+    with pytest.raises(SimulationError):
+        fastengine.simulate_metrics(*args, max_yaw_rate_rad_s=1e-4)
+    got = fastengine.simulate_metrics(*args, max_yaw_rate_rad_s=1e-4, on_divergence="nan")
+    assert np.isnan(got["yaw_deg"]).all()
+    fine = fastengine.simulate_metrics(*args, max_yaw_rate_rad_s=1.0, on_divergence="nan")
+    assert np.isfinite(fine["yaw_deg"]).all()

@@ -66,3 +66,13 @@ def test_rao_at_one_speed_and_heading_equals_full_interpolation():
             h = math.radians(heading_deg)
             a, b = rao(w, speed, h), rao.at(speed, h)(w)
             assert np.max(np.abs(a - b)) <= 1e-13 * np.max(np.abs(a))
+
+
+def test_batch_realisation_with_a_froude_krylov_moment():
+    from seapilot.froudekrylov import FroudeKrylovRao
+
+    d = load_scenario("liu2019").with_overrides(sea={"moment": "froude_krylov"}).disturbance()
+    assert isinstance(d.rao, FroudeKrylovRao)  # an RAO without RaoTable.at
+    moments, _ = realise_batch(d, 0.05, 2001, [generator(s) for s in (3, 4)])
+    for i, s in enumerate((3, 4)):
+        assert np.array_equal(moments[i], d.realise(0.05, 2001, generator(s)).moment_Nm)

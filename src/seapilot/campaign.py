@@ -202,7 +202,6 @@ def run_chunk(chunk: Chunk) -> np.ndarray:
     (3, 2, 6)
     """
     from . import fastengine
-    from .runner import realise_disturbance
     from .seeding import generator
     from .vessel import YawModel
     from .waves import realise_batch
@@ -210,13 +209,13 @@ def run_chunk(chunk: Chunk) -> np.ndarray:
     s = chunk.scenario
     sim = s.simulation
     plant, steering = s.plant(), s.steering_machine()
-    if type(plant) is YawModel:
-        # The runner's waves (same generator, bit for bit), without the unused elevation.
-        rngs = [generator(seed, "waves") for seed in chunk.seeds]
-        moments, _ = realise_batch(s.disturbance(), 0.5 * sim.dt_s, 2 * sim.n_steps + 1,
-                                   rngs, elevation=False)
-    else:
-        moments, _ = realise_disturbance(s, chunk.seeds)
+    if (type(plant) is not YawModel or s.sensor_model() is not None
+            or s.observer() is not None):
+        return _run_chunk_with_runner(chunk)
+    # The runner's waves (same generator, bit for bit), without the unused elevation.
+    rngs = [generator(seed, "waves") for seed in chunk.seeds]
+    moments, _ = realise_batch(s.disturbance(), 0.5 * sim.dt_s, 2 * sim.n_steps + 1, rngs,
+                               elevation=False)
     controllers = []
     for combo in chunk.combos:
         name, scenario = _combo_scenario(s, chunk.control_names, combo)
@@ -224,10 +223,40 @@ def run_chunk(chunk: Chunk) -> np.ndarray:
     rows = np.tile(np.arange(len(chunk.seeds)), len(chunk.combos))
     values = fastengine.simulate_metrics(plant, steering, controllers, moments, sim.dt_s,
                                          sim.n_steps, wave_rows=rows,
+                                         reference=s.reference_signal(),
                                          controller_sampling=sim.controller_sampling,
                                          on_divergence="nan")
     out = np.stack([values[key] for key in METRICS], axis=-1)
     return out.reshape(len(chunk.combos), len(chunk.seeds), len(METRICS))
+
+
+def _run_chunk_with_runner(chunk: Chunk) -> np.ndarray:
+    """A chunk through :func:`seapilot.runner.simulate_scenario` itself.
+
+    For what the compiled kernel leaves to the reference engine: other plants (4-DOF),
+    sensor errors, wave filters.  A run that fails gets NaN metrics (the batch is retried
+    seed by seed to find it).
+    """
+    from .errors import SimulationError
+    from .metrics import table2_metrics
+    from .runner import simulate_scenario
+
+    out = np.full((len(chunk.combos), len(chunk.seeds), len(METRICS)), np.nan)
+    for c_index, combo in enumerate(chunk.combos):
+        name, scenario = _combo_scenario(chunk.scenario, chunk.control_names, combo)
+        try:
+            batches = [simulate_scenario(scenario, [name], list(chunk.seeds))[name]]
+            where = [slice(None)]
+        except SimulationError:
+            batches, where = [], []
+            for i, seed in enumerate(chunk.seeds):
+                with contextlib.suppress(SimulationError):
+                    batches.append(simulate_scenario(scenario, [name], [seed])[name])
+                    where.append(slice(i, i + 1))
+        for batch, seeds in zip(batches, where, strict=True):
+            metrics = table2_metrics(batch)
+            out[c_index, seeds] = np.stack([metrics[key] for key in METRICS], axis=-1)
+    return out
 
 
 # ---------------------------------------------------------------------------------------

@@ -1,4 +1,4 @@
-"""Command-line interface: ``seapilot reproduce | run | scenarios``.
+"""Command-line interface: ``seapilot reproduce | run | report | scenarios | manoeuvres``.
 
 Errors a user can fix print one line ``seapilot: error: <field>: <what is allowed>`` on
 stderr and exit with status 2, without a traceback and without partial output.
@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from . import __version__
-from .errors import ConfigError, SeapilotError
+from .errors import ConfigError, SeapilotError, one_line
 
 EXIT_USAGE = 2
 
@@ -64,6 +64,9 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--reading", default="rao", choices=None,
                      help="reading of the wave moment: rao (default) or wave-shaped")
     rep.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    rep.add_argument("--plant", default=None,
+                     help="plant model: yaw1dof (default, the paper's) or fourdof")
+    rep.add_argument("--no-report", action="store_true", help="skip report.html")
 
     run = sub.add_parser("run", help="run a scenario file (all its controllers and seeds)")
     run.add_argument("scenario", help="scenario TOML file or packaged name")
@@ -71,6 +74,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--seeds", type=_positive_int("--seeds"), default=None)
     run.add_argument("--duration", type=_positive_float("--duration"), default=None)
     run.add_argument("--no-figures", action="store_true")
+    run.add_argument("--no-report", action="store_true", help="skip report.html")
+
+    rpt = sub.add_parser("report", help="write DIR/report.html from an output folder")
+    rpt.add_argument("dir", metavar="DIR", help="output folder of reproduce or run")
 
     sub.add_parser("scenarios", help="list the packaged scenarios")
 
@@ -82,6 +89,17 @@ def build_parser() -> argparse.ArgumentParser:
     where.add_argument("--workers", type=_positive_int("--workers"), default=None,
                        help="run on a local Dask cluster of N worker processes")
     where.add_argument("--scheduler", default=None, help="run on the Dask scheduler at ADDRESS")
+
+    man = sub.add_parser("manoeuvres", help="turning circle and zig-zag of the 4-DOF model")
+    man.add_argument("--out", default="results/fourdof", help="output folder")
+    man.add_argument("--rudder", default="25", help="turning-circle rudder angle, deg")
+    man.add_argument("--zigzag", default="10/10", help="zig-zag RUDDER/HEADING, deg")
+    man.add_argument("--duration", type=_positive_float("--duration"), default=None,
+                     help="length of each run, s (default 300 turning circle, 150 zig-zag)")
+    from .tuning import add_tune_arguments
+    add_tune_arguments(sub.add_parser("tune", help="tune a controller's gains (differential "
+                                                   "evolution on a documented cost)"),
+                       _positive_int, _positive_float)
     return parser
 
 
@@ -89,7 +107,8 @@ def _cmd_reproduce(args) -> int:
     from .reproduce import reproduce
 
     start = time.perf_counter()
-    rep = reproduce(args.reading, args.out, args.seeds, args.duration, not args.no_figures)
+    rep = reproduce(args.reading, args.out, args.seeds, args.duration, not args.no_figures,
+                    not args.no_report, plant=args.plant)
     print(rep.report)
     print(f"\nwrote {len(rep.files)} files to {rep.out_dir} in "
           f"{time.perf_counter() - start:.1f} s")
@@ -110,9 +129,17 @@ def _cmd_run(args) -> int:
         scenario = scenario.with_overrides(simulation=overrides)
     out = Path(args.out) if args.out else Path("results") / scenario.name
     start = time.perf_counter()
-    summary, files = run_scenario_files(scenario, out, figures=not args.no_figures)
+    summary, files = run_scenario_files(scenario, out, figures=not args.no_figures,
+                                        report=not args.no_report)
     print(summary)
     print(f"\nwrote {len(files)} files to {out} in {time.perf_counter() - start:.1f} s")
+    return 0
+
+
+def _cmd_report(args) -> int:
+    from .report import write_report
+
+    print(f"wrote {write_report(args.dir)}")
     return 0
 
 
@@ -130,18 +157,31 @@ def _cmd_sweep(args) -> int:
     return run_sweep_command(args)
 
 
+def _cmd_manoeuvres(args) -> int:
+    from .manoeuvres import manoeuvres_command
+
+    text, paths = manoeuvres_command(args.out, args.rudder, args.zigzag, args.duration)
+    print(text)
+    print(f"\nwrote {', '.join(p.name for p in paths.values())} to {args.out}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``seapilot`` command; returns the exit status."""
     try:
         args = build_parser().parse_args(argv)
+        from .tuning import cmd_tune
+
         handler = {"reproduce": _cmd_reproduce, "run": _cmd_run,
-                   "scenarios": _cmd_scenarios, "sweep": _cmd_sweep}[args.command]
+                   "scenarios": _cmd_scenarios, "manoeuvres": _cmd_manoeuvres,
+                   "report": _cmd_report, "tune": cmd_tune,
+                   "sweep": _cmd_sweep}[args.command]
         return handler(args)
     except ConfigError as exc:
         print(f"seapilot: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except SeapilotError as exc:
-        print(f"seapilot: error: {exc}", file=sys.stderr)
+        print(f"seapilot: error: {one_line(str(exc))}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("seapilot: interrupted; no partial output was written", file=sys.stderr)

@@ -169,15 +169,16 @@ class ASMC(_SlidingModeBase):
     k, phi, h1 : float
         As :class:`SMC`.
     alpha : float
-        Adaptation gain of ``eta_hat_dot = |s| / alpha``; ``|s|`` is in rad/s, so
-        ``alpha`` is in s^-1 ... chosen in ``docs/reproduction.md``.
+        Adaptation gain of ``eta_hat_dot = |s| / alpha``, in s^2 (``|s|`` in rad/s,
+        ``eta_hat`` in rad/s^2).  The paper does not give it; 2.17 is chosen inside the
+        window where the paper's yaw ordering holds (``docs/reproduction.md``).
     eta0 : float
         Initial gain ``eta_hat(0)``, rad/s^2.
     eta_min, eta_max : float
         Bounds of the adaptive gain, rad/s^2.
     """
 
-    alpha: float = 0.2
+    alpha: float = 2.17
     eta0: float = 1.0
     eta_min: float = 1.0
     eta_max: float = 10.0
@@ -269,8 +270,12 @@ class SMCNDO(_SlidingModeBase):
         return ndo_state_rate(state[0], r, delta, self.ndo_gain, c.a1, c.a2, c.a3, c.a4)[None, :]
 
 
-CONTROLLERS: dict[str, type[_SlidingModeBase]] = {"smc_ndo": SMCNDO, "asmc": ASMC, "smc": SMC}
-"""Controller classes by scenario name, in the paper's table order."""
+CONTROLLERS: dict[str, type] = {"smc_ndo": SMCNDO, "asmc": ASMC, "smc": SMC}
+"""Controller classes by scenario name: the paper's three in its table order, then the
+classical baselines of :mod:`seapilot.baselines` (``pid``, ``lqr``)."""
+
+PAPER_CONTROLLERS = ("smc_ndo", "asmc", "smc")
+"""The paper's controllers: what a scenario without a ``[controllers]`` table runs."""
 
 
 @dataclass(frozen=True)
@@ -316,3 +321,9 @@ class OpenLoop:
 
     def project(self, state):
         return state
+
+
+# The baselines build on heading_error above; importing them last avoids an import cycle.
+from .baselines import LQR, PID  # noqa: E402
+
+CONTROLLERS.update(pid=PID, lqr=LQR)

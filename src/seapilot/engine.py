@@ -37,6 +37,26 @@ SIGNALS = (
 )
 """Recorded signals: name and meaning.  Units are in the names."""
 
+MAX_YAW_RATE_RAD_S = 1.0
+"""Runaway bound on the yaw rate, rad/s (57 deg/s).
+
+A ship's yaw rate is limited by its rudder and its damping: the paper's vessel turns at
+about 4 deg/s with full rudder, and no displacement ship turns at tens of degrees per
+second.  A run beyond this bound has left the region where the manoeuvring model means
+anything (a disturbance or a gain far out of range), so :func:`simulate_batch` stops it
+with a :class:`~seapilot.errors.SimulationError` instead of returning numbers that look
+like results.
+"""
+
+SENSING_SIGNALS = (
+    ("measured_yaw_rad", "compass reading"),
+    ("measured_yaw_rate_rad_s", "rate gyro reading"),
+    ("controller_yaw_rad", "heading the controller sees (measured or estimated)"),
+    ("controller_yaw_rate_rad_s", "yaw rate the controller sees"),
+    ("wave_heading_estimate_rad", "wave filter's wave-frequency heading psi_w"),
+)
+"""Signals recorded in addition when sensors or an observer are in the loop."""
+
 
 @dataclass(frozen=True)
 class Reference:
@@ -72,6 +92,16 @@ class BatchResult:
         Recorded signals (see :data:`SIGNALS`); a signal a controller lacks is NaN.
     dt_s : float
         Step.
+    meta : dict
+        Free-form provenance (``{"scenario": "liu2019"}``).
+
+    Examples
+    --------
+    >>> from seapilot import load_scenario, simulate_scenario
+    >>> s = load_scenario("liu2019").with_overrides(simulation={"duration_s": 5, "seeds": 2})
+    >>> b = simulate_scenario(s, ["smc"])["smc"]
+    >>> b.n_runs, b.yaw_rad.shape, b.run(1).seed
+    (2, (2, 51), 1)
     """
 
     time_s: np.ndarray
@@ -93,7 +123,13 @@ class BatchResult:
         return len(self.seeds)
 
     def run(self, i: int) -> SimulationResult:
-        """The ``i``-th run as a :class:`SimulationResult`."""
+        """The ``i``-th run as a :class:`SimulationResult`.
+
+        Parameters
+        ----------
+        i : int
+            Index of the run (not its seed).
+        """
         return SimulationResult(
             time_s=self.time_s,
             seed=self.seeds[i],
@@ -113,7 +149,29 @@ class BatchResult:
 
 @dataclass
 class SimulationResult:
-    """Time series of one run (same fields as :class:`BatchResult`, 1-D arrays)."""
+    """Time series of one run (the fields of :class:`BatchResult`, 1-D arrays).
+
+    Attributes
+    ----------
+    time_s : ndarray
+        Sample times ``k dt``.
+    seed : int
+        Wave seed.
+    controller : str
+        Controller name.
+    signals : dict of str to ndarray
+        Recorded signals (see :data:`SIGNALS`), also readable as attributes.
+    dt_s : float
+        Step.
+    meta : dict
+        Free-form provenance.
+
+    Examples
+    --------
+    >>> r = SimulationResult(np.arange(3) * 0.1, 3, "smc", {"yaw_rad": np.zeros(3)}, 0.1)
+    >>> r.yaw_rad.shape, list(r.to_pandas(degrees=True).columns)
+    ((3,), ['controller', 'time_s', 'yaw_deg'])
+    """
 
     time_s: np.ndarray
     seed: int
@@ -150,6 +208,7 @@ class SimulationResult:
         return frame
 
 
+@np.errstate(over="ignore", invalid="ignore")  # a diverging run is reported, not warned
 def simulate_batch(
     plant,
     steering: SteeringMachine,
@@ -162,6 +221,9 @@ def simulate_batch(
     reference: Reference | None = None,
     seeds: tuple[int, ...] | None = None,
     controller_sampling: str = "step",
+    max_yaw_rate_rad_s: float = MAX_YAW_RATE_RAD_S,
+    sensors=None,
+    observer=None,
 ) -> BatchResult:
     """Integrate a batch of closed-loop runs.
 
@@ -192,10 +254,39 @@ def simulate_batch(
     controller_sampling : {"step", "stage"}
         ``"step"`` (default): the command is computed once per step and held (a digital
         autopilot); ``"stage"``: recomputed at every RK4 stage (a continuous controller).
+    max_yaw_rate_rad_s : float
+        Runaway bound (default :data:`MAX_YAW_RATE_RAD_S`): a run whose ``|r|`` exceeds
+        it stops the batch.
+    sensors : SensorErrors, optional
+        Compass and gyro errors (:class:`~seapilot.sensors.SensorErrors`); the controller
+        then sees measured ``(r, psi)``, sampled once per step.  Default: perfect sensors.
+    observer : object, optional
+        A state observer (:class:`~seapilot.sensors.WaveFilter`) between the sensors and
+        the controller, updated once per step; the controller sees its estimate.
+
+    With sensors or an observer the controller's own state (ASMC gain, NDO) is driven by
+    the values the controller sees, held over the step; both need ``"step"`` sampling.
 
     Returns
     -------
     BatchResult
+
+    Raises
+    ------
+    SimulationError
+        If a state becomes non-finite or the yaw rate exceeds ``max_yaw_rate_rad_s``;
+        the message names the time, the state and the run's seed.
+
+    Examples
+    --------
+    >>> from seapilot.scenario import load_scenario
+    >>> s = load_scenario("liu2019")
+    >>> n = 50
+    >>> moments = np.full((2, 2 * n + 1), 2e5)  # two runs, constant 0.2 MN m
+    >>> b = simulate_batch(s.plant(), s.steering_machine(), s.controller("smc"), moments,
+    ...                    0.1, n)
+    >>> b.signals["yaw_rad"].shape
+    (2, 51)
     """
     moments = np.atleast_2d(np.asarray(moments_Nm, dtype=float))
     n_runs = moments.shape[0]
@@ -224,12 +315,15 @@ def simulate_batch(
         raise ValueError("controller_sampling must be 'step' or 'stage', "
                          f"got {controller_sampling!r}")
     per_stage = controller_sampling == "stage"
+    sensing = sensors is not None or observer is not None
+    if sensing and per_stage:
+        raise ValueError("sensors and observers need controller_sampling = 'step'")
 
     x0 = plant.initial_state(n_runs)
     nx = x0.shape[0]
     y = np.vstack([x0, np.zeros((1, n_runs)), controller.initial_state(n_runs)])
 
-    def rhs(y, d, delta_c, rate, psi_d, r_d, a_d):
+    def rhs(y, d, delta_c, rate, psi_d, r_d, a_d, seen=None):
         x, delta, c = y[:nx], y[nx], y[nx + 1:]
         if per_stage:
             delta_c = controller.command(plant.yaw_rate(x), plant.heading(x), delta, c,
@@ -238,20 +332,42 @@ def simulate_batch(
                                                     dead_band, t_c)
         parts = [plant.derivative(x, delta, d), ddelta[None, :]]
         if c.shape[0]:
-            parts.append(controller.state_derivative(plant.yaw_rate(x), plant.heading(x),
-                                                     delta, c, psi_d, r_d))
+            r_c, psi_c = seen if seen is not None else (plant.yaw_rate(x), plant.heading(x))
+            parts.append(controller.state_derivative(r_c, psi_c, delta, c, psi_d, r_d))
         return np.concatenate(parts)
 
     rec = {name: np.full((n_steps + 1, n_runs), np.nan) for name, _ in SIGNALS}
     for name, _ in extra_signals:
         rec[name] = np.full((n_steps + 1, n_runs), np.nan)
+    if sensing:
+        for name, _ in SENSING_SIGNALS:
+            rec[name] = np.full((n_steps + 1, n_runs), np.nan)
     half = 0.5 * dt_s
+    seen, previous_delta = None, None
+    estimate = observer.initial_state(n_runs) if observer is not None else None
     for k in range(n_steps + 1):
         x = y[:nx]
         r, psi, delta = plant.yaw_rate(x), plant.heading(x), y[nx]
         psi_d, r_d, a_d = (reference.heading_rad[k], reference.rate_rad_s[k],
                            reference.acceleration_rad_s2[k])
-        delta_c, internals = controller.command(r, psi, delta, y[nx + 1:], psi_d, r_d, a_d)
+        if sensing:
+            r_m, psi_m = sensors.measure(k, r, psi) if sensors is not None else (r, psi)
+            rec["measured_yaw_rad"][k] = psi_m
+            rec["measured_yaw_rate_rad_s"][k] = r_m
+            if observer is not None:
+                if k > 0:
+                    estimate = observer.predict(estimate, 0.5 * (previous_delta + delta))
+                estimate = observer.correct(estimate, r_m, psi_m)
+                r_m, psi_m = observer.low_frequency(estimate)
+                rec["wave_heading_estimate_rad"][k] = observer.wave_heading(estimate)
+            rec["controller_yaw_rad"][k] = psi_m
+            rec["controller_yaw_rate_rad_s"][k] = r_m
+            seen = (r_m, psi_m)
+            previous_delta = delta.copy()
+            delta_c, internals = controller.command(r_m, psi_m, delta, y[nx + 1:], psi_d, r_d,
+                                                    a_d)
+        else:
+            delta_c, internals = controller.command(r, psi, delta, y[nx + 1:], psi_d, r_d, a_d)
         rec["yaw_rad"][k] = psi
         rec["yaw_rate_rad_s"][k] = r
         rec["rudder_rad"][k] = delta
@@ -272,10 +388,10 @@ def simulate_batch(
         rate = (rudder_rate(delta, delta_c, max_angle, max_rate, dead_band, t_c)
                 if hold_rate else None)
         d0, dm, d1 = moments[2 * k], moments[2 * k + 1], moments[2 * k + 2]
-        k1 = rhs(y, d0, delta_c, rate, psi_d, r_d, a_d)
-        k2 = rhs(y + half * k1, dm, delta_c, rate, psi_d, r_d, a_d)
-        k3 = rhs(y + half * k2, dm, delta_c, rate, psi_d, r_d, a_d)
-        k4 = rhs(y + dt_s * k3, d1, delta_c, rate, psi_d, r_d, a_d)
+        k1 = rhs(y, d0, delta_c, rate, psi_d, r_d, a_d, seen)
+        k2 = rhs(y + half * k1, dm, delta_c, rate, psi_d, r_d, a_d, seen)
+        k3 = rhs(y + half * k2, dm, delta_c, rate, psi_d, r_d, a_d, seen)
+        k4 = rhs(y + dt_s * k3, d1, delta_c, rate, psi_d, r_d, a_d, seen)
         y = y + (dt_s / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         y[nx] = rudder_stop(y[nx], max_angle)
         if y.shape[0] > nx + 1:
@@ -287,8 +403,17 @@ def simulate_batch(
                 f"simulation diverged at t = {(k + 1) * dt_s:.2f} s: state {names[bad]} "
                 "is not finite"
             )
+        r_next = np.abs(plant.yaw_rate(y[:nx]))
+        if (r_next > max_yaw_rate_rad_s).any():
+            run = int(np.argmax(r_next))
+            seed = f" (seed {seeds[run]})" if seeds is not None else ""
+            raise SimulationError(
+                f"simulation ran away at t = {(k + 1) * dt_s:.2f} s{seed}: state "
+                f"yaw_rate_rad_s = {r_next[run]:.3g} rad/s exceeds the bound "
+                f"{max_yaw_rate_rad_s:g} rad/s ({np.degrees(max_yaw_rate_rad_s):.0f} deg/s)"
+            )
 
-    signals = {name: rec[name].T.copy() for name, _ in (*SIGNALS, *extra_signals)}
+    signals = {name: rec[name].T.copy() for name in rec}
     return BatchResult(
         time_s=np.arange(n_steps + 1) * dt_s,
         seeds=tuple(seeds) if seeds is not None else tuple(range(n_runs)),

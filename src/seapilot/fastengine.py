@@ -55,8 +55,8 @@ KINDS = {ctl.SMC: 0, ctl.ASMC: 1, ctl.SMCNDO: 2}
 
 # Columns of the per-run parameter table.
 (PA1, PA2, PA3, PA4, DA1, DA2, DA3, DA4, K, PHI, H1, H2, GAIN, ALPHA, ETA_MIN, ETA_MAX,
- NDO_GAIN, C0, MAX_ANGLE, MAX_RATE, DEAD_BAND, T_C, HOLD_RATE) = range(23)
-N_PARAMS = 23
+ NDO_GAIN, C0, MAX_ANGLE, MAX_RATE, DEAD_BAND, T_C, HOLD_RATE, MAX_R) = range(24)
+N_PARAMS = 24
 
 RECORDED = ("yaw_rad", "yaw_rate_rad_s", "rudder_rad", "rudder_command_rad", "wave_moment_Nm",
             "sliding_variable", "adaptive_gain", "disturbance_estimate_Nm")
@@ -137,9 +137,11 @@ def _rk4_lanes(kind, per_stage, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_,
             cn = min(max(cn, q[ETA_MIN]), q[ETA_MAX])
         rate_real = (dn - delta) / dt
         rates_[j] += rate_real * rate_real
-        # NaN or inf anywhere makes this sum non-finite; the first such step is kept.
+        # NaN or inf anywhere makes this sum non-finite; so does a runaway yaw rate (the
+        # reference engine's bound).  The first such step is kept.
         probe = rn + pn + dn + cn
-        bad_[j] += (bad_[j] == 0.0) * (probe - probe != 0.0) * (k + 1.0)
+        failed = (probe - probe != 0.0) | (abs(rn) > q[MAX_R])
+        bad_[j] += (bad_[j] == 0.0) * failed * (k + 1.0)
         r_[j], psi_[j], delta_[j], c_[j] = rn, pn, dn, cn
 
 
@@ -238,7 +240,7 @@ def _run_all(groups, kinds, params, rows, moments, psi_ref, r_ref, a_ref, dt, n_
         p = params[runs[0]]
         # A tuple of scalars: loop-invariant, no reference counting in the loops.
         q = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12], p[13],
-             p[14], p[15], p[16], p[17], p[18], p[19], p[20], p[21], p[22])
+             p[14], p[15], p[16], p[17], p[18], p[19], p[20], p[21], p[22], p[23])
         _run_block(kinds[runs[0]], q, runs, rows[runs], moments, psi_ref, r_ref, a_ref, dt,
                    n_steps, per_stage, record, rec, acc, status)
         start = stop
@@ -265,7 +267,8 @@ def _per_run(value, n_runs: int, name: str) -> list:
     return [value] * n_runs
 
 
-def _parameter_row(plant, steering: st.SteeringMachine, controller, dt_s: float) -> np.ndarray:
+def _parameter_row(plant, steering: st.SteeringMachine, controller, dt_s: float,
+                   max_yaw_rate_rad_s: float = engine.MAX_YAW_RATE_RAD_S) -> np.ndarray:
     p = np.zeros(N_PARAMS)
     a = plant.coefficients
     d = controller.design
@@ -283,11 +286,12 @@ def _parameter_row(plant, steering: st.SteeringMachine, controller, dt_s: float)
                                            steering.dead_band_rad)
     p[T_C] = steering.effective_time_constant(dt_s)
     p[HOLD_RATE] = 1.0 if steering.holds_rate_over_step else 0.0
+    p[MAX_R] = max_yaw_rate_rad_s
     return p
 
 
 def _integrate(plants, steerings, controllers, moments, rows, dt_s, n_steps, reference,
-               controller_sampling, record, lanes):
+               controller_sampling, record, lanes, max_yaw_rate_rad_s):
     n_runs = len(rows)
     if reference is None:
         reference = engine.Reference.constant(0.0, n_steps)
@@ -302,7 +306,7 @@ def _integrate(plants, steerings, controllers, moments, rows, dt_s, n_steps, ref
         if key not in cache:
             if hasattr(con, "check_step"):
                 con.check_step(dt_s)
-            cache[key] = _parameter_row(plant, steer, con, dt_s)
+            cache[key] = _parameter_row(plant, steer, con, dt_s, max_yaw_rate_rad_s)
         params[i] = cache[key]
         kinds[i] = KINDS[type(con)]
     acc = np.zeros((n_runs, len(METRIC_KEYS)))
@@ -337,7 +341,7 @@ def _raise_diverged(status, dt_s: float) -> None:
     if bad.size:
         i = bad[np.argmin(status[bad])]
         raise SimulationError(f"simulation diverged at t = {status[i] * dt_s:.2f} s "
-                              f"(run {i}): a state is not finite")
+                              f"(run {i}): a state is not finite or the yaw rate ran away")
 
 
 def simulate_metrics(
@@ -353,6 +357,7 @@ def simulate_metrics(
     controller_sampling: str = "step",
     on_divergence: str = "raise",
     lanes: int = LANES,
+    max_yaw_rate_rad_s: float = engine.MAX_YAW_RATE_RAD_S,
 ) -> dict[str, np.ndarray]:
     """Table 2 metrics of many closed-loop runs, without storing their time series.
 
@@ -374,8 +379,8 @@ def simulate_metrics(
     controller_sampling : {"step", "stage"}
         As :func:`seapilot.engine.simulate_batch`.
     on_divergence : {"raise", "nan"}
-        A run whose state stops being finite raises :class:`SimulationError`, or gets NaN
-        metrics.
+        A run whose state stops being finite, or whose yaw rate exceeds
+        ``max_yaw_rate_rad_s``, raises :class:`SimulationError`, or gets NaN metrics.
     lanes : int
         Runs interleaved in the compiled loop (a speed knob only; results do not change).
 
@@ -416,7 +421,7 @@ def simulate_metrics(
         kinds, acc, status, _ = _integrate([plants[i] for i in idx], [steerings[i] for i in idx],
                                            [controllers[i] for i in idx], moments, rows[idx],
                                            dt_s, n_steps, reference, controller_sampling, False,
-                                           lanes)
+                                           lanes, max_yaw_rate_rad_s)
         if on_divergence == "raise":
             _raise_diverged(status, dt_s)
         values = _metrics_from_sums(kinds, acc, n_steps)
@@ -433,7 +438,8 @@ def simulate_metrics(
             batch = engine.simulate_batch(plants[i0], steerings[i0], controllers[i0],
                                           moments[rows[members]], dt_s, n_steps,
                                           reference=reference,
-                                          controller_sampling=controller_sampling)
+                                          controller_sampling=controller_sampling,
+                                          max_yaw_rate_rad_s=max_yaw_rate_rad_s)
         except SimulationError:
             if on_divergence == "raise":
                 raise
@@ -456,11 +462,15 @@ def simulate_batch(
     reference: engine.Reference | None = None,
     seeds: tuple[int, ...] | None = None,
     controller_sampling: str = "step",
+    max_yaw_rate_rad_s: float = engine.MAX_YAW_RATE_RAD_S,
+    sensors=None,
+    observer=None,
 ) -> engine.BatchResult:
     """Compiled drop-in for :func:`seapilot.engine.simulate_batch` (time series recorded).
 
     Same arguments and result; the signals agree with the reference engine to rounding.
-    Plants and controllers the kernel does not cover are passed to the reference engine.
+    Plants and controllers the kernel does not cover, sensor errors and observers are
+    passed to the reference engine.
 
     Examples
     --------
@@ -474,10 +484,13 @@ def simulate_batch(
     (2, 101)
     """
     moments = np.atleast_2d(np.asarray(moments_Nm, dtype=float))
-    if not supports(plant, controller) or moments.ndim != 2:
+    if (not supports(plant, controller) or moments.ndim != 2 or sensors is not None
+            or observer is not None):
         return engine.simulate_batch(plant, steering, controller, moments_Nm, dt_s, n_steps,
                                      elevations_m=elevations_m, reference=reference,
-                                     seeds=seeds, controller_sampling=controller_sampling)
+                                     seeds=seeds, controller_sampling=controller_sampling,
+                                     max_yaw_rate_rad_s=max_yaw_rate_rad_s, sensors=sensors,
+                                     observer=observer)
     if moments.shape[1] < 2 * n_steps + 1:
         raise ValueError("moments_Nm must hold 2 n_steps + 1 samples per run")
     moments = np.ascontiguousarray(moments)
@@ -486,7 +499,8 @@ def simulate_batch(
         reference = engine.Reference.constant(0.0, n_steps)
     _, _, status, rec = _integrate([plant] * n_runs, [steering] * n_runs,
                                    [controller] * n_runs, moments, np.arange(n_runs), dt_s,
-                                   n_steps, reference, controller_sampling, True, LANES)
+                                   n_steps, reference, controller_sampling, True, LANES,
+                                   max_yaw_rate_rad_s)
     _raise_diverged(status, dt_s)
     signals = {name: np.full((n_runs, n_steps + 1), np.nan) for name, _ in engine.SIGNALS}
     for j, name in enumerate(RECORDED):

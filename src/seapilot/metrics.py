@@ -17,6 +17,7 @@ import numpy as np
 from scipy.signal import welch
 
 from .controllers import heading_error
+from .vessel import KNOT_M_S
 
 TABLE2_ROWS = (
     ("yaw_deg", "Yaw angle", "degree"),
@@ -27,6 +28,12 @@ TABLE2_ROWS = (
     ("ndo_estimate_Nm", "NDO", "N m"),
 )
 """Rows of Table 2: key, the paper's label, unit."""
+
+PLANT_ROWS = (
+    ("roll_deg", "Roll angle", "degree"),
+    ("speed_loss_kn", "Speed loss", "kn"),
+)
+"""Rows added for plants that record roll and surge (the 4-DOF model), not in the paper."""
 
 PAPER_TABLE2 = {
     "SMCNDO": {"yaw_deg": 0.44, "yaw_rate_deg_s": 0.39, "rudder_deg": 8.89,
@@ -92,13 +99,79 @@ METRICS = {
 """Table 2 metrics by row key."""
 
 
+def roll_rmse_deg(result):
+    """RMS roll angle in degrees (the desired roll is zero)."""
+    return np.degrees(rms(result.roll_rad))
+
+
+def speed_loss_kn(result):
+    """Mean over the run of ``u0 - u`` in knots, ``u0`` the surge speed at ``t = 0``.
+
+    The runs start at the design speed, so ``u0`` is the speed the thrust holds on a
+    straight course in calm water; the loss is what waves and steering cost.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> r = SimpleNamespace(surge_speed_m_s=np.array([7.0, 6.0, 5.0]) * KNOT_M_S)
+    >>> float(speed_loss_kn(r))
+    1.0
+    """
+    u = np.asarray(result.surge_speed_m_s, dtype=float)
+    return np.mean(u[..., :1] - u, axis=-1) / KNOT_M_S
+
+
+PLANT_METRICS = {
+    "roll_deg": (roll_rmse_deg, "roll_rad"),
+    "speed_loss_kn": (speed_loss_kn, "surge_speed_m_s"),
+}
+"""Plant metrics by row key: function and the signal it needs."""
+
+
 def table2_metrics(result) -> dict[str, np.ndarray]:
-    """All Table 2 metrics of a result, one value per run for each row key."""
-    return {key: np.atleast_1d(fn(result)) for key, fn in METRICS.items()}
+    """All Table 2 metrics of a result, one value per run for each row key.
+
+    The :data:`PLANT_ROWS` (roll, speed loss) are added when the result records the
+    signals they need (4-DOF plant); a 1-DOF result has exactly the :data:`TABLE2_ROWS`.
+
+    Parameters
+    ----------
+    result : BatchResult or SimulationResult
+        Simulated runs.
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``{row key: values, shape (n_runs,)}``.
+
+    Examples
+    --------
+    >>> from seapilot import load_scenario, simulate_scenario
+    >>> s = load_scenario("liu2019").with_overrides(simulation={"duration_s": 20, "seeds": 3})
+    >>> m = table2_metrics(simulate_scenario(s, ["smc"])["smc"])
+    >>> m["yaw_deg"].shape, bool((m["rudder_deg"] > 0).all())
+    ((3,), True)
+    >>> s4 = s.with_overrides(vessel={"plant": "fourdof"})
+    >>> list(table2_metrics(simulate_scenario(s4, ["smc"])["smc"]))[-2:]
+    ['roll_deg', 'speed_loss_kn']
+    """
+    out = {key: np.atleast_1d(fn(result)) for key, fn in METRICS.items()}
+    signals = getattr(result, "signals", {})
+    for key, (fn, needs) in PLANT_METRICS.items():
+        if needs in signals:
+            out[key] = np.atleast_1d(fn(result))
+    return out
 
 
 def rudder_psd(result, nperseg: int = 1024):
     """Power spectral density of the rudder angle (Welch), averaged over runs.
+
+    Parameters
+    ----------
+    result : BatchResult or SimulationResult
+        Simulated runs.
+    nperseg : int
+        Welch segment length in samples (shortened to the run length).
 
     Returns
     -------
@@ -107,6 +180,15 @@ def rudder_psd(result, nperseg: int = 1024):
     psd_deg2_s_rad : ndarray
         One-sided PSD of the rudder angle in deg^2 per (rad/s), so that its integral over
         ``omega`` is the variance in deg^2.
+
+    Examples
+    --------
+    >>> from seapilot.engine import SimulationResult
+    >>> t = np.arange(4096) * 0.1
+    >>> r = SimulationResult(t, 0, "smc", {"rudder_rad": np.radians(2) * np.sin(t)}, 0.1)
+    >>> w, p = rudder_psd(r)
+    >>> round(float(w[np.argmax(p)]), 1), round(float(np.trapezoid(p, w)), 1)  # 1 rad/s, 2 deg^2
+    (1.0, 2.0)
     """
     fs = 1.0 / result.dt_s
     x = np.degrees(np.atleast_2d(result.rudder_rad))
@@ -119,6 +201,22 @@ def summarise(values: np.ndarray) -> dict[str, float]:
     """Mean, standard deviation and 95 % interval of the mean over runs.
 
     The interval is the Student-t interval of the mean (``mean +- t_{0.975} std / sqrt(n)``).
+
+    Parameters
+    ----------
+    values : array_like
+        One value per run; NaNs are left out.
+
+    Returns
+    -------
+    dict
+        ``mean``, ``std`` (ddof 1), ``ci95_low``, ``ci95_high`` and ``n``.
+
+    Examples
+    --------
+    >>> s = summarise([1.0, 2.0, 3.0, np.nan])
+    >>> s["mean"], s["std"], s["n"], round(s["ci95_high"], 3)
+    (2.0, 1.0, 3, 4.484)
     """
     from scipy.stats import t as student_t
 

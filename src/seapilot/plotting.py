@@ -15,8 +15,9 @@ from matplotlib.figure import Figure
 from .metrics import rudder_psd
 from .vessel import hydrodynamic_moment, rudder_moment
 
-COLOURS = {"smc_ndo": "#1b9e77", "asmc": "#d95f02", "smc": "#7570b3"}
-LABELS = {"smc_ndo": "SMCNDO", "asmc": "ASMC", "smc": "SMC"}
+COLOURS = {"smc_ndo": "#1b9e77", "asmc": "#d95f02", "smc": "#7570b3", "pid": "#e7298a",
+           "lqr": "#66a61e"}
+LABELS = {"smc_ndo": "SMCNDO", "asmc": "ASMC", "smc": "SMC", "pid": "PID", "lqr": "LQR"}
 
 
 def _label(name: str) -> str:
@@ -27,35 +28,58 @@ def _colour(name: str) -> str | None:
     return COLOURS.get(name)
 
 
+ZOOM_S = 100.0
+"""Length of the zoomed window under each full-run time series."""
+
+
+def _zoom_window(t) -> tuple[float, float]:
+    end = float(t[-1])
+    return (max(0.0, end - ZOOM_S), end)
+
+
 def figure_wave_disturbance(results, run: int = 0) -> Figure:
-    """Fig. 3: wave elevation, wave yaw moment and the NDO estimate."""
-    fig = Figure(figsize=(8, 5.5), layout="constrained")
-    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    """Fig. 3: wave elevation, wave yaw moment and the NDO estimate (last 100 s zoomed)."""
+    fig = Figure(figsize=(8, 6.5), layout="constrained")
+    ax1, ax2, ax3 = fig.subplots(3, 1)
     first = next(iter(results.values()))
     t = first.time_s
-    ax1.plot(t, first.wave_elevation_m[run], lw=0.8, color="#1f77b4")
+    ax1.plot(t, first.wave_elevation_m[run], lw=0.6, color="#1f77b4")
     ax1.set_ylabel("wave elevation (m)")
     ax1.set_title("Wave disturbance")
-    ax2.plot(t, first.wave_moment_Nm[run] / 1e6, lw=0.9, color="k", label="wave moment d")
-    if "smc_ndo" in results:
-        ax2.plot(t, results["smc_ndo"].disturbance_estimate_Nm[run] / 1e6, lw=0.8, ls="--",
-                 color=COLOURS["smc_ndo"], label="NDO estimate")
-    ax2.set_ylabel("yaw moment (MN m)")
-    ax2.set_xlabel("time (s)")
-    ax2.legend(loc="upper right")
+    for ax, lw in ((ax2, 0.5), (ax3, 1.1)):
+        ax.plot(t, first.wave_moment_Nm[run] / 1e6, lw=lw, color="k", label="wave moment d")
+        if "smc_ndo" in results:
+            ax.plot(t, results["smc_ndo"].disturbance_estimate_Nm[run] / 1e6, lw=lw, ls="--",
+                    color=COLOURS["smc_ndo"], label="NDO estimate")
+        ax.set_ylabel("yaw moment (MN m)")
+    window = _zoom_window(t)
+    ax3.set_xlim(*window)
+    ax3.set_title(f"last {window[1] - window[0]:g} s", fontsize="medium")
+    for ax in (ax1, ax2, ax3):
+        ax.set_xlabel("time (s)")
+        ax.grid(alpha=0.3)
+    ax2.legend(loc="upper right", ncols=2)
     return fig
 
 
 def _compare(results, run: int, values, ylabel: str, title: str) -> Figure:
-    fig = Figure(figsize=(8, 4), layout="constrained")
-    ax = fig.subplots()
+    """Full run on top, the last ``ZOOM_S`` seconds below (a 600 s trace is unreadable)."""
+    fig = Figure(figsize=(8, 5.5), layout="constrained")
+    full, zoom = fig.subplots(2, 1)
+    window = None
     for name, batch in results.items():
-        ax.plot(batch.time_s, values(batch)[run], lw=0.8, color=_colour(name), label=_label(name))
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel(ylabel)
-    ax.set_title(title)
-    ax.legend(loc="upper right")
-    ax.grid(alpha=0.3)
+        y = values(batch)[run]
+        for ax, lw in ((full, 0.5), (zoom, 1.1)):
+            ax.plot(batch.time_s, y, lw=lw, color=_colour(name), label=_label(name))
+        window = _zoom_window(batch.time_s)
+    full.set_title(title)
+    zoom.set_xlim(*window)
+    zoom.set_title(f"last {window[1] - window[0]:g} s", fontsize="medium")
+    for ax in (full, zoom):
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+    full.legend(loc="upper right", ncols=len(results))
     return fig
 
 
@@ -100,9 +124,46 @@ def figure_hydrodynamic_moment(results, vessel, speed_m_s: float, run: int = 0) 
         "hydrodynamic yaw moment (MN m)", "Comparison of hydrodynamic yaw moment")
 
 
+def figure_roll(results, run: int = 0) -> Figure:
+    """Roll angle responses (4-DOF plant; not in the paper)."""
+    return _compare(results, run, lambda b: np.degrees(b.roll_rad), "roll angle (deg)",
+                    "Comparison of roll angle responses (4-DOF plant)")
+
+
 def save_paper_figures(results, out_dir: str | Path, vessel, speed_m_s: float,
                        run: int = 0, dpi: int = 110) -> list[Path]:
-    """Write Figures 3-8 as PNG files into ``out_dir``; returns the paths."""
+    """Write Figures 3-8 as PNG files into ``out_dir``; returns the paths.
+
+    Parameters
+    ----------
+    results : dict of str to BatchResult
+        One batch per controller (:func:`seapilot.runner.simulate_scenario`).
+    out_dir : str or Path
+        Existing folder to write into.
+    vessel : VesselParticulars
+        Vessel, for the rudder and hydrodynamic moments.
+    speed_m_s : float
+        Forward speed, m/s.
+    run : int
+        Index of the run shown in the time-series figures.
+    dpi : int
+        Resolution of the PNG files.
+
+    Returns
+    -------
+    list of Path
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from seapilot import load_scenario, simulate_scenario
+    >>> from seapilot.vessel import NAVAL_VESSEL
+    >>> s = load_scenario("liu2019").with_overrides(simulation={"duration_s": 10, "seeds": 1})
+    >>> paths = save_paper_figures(simulate_scenario(s), tempfile.mkdtemp(), NAVAL_VESSEL,
+    ...                            s.vessel.speed_m_s, dpi=40)
+    >>> [p.name for p in paths][:2]
+    ['fig3_wave_disturbance.png', 'fig4_yaw.png']
+    """
     out_dir = Path(out_dir)
     n_delta = vessel.rudder_derivative(speed_m_s)
     figures = {
@@ -119,3 +180,25 @@ def save_paper_figures(results, out_dir: str | Path, vessel, speed_m_s: float,
         fig.savefig(path, dpi=dpi)
         paths.append(path)
     return paths
+
+
+def figure_course_change(results, run: int = 0) -> Figure:
+    """Course change: heading (with the reference ``psi_d``) and rudder of every controller."""
+    fig = Figure(figsize=(8, 6), layout="constrained")
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    first = next(iter(results.values()))
+    ax1.plot(first.time_s, np.degrees(first.heading_reference_rad[run]), lw=1.6, color="k",
+             ls="--", label="reference psi_d")
+    for name, batch in results.items():
+        ax1.plot(batch.time_s, np.degrees(batch.yaw_rad[run]), lw=0.8, color=_colour(name),
+                 label=_label(name))
+        ax2.plot(batch.time_s, np.degrees(batch.rudder_rad[run]), lw=0.6, color=_colour(name),
+                 label=_label(name))
+    ax1.set_ylabel("heading (deg)")
+    ax1.set_title("Course change")
+    ax1.legend(loc="best", fontsize=8)
+    ax1.grid(alpha=0.3)
+    ax2.set_ylabel("rudder angle (deg)")
+    ax2.set_xlabel("time (s)")
+    ax2.grid(alpha=0.3)
+    return fig

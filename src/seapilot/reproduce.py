@@ -16,15 +16,15 @@ from pathlib import Path
 
 import numpy as np
 
-from .metrics import PAPER_TABLE2, TABLE2_ROWS, summarise, table2_metrics
+from .metrics import PAPER_TABLE2, PLANT_ROWS, TABLE2_ROWS, summarise, table2_metrics
 from .outputs import staged_output
-from .plotting import save_paper_figures
+from .plotting import figure_roll, save_paper_figures
+from .report import write_report
 from .runner import simulate_scenario
-from .scenario import READINGS, Scenario, load_scenario, scenario_to_toml
-from .vessel import NAVAL_VESSEL
+from .scenario import PLANTS, READINGS, Scenario, load_scenario, scenario_to_toml
 
-COLUMNS = {"smc_ndo": "SMCNDO", "asmc": "ASMC", "smc": "SMC"}
-"""Controller names and the paper's column labels, in the paper's order."""
+COLUMNS = {"smc_ndo": "SMCNDO", "asmc": "ASMC", "smc": "SMC", "pid": "PID", "lqr": "LQR"}
+"""Controller names and column labels: the paper's, in its order, then the baselines."""
 
 
 @dataclass
@@ -46,6 +46,11 @@ class Table2:
         self.stats = {col: {m: summarise(v) for m, v in rows.items()}
                       for col, rows in self.per_run.items()}
 
+    def rows(self) -> list[str]:
+        """Metric keys of the table: the paper's six, then the plant rows that exist."""
+        present = {m for rows in self.per_run.values() for m in rows}
+        return [m for m, _, _ in (*TABLE2_ROWS, *PLANT_ROWS) if m in present]
+
     def mean(self, column: str, metric: str) -> float:
         """Mean over seeds of one entry (NaN where the entry does not exist)."""
         return self.stats[column][metric]["mean"]
@@ -64,7 +69,8 @@ class Table2:
                     continue
                 if metric in paper and column in self.stats:
                     ours = self.mean(column, metric)
-                    rows.append({"metric": metric, "controller": column, "seapilot": ours,
+                    label = "all" if metric == "wave_moment_Nm" else column
+                    rows.append({"metric": metric, "controller": label, "seapilot": ours,
                                  "paper": paper[metric], "rel_diff": ours / paper[metric] - 1})
         return rows
 
@@ -77,8 +83,8 @@ class Table2:
         import pandas as pd
 
         data = {col: [self.mean(col, m) if m != "ndo_estimate_Nm" or col == "SMCNDO"
-                      else np.nan for m, _, _ in TABLE2_ROWS] for col in self.stats}
-        return pd.DataFrame(data, index=[m for m, _, _ in TABLE2_ROWS])
+                      else np.nan for m in self.rows()] for col in self.stats}
+        return pd.DataFrame(data, index=self.rows())
 
 
 def table2_from_results(results) -> Table2:
@@ -97,12 +103,15 @@ def _fmt(value: float) -> str:
 
 
 def table2_csv(table: Table2) -> str:
-    """``table2.csv``: header ``metric,SMCNDO,ASMC,SMC``, seed means."""
+    """``table2.csv``: header ``metric,SMCNDO,ASMC,SMC``, seed means.
+
+    The paper's six rows; for the 4-DOF plant also ``roll_deg`` and ``speed_loss_kn``.
+    """
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     columns = [c for c in COLUMNS.values() if c in table.stats]
     writer.writerow(["metric", *columns])
-    for metric, _, _ in TABLE2_ROWS:
+    for metric in table.rows():
         writer.writerow([metric, *(_fmt(table.mean(c, metric)) for c in columns)])
     return buf.getvalue()
 
@@ -112,7 +121,7 @@ def spread_csv(table: Table2) -> str:
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(["metric", "controller", "mean", "std", "ci95_low", "ci95_high", "n_seeds"])
-    for metric, _, _ in TABLE2_ROWS:
+    for metric in table.rows():
         for column, rows in table.stats.items():
             s = rows[metric]
             if s["n"]:
@@ -146,11 +155,11 @@ def format_comparison(table: Table2, title: str) -> str:
     columns = [c for c in COLUMNS.values() if c in table.stats]
     head = f"{'metric':<20}" + "".join(f"{c:>32}" for c in columns)
     lines += [head, " " * 20 + "".join(f"{'seapilot   paper     diff':>32}" for _ in columns)]
-    for metric, _, _ in TABLE2_ROWS:
+    for metric in table.rows():
         cells = []
         for column in columns:
             ours = table.mean(column, metric)
-            paper = PAPER_TABLE2[column].get(metric)
+            paper = PAPER_TABLE2.get(column, {}).get(metric)
             if not np.isfinite(ours):
                 cells.append(f"{'':>32}")
             elif paper is None:
@@ -165,7 +174,31 @@ def format_comparison(table: Table2, title: str) -> str:
 
 @dataclass
 class Reproduction:
-    """What :func:`reproduce` produced."""
+    """What :func:`reproduce` produced.
+
+    Attributes
+    ----------
+    scenario : Scenario
+        The scenario run (with the seeds and duration overrides).
+    reading : str
+        ``"rao"`` or ``"wave-shaped"``.
+    table : Table2
+        Statistics over seeds and the comparison with the paper.
+    out_dir : Path or None
+        Output folder, ``None`` if nothing was written.
+    files : list of str
+        Names of the files written.
+    elapsed_s : float
+        Wall time of the computation.
+    report : str
+        The printable comparison table.
+
+    Examples
+    --------
+    >>> rep = reproduce(out_dir=None, seeds=1, duration_s=10, figures=False)
+    >>> rep.files, rep.scenario.simulation.seeds, "MARE" in rep.report
+    ([], 1, True)
+    """
 
     scenario: Scenario
     reading: str
@@ -178,7 +211,8 @@ class Reproduction:
 
 def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu2019",
               seeds: int | None = None, duration_s: float | None = None,
-              figures: bool = True) -> Reproduction:
+              figures: bool = True, report: bool = True,
+              plant: str | None = None) -> Reproduction:
     """Reproduce Table 2 and Figures 3-8 of the paper.
 
     Parameters
@@ -193,6 +227,14 @@ def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu201
         Simulated time per run (default: the scenario's, 600 s).
     figures : bool
         Write the PNG figures.
+    report : bool
+        Write ``report.html`` (see :mod:`seapilot.report`) with the written files.
+    plant : {"yaw1dof", "fourdof"}, optional
+        Plant model (default: the scenario's, the paper's 1-DOF ``yaw1dof``).  On
+        ``fourdof`` the same controllers (designed on the 1-DOF coefficients) steer the
+        4-DOF ship in the same seeded waves, with sway and roll excitation added; the
+        table gains the rows ``roll_deg`` and ``speed_loss_kn`` and a roll figure is
+        written.
 
     Returns
     -------
@@ -208,16 +250,22 @@ def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu201
 
     if reading not in READINGS:
         raise ConfigError("--reading", f"must be one of {', '.join(READINGS)}, got {reading!r}")
+    if plant is not None and plant not in PLANTS:
+        raise ConfigError("--plant", f"must be one of {', '.join(PLANTS)}, got {plant!r}")
     scenario = load_scenario(READINGS[reading])
     overrides = {}
     if seeds is not None:
         overrides["seeds"] = seeds
     if duration_s is not None:
         overrides["duration_s"] = duration_s
-    if overrides:
-        scenario = scenario.with_overrides(simulation=overrides)
+    sections = {"simulation": overrides} if overrides else {}
+    if plant is not None and plant != scenario.vessel.plant:
+        sections["vessel"] = {"plant": plant}
+    if sections:
+        scenario = scenario.with_overrides(**sections)
     sim = scenario.simulation
-    title = (f"Table 2 ({reading} reading): RMSE, mean over {sim.seeds} seeds x "
+    on_plant = "" if scenario.vessel.plant == "yaw1dof" else f", {scenario.vessel.plant} plant"
+    title = (f"Table 2 ({reading} reading{on_plant}): RMSE, mean over {sim.seeds} seeds x "
              f"{sim.duration_s:g} s, beside Liu (2019)")
 
     def compute(stage: Path | None):
@@ -237,18 +285,23 @@ def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu201
                 (stage / name).write_text(text, encoding="utf-8")
                 files.append(name)
             if figures:
-                paths = save_paper_figures(results, stage, NAVAL_VESSEL,
+                paths = save_paper_figures(results, stage, scenario.particulars.vessel(),
                                            scenario.vessel.speed_m_s)
                 files += [p.name for p in paths]
-        report = format_comparison(table, title)
+                if "roll_deg" in table.rows():
+                    figure_roll(results).savefig(stage / "fig_roll.png", dpi=110)
+                    files.append("fig_roll.png")
+        text = format_comparison(table, title)
         if stage is not None:
-            (stage / "table2_report.txt").write_text(report + "\n", encoding="utf-8")
+            (stage / "table2_report.txt").write_text(text + "\n", encoding="utf-8")
             files.append("table2_report.txt")
-        return table, files, time.perf_counter() - start, report
+            if report:
+                files.append(write_report(stage, label=str(out_dir)).name)
+        return table, files, time.perf_counter() - start, text
 
     if out_dir is None:
-        table, files, elapsed, report = compute(None)
-        return Reproduction(scenario, reading, table, None, files, elapsed, report)
+        table, files, elapsed, text = compute(None)
+        return Reproduction(scenario, reading, table, None, files, elapsed, text)
     with staged_output(out_dir) as stage:
-        table, files, elapsed, report = compute(stage)
-    return Reproduction(scenario, reading, table, Path(out_dir), files, elapsed, report)
+        table, files, elapsed, text = compute(stage)
+    return Reproduction(scenario, reading, table, Path(out_dir), files, elapsed, text)

@@ -18,23 +18,39 @@ from .seeding import generator
 
 
 def realise_disturbance(scenario: Scenario, seeds) -> tuple[np.ndarray, np.ndarray]:
-    """Wave moment and elevation of each seed, sampled every ``dt/2``.
+    """Wave excitation and elevation of each seed, sampled every ``dt/2``.
 
     Returns
     -------
-    moments_Nm, elevations_m : ndarray, shape (n_seeds, 2 n_steps + 1)
+    moments_Nm : ndarray, shape (n_seeds, 2 n_steps + 1) or (n_seeds, 3, 2 n_steps + 1)
+        Wave yaw moment; for a disturbance with several degrees of freedom (the 4-DOF
+        plant's :class:`~seapilot.fourdof.FourDofWaveForces`) the sway force, roll moment
+        and yaw moment stacked, as :func:`~seapilot.engine.simulate_batch` takes them.
+    elevations_m : ndarray, shape (n_seeds, 2 n_steps + 1)
         Elevation is NaN for disturbances without waves.
+
+    Examples
+    --------
+    >>> s = load_scenario("liu2019").with_overrides(simulation={"duration_s": 1.0},
+    ...                                             vessel={"plant": "fourdof"})
+    >>> realise_disturbance(s, [0, 1])[0].shape
+    (2, 3, 21)
     """
     sim = scenario.simulation
     n_samples = 2 * sim.n_steps + 1
     disturbance = scenario.disturbance()
-    moments = np.empty((len(seeds), n_samples))
+    moments = None
     elevations = np.full((len(seeds), n_samples), np.nan)
     for i, seed in enumerate(seeds):
         series = disturbance.realise(0.5 * sim.dt_s, n_samples, generator(seed, "waves"))
-        moments[i] = series.moment_Nm
+        excitation = getattr(series, "excitation", series.moment_Nm)
+        if moments is None:
+            moments = np.empty((len(seeds), *np.shape(excitation)))
+        moments[i] = excitation
         if series.elevation_m is not None:
             elevations[i] = series.elevation_m
+    if moments is None:
+        moments = np.empty((0, n_samples))
     return moments, elevations
 
 
@@ -76,11 +92,15 @@ def simulate_scenario(
     seeds = tuple(seeds) if seeds is not None else scenario.simulation.seed_list
     moments, elevations = realise_disturbance(scenario, seeds)
     plant, steering, sim = scenario.plant(), scenario.steering_machine(), scenario.simulation
+    reference, observer = scenario.reference_signal(), scenario.observer()
+    sensor_model = scenario.sensor_model()
+    sensors = sensor_model.realise(seeds, sim.n_steps) if sensor_model is not None else None
     out = {}
     for name in names:
         batch = simulate_batch(plant, steering, scenario.controller(name), moments, sim.dt_s,
                                sim.n_steps, elevations_m=elevations, seeds=seeds,
-                               controller_sampling=sim.controller_sampling)
+                               controller_sampling=sim.controller_sampling,
+                               reference=reference, sensors=sensors, observer=observer)
         batch.meta["scenario"] = scenario.name
         out[name] = batch
     return out
@@ -138,12 +158,14 @@ def metrics_csv(results) -> str:
     return pd.concat(frames, ignore_index=True).to_csv(index=False, float_format="%.8g")
 
 
-def run_scenario_files(scenario: Scenario, out_dir, figures: bool = True) -> tuple[str, list[str]]:
+def run_scenario_files(scenario: Scenario, out_dir, figures: bool = True,
+                       report: bool = True) -> tuple[str, list[str]]:
     """Run a scenario and write its results into ``out_dir`` atomically.
 
     Files: ``metrics.csv`` (per run), ``summary.csv`` (mean, std, 95 % interval over
     seeds), ``timeseries_seed<N>.csv`` (first seed), ``scenario.toml`` (as run) and, with
-    ``figures``, the PNG figures of :func:`seapilot.plotting.save_paper_figures`.
+    ``figures``, the PNG figures of :func:`seapilot.plotting.save_paper_figures`; with
+    ``report``, ``report.html`` (:func:`seapilot.report.write_report`) over all of them.
 
     Returns
     -------
@@ -156,7 +178,6 @@ def run_scenario_files(scenario: Scenario, out_dir, figures: bool = True) -> tup
     from .plotting import save_paper_figures
     from .reproduce import spread_csv, table2_csv, table2_from_results, timeseries_csv
     from .scenario import scenario_to_toml
-    from .vessel import NAVAL_VESSEL
 
     with staged_output(out_dir) as stage:
         results = simulate_scenario(scenario)
@@ -169,12 +190,27 @@ def run_scenario_files(scenario: Scenario, out_dir, figures: bool = True) -> tup
             f"timeseries_seed{sim.first_seed}.csv": timeseries_csv(results),
             "scenario.toml": scenario_to_toml(scenario),
         }
+        if not scenario.reference.is_course_keeping and scenario.reference.heading_changes_deg:
+            from .coursechange import course_change_table
+
+            changes = course_change_table(results, scenario.reference)
+            outputs["course_change.csv"] = changes.to_csv(index=False, float_format="%.6g")
         for name, text in outputs.items():
             (stage / name).write_text(text, encoding="utf-8")
         files = list(outputs)
         if figures:
-            files += [p.name for p in save_paper_figures(results, stage, NAVAL_VESSEL,
-                                                         scenario.vessel.speed_m_s)]
+            paths = save_paper_figures(results, stage, scenario.particulars.vessel(),
+                                       scenario.vessel.speed_m_s)
+            files += [p.name for p in paths]
+            if "course_change.csv" in outputs:
+                from .plotting import figure_course_change
+
+                figure_course_change(results).savefig(stage / "fig_course_change.png", dpi=110)
+                files.append("fig_course_change.png")
+        if report:
+            from .report import write_report
+
+            files.append(write_report(stage, scenario.name, label=str(out_dir)).name)
     frame = table.to_pandas()
     summary = (f"{scenario.name}: RMSE, mean over {sim.seeds} seeds x {sim.duration_s:g} s\n"
                + frame.to_string(float_format=lambda v: f"{v:.4g}"))

@@ -19,10 +19,12 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from .controllers import CONTROLLERS
+from .controllers import CONTROLLERS, PAPER_CONTROLLERS
 from .errors import ConfigError
+from .fourdof import NAVAL_VESSEL_4DOF, FourDofModel, FourDofWaveForces
+from .froudekrylov import FroudeKrylovRao
 from .steering import SteeringMachine
-from .vessel import NAVAL_VESSEL, YawModel, knots_to_m_s
+from .vessel import NAVAL_VESSEL, VesselParticulars, YawModel, knots_to_m_s
 from .waves import (
     ConstantMoment,
     NoDisturbance,
@@ -33,11 +35,20 @@ from .waves import (
     naval_vessel_yaw_rao,
 )
 
-PACKAGED = {"liu2019": "liu2019.toml", "liu2019_wave_shaped": "liu2019_wave_shaped.toml"}
+PACKAGED = {"liu2019": "liu2019.toml", "liu2019_wave_shaped": "liu2019_wave_shaped.toml",
+            "course_change": "course_change.toml"}
 """Scenario names shipped with the package and their files."""
 
 READINGS = {"rao": "liu2019", "wave-shaped": "liu2019_wave_shaped"}
 """Readings of the paper's wave moment and the packaged scenario of each."""
+
+PLANTS = ("yaw1dof", "fourdof")
+"""Plant models: the paper's 1-DOF yaw model, the 4-DOF surge-sway-roll-yaw model."""
+
+
+MAX_SAMPLES = 20_000_000
+"""Bound on steps x seeds of a scenario: a batch holds every run's signals in memory
+(about 110 bytes a step and run, so 2 GB at the bound; the paper's campaign is 240 000)."""
 
 
 def _opt(doc: str, **rules: Any):
@@ -48,7 +59,7 @@ def _opt(doc: str, **rules: Any):
 class SimulationConfig:
     """``[simulation]``: step, duration and seeds."""
 
-    dt_s: float = field(default=0.1, metadata=_opt("RK4 step, s", gt=0.0, le=1.0))
+    dt_s: float = field(default=0.1, metadata=_opt("RK4 step, s", ge=0.001, le=1.0))
     duration_s: float = field(default=600.0, metadata=_opt("Simulated time, s", gt=0.0,
                                                           le=86400.0))
     seeds: int = field(default=40, metadata=_opt("Number of wave seeds", ge=1, le=100000))
@@ -75,8 +86,13 @@ class VesselConfig:
 
     preset: str = field(default="naval_vessel", metadata=_opt("Vessel particulars",
                                                                choices=("naval_vessel",)))
-    speed_kn: float = field(default=15.0, metadata=_opt("Forward speed, kn", gt=0.0, le=40.0))
-    plant: str = field(default="yaw1dof", metadata=_opt("Plant model", choices=("yaw1dof",)))
+    # Below 1 kn the rudder (whose moment scales with U^2) has no authority and the
+    # speed-scaled manoeuvring coefficients no meaning; the model then divides by ~0.
+    speed_kn: float = field(default=15.0, metadata=_opt("Forward speed, kn", ge=1.0, le=40.0))
+    plant: str = field(default="yaw1dof", metadata=_opt(
+        "Plant model: yaw1dof (the paper's eq. 6) or fourdof (surge-sway-roll-yaw, "
+        "docs/fourdof.md); controllers are designed on the 1-DOF coefficients either way",
+        choices=PLANTS))
 
     @property
     def speed_m_s(self) -> float:
@@ -92,15 +108,18 @@ class SeaConfig:
         "Kind of yaw-moment disturbance",
         choices=("irregular", "constant", "sinusoidal", "none")))
     moment: str = field(default="rao", metadata=_opt(
-        "Reading of the irregular wave moment: the vessel's RAO at encounter frequency, or a "
-        "moment with the wave spectrum's shape scaled to rms_moment_Nm",
-        choices=("rao", "wave_shaped")))
+        "Irregular wave moment: rao (the naval vessel's strip-theory RAO at encounter "
+        "frequency), wave_shaped (the wave spectrum's shape scaled to rms_moment_Nm), or "
+        "froude_krylov (incident-wave pressure on the particulars' box, scaled by C_b: for "
+        "any hull)", choices=("rao", "wave_shaped", "froude_krylov")))
     spectrum: str = field(default="ittc_t1", metadata=_opt(
         "Wave spectrum", choices=WaveSpectrum.KINDS))
-    hs_m: float = field(default=1.5, metadata=_opt("Significant wave height, m", gt=0.0,
+    # Lower bounds: a centimetre and a second; below them the spectra underflow to zero
+    # (and period_s**4 to a division by zero) and no ship yaws to such seas.
+    hs_m: float = field(default=1.5, metadata=_opt("Significant wave height, m", ge=0.01,
                                                   le=20.0))
     period_s: float = field(default=7.5, metadata=_opt(
-        "Spectrum period, s (T1, T0, Tz or peak period, as the spectrum names)", gt=0.0,
+        "Spectrum period, s (T1, T0, Tz or peak period, as the spectrum names)", ge=1.0,
         le=30.0))
     gamma: float = field(default=3.3, metadata=_opt("JONSWAP peak enhancement", ge=1.0,
                                                    le=10.0))
@@ -110,9 +129,10 @@ class SeaConfig:
     n_components: int = field(default=200, metadata=_opt("Regular wave components", ge=10,
                                                         le=5000))
     rms_moment_Nm: float = field(default=713313.61, metadata=_opt(
-        "RMS moment of the wave_shaped reading, N m", gt=0.0))
+        "RMS moment of the wave_shaped reading, N m", gt=0.0, le=1e8))
     moment_Nm: float = field(default=0.0, metadata=_opt(
-        "Moment of the constant disturbance, or amplitude of the sinusoidal one, N m"))
+        "Moment of the constant disturbance, or amplitude of the sinusoidal one, N m",
+        ge=-1e8, le=1e8))
     frequency_rad_s: float = field(default=0.5, metadata=_opt(
         "Frequency of the sinusoidal disturbance, rad/s", gt=0.0))
 
@@ -131,18 +151,145 @@ class SteeringConfig:
         "Servo time constant, s (0: ideal servo, rate held over each step)", ge=0.0, le=20.0))
 
 
+@dataclass(frozen=True)
+class ReferenceConfig:
+    """``[reference]``: heading orders and the reference model (default: course keeping)."""
+
+    heading_changes_deg: tuple[float, ...] = field(default=(), metadata=_opt(
+        "Heading changes, deg, each relative to the previous order (empty: course keeping)",
+        list_of=float))
+    change_times_s: tuple[float, ...] = field(default=(), metadata=_opt(
+        "When each change is ordered, s (increasing, within the duration)", list_of=float))
+    initial_heading_deg: float = field(default=0.0, metadata=_opt(
+        "Heading order at t = 0, deg (the ship starts on it)", ge=-360.0, le=360.0))
+    max_rate_deg_s: float = field(default=2.0, metadata=_opt(
+        "Limit of the desired turning rate r_d, deg/s", gt=0.0, le=20.0))
+    max_accel_deg_s2: float = field(default=0.5, metadata=_opt(
+        "Limit of the desired yaw acceleration a_d, deg/s^2", gt=0.0, le=10.0))
+    natural_frequency_rad_s: float = field(default=0.15, metadata=_opt(
+        "Natural frequency of the third-order reference model, rad/s", gt=0.0, le=5.0))
+    damping: float = field(default=1.0, metadata=_opt(
+        "Damping ratio of the reference model (>= 1: no overshoot of psi_d)", gt=0.0,
+        le=5.0))
+
+    @property
+    def is_course_keeping(self) -> bool:
+        """True when no change is ordered and the order is 0."""
+        return not self.heading_changes_deg and self.initial_heading_deg == 0.0
+
+
+@dataclass(frozen=True)
+class SensorsConfig:
+    """``[sensors]``: compass and gyro errors and the wave filter (default: perfect)."""
+
+    heading_noise_deg: float = field(default=0.0, metadata=_opt(
+        "Standard deviation of the compass noise per sample, deg", ge=0.0, le=10.0))
+    heading_bias_deg: float = field(default=0.0, metadata=_opt("Compass bias, deg", ge=-10.0,
+                                                              le=10.0))
+    yaw_rate_noise_deg_s: float = field(default=0.0, metadata=_opt(
+        "Standard deviation of the rate-gyro noise per sample, deg/s", ge=0.0, le=10.0))
+    yaw_rate_bias_deg_s: float = field(default=0.0, metadata=_opt("Rate-gyro bias, deg/s",
+                                                                 ge=-5.0, le=5.0))
+    observer: str = field(default="none", metadata=_opt(
+        "State observer between sensors and controller", choices=("none", "wave_filter")))
+    wave_frequency_rad_s: float = field(default=0.0, metadata=_opt(
+        "Wave filter's dominant wave frequency, rad/s (0: encounter frequency of the "
+        "spectral peak, or the sinusoidal disturbance's frequency)", ge=0.0, le=10.0))
+    wave_damping: float = field(default=0.1, metadata=_opt(
+        "Relative damping lambda of the wave filter's wave model", gt=0.0, le=1.0))
+    wave_heading_deg: float = field(default=0.5, metadata=_opt(
+        "Expected standard deviation of the wave-frequency heading, deg", gt=0.0, le=20.0))
+    rate_noise_rad_s2: float = field(default=1e-3, metadata=_opt(
+        "Wave filter's low-frequency yaw-acceleration noise intensity, rad/s^2/sqrt(Hz)",
+        gt=0.0, le=1.0))
+    bias_noise_rad_s: float = field(default=1e-4, metadata=_opt(
+        "Wave filter's rudder-bias random-walk intensity, rad/sqrt(s)", gt=0.0, le=1.0))
+    filter_heading_sigma_deg: float = field(default=0.1, metadata=_opt(
+        "Least compass noise the wave filter assumes, deg (it assumes the larger of this "
+        "and heading_noise_deg)", gt=0.0, le=10.0))
+    filter_yaw_rate_sigma_deg_s: float = field(default=0.05, metadata=_opt(
+        "Least gyro noise the wave filter assumes, deg/s", gt=0.0, le=10.0))
+
+    @property
+    def is_perfect(self) -> bool:
+        """True for the paper's perfect sensors without an observer."""
+        return self == SensorsConfig()
+
+
+_NV = NAVAL_VESSEL
+
+
+@dataclass(frozen=True)
+class ParticularsConfig:
+    """``[particulars]``: the vessel's particulars (default: the paper's naval vessel).
+
+    Changing the hull (length, beam, draft, displacement) needs a wave moment that follows
+    it: ``sea.moment = "froude_krylov"`` or ``"wave_shaped"`` (the shipped RAO belongs to
+    the naval vessel).  The eq. (6) coefficients are derived from these for any speed.
+    """
+
+    lpp_m: float = field(default=_NV.lpp_m, metadata=_opt("Length between perpendiculars, m",
+                                                          gt=1.0, le=500.0))
+    beam_m: float = field(default=_NV.beam_m, metadata=_opt("Beam, m", gt=0.1, le=100.0))
+    draft_m: float = field(default=_NV.draft_m, metadata=_opt("Draft, m", gt=0.05, le=40.0))
+    displacement_m3: float = field(default=_NV.displacement_m3, metadata=_opt(
+        "Displaced volume, m^3", gt=0.0))
+    rho_kg_m3: float = field(default=_NV.rho_kg_m3, metadata=_opt("Water density, kg/m^3",
+                                                                 ge=990.0, le=1050.0))
+    izz_kg_m2: float = field(default=_NV.izz_kg_m2, metadata=_opt(
+        "Rigid-body yaw inertia, kg m^2", gt=0.0))
+    xg_m: float = field(default=_NV.xg_m, metadata=_opt(
+        "Longitudinal centre of gravity, m (positive forward of the origin)", ge=-100.0,
+        le=100.0))
+    n_rdot_kg_m2: float = field(default=_NV.n_rdot_kg_m2, metadata=_opt(
+        "Added yaw inertia N_rdot, kg m^2 (<= 0)", le=0.0))
+    n_ur_kg_m2_s: float = field(default=_NV.n_ur_kg_m2_s, metadata=_opt(
+        "Linear yaw damping N_|U|r, kg m^2/s (< 0)", lt=0.0))
+    n_rr_kg_m2: float = field(default=_NV.n_rr_kg_m2, metadata=_opt(
+        "Quadratic yaw damping N_r|r|, kg m^2 (<= 0)", le=0.0))
+    rudder_lever_m: float = field(default=_NV.rudder_lever_m, metadata=_opt(
+        "Centre of gravity to rudder stock, m", gt=0.0))
+    rudder_area_m2: float = field(default=_NV.rudder_area_m2, metadata=_opt(
+        "Area of one rudder, m^2", gt=0.0))
+    rudder_count: int = field(default=_NV.rudder_count, metadata=_opt("Number of rudders",
+                                                                      ge=1, le=8))
+    lift_slope_per_deg: float = field(default=_NV.lift_slope_per_deg, metadata=_opt(
+        "Rudder lift slope dC_L/d delta, per degree", gt=0.0, le=0.2))
+
+    HULL = ("lpp_m", "beam_m", "draft_m", "displacement_m3")
+
+    def vessel(self) -> VesselParticulars:
+        """The particulars as a :class:`~seapilot.vessel.VesselParticulars`."""
+        return VesselParticulars(**{f.name: getattr(self, f.name) for f in fields(self)})
+
+    def hull_changed(self) -> bool:
+        """True when the hull differs from the naval vessel's (its RAO then does not apply)."""
+        return any(getattr(self, name) != getattr(_NV, name) for name in self.HULL)
+
+
 SECTIONS = {
     "simulation": SimulationConfig,
     "vessel": VesselConfig,
+    "particulars": ParticularsConfig,
     "sea": SeaConfig,
     "steering": SteeringConfig,
+    "reference": ReferenceConfig,
+    "sensors": SensorsConfig,
 }
+
+OPTIONAL_SECTIONS = ("particulars", "reference", "sensors")
+"""Sections written to TOML only when they differ from their defaults (course keeping and
+perfect sensors), so that the paper's scenarios read and write as before."""
+
+CONTROLLER_CONTEXT = ("design", "rudder_limit_rad")
+"""Controller fields the scenario fills in (design model, steering limit), not gains."""
 
 
 def controller_fields(name: str) -> dict[str, Any]:
     """Gain names of a controller and their defaults (everything but the design model)."""
     cls = CONTROLLERS[name]
-    return {f.name: f.default for f in fields(cls) if f.init and f.name != "design"}
+    return {f.name: f.default for f in fields(cls)
+            if f.init and f.name not in CONTROLLER_CONTEXT}
 
 
 @dataclass(frozen=True)
@@ -157,10 +304,22 @@ class Scenario:
         Free text.
     simulation, vessel, sea, steering : dataclasses
         The validated sections.
+    particulars : ParticularsConfig
+        The vessel's particulars (default: the naval vessel of the paper).
+    reference : ReferenceConfig
+        Desired-heading changes for course changing (default: course keeping).
+    sensors : SensorsConfig
+        Compass and gyro errors and the optional wave filter (default: perfect sensors).
     controllers : dict of str to dict
         Controllers to run, in order, with their gains (``{"smc": {"eta": 2.0}, ...}``).
     source : str
         Where the scenario was read from.
+
+    Examples
+    --------
+    >>> s = Scenario(sea=SeaConfig(hs_m=2.5))  # built in code, defaults elsewhere
+    >>> s.sea.hs_m, s.vessel.speed_kn, s.controller("smc").eta
+    (2.5, 15.0, 2.0)
     """
 
     name: str = "scenario"
@@ -169,13 +328,22 @@ class Scenario:
     vessel: VesselConfig = VesselConfig()
     sea: SeaConfig = SeaConfig()
     steering: SteeringConfig = SteeringConfig()
-    controllers: dict = field(default_factory=lambda: {n: {} for n in CONTROLLERS})
+    particulars: ParticularsConfig = ParticularsConfig()
+    reference: ReferenceConfig = ReferenceConfig()
+    sensors: SensorsConfig = SensorsConfig()
+    controllers: dict = field(default_factory=lambda: {n: {} for n in PAPER_CONTROLLERS})
     source: str = "<built>"
 
     # -- building the components ----------------------------------------------------
-    def plant(self) -> YawModel:
-        """The plant at the scenario's speed."""
-        return YawModel(NAVAL_VESSEL, self.vessel.speed_m_s)
+    def plant(self) -> YawModel | FourDofModel:
+        """The plant (``vessel.plant``) at the scenario's speed."""
+        if self.vessel.plant == "fourdof":
+            if self.particulars != ParticularsConfig():
+                # The 4-DOF coefficients (sway, roll) are the naval vessel's alone.
+                raise ConfigError("particulars", "must be the naval vessel's with "
+                                                 "vessel.plant = fourdof")
+            return FourDofModel(NAVAL_VESSEL, NAVAL_VESSEL_4DOF, self.vessel.speed_m_s)
+        return YawModel(self.particulars.vessel(), self.vessel.speed_m_s)
 
     def steering_machine(self) -> SteeringMachine:
         """The steering machine."""
@@ -184,8 +352,20 @@ class Scenario:
                                             s.time_constant_s)
 
     def disturbance(self):
-        """The yaw-moment disturbance."""
+        """The disturbance of the scenario's sea.
+
+        A yaw moment; for the 4-DOF plant in irregular waves the sway force, roll moment and
+        yaw moment of :class:`~seapilot.fourdof.FourDofWaveForces`, drawn from the same
+        seeded waves as the 1-DOF yaw moment.  Constant and sinusoidal moments act in yaw
+        only on either plant.
+        """
         sea = self.sea
+        fourdof = self.vessel.plant == "fourdof"
+        if fourdof and sea.disturbance == "irregular" and sea.moment != "rao":
+            # A wave-shaped moment has no sway or roll counterpart; waves without roll
+            # excitation on a rolling ship would be a silently different sea.
+            raise ConfigError("sea.moment", f"must be rao with vessel.plant = fourdof (sway, "
+                                            f"roll and yaw from the RAOs), got {sea.moment!r}")
         if sea.disturbance == "none":
             return NoDisturbance()
         if sea.disturbance == "constant":
@@ -194,25 +374,113 @@ class Scenario:
             return SinusoidalMoment(sea.moment_Nm, sea.frequency_rad_s)
         spectrum = WaveSpectrum(sea.spectrum, sea.hs_m, sea.period_s, sea.gamma)
         heading = math.radians(sea.heading_deg)
+        if fourdof:
+            return FourDofWaveForces(spectrum, heading, self.vessel.speed_m_s, sea.n_components)
         if sea.moment == "rao":
+            if self.particulars.hull_changed():
+                raise ConfigError("sea.moment", "rao is the naval vessel's hull; with other "
+                                                "particulars use froude_krylov or wave_shaped")
             return RaoWaveMoment(spectrum, heading, self.vessel.speed_m_s, naval_vessel_yaw_rao(),
                                  sea.n_components)
+        if sea.moment == "froude_krylov":
+            rao = FroudeKrylovRao.for_vessel(self.particulars.vessel())
+            return RaoWaveMoment(spectrum, heading, self.vessel.speed_m_s, rao, sea.n_components)
         return WaveShapedMoment(spectrum, heading, self.vessel.speed_m_s, sea.rms_moment_Nm,
                                 sea.n_components)
 
     def controller(self, name: str):
-        """Controller ``name`` with the scenario's gains, designed on the plant's coefficients."""
+        """Controller ``name`` with the scenario's gains, designed on the plant's coefficients.
+
+        Parameters
+        ----------
+        name : str
+            ``"smc_ndo"``, ``"asmc"`` or ``"smc"``.
+        """
         if name not in CONTROLLERS:
             raise ConfigError("controller",
                               f"must be one of {', '.join(CONTROLLERS)}, got {name!r}")
         gains = self.controllers.get(name, {})
-        ctl = CONTROLLERS[name](design=self.plant().coefficients, **gains)
+        cls = CONTROLLERS[name]
+        context = {"design": self.plant().coefficients}
+        if "rudder_limit_rad" in {f.name for f in fields(cls)}:
+            # A saturated command leaves the servo within its dead band of the stop.
+            st = self.steering
+            context["rudder_limit_rad"] = math.radians(max(st.max_angle_deg - st.dead_band_deg,
+                                                           0.5 * st.max_angle_deg))
+        ctl = cls(**context, **gains)
         if hasattr(ctl, "check_step"):
             ctl.check_step(self.simulation.dt_s)
         return ctl
 
+    def reference_signal(self):
+        """The desired heading as an :class:`~seapilot.engine.Reference` (None: course
+        keeping at 0, the engine's default)."""
+        ref = self.reference
+        if ref.is_course_keeping:
+            return None
+        from .reference import ReferenceModel
+
+        model = ReferenceModel(ref.natural_frequency_rad_s, ref.damping,
+                               math.radians(ref.max_rate_deg_s),
+                               math.radians(ref.max_accel_deg_s2))
+        return model.generate([math.radians(c) for c in ref.heading_changes_deg],
+                              ref.change_times_s, self.simulation.dt_s,
+                              self.simulation.n_steps, math.radians(ref.initial_heading_deg))
+
+    def sensor_model(self):
+        """The :class:`~seapilot.sensors.SensorModel` (None for perfect sensors)."""
+        from .sensors import SensorModel
+
+        s = self.sensors
+        model = SensorModel(math.radians(s.heading_noise_deg), math.radians(s.heading_bias_deg),
+                            math.radians(s.yaw_rate_noise_deg_s),
+                            math.radians(s.yaw_rate_bias_deg_s))
+        return None if model.is_perfect else model
+
+    def wave_filter_frequency_rad_s(self) -> float:
+        """The wave filter's ``w0``: given, or from the sea (encounter peak frequency)."""
+        if self.sensors.wave_frequency_rad_s > 0:
+            return self.sensors.wave_frequency_rad_s
+        sea = self.sea
+        if sea.disturbance == "sinusoidal":
+            return sea.frequency_rad_s
+        if sea.disturbance == "irregular":
+            from .waves import encounter_frequency
+
+            w0 = WaveSpectrum(sea.spectrum, sea.hs_m, sea.period_s, sea.gamma).peak_frequency_rad_s
+            we = abs(float(encounter_frequency(w0, self.vessel.speed_m_s,
+                                               math.radians(sea.heading_deg))))
+            if we < 0.05:
+                raise ConfigError("sensors.wave_frequency_rad_s",
+                                  f"must be given (> 0): the encounter frequency of the "
+                                  f"spectral peak is {we:.3f} rad/s, too low for a wave filter")
+            return we
+        raise ConfigError("sensors.wave_frequency_rad_s",
+                          f"must be > 0 for a sea without waves ({sea.disturbance!r})")
+
+    def observer(self):
+        """The state observer (:class:`~seapilot.sensors.WaveFilter`), or None."""
+        s = self.sensors
+        if s.observer == "none":
+            return None
+        from .sensors import WaveFilter
+
+        return WaveFilter(self.plant().coefficients, self.wave_filter_frequency_rad_s(),
+                          s.wave_damping, math.radians(s.wave_heading_deg),
+                          s.rate_noise_rad_s2, s.bias_noise_rad_s,
+                          math.radians(max(s.heading_noise_deg, s.filter_heading_sigma_deg)),
+                          math.radians(max(s.yaw_rate_noise_deg_s,
+                                           s.filter_yaw_rate_sigma_deg_s)),
+                          self.simulation.dt_s)
+
     def with_overrides(self, **sections: dict[str, Any]) -> Scenario:
         """A copy with fields of some sections replaced, validated like the file.
+
+        Parameters
+        ----------
+        **sections : dict
+            Per section name (``simulation``, ``vessel``, ``sea``, ``steering``), the
+            fields to replace.
 
         Examples
         --------
@@ -232,11 +500,40 @@ class Scenario:
 
     def validate(self) -> None:
         """Cross-field checks, and build every component once so its checks run."""
+        sim = self.simulation
+        if sim.n_steps < 1:
+            raise ConfigError("simulation.duration_s", f"must be at least one step "
+                                                       f"(dt_s = {sim.dt_s}), got {sim.duration_s}")
+        if sim.n_steps * sim.seeds > MAX_SAMPLES:
+            raise ConfigError("simulation.seeds", f"(duration_s / dt_s) x seeds must be <= "
+                                                  f"{MAX_SAMPLES:.0e} (all runs are held in "
+                                                  f"memory), got {sim.n_steps * sim.seeds:.3g}; "
+                                                  "split the seeds with first_seed")
         self.plant()
         self.steering_machine()
         self.disturbance()
         for name in self.controllers:
             self.controller(name)
+        ref = self.reference
+        if len(ref.heading_changes_deg) != len(ref.change_times_s):
+            raise ConfigError("reference.change_times_s",
+                              f"must have one time per heading change "
+                              f"({len(ref.heading_changes_deg)}), got {len(ref.change_times_s)}")
+        times = ref.change_times_s
+        if any(b <= a for a, b in zip(times, times[1:], strict=False)):
+            raise ConfigError("reference.change_times_s", f"must be increasing, got {list(times)}")
+        if times and not (times[0] >= 0 and times[-1] < self.simulation.duration_s):
+            raise ConfigError("reference.change_times_s",
+                              f"must lie in [0, duration_s = {self.simulation.duration_s:g}), "
+                              f"got {list(times)}")
+        if any(abs(c) > 360.0 for c in ref.heading_changes_deg):
+            raise ConfigError("reference.heading_changes_deg",
+                              f"each change must lie in [-360, 360] deg, "
+                              f"got {list(ref.heading_changes_deg)}")
+        if not self.sensors.is_perfect and self.simulation.controller_sampling != "step":
+            raise ConfigError("simulation.controller_sampling",
+                              "must be 'step' when [sensors] adds noise, bias or an observer")
+        self.observer()
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dictionary in the file layout (for writing and reports)."""
@@ -249,6 +546,12 @@ class Scenario:
 
 
 def _check_value(path: str, value: Any, kind: type, rules: dict[str, Any]) -> Any:
+    if "list_of" in rules:
+        if not isinstance(value, list | tuple):
+            raise ConfigError(path, f"must be a list of numbers, got {value!r}")
+        item_rules = {k: v for k, v in rules.items() if k != "list_of"}
+        return tuple(_check_value(f"{path}[{i}]", v, rules["list_of"], item_rules)
+                     for i, v in enumerate(value))
     if kind is float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise ConfigError(path, f"must be a number, got {value!r}")
@@ -271,7 +574,7 @@ def _check_value(path: str, value: Any, kind: type, rules: dict[str, Any]) -> An
     return value
 
 
-_TYPES = {"float": float, "int": int, "str": str}
+_TYPES = {"float": float, "int": int, "str": str, "tuple[float, ...]": tuple}
 
 
 def _build_section(section: str, data: Any):
@@ -313,7 +616,25 @@ def _build_controllers(data: Any) -> dict[str, dict[str, float]]:
 
 
 def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario:
-    """Validate a scenario given as a dictionary in the file layout."""
+    """Validate a scenario given as a dictionary in the file layout.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed TOML document (``{"sea": {"hs_m": 2.0}, ...}``).
+    source : str
+        Where it came from, kept in :attr:`Scenario.source`.
+
+    Returns
+    -------
+    Scenario
+
+    Examples
+    --------
+    >>> s = scenario_from_dict({"sea": {"hs_m": 2.0}, "controllers": {"smc": {"eta": 3}}})
+    >>> s.sea.hs_m, s.controllers
+    (2.0, {'smc': {'eta': 3.0}})
+    """
     allowed = {"name", "description", "controllers", *SECTIONS}
     for key in data:
         if key not in allowed:
@@ -325,7 +646,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario
     for section in SECTIONS:
         kwargs[section] = _build_section(section, data.get(section, {}))
     kwargs["controllers"] = _build_controllers(data.get("controllers",
-                                                        {n: {} for n in CONTROLLERS}))
+                                                        {n: {} for n in PAPER_CONTROLLERS}))
     scenario = Scenario(source=source, **kwargs)
     scenario.validate()
     return scenario
@@ -333,6 +654,20 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario
 
 def load_scenario(name_or_path: str | Path) -> Scenario:
     """Load and validate a scenario: a packaged name (``"liu2019"``) or a TOML file path.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A name from :data:`PACKAGED` or the path of a scenario TOML file.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ConfigError
+        If the file is missing, unreadable, malformed or has an invalid field.
 
     Examples
     --------
@@ -365,6 +700,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
 def _toml_value(value: Any) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
     if isinstance(value, int | float):
         return repr(value)
     text = str(value).replace("\\", "\\\\").replace('"', '\\"')
@@ -372,11 +709,30 @@ def _toml_value(value: Any) -> str:
 
 
 def scenario_to_toml(scenario: Scenario) -> str:
-    """The scenario as TOML text that :func:`load_scenario` reads back to an equal scenario."""
+    """The scenario as TOML text that :func:`load_scenario` reads back to an equal scenario.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario to write.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> import tomllib
+    >>> text = scenario_to_toml(load_scenario("liu2019"))
+    >>> scenario_from_dict(tomllib.loads(text)).to_dict() == load_scenario("liu2019").to_dict()
+    True
+    """
     data = scenario.to_dict()
     lines = [f"name = {_toml_value(data['name'])}",
              f"description = {_toml_value(data['description'])}"]
-    for section in SECTIONS:
+    for section, cls in SECTIONS.items():
+        if section in OPTIONAL_SECTIONS and getattr(scenario, section) == cls():
+            continue
         lines += ["", f"[{section}]"]
         lines += [f"{key} = {_toml_value(value)}" for key, value in data[section].items()]
     for name, gains in data["controllers"].items():

@@ -593,8 +593,12 @@ class RaoWaveMoment:
         band = self.spectrum.frequency_range()
         parts = [_wave_components(self.spectrum, self.n_components, rng, band) for rng in rngs]
         omegas = np.concatenate([p[0] for p in parts])
-        rao = self.rao.at(self.speed_m_s, self.heading_rad)
-        raos = rao(omegas).reshape(len(parts), -1)
+        if hasattr(self.rao, "at"):  # a RaoTable: interpolated once in speed and heading
+            raos = self.rao.at(self.speed_m_s, self.heading_rad)(omegas)
+        else:  # any other RAO, run by run: a run's values never depend on the batch
+            raos = np.concatenate([self.rao(p[0], self.speed_m_s, self.heading_rad)
+                                   for p in parts])
+        raos = raos.reshape(len(parts), -1)
         moments = np.empty((len(parts), n_samples))
         elevations = np.empty((len(parts), n_samples)) if elevation else None
         for i, (omega, amp, eps) in enumerate(parts):
