@@ -111,6 +111,7 @@ def test_outputs_dataset_csv_summary_and_plots(tmp_path, capsys):
     assert row["ci95_high"] == pytest.approx(want["ci95_high"], rel=1e-9)
     pngs = sorted(p.name for p in out.glob("polar_*.png"))
     assert len(pngs) == 4 and all((out / p).stat().st_size > 10000 for p in pngs)
+    assert "seapilot sweep tiny" in (out / "report.html").read_text()
     assert not (out / ".checkpoint").exists()
 
 

@@ -652,7 +652,8 @@ def run_sweep(sweep: Sweep, out_dir: str | Path, *, workers: int | None = None,
 
     dataset = assemble(sweep, chunks, done)
     with staged_output(out) as stage:
-        files = write_results(sweep, dataset, stage, plots=plots)
+        files = write_results(sweep, dataset, stage, plots=plots, report=True,
+                              label=str(out))
     import shutil
 
     shutil.rmtree(ckpt, ignore_errors=True)
@@ -765,10 +766,13 @@ def summary_table(dataset) -> Any:
     return pd.DataFrame(rows)
 
 
-def write_results(sweep: Sweep, dataset: Any, folder: Path, plots: bool = True) -> list[str]:
+def write_results(sweep: Sweep, dataset: Any, folder: Path, plots: bool = True,
+                  report: bool = False, label: str | None = None) -> list[str]:
     """Write results.nc, metrics.csv, summary.csv, sweep.toml, base.toml and polar PNGs.
 
-    Returns the names of the files written into ``folder`` (see ``docs/campaigns.md``).
+    With ``report``, also ``report.html`` over them (:func:`seapilot.report.write_report`;
+    ``label`` is the folder name it shows).  Returns the names of the files written into
+    ``folder`` (see ``docs/campaigns.md``).
 
     Examples
     --------
@@ -789,6 +793,11 @@ def write_results(sweep: Sweep, dataset: Any, folder: Path, plots: bool = True) 
     files = ["results.nc", "metrics.csv", "summary.csv", "sweep.toml", "base.toml"]
     if plots:
         files += save_polar_plots(dataset, folder)
+    if report:
+        from .report import write_report
+
+        files.append(write_report(folder, f"seapilot sweep {sweep.name}",
+                                  label=label).name)
     return files
 
 
