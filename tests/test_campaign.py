@@ -132,6 +132,11 @@ BAD = [
     ("[axes]\nhs_m = [1.0]\n", "sweep: missing [sweep] table"),
     ("[sweep]\nbase = 'liu2019'\n[axes]\n\"controllers.asmc.eta0\" = [20.0]\n",
      "axes.controllers.asmc.eta0: value 20.0"),
+    # Each value valid alone, one combination not: eta0 = 8 above eta_max = 5.
+    ("[sweep]\nbase = 'liu2019'\n[axes]\n\"controllers.asmc.eta_max\" = [5.0, 10.0]\n"
+     "\"controllers.asmc.eta0\" = [1.0, 8.0]\n",
+     "axes: the point controller = asmc, controllers.asmc.eta_max = 5.0, "
+     "controllers.asmc.eta0 = 8.0 is invalid"),
 ]
 
 

@@ -423,22 +423,23 @@ def _flatten(table: dict, prefix: str = ""):
 
 
 def _check_grid(sweep: Sweep) -> None:
-    """Build every sea point and every controller once, so bad combinations fail now."""
+    """Build every sea point and every controller at it once, so bad points fail now."""
     names = tuple(n for n, _ in sweep.control_axes)
-    for combo in itertools.product(*(v for _, v in sweep.control_axes)):
-        controller, s = _combo_scenario(sweep.base, names, combo)
-        try:
-            s.controller(controller)
-        except ConfigError as exc:
-            where = ", ".join(f"{n} = {v}" for n, v in zip(names, combo, strict=True))
-            raise ConfigError("axes", f"the point {where} is invalid: {exc}") from None
+    combos = list(itertools.product(*(v for _, v in sweep.control_axes)))
     for point in itertools.product(*(v for _, v in sweep.sea_axes)):
         values = dict(zip((n for n, _ in sweep.sea_axes), point, strict=True))
+        where = [f"{n} = {v}" for n, v in values.items()]
         try:
-            _sea_scenario(sweep.base, values)
+            scenario = _sea_scenario(sweep.base, values)
         except ConfigError as exc:
-            where = ", ".join(f"{n} = {v}" for n, v in values.items())
-            raise ConfigError("axes", f"the point {where} is invalid: {exc}") from None
+            raise ConfigError("axes", f"the point {', '.join(where)} is invalid: {exc}") from None
+        for combo in combos:
+            controller, s = _combo_scenario(scenario, names, combo)
+            try:
+                s.controller(controller)
+            except ConfigError as exc:
+                at = ", ".join(where + [f"{n} = {v}" for n, v in zip(names, combo, strict=True)])
+                raise ConfigError("axes", f"the point {at} is invalid: {exc}") from None
 
 
 def load_sweep(name_or_path: str | Path) -> Sweep:
