@@ -6,9 +6,12 @@
     dt = 0.1 s.  Best wall time of ``--repeats`` repetitions, numba compilation excluded
     (warmed up first and reported).
 (b) The baseline: the same closed loop (same waves, ZOH command, steering machine, NDO,
-    RK4 stages, rudder stop) written as a straightforward scalar loop in plain Python
-    floats, for ``--baseline-runs`` runs, wave synthesis included.  Its metrics are
-    checked against the batch engine's for the same seeds.
+    RK4 stages, rudder stop) written as a straightforward scalar program in plain Python
+    floats, wave synthesis included like (a): the moment is the sum of the same regular
+    components evaluated sample by sample.  Its metrics are checked against the batch
+    engine's for the same seeds.  The last line's ratio is against this baseline.
+(b') For context: the scalar loop alone, fed the library's vectorised wave synthesis, so
+    that the gain of the compiled loop by itself is visible too.
 (c) For context only: the reference numpy engine (``engine.simulate_batch``, vectorised
     over runs, recording every signal) on the same waves.
 
@@ -34,7 +37,11 @@ import numpy as np  # noqa: E402
 from seapilot import engine, fastengine  # noqa: E402
 from seapilot.scenario import load_scenario  # noqa: E402
 from seapilot.seeding import generator  # noqa: E402
-from seapilot.waves import realise_batch  # noqa: E402
+from seapilot.waves import (  # noqa: E402
+    _wave_components,
+    encounter_frequency,
+    realise_batch,
+)
 
 
 def batch(scenario, seeds):
@@ -48,12 +55,39 @@ def batch(scenario, seeds):
                                        sim.n_steps)
 
 
-def baseline_run(scenario, seed):
-    """One run as a plain scalar Python loop; returns (yaw RMSE deg, rudder RMSE deg)."""
+def pure_python_waves(scenario, seed, step, n_samples):
+    """The wave moment as a straightforward scalar program writes it: the sum of the
+    regular components evaluated at every sample time, in plain Python floats.
+
+    The components (frequencies, amplitudes, phases, RAO values) are the library's own
+    draw for this seed, so the series equals ``disturbance.realise`` to rounding.
+    """
+    dist = scenario.disturbance()
+    rng = generator(seed, "waves")
+    omega, amp, eps = _wave_components(dist.spectrum, dist.n_components, rng,
+                                       dist.spectrum.frequency_range())
+    w_e = encounter_frequency(omega, dist.speed_m_s, dist.heading_rad)
+    f = dist.rao(omega, dist.speed_m_s, dist.heading_rad)
+    comps = [(float(w), float(a * abs(c)), float(np.angle(c) + e))
+             for w, a, c, e in zip(w_e, amp, f, eps, strict=True)]
+    return [sum(a * math.cos(w * (i * step) + ph) for w, a, ph in comps)
+            for i in range(n_samples)]
+
+
+def baseline_run(scenario, seed, pure_waves=True):
+    """One run as a plain scalar Python loop; returns (yaw RMSE deg, rudder RMSE deg).
+
+    With ``pure_waves`` the wave moment is synthesised in plain Python too (the
+    straightforward baseline, like for like with (a), which includes the waves); without,
+    it comes from the library's vectorised synthesis and only the loop is scalar.
+    """
     sim = scenario.simulation
     dt, n = sim.dt_s, sim.n_steps
-    d = scenario.disturbance().realise(0.5 * dt, 2 * n + 1, generator(seed, "waves"))
-    d = d.moment_Nm.tolist()
+    if pure_waves:
+        d = pure_python_waves(scenario, seed, 0.5 * dt, 2 * n + 1)
+    else:
+        d = scenario.disturbance().realise(0.5 * dt, 2 * n + 1, generator(seed, "waves"))
+        d = d.moment_Nm.tolist()
     con = scenario.controller("smc_ndo")
     a1, a2, a3, a4 = (con.design.a1, con.design.a2, con.design.a3, con.design.a4)
     k, phi, h1, h2, eta0, lam = con.k, con.phi, con.h1, con.h2, con.eta0, con.ndo_gain
@@ -138,18 +172,28 @@ def main() -> None:
           f"{args.repeats}; CPU {min(cpus):.3f} s), waves ~{100 * wave_share:.0f} % of it: "
           f"{rw:.4g} run-steps/s wall, {rc:.4g} CPU")
 
+    loop_walls = []
+    for _ in range(2):
+        w0 = time.perf_counter()
+        for s in range(args.baseline_runs):
+            baseline_run(scenario, s, pure_waves=False)
+        loop_walls.append(time.perf_counter() - w0)
+    rl = args.baseline_runs * steps / min(loop_walls)
+    print(f"(b') scalar RK4 loop alone (waves from the library's vectorised synthesis): "
+          f"{args.baseline_runs} runs, {rl:.4g} run-steps/s -> batch is {rw / rl:.1f}x")
+    n_pure = max(2, args.baseline_runs // 4)
     base_walls = []
     for _ in range(2):
         w0 = time.perf_counter()
-        base = [baseline_run(scenario, s) for s in range(args.baseline_runs)]
+        base = [baseline_run(scenario, s) for s in range(n_pure)]
         base_walls.append(time.perf_counter() - w0)
     bw = min(base_walls)
-    rb = args.baseline_runs * steps / bw
-    print(f"(b) pure-Python scalar RK4: {args.baseline_runs} runs in {bw:.2f} s (best of 2): "
-          f"{rb:.4g} run-steps/s")
+    rb = n_pure * steps / bw
+    print(f"(b) pure-Python scalar RK4, waves included (summed component by component): "
+          f"{n_pure} runs in {bw:.2f} s (best of 2): {rb:.4g} run-steps/s")
     yaw = np.array([b[0] for b in base])
     rudder = np.array([b[1] for b in base])
-    n = args.baseline_runs
+    n = n_pure
     agree = max(np.max(np.abs(yaw / metrics["yaw_deg"][:n] - 1)),
                 np.max(np.abs(rudder / metrics["rudder_deg"][:n] - 1)))
     print(f"baseline vs batch metrics, largest relative difference: {agree:.2e}")

@@ -106,3 +106,26 @@ def test_controller_parameter_errors_name_the_field():
         ASMC(design=C, alpha=-1.0)
     with pytest.raises(ConfigError, match="controllers.smc_ndo.k"):
         SMCNDO(design=C, k=-1.0)
+
+
+@pytest.mark.parametrize(
+    ("cls", "kwargs", "field"),
+    [
+        (ASMC, {"alpha": 5e-324}, "controllers.asmc.alpha"),  # |s|/alpha overflows
+        (SMC, {"h1": 5e-324}, "controllers.smc.h1"),  # eta/h1 overflows
+        (SMC, {"eta": 1e300}, "controllers.smc.eta"),
+        (SMCNDO, {"eta0": float("inf")}, "controllers.smc_ndo.eta0"),
+    ],
+)
+def test_gains_that_overflow_the_control_law_are_refused(cls, kwargs, field):
+    with pytest.raises(ConfigError, match=field):
+        cls(design=C, **kwargs)
+
+
+def test_lqr_and_pid_refuse_gains_that_have_no_finite_design():
+    from seapilot.baselines import LQR, PID
+
+    with pytest.raises(ConfigError, match="controllers.pid.natural_frequency_rad_s"):
+        PID(design=C, rudder_limit_rad=0.436, natural_frequency_rad_s=1e300)
+    with pytest.raises(ConfigError, match="controllers.lqr.heading_weight"):
+        LQR(design=C, rudder_limit_rad=0.436, heading_weight=1e300)

@@ -204,10 +204,12 @@ class PID(_IntegralAutopilot):
     label = "PID"
 
     def __post_init__(self) -> None:
+        # Beyond 10 rad/s (or 10x) the pole placement asks for gains no rudder can follow
+        # and the arithmetic overflows; the bounds keep designs physical and finite.
         for key in ("natural_frequency_rad_s", "damping", "integral_ratio"):
             value = getattr(self, key)
-            if not value > 0:
-                raise ConfigError(f"controllers.pid.{key}", f"must be > 0, got {value}")
+            if not 0 < value <= 10.0:
+                raise ConfigError(f"controllers.pid.{key}", f"must be in (0, 10], got {value}")
         super().__post_init__()
 
     def _design_gains(self, gain_k: float, t_s: float):
@@ -262,12 +264,12 @@ class LQR(_IntegralAutopilot):
     def __post_init__(self) -> None:
         for key in ("heading_weight", "rudder_weight"):
             value = getattr(self, key)
-            if not value > 0:
-                raise ConfigError(f"controllers.lqr.{key}", f"must be > 0, got {value}")
+            if not 1e-6 <= value <= 1e6:
+                raise ConfigError(f"controllers.lqr.{key}", f"must be in [1e-6, 1e6], got {value}")
         for key in ("rate_weight", "integral_weight"):
             value = getattr(self, key)
-            if not value >= 0:
-                raise ConfigError(f"controllers.lqr.{key}", f"must be >= 0, got {value}")
+            if not 0 <= value <= 1e6:
+                raise ConfigError(f"controllers.lqr.{key}", f"must be in [0, 1e6], got {value}")
         super().__post_init__()
 
     def _design_gains(self, gain_k: float, t_s: float):
@@ -277,6 +279,10 @@ class LQR(_IntegralAutopilot):
         if self.integral_weight == 0:
             # (A, Q^1/2) loses detectability of z; a tiny weight keeps the ARE solvable.
             q[0, 0] = 1e-12
-        p = solve_continuous_are(a, b, q, np.array([[self.rudder_weight]]))
+        try:
+            p = solve_continuous_are(a, b, q, np.array([[self.rudder_weight]]))
+        except (np.linalg.LinAlgError, ValueError) as exc:
+            raise ConfigError("controllers.lqr", f"these weights have no finite LQR "
+                                                 f"solution ({exc})") from None
         ki, kp, kd = (b.T @ p / self.rudder_weight)[0]
         return kp, kd, ki

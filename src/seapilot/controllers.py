@@ -30,12 +30,18 @@ all three are zero and the laws reduce exactly to the paper's eqs. (18), (24) an
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
 from .errors import ConfigError
 from .vessel import YawCoefficients
+
+GAIN_LIMIT = 1e6
+"""Largest magnitude accepted for any controller parameter."""
+
+SMALLEST_SCALE = 1e-6
+"""Smallest boundary layer ``phi``, sliding-vector scale ``h1`` and ASMC ``alpha``."""
 
 RK4_REAL_STABILITY = 2.785293563405282
 """RK4 is stable for ``x_dot = -a x`` while ``a dt`` stays below this value."""
@@ -97,10 +103,21 @@ class _SlidingModeBase:
     state_names: tuple[str, ...] = field(default=(), init=False, repr=False)
 
     def __post_init__(self) -> None:
-        if not self.phi > 0:
-            raise ConfigError(f"controllers.{self.name}.phi", f"must be > 0, got {self.phi}")
-        if not self.h1 > 0:
-            raise ConfigError(f"controllers.{self.name}.h1", f"must be > 0, got {self.h1}")
+        # Gains far outside these bounds overflow double precision inside the control law
+        # (gain / h1, |s| / alpha) before any physics is involved.
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name == "design" or not isinstance(value, int | float):
+                continue
+            if not (math.isfinite(value) and abs(value) <= GAIN_LIMIT):
+                raise ConfigError(f"controllers.{self.name}.{f.name}",
+                                  f"must be finite with magnitude <= {GAIN_LIMIT:g}, got {value}")
+        if not self.phi >= SMALLEST_SCALE:
+            raise ConfigError(f"controllers.{self.name}.phi",
+                              f"must be >= {SMALLEST_SCALE:g}, got {self.phi}")
+        if not self.h1 >= SMALLEST_SCALE:
+            raise ConfigError(f"controllers.{self.name}.h1",
+                              f"must be >= {SMALLEST_SCALE:g}, got {self.h1}")
         if not self.k - self.design.a1 > 0:
             raise ConfigError(
                 f"controllers.{self.name}.k",
@@ -188,8 +205,9 @@ class ASMC(_SlidingModeBase):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if not self.alpha > 0:
-            raise ConfigError("controllers.asmc.alpha", f"must be > 0, got {self.alpha}")
+        if not self.alpha >= SMALLEST_SCALE:
+            raise ConfigError("controllers.asmc.alpha",
+                              f"must be >= {SMALLEST_SCALE:g}, got {self.alpha}")
         if not 0 < self.eta_min <= self.eta_max:
             raise ConfigError(
                 "controllers.asmc.eta_min",
