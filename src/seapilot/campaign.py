@@ -37,7 +37,6 @@ import sys
 import tempfile
 import tomllib
 from dataclasses import dataclass, replace
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -47,7 +46,14 @@ from . import __version__
 from .controllers import CONTROLLERS
 from .errors import ConfigError
 from .metrics import TABLE2_ROWS, summarise
-from .scenario import PACKAGED, Scenario, controller_fields, load_scenario, scenario_to_toml
+from .scenario import (
+    PACKAGED,
+    Scenario,
+    controller_fields,
+    load_scenario,
+    read_packaged_or_file,
+    scenario_to_toml,
+)
 
 SEA_AXES = {"hs_m": "sea", "period_s": "sea", "heading_deg": "sea", "speed_kn": "vessel"}
 """Axes that change the sea a run sees, and the scenario section each sets."""
@@ -452,18 +458,9 @@ def load_sweep(name_or_path: str | Path) -> Sweep:
     (12, 3, 3, 50)
     """
     key = str(name_or_path)
-    if key in PACKAGED_SWEEPS:
-        text = resources.files("seapilot").joinpath("sweeps", PACKAGED_SWEEPS[key]).read_text(
-            encoding="utf-8")
+    text, path = read_packaged_or_file(key, PACKAGED_SWEEPS, "sweeps", "sweep")
+    if path is None:
         return sweep_from_text(text, source=key)
-    path = Path(key)
-    if not path.is_file():
-        raise ConfigError("sweep", f"no such file or packaged sweep: {key!r} "
-                                   f"(packaged: {', '.join(PACKAGED_SWEEPS)})")
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError("sweep", f"cannot read {key!r}: {exc}") from None
     return sweep_from_text(text, source=str(path), base_dir=path.parent)
 
 

@@ -652,6 +652,40 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario
     return scenario
 
 
+def read_packaged_or_file(key: str, packaged: dict[str, str], folder: str,
+                          what: str) -> tuple[str, Path | None]:
+    """Text of a packaged file (by name) or of a file on disk, and the path if on disk.
+
+    Parameters
+    ----------
+    key : str
+        Packaged name or path.
+    packaged : dict of str to str
+        Packaged names and their file names in the package folder ``folder``.
+    folder : str
+        Package data folder (``"scenarios"``, ``"sweeps"``).
+    what : str
+        Kind of file, for the error field and message (``"scenario"``, ``"sweep"``).
+
+    Examples
+    --------
+    >>> text, path = read_packaged_or_file("liu2019", PACKAGED, "scenarios", "scenario")
+    >>> path is None and "[sea]" in text
+    True
+    """
+    if key in packaged:
+        return resources.files("seapilot").joinpath(folder, packaged[key]).read_text(
+            encoding="utf-8"), None
+    path = Path(key)
+    if not path.is_file():
+        raise ConfigError(what, f"no such file or packaged {what}: {key!r} "
+                                f"(packaged: {', '.join(packaged)})")
+    try:
+        return path.read_text(encoding="utf-8"), path
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(what, f"cannot read {key!r}: {exc}") from None
+
+
 def load_scenario(name_or_path: str | Path) -> Scenario:
     """Load and validate a scenario: a packaged name (``"liu2019"``) or a TOML file path.
 
@@ -676,20 +710,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     (1.5, 135.0, ['smc_ndo', 'asmc', 'smc'])
     """
     key = str(name_or_path)
-    if key in PACKAGED:
-        text = resources.files("seapilot").joinpath("scenarios", PACKAGED[key]).read_text(
-            encoding="utf-8")
-        source = f"packaged:{key}"
-    else:
-        path = Path(key)
-        if not path.is_file():
-            raise ConfigError("scenario", f"no such file or packaged scenario: {key!r} "
-                                          f"(packaged: {', '.join(PACKAGED)})")
-        try:
-            text = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise ConfigError("scenario", f"cannot read {key!r}: {exc}") from None
-        source = str(path)
+    text, path = read_packaged_or_file(key, PACKAGED, "scenarios", "scenario")
+    source = f"packaged:{key}" if path is None else str(path)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
