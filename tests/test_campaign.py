@@ -15,7 +15,7 @@ import xarray as xr
 from seapilot import campaign, runner
 from seapilot.cli import main
 from seapilot.metrics import summarise, table2_metrics
-from seapilot.scenario import load_scenario
+from seapilot.scenario import load_scenario, scenario_to_toml
 from seapilot.seeding import generator
 from seapilot.waves import realise_batch
 
@@ -87,7 +87,7 @@ def test_outputs_dataset_csv_summary_and_plots(tmp_path, capsys):
     ds = read(out / "results.nc")
     assert dict(ds.sizes) == {"controller": 3, "heading_deg": 3, "hs_m": 2,
                               "controllers_smc_eta": 2, "seed": 3}
-    assert set(ds.data_vars) == set(campaign.METRICS)
+    assert set(ds.data_vars) == set(campaign.METRICS) - set(campaign.PLANT_KEYS)  # 1-DOF
     assert ds["yaw_deg"].attrs["units"] == "degree"
     # NDO estimate only where there is an NDO; the SMC gain axis changes only SMC.
     assert np.isnan(ds["ndo_estimate_Nm"].sel(controller="smc")).all()
@@ -210,7 +210,7 @@ def test_sigkill_mid_sweep_then_resume_equals_uninterrupted(tmp_path):
 
     fresh = campaign.run_sweep(campaign.load_sweep(path), tmp_path / "fresh", quiet=True,
                                plots=False)
-    for key in campaign.METRICS:
+    for key in campaign.present_metrics(fresh.dataset):
         np.testing.assert_array_equal(resumed[key].values, fresh.dataset[key].values)
     assert not (out / ".checkpoint").exists()
 
@@ -226,7 +226,7 @@ def test_dask_local_cluster_gives_the_in_process_results(tmp_path):
     assert res.returncode == 0, res.stderr
     assert "dask: 2 workers" in res.stderr
     distributed = read(tmp_path / "dask" / "results.nc")
-    for key in campaign.METRICS:
+    for key in campaign.present_metrics(local.dataset):
         np.testing.assert_array_equal(distributed[key].values, local.dataset[key].values)
 
 
@@ -274,7 +274,7 @@ def test_existing_scheduler_by_address(tmp_path):
                       dashboard_address=None) as cluster:
         res = campaign.run_sweep(sw, tmp_path / "remote", scheduler=cluster.scheduler_address,
                                  quiet=True, plots=False)
-    for key in campaign.METRICS:
+    for key in campaign.present_metrics(local.dataset):
         np.testing.assert_array_equal(res.dataset[key].values, local.dataset[key].values)
 
 
@@ -309,3 +309,15 @@ def test_sweeps_follow_the_runner_for_references_sensors_other_controllers(tmp_p
             for key, values in want.items():
                 got = res.dataset[key].sel(controller=name).values
                 np.testing.assert_allclose(got, values, rtol=1e-9, atol=0, err_msg=(base, key))
+
+
+def test_fourdof_sweep_records_roll_and_speed_loss(tmp_path):
+    base = tmp_path / "f4.toml"
+    base.write_text(scenario_to_toml(load_scenario("liu2019").with_overrides(
+        vessel={"plant": "fourdof"})))
+    sw = campaign.sweep_from_text(f'[sweep]\nbase = "{base}"\nduration_s = 20\n'
+                                  '[axes]\ncontroller = ["smc"]\nseeds = 2\n')
+    ds = campaign.run_sweep(sw, tmp_path / "out", quiet=True, plots=False).dataset
+    assert {"roll_deg", "speed_loss_kn"} <= set(ds.data_vars)
+    assert np.all(ds["roll_deg"].values > 0)
+    assert "roll_deg" in set(campaign.tidy_metrics(ds).columns)

@@ -45,7 +45,7 @@ import numpy as np
 from . import __version__
 from .controllers import CONTROLLERS
 from .errors import ConfigError
-from .metrics import TABLE2_ROWS, summarise
+from .metrics import PLANT_ROWS, TABLE2_ROWS, summarise
 from .scenario import (
     PACKAGED,
     Scenario,
@@ -58,9 +58,18 @@ from .scenario import (
 SEA_AXES = {"hs_m": "sea", "period_s": "sea", "heading_deg": "sea", "speed_kn": "vessel"}
 """Axes that change the sea a run sees, and the scenario section each sets."""
 
-METRICS = tuple(key for key, _, _ in TABLE2_ROWS)
-UNITS = {key: unit for key, _, unit in TABLE2_ROWS}
-LONG_NAMES = {key: f"RMSE of {label.lower()}" for key, label, _ in TABLE2_ROWS}
+METRICS = tuple(key for key, _, _ in (*TABLE2_ROWS, *PLANT_ROWS))
+"""Metrics a chunk computes; the plant rows (roll, speed loss) are NaN for the 1-DOF plant
+and are left out of the results when no run has them."""
+UNITS = {key: unit for key, _, unit in (*TABLE2_ROWS, *PLANT_ROWS)}
+LONG_NAMES = {**{key: f"RMSE of {label.lower()}" for key, label, _ in TABLE2_ROWS},
+              "roll_deg": "RMS roll angle", "speed_loss_kn": "mean speed loss"}
+PLANT_KEYS = tuple(key for key, _, _ in PLANT_ROWS)
+
+
+def present_metrics(dataset) -> list[str]:
+    """The metrics a results dataset holds, in :data:`METRICS` order."""
+    return [key for key in METRICS if key in dataset.data_vars]
 
 SWEEP_KEYS = {
     "base": "base scenario: packaged name or TOML path",
@@ -232,7 +241,8 @@ def run_chunk(chunk: Chunk) -> np.ndarray:
                                          reference=s.reference_signal(),
                                          controller_sampling=sim.controller_sampling,
                                          on_divergence="nan")
-    out = np.stack([values[key] for key in METRICS], axis=-1)
+    nan = np.full(len(controllers), np.nan)
+    out = np.stack([values.get(key, nan) for key in METRICS], axis=-1)
     return out.reshape(len(chunk.combos), len(chunk.seeds), len(METRICS))
 
 
@@ -261,7 +271,9 @@ def _run_chunk_with_runner(chunk: Chunk) -> np.ndarray:
                     where.append(slice(i, i + 1))
         for batch, seeds in zip(batches, where, strict=True):
             metrics = table2_metrics(batch)
-            out[c_index, seeds] = np.stack([metrics[key] for key in METRICS], axis=-1)
+            nan = np.full(batch.n_runs, np.nan)
+            out[c_index, seeds] = np.stack([metrics.get(key, nan) for key in METRICS],
+                                           axis=-1)
     return out
 
 
@@ -715,7 +727,8 @@ def assemble(sweep: Sweep, chunks: list[Chunk], done: dict[int, np.ndarray]) -> 
     coords: dict[str, Any] = {dim_name(n): list(v) for n, v in sweep.axes}
     coords["seed"] = np.asarray(sweep.seeds, dtype=np.int64)
     variables = {key: (dims, data[..., i], {"units": UNITS[key], "long_name": LONG_NAMES[key]})
-                 for i, key in enumerate(METRICS)}
+                 for i, key in enumerate(METRICS)
+                 if key not in PLANT_KEYS or np.isfinite(data[..., i]).any()}
     ds = xr.Dataset(variables, coords=coords)
     for n, _ in sweep.axes:
         ds[dim_name(n)].attrs["axis"] = n
@@ -736,7 +749,7 @@ def tidy_metrics(dataset) -> Any:
     >>> tidy_metrics(ds).shape
     (6, 8)
     """
-    return dataset[list(METRICS)].to_dataframe().reset_index()
+    return dataset[present_metrics(dataset)].to_dataframe().reset_index()
 
 
 def summary_table(dataset) -> Any:
@@ -758,7 +771,7 @@ def summary_table(dataset) -> Any:
     rows = []
     for point, group in frame.groupby(keys, sort=False):
         point = point if isinstance(point, tuple) else (point,)
-        for key in METRICS:
+        for key in present_metrics(dataset):
             stats = summarise(group[key].to_numpy())
             rows.append({**dict(zip(keys, point, strict=True)), "metric": key, **stats})
     return pd.DataFrame(rows)
