@@ -256,8 +256,12 @@ def test_ctrl_c_keeps_checkpoints_and_says_how_to_resume(tmp_path):
         time.sleep(0.002)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
-    assert err.strip().splitlines()[-1].startswith("seapilot: interrupted; completed chunks "
-                                                   "are kept in")
+    # The progress bar (a carriage-return line) may be redrawn once more as it closes, so
+    # look for the message among the lines rather than insisting on the very last one.
+    lines = [line for chunk in err.splitlines() for line in chunk.split("\r")]
+    assert any(line.startswith("seapilot: interrupted; completed chunks are kept in")
+               for line in lines), err
+    assert "Traceback" not in err
     assert not (out / "results.nc").exists()
     kept = len(list(out.glob(".checkpoint/*/chunk-*.npy")))
     again = subprocess.run(cmd, env=_env(), capture_output=True, text=True, timeout=300)
