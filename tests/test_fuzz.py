@@ -26,6 +26,8 @@ from seapilot.scenario import controller_fields
 
 # A longer campaign: SEAPILOT_FUZZ_EXAMPLES=2000 python -m pytest tests/test_fuzz.py
 EXAMPLES = int(os.environ.get("SEAPILOT_FUZZ_EXAMPLES", "0")) or None
+# CI replays a fixed set of examples (a red CI blocks everything); local runs explore anew.
+DERANDOMIZE = os.environ.get("CI") == "true"
 
 PACKAGED = tomllib.loads(resources.files("seapilot").joinpath("scenarios", "liu2019.toml")
                          .read_text())
@@ -137,7 +139,8 @@ def check(status, err):
         assert len(lines) == 1 and lines[0].startswith("seapilot: error: "), err
 
 
-@settings(max_examples=EXAMPLES or 120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=EXAMPLES or 120, deadline=None, derandomize=DERANDOMIZE,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(documents(), st.booleans())
 def test_fuzzed_scenario_files(text, figures):
     with tempfile.TemporaryDirectory() as tmp:
@@ -166,7 +169,8 @@ option_values = st.one_of(st.text(max_size=6), st.sampled_from(
     ["0", "-1", "1", "2", "nan", "inf", "-inf", "1e309", "0.5", "", "--", "x", "1.5", "3"]))
 
 
-@settings(max_examples=EXAMPLES or 80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=EXAMPLES or 80, deadline=None, derandomize=DERANDOMIZE,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(st.sampled_from(["reproduce", "run", "report", "scenarios", "sweep", "", "--version"]),
        st.lists(st.tuples(st.sampled_from(["--seeds", "--duration", "--reading", "--out",
                                            "--no-figures", "--no-report", "--frob", "-h"]),
