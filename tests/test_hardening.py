@@ -43,13 +43,13 @@ def test_non_finite_state_is_reported_without_warnings(recwarn):
     assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
 
 
-def test_simulation_error_is_exit_1_one_line_nothing_written(tmp_path, capsys, monkeypatch):
+def test_simulation_error_is_exit_2_one_line_nothing_written(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(runner, "simulate_batch",
                         functools.partial(engine.simulate_batch, max_yaw_rate_rad_s=1e-4))
     path = tmp_path / "s.toml"
     path.write_text(scenario_to_toml(SCENARIO))
     out = tmp_path / "out"
-    assert main(["run", str(path), "--out", str(out)]) == 1
+    assert main(["run", str(path), "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("seapilot: error: simulation ran away at t = ")
     assert not out.exists() and not list(tmp_path.glob(".*"))

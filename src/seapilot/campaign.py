@@ -206,15 +206,16 @@ def _combo_scenario(scenario: Scenario, names, combo) -> tuple[str, Scenario]:
 
 
 def run_chunk(chunk: Chunk) -> np.ndarray:
-    """Simulate a chunk: metrics of shape ``(n_combos, n_seeds, n_metrics)``.
+    """Simulate a chunk: metrics of shape ``(n_combos, n_seeds, len(METRICS))``.
 
-    This is what a Dask worker runs; it depends only on the chunk.
+    This is what a Dask worker runs; it depends only on the chunk.  The plant rows of
+    :data:`METRICS` (roll, speed loss) are NaN on the 1-DOF plant.
 
     Examples
     --------
     >>> sw = sweep_from_text('[sweep]\\nbase = "liu2019"\\nduration_s = 5\\n[axes]\\nseeds = 2\\n')
     >>> run_chunk(sw.chunks()[0]).shape
-    (3, 2, 6)
+    (3, 2, 8)
     """
     from . import fastengine
     from .seeding import generator

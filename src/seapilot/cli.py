@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from . import __version__
-from .errors import ConfigError, SeapilotError, one_line
+from .errors import ConfigError, SeapilotError, SimulationError, one_line
 
 EXIT_USAGE = 2
 
@@ -179,6 +179,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return handler(args)
     except ConfigError as exc:
         print(f"seapilot: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except SimulationError as exc:
+        # The engine is deterministic: a run that diverges or runs away does so because
+        # the scenario drives the model outside the region where it means anything.
+        print(f"seapilot: error: {one_line(str(exc))}", file=sys.stderr)
         return EXIT_USAGE
     except SeapilotError as exc:
         print(f"seapilot: error: {one_line(str(exc))}", file=sys.stderr)

@@ -233,28 +233,28 @@ class ParticularsConfig:
     beam_m: float = field(default=_NV.beam_m, metadata=_opt("Beam, m", gt=0.1, le=100.0))
     draft_m: float = field(default=_NV.draft_m, metadata=_opt("Draft, m", gt=0.05, le=40.0))
     displacement_m3: float = field(default=_NV.displacement_m3, metadata=_opt(
-        "Displaced volume, m^3", gt=0.0))
+        "Displaced volume, m^3", ge=0.1, le=1e6))
     rho_kg_m3: float = field(default=_NV.rho_kg_m3, metadata=_opt("Water density, kg/m^3",
                                                                  ge=990.0, le=1050.0))
     izz_kg_m2: float = field(default=_NV.izz_kg_m2, metadata=_opt(
-        "Rigid-body yaw inertia, kg m^2", gt=0.0))
+        "Rigid-body yaw inertia, kg m^2", ge=1e3, le=1e13))
     xg_m: float = field(default=_NV.xg_m, metadata=_opt(
         "Longitudinal centre of gravity, m (positive forward of the origin)", ge=-100.0,
         le=100.0))
     n_rdot_kg_m2: float = field(default=_NV.n_rdot_kg_m2, metadata=_opt(
-        "Added yaw inertia N_rdot, kg m^2 (<= 0)", le=0.0))
+        "Added yaw inertia N_rdot, kg m^2 (<= 0)", ge=-1e13, le=0.0))
     n_ur_kg_m2_s: float = field(default=_NV.n_ur_kg_m2_s, metadata=_opt(
-        "Linear yaw damping N_|U|r, kg m^2/s (< 0)", lt=0.0))
+        "Linear yaw damping N_|U|r, kg m^2/s (< 0)", ge=-1e12, lt=0.0))
     n_rr_kg_m2: float = field(default=_NV.n_rr_kg_m2, metadata=_opt(
-        "Quadratic yaw damping N_r|r|, kg m^2 (<= 0)", le=0.0))
+        "Quadratic yaw damping N_r|r|, kg m^2 (<= 0)", ge=-1e14, le=0.0))
     rudder_lever_m: float = field(default=_NV.rudder_lever_m, metadata=_opt(
-        "Centre of gravity to rudder stock, m", gt=0.0))
+        "Centre of gravity to rudder stock, m", ge=0.1, le=300.0))
     rudder_area_m2: float = field(default=_NV.rudder_area_m2, metadata=_opt(
-        "Area of one rudder, m^2", gt=0.0))
+        "Area of one rudder, m^2", ge=0.01, le=500.0))
     rudder_count: int = field(default=_NV.rudder_count, metadata=_opt("Number of rudders",
                                                                       ge=1, le=8))
     lift_slope_per_deg: float = field(default=_NV.lift_slope_per_deg, metadata=_opt(
-        "Rudder lift slope dC_L/d delta, per degree", gt=0.0, le=0.2))
+        "Rudder lift slope dC_L/d delta, per degree", ge=0.001, le=0.2))
 
     HULL = ("lpp_m", "beam_m", "draft_m", "displacement_m3")
 
