@@ -33,6 +33,7 @@ from .errors import ConfigError
 from .fourdof import FourDofModel
 from .outputs import staged_output
 from .steering import SteeringMachine, rudder_rate, rudder_stop
+from .vessel import KNOT_M_S
 
 
 @dataclass(frozen=True)
@@ -377,7 +378,7 @@ def manoeuvre_table(circle: TurningCircle, zz: Zigzag) -> list[tuple[str, float,
         (f"turning circle {rudder}: tactical diameter", circle.tactical_diameter_m, "m"),
         (f"turning circle {rudder}: tactical diameter", circle.tactical_diameter_m / lpp, "Lpp"),
         (f"turning circle {rudder}: steady diameter", circle.steady_diameter_m, "m"),
-        (f"turning circle {rudder}: steady speed", circle.steady_speed_m_s / 0.514444, "kn"),
+        (f"turning circle {rudder}: steady speed", circle.steady_speed_m_s / KNOT_M_S, "kn"),
         (f"turning circle {rudder}: steady speed loss", 100.0 * circle.speed_loss, "%"),
         (f"turning circle {rudder}: steady yaw rate",
          math.degrees(circle.steady_yaw_rate_rad_s), "deg/s"),

@@ -26,9 +26,9 @@ import numpy as np
 from scipy.interpolate import RegularGridInterpolator
 
 from .errors import ConfigError
+from .vessel import KNOT_M_S
 
 GRAVITY_M_S2 = 9.81
-KNOT = 1852.0 / 3600.0  # m/s; the edge unit of speeds in messages
 
 
 # ---------------------------------------------------------------------------------------
@@ -227,8 +227,9 @@ class RaoTable:
         if speed_m_s < self.speeds_m_s[0] - 1e-9 or speed_m_s > top + 1e-6:
             raise ConfigError(
                 "vessel.speed_kn",
-                f"the RAO table covers {self.speeds_m_s[0] / KNOT:.1f}-{top / KNOT:.1f} kn, "
-                f"got {speed_m_s / KNOT:.2f} kn",
+                f"the RAO table covers {self.speeds_m_s[0] / KNOT_M_S:.1f}-"
+                f"{top / KNOT_M_S:.1f} kn, "
+                f"got {speed_m_s / KNOT_M_S:.2f} kn",
             )
         w = np.asarray(omega, dtype=float)
         w_tab = np.clip(w, self.omegas_rad_s[0], self.omegas_rad_s[-1])
