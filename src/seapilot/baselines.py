@@ -31,13 +31,19 @@ Units are SI and radians; gains act on radians (``kp`` rad/rad, ``kd`` s, ``ki``
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
+from numba.extending import register_jitable
 from scipy.linalg import solve_continuous_are
 
+from .angles import heading_error
 from .errors import ConfigError
+from .protocols import Signal
 from .vessel import YawCoefficients
+
+__all__ = ["nomoto_from_coefficients", "nomoto_step_fit", "nomoto_feedforward",
+           "integral_autopilot_command", "integral_state_rate", "PID", "LQR"]
 
 
 def nomoto_from_coefficients(design: YawCoefficients) -> tuple[float, float]:
@@ -94,9 +100,27 @@ def nomoto_step_fit(plant, rudder_rad: float, duration_s: float = 60.0,
     return float(k), float(t_s)
 
 
+@register_jitable
 def nomoto_feedforward(r_d, a_d, gain_k: float, time_constant_s: float):
     """Rudder that makes the Nomoto model follow ``r_d, a_d``: ``(T a_d + r_d) / K``."""
     return (time_constant_s * a_d + r_d) / gain_k
+
+
+def integral_autopilot_command(e, r, r_d, a_d, z, kp, kd, ki, gain_k, time_constant_s):
+    """``delta_c = delta_ff - kp e - kd (r - r_d) - ki z`` (floats or arrays; compiles)."""
+    return (nomoto_feedforward(r_d, a_d, gain_k, time_constant_s) - kp * e - kd * (r - r_d)
+            - ki * z)
+
+
+def integral_state_rate(e, delta, ki, rudder_limit_rad):
+    """``z' = e``, frozen while the rudder is on its stop and ``e`` pushes it further.
+
+    The integrator's push on the rudder is ``-ki e``; integration stops when that push
+    drives the rudder into the stop (conditional integration).
+    """
+    at_stop = np.abs(delta) >= rudder_limit_rad * (1.0 - 1e-9)
+    winding = at_stop & (np.sign(-ki * e) == np.sign(delta))
+    return e * (1.0 - winding)
 
 
 @dataclass(frozen=True)
@@ -110,6 +134,7 @@ class _IntegralAutopilot:
     label = "base"
     state_names: tuple[str, ...] = field(default=("heading_integral_rad_s",), init=False,
                                          repr=False)
+    signals: tuple[Signal, ...] = field(default=(), init=False, repr=False)
 
     def __post_init__(self) -> None:
         gain_k, t_s = nomoto_from_coefficients(self.design)
@@ -136,30 +161,33 @@ class _IntegralAutopilot:
         kp, kd, ki = self._gains
         return np.roots([t_s, 1.0 + gain_k * kd, gain_k * kp, gain_k * ki])
 
+    def parameters(self) -> dict[str, float]:
+        """Design parameters, the resulting gains and the Nomoto design model."""
+        out = {f.name: getattr(self, f.name) for f in fields(self)
+               if f.init and f.name != "design"}
+        kp, kd, ki = self._gains
+        gain_k, t_s = self._nomoto
+        return {**out, "kp": kp, "kd": kd, "ki": ki, "nomoto_gain_1_s": gain_k,
+                "nomoto_time_constant_s": t_s}
+
+    def check_step(self, dt_s: float) -> None:
+        """Nothing to check: the integrator is slow at any sensible step."""
+
     def initial_state(self, n_runs: int) -> np.ndarray:
         """Integral of the heading error at ``t = 0`` (zero), shape ``(1, n_runs)``."""
         return np.zeros((1, n_runs))
 
     def command(self, r, psi, delta, state, psi_d, r_d, a_d):
-        """Rudder command and internals at the start of a step."""
-        from .controllers import heading_error  # controllers registers this module
-
+        """Rudder command at the start of a step (no internal signal to record)."""
         kp, kd, ki = self._gains
-        e = heading_error(psi, psi_d)
-        dc = (nomoto_feedforward(r_d, a_d, *self._nomoto) - kp * e - kd * (r - r_d)
-              - ki * state[0])
-        return dc, {"s": np.full_like(np.asarray(r, dtype=float), np.nan)}
+        dc = integral_autopilot_command(heading_error(psi, psi_d), r, r_d, a_d, state[0], kp, kd, ki,
+                                        *self._nomoto)
+        return dc, {}
 
     def state_derivative(self, r, psi, delta, state, psi_d, r_d):
-        """``z' = e``, frozen while the rudder is on its stop and ``e`` pushes it further."""
-        from .controllers import heading_error
-
-        ki = self._gains[2]
+        """``z' = e`` with conditional integration (:func:`integral_state_rate`)."""
         e = heading_error(psi, psi_d)
-        # The integrator's push on the rudder is -ki e; stop it when that drives into the stop.
-        at_stop = np.abs(delta) >= self.rudder_limit_rad * (1.0 - 1e-9)
-        winding = at_stop & (np.sign(-ki * e) == np.sign(delta))
-        return np.where(winding, 0.0, e)[None, :]
+        return integral_state_rate(e, delta, self._gains[2], self.rudder_limit_rad)[None, :]
 
     def project(self, state):
         """Keep ``|ki z|`` within the rudder limit."""

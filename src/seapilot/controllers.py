@@ -34,8 +34,22 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from .angles import heading_error
+from .baselines import LQR, PID
 from .errors import ConfigError
+from .protocols import Signal
 from .vessel import YawCoefficients
+
+__all__ = [
+    "heading_error", "sliding_variable", "sliding_mode_command", "adaptive_gain_rate",
+    "ndo_state_rate", "ndo_estimate", "schedule_index", "SMC", "ASMC", "SMCNDO", "OpenLoop",
+    "CONTROLLERS", "PAPER_CONTROLLERS", "GAIN_LIMIT", "SMALLEST_SCALE", "RK4_REAL_STABILITY",
+    "SLIDING_VARIABLE", "ADAPTIVE_GAIN", "DISTURBANCE_ESTIMATE",
+]
+
+SLIDING_VARIABLE = Signal("sliding_variable", "rad/s", "sliding variable s, eq. (10)")
+ADAPTIVE_GAIN = Signal("adaptive_gain", "rad/s^2", "ASMC switching gain eta_hat, eq. (20)")
+DISTURBANCE_ESTIMATE = Signal("disturbance_estimate_Nm", "N m", "NDO estimate d_hat, eq. (29)")
 
 GAIN_LIMIT = 1e6
 """Largest magnitude accepted for any controller parameter."""
@@ -50,11 +64,6 @@ RK4_REAL_STABILITY = 2.785293563405282
 # ---------------------------------------------------------------------------------------
 # The equations (floats or arrays; numba-compatible)
 # ---------------------------------------------------------------------------------------
-
-def heading_error(psi, psi_d):
-    """Heading error ``psi - psi_d`` wrapped to (-pi, pi]."""
-    return math.pi - np.mod(math.pi - (psi - psi_d), 2.0 * math.pi)
-
 
 def sliding_variable(r_error, psi_error, h1, h2):
     """Sliding variable ``s = h1 (r - r_d) + h2 (psi - psi_d)``, eq. (10)."""
@@ -87,6 +96,15 @@ def ndo_estimate(z, r, a, a4):
     return z + a / a4 * r
 
 
+def schedule_index(clock_s, times_s):
+    """Index of the entry of a schedule in force at ``clock_s`` (-1 before the first).
+
+    Half a microsecond of slack, so that a switch at ``t = k dt`` acts at step ``k``
+    although the clock is a sum of steps.
+    """
+    return np.searchsorted(times_s, clock_s + 5e-7, "right") - 1
+
+
 # ---------------------------------------------------------------------------------------
 # Components
 # ---------------------------------------------------------------------------------------
@@ -101,6 +119,7 @@ class _SlidingModeBase:
     name = "base"
     label = "base"
     state_names: tuple[str, ...] = field(default=(), init=False, repr=False)
+    signals: tuple[Signal, ...] = field(default=(SLIDING_VARIABLE,), init=False, repr=False)
 
     def __post_init__(self) -> None:
         # Gains far outside these bounds overflow double precision inside the control law
@@ -128,6 +147,16 @@ class _SlidingModeBase:
     def h2(self) -> float:
         """``h2 = (k - a1) h1`` from ``A_c^T h = 0``."""
         return (self.k - self.design.a1) * self.h1
+
+    def parameters(self) -> dict[str, float]:
+        """Gains by name (SI units and radians), ``h2`` and the design coefficients."""
+        out = {f.name: getattr(self, f.name) for f in fields(self)
+               if f.init and f.name != "design"}
+        d = self.design
+        return {**out, "h2": self.h2, "a1": d.a1, "a2": d.a2, "a3": d.a3, "a4": d.a4}
+
+    def check_step(self, dt_s: float) -> None:
+        """Nothing to check: the law is algebraic or slowly adaptive."""
 
     def initial_state(self, n_runs: int) -> np.ndarray:
         """Controller state at ``t = 0``, shape ``(n_states, n_runs)``."""
@@ -172,7 +201,7 @@ class SMC(_SlidingModeBase):
         s = self._s(r, psi, psi_d, r_d)
         dc = sliding_mode_command(r, r_d, a_d, s, 0.0, self.eta, self.k, self.phi, self.h1,
                                   self.h2, self.design.a2, self.design.a3)
-        return dc, {"s": s}
+        return dc, {"sliding_variable": s}
 
 
 @dataclass(frozen=True)
@@ -202,6 +231,8 @@ class ASMC(_SlidingModeBase):
     name = "asmc"
     label = "ASMC"
     state_names: tuple[str, ...] = field(default=("eta_hat",), init=False, repr=False)
+    signals: tuple[Signal, ...] = field(default=(SLIDING_VARIABLE, ADAPTIVE_GAIN), init=False,
+                                        repr=False)
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -226,7 +257,7 @@ class ASMC(_SlidingModeBase):
         eta_hat = state[0]
         dc = sliding_mode_command(r, r_d, a_d, s, 0.0, eta_hat, self.k, self.phi, self.h1,
                                   self.h2, self.design.a2, self.design.a3)
-        return dc, {"s": s, "eta_hat": eta_hat}
+        return dc, {"sliding_variable": s, "adaptive_gain": eta_hat}
 
     def state_derivative(self, r, psi, delta, state, psi_d, r_d):
         s = self._s(r, psi, psi_d, r_d)
@@ -257,6 +288,8 @@ class SMCNDO(_SlidingModeBase):
     name = "smc_ndo"
     label = "SMCNDO"
     state_names: tuple[str, ...] = field(default=("z",), init=False, repr=False)
+    signals: tuple[Signal, ...] = field(default=(SLIDING_VARIABLE, DISTURBANCE_ESTIMATE),
+                                        init=False, repr=False)
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -281,14 +314,15 @@ class SMCNDO(_SlidingModeBase):
         d_hat = self.estimate(r, state)
         dc = sliding_mode_command(r, r_d, a_d, s, self.design.a4 * d_hat, self.eta0, self.k,
                                   self.phi, self.h1, self.h2, self.design.a2, self.design.a3)
-        return dc, {"s": s, "d_hat": d_hat}
+        return dc, {"sliding_variable": s, "disturbance_estimate_Nm": d_hat}
 
     def state_derivative(self, r, psi, delta, state, psi_d, r_d):
         c = self.design
         return ndo_state_rate(state[0], r, delta, self.ndo_gain, c.a1, c.a2, c.a3, c.a4)[None, :]
 
 
-CONTROLLERS: dict[str, type] = {"smc_ndo": SMCNDO, "asmc": ASMC, "smc": SMC}
+CONTROLLERS: dict[str, type] = {"smc_ndo": SMCNDO, "asmc": ASMC, "smc": SMC, "pid": PID,
+                                "lqr": LQR}
 """Controller classes by scenario name: the paper's three in its table order, then the
 classical baselines of :mod:`seapilot.baselines` (``pid``, ``lqr``)."""
 
@@ -317,6 +351,7 @@ class OpenLoop:
     name = "open_loop"
     label = "open loop"
     state_names: tuple[str, ...] = field(default=("clock_s",), init=False, repr=False)
+    signals: tuple[Signal, ...] = field(default=(), init=False, repr=False)
 
     def __post_init__(self) -> None:
         if len(self.times_s) != len(self.commands_rad) or not self.times_s:
@@ -325,14 +360,20 @@ class OpenLoop:
         if np.any(np.diff(self.times_s) <= 0):
             raise ConfigError("controllers.open_loop.times_s", "must be increasing")
 
+    def parameters(self) -> dict[str, tuple[float, ...]]:
+        """The schedule."""
+        return {"times_s": tuple(self.times_s), "commands_rad": tuple(self.commands_rad)}
+
+    def check_step(self, dt_s: float) -> None:
+        """Any step works: the schedule is sampled at the step times."""
+
     def initial_state(self, n_runs: int) -> np.ndarray:
         return np.zeros((1, n_runs))
 
     def command(self, r, psi, delta, state, psi_d, r_d, a_d):
-        # Half a microsecond of slack so that a switch at t = k dt acts at step k.
-        i = np.searchsorted(np.asarray(self.times_s), state[0] + 5e-7, side="right") - 1
-        dc = np.asarray(self.commands_rad)[np.maximum(i, 0)]
-        return dc, {"s": np.full_like(r, np.nan)}
+        i = schedule_index(state[0], np.asarray(self.times_s, dtype=float))
+        dc = np.asarray(self.commands_rad, dtype=float)[np.maximum(i, 0)]
+        return dc, {}
 
     def state_derivative(self, r, psi, delta, state, psi_d, r_d):
         return np.ones_like(state)
@@ -340,8 +381,3 @@ class OpenLoop:
     def project(self, state):
         return state
 
-
-# The baselines build on heading_error above; importing them last avoids an import cycle.
-from .baselines import LQR, PID  # noqa: E402
-
-CONTROLLERS.update(pid=PID, lqr=LQR)

@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from .controllers import heading_error
+from .angles import heading_error
 
 CHANGE_METRICS = (
     ("overshoot_deg", "overshoot beyond the ordered heading, deg"),

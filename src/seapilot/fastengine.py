@@ -1,82 +1,130 @@
-"""Compiled batch engine for campaigns: thousands of runs, metrics without time series.
+"""The compiled path of the engine: every built-in component, metrics inside the loop.
 
-The same closed loop as :func:`seapilot.engine.simulate_batch` (zero-order-hold command at
-the start of each step, classical RK4 over plant, rudder and controller state with the
-wave moment at ``t``, ``t + dt/2``, ``t + dt``, then the rudder stop and the controller's
-projection), compiled with numba for the 1-DOF yaw plant and the sliding-mode family
-(SMC, ASMC, SMC+NDO).  The equations are not rewritten: the kernels of
-:mod:`seapilot.vessel`, :mod:`seapilot.steering` and :mod:`seapilot.controllers` are
+The same closed loop as the numpy path of :mod:`seapilot.engine` (zero-order-hold command
+at the start of each step, classical RK4 over plant, rudder, controller state and track
+with the wave excitation at ``t``, ``t + dt/2``, ``t + dt``, then the rudder stop and the
+controller's projection), compiled with numba.  The equations are not rewritten: the
+kernels of :mod:`seapilot.vessel`, :mod:`seapilot.fourdof`, :mod:`seapilot.steering`,
+:mod:`seapilot.controllers`, :mod:`seapilot.baselines` and :mod:`seapilot.sensors` are
 compiled as they are and called here.
 
-Every run has its own parameters (plant coefficients, gains, steering machine) and its own
-row of the wave-moment table, so a campaign of different speeds, sea states, controllers
-and gains is one call.  Runs with identical parameters are integrated together in lanes
-of :data:`LANES`: the command (``tanh``, the heading wrap) is evaluated lane by lane once
-per step, then the four RK4 stages run as one loop over the lanes that the compiler
-vectorises (SMC, SMC+NDO), with the parameter divisions hoisted out of it.
+Two loops share those kernels:
 
-The Table 2 metrics are accumulated inside the loop (sums of squares), so memory stays
-at the wave table however many runs there are; the recorded signals are optional.
-Anything the compiled kernel does not cover (another plant or controller) goes through
-:func:`seapilot.engine.simulate_batch` unchanged.
+* the *lane* loop, for the paper's case (1-DOF plant, SMC/ASMC/SMC+NDO, perfect sensors):
+  runs with identical parameters are integrated together in lanes of :data:`LANES`, the
+  four RK4 stages as one loop over the lanes that the compiler vectorises;
+* the *general* loop, for everything else (the 4-DOF plant, PID, LQR, open loop, sensors,
+  the wave filter, the track), one run at a time.
+
+Every run has its own parameters (plant, gains, steering machine) and its own row of the
+excitation table.  The Table 2 metrics (and roll and speed loss) are accumulated inside the
+loop, so memory stays at the excitation table however many runs there are; time series
+are written only for the runs asked for.  :func:`integrate` is called by
+:func:`seapilot.engine.simulate_batch` alone, which decides when it applies.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 
 import numba
 import numpy as np
 
+from . import angles as an
+from . import baselines as bl
 from . import controllers as ctl
-from . import engine
+from . import fourdof as fd
+from . import sensors as se
 from . import steering as st
 from . import vessel as ve
-from .errors import SimulationError
-from .metrics import TABLE2_ROWS, table2_metrics
+from .metrics import TABLE2_ROWS
+from .results import SENSING_SIGNALS, SIGNALS, TRACK_SIGNALS
+
+__all__ = ["LANES", "CATALOGUE", "is_compiled", "integrate"]
 
 # One implementation of each equation: the library's own kernels, compiled.
 _jit = numba.njit(cache=True, error_model="numpy")
 # Inlined into the loop at numba-IR level: a call per stage would cost more than its body.
 _inline = numba.njit(cache=True, inline="always", error_model="numpy")
 yaw_acceleration = _inline(ve.yaw_acceleration)
+fourdof_accelerations = _inline(fd.fourdof_accelerations)
+fd_generalised_forces = _inline(fd.generalised_forces)
+fd_hull_regressors = _inline(fd.hull_regressors)
+fd_rudder_lift_drag = _inline(fd.rudder_lift_drag)
 rudder_rate = _inline(st.rudder_rate)
 rudder_stop = _inline(st.rudder_stop)
-heading_error = _inline(ctl.heading_error)
+heading_error = _inline(an.heading_error)
 sliding_variable = _inline(ctl.sliding_variable)
 sliding_mode_command = _inline(ctl.sliding_mode_command)
 adaptive_gain_rate = _inline(ctl.adaptive_gain_rate)
 ndo_state_rate = _inline(ctl.ndo_state_rate)
 ndo_estimate = _inline(ctl.ndo_estimate)
+schedule_index = _inline(ctl.schedule_index)
+nomoto_feedforward = _inline(bl.nomoto_feedforward)
+integral_autopilot_command = _inline(bl.integral_autopilot_command)
+integral_state_rate = _inline(bl.integral_state_rate)
+wave_filter_correct = _inline(se.wave_filter_correct)
+wave_filter_predict = _inline(se.wave_filter_predict)
 
-KINDS = {ctl.SMC: 0, ctl.ASMC: 1, ctl.SMCNDO: 2}
-"""Controller classes the kernel integrates, and their codes."""
+# Plant kinds and controller kinds of the parameter tables.
+YAW1DOF, FOURDOF = 0, 1
+SMC, ASMC, SMCNDO, INTEGRAL, OPEN_LOOP = 0, 1, 2, 3, 4
+_PLANTS = {ve.YawModel: YAW1DOF, fd.FourDofModel: FOURDOF}
+_CONTROLLERS = {ctl.SMC: SMC, ctl.ASMC: ASMC, ctl.SMCNDO: SMCNDO, bl.PID: INTEGRAL,
+                bl.LQR: INTEGRAL, ctl.OpenLoop: OPEN_LOOP}
+_OTHERS = (st.SteeringMachine, se.WaveFilter)
 
-# Columns of the per-run parameter table.
-(PA1, PA2, PA3, PA4, DA1, DA2, DA3, DA4, K, PHI, H1, H2, GAIN, ALPHA, ETA_MIN, ETA_MAX,
- NDO_GAIN, C0, MAX_ANGLE, MAX_RATE, DEAD_BAND, T_C, HOLD_RATE, MAX_R) = range(24)
-N_PARAMS = 24
+# Columns of a sliding-mode controller row (the lane loop's parameter tuple appends the
+# plant and the steering machine: PA1..MAX_R).
+(K, PHI, H1, H2, GAIN, ALPHA, ETA_MIN, ETA_MAX, NDO_GAIN, DA1, DA2, DA3, DA4, C0) = range(14)
+(PA1, PA2, PA3, PA4, MAX_ANGLE, MAX_RATE, DEAD_BAND, T_C, HOLD_RATE, MAX_R) = range(14, 24)
+N_LANE_PARAMS = 24
+# Columns of an integral-autopilot row.
+KP, KD, KI, NOMOTO_K, NOMOTO_T, LIMIT = range(6)
 
-RECORDED = ("yaw_rad", "yaw_rate_rad_s", "rudder_rad", "rudder_command_rad", "wave_moment_Nm",
-            "sliding_variable", "adaptive_gain", "disturbance_estimate_Nm")
-"""Signals the kernel can record, in the order of its recording array."""
+CATALOGUE = ("yaw_rad", "yaw_rate_rad_s", "rudder_rad", "rudder_command_rad", "wave_moment_Nm",
+             "heading_reference_rad", "sliding_variable", "adaptive_gain",
+             "disturbance_estimate_Nm", "surge_speed_m_s", "sway_speed_m_s", "roll_rate_rad_s",
+             "roll_rad", "measured_yaw_rad", "measured_yaw_rate_rad_s", "controller_yaw_rad",
+             "controller_yaw_rate_rad_s", "wave_heading_estimate_rad", "north_m", "east_m")
+"""Signals the compiled loops can record, in the order of their recording array."""
 
-METRIC_KEYS = tuple(key for key, _, _ in TABLE2_ROWS)
+N_SUMS = 8
+"""Accumulated per run: e^2, r^2, delta^2, rate^2, d^2, d_hat^2, phi^2, u0 - u."""
+
 LANES = 16
 """Runs integrated together, stage by stage (their arithmetic overlaps in the processor)."""
 
 
+def is_compiled(component) -> bool:
+    """True if the engine runs this component compiled (its type is a built-in).
+
+    Exact types only: a subclass may change the equations, so it runs on the numpy path.
+
+    Examples
+    --------
+    >>> from seapilot.steering import SteeringMachine
+    >>> is_compiled(SteeringMachine()), is_compiled(object())
+    (True, False)
+    """
+    kind = type(component)
+    return kind in _PLANTS or kind in _CONTROLLERS or kind in _OTHERS
+
+
+# ---------------------------------------------------------------------------------------
+# The lane loop: 1-DOF plant, sliding-mode family, perfect sensors
+# ---------------------------------------------------------------------------------------
+
 @_inline
-def _command(kind, r, e, c, r_d, a_d, q):
-    """Rudder command, sliding variable and NDO estimate for heading error ``e``."""
+def _sm_command(kind, r, e, c, r_d, a_d, q):
+    """Sliding-mode command, sliding variable and NDO estimate for heading error ``e``."""
     s = sliding_variable(r - r_d, e, q[H1], q[H2])
     d_hat = math.nan
     d_bar = 0.0
     gain = q[GAIN]
-    if kind == 1:
+    if kind == ASMC:
         gain = c
-    elif kind == 2:
+    elif kind == SMCNDO:
         d_hat = ndo_estimate(c, r, q[NDO_GAIN], q[DA4])
         d_bar = q[DA4] * d_hat
     dc = sliding_mode_command(r, r_d, a_d, s, d_bar, gain, q[K], q[PHI], q[H1], q[H2],
@@ -85,20 +133,20 @@ def _command(kind, r, e, c, r_d, a_d, q):
 
 
 @_inline
-def _rhs(kind, per_stage, r, psi, delta, c, d, delta_c, rate, psi_d, r_d, a_d, q):
+def _lane_rhs(kind, per_stage, r, psi, delta, c, d, delta_c, rate, psi_d, r_d, a_d, q):
     """Derivatives of ``(r, psi, delta, controller state)`` of one run."""
     if per_stage:
-        delta_c = _command(kind, r, heading_error(psi, psi_d), c, r_d, a_d, q)[0]
+        delta_c = _sm_command(kind, r, heading_error(psi, psi_d), c, r_d, a_d, q)[0]
     if q[HOLD_RATE] > 0.0:
         ddelta = rate
     else:
         ddelta = rudder_rate(delta, delta_c, q[MAX_ANGLE], q[MAX_RATE], q[DEAD_BAND], q[T_C])
     dr = yaw_acceleration(r, delta, d, q[PA1], q[PA2], q[PA3], q[PA4])
     dc = 0.0
-    if kind == 1:
+    if kind == ASMC:
         s = sliding_variable(r - r_d, heading_error(psi, psi_d), q[H1], q[H2])
         dc = adaptive_gain_rate(s, c, q[ALPHA], q[ETA_MAX])
-    elif kind == 2:
+    elif kind == SMCNDO:
         dc = ndo_state_rate(c, r, delta, q[NDO_GAIN], q[DA1], q[DA2], q[DA3], q[DA4])
     return dr, r, ddelta, dc
 
@@ -117,28 +165,28 @@ def _rk4_lanes(kind, per_stage, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_,
     for j in range(n):
         r, psi, delta, c = r_[j], psi_[j], delta_[j], c_[j]
         d0, dm, d1, dcj, rate = d0_[j], dm_[j], d1_[j], dc_[j], rate_[j]
-        a_r, a_p, a_d_, a_c = _rhs(kind, per_stage, r, psi, delta, c, d0, dcj, rate, psi_d,
-                                   r_d, a_d, q)
-        b_r, b_p, b_d, b_c = _rhs(kind, per_stage, r + half * a_r, psi + half * a_p,
-                                  delta + half * a_d_, c + half * a_c, dm, dcj, rate, psi_d,
-                                  r_d, a_d, q)
-        c_r, c_p, c_d, c_c = _rhs(kind, per_stage, r + half * b_r, psi + half * b_p,
-                                  delta + half * b_d, c + half * b_c, dm, dcj, rate, psi_d,
-                                  r_d, a_d, q)
-        e_r, e_p, e_d, e_c = _rhs(kind, per_stage, r + dt * c_r, psi + dt * c_p,
-                                  delta + dt * c_d, c + dt * c_c, d1, dcj, rate, psi_d, r_d,
-                                  a_d, q)
-        # k1 + 2 k2 + 2 k3 + k4, summed in that order as the reference engine does.
+        a_r, a_p, a_d_, a_c = _lane_rhs(kind, per_stage, r, psi, delta, c, d0, dcj, rate,
+                                        psi_d, r_d, a_d, q)
+        b_r, b_p, b_d, b_c = _lane_rhs(kind, per_stage, r + half * a_r, psi + half * a_p,
+                                       delta + half * a_d_, c + half * a_c, dm, dcj, rate,
+                                       psi_d, r_d, a_d, q)
+        c_r, c_p, c_d, c_c = _lane_rhs(kind, per_stage, r + half * b_r, psi + half * b_p,
+                                       delta + half * b_d, c + half * b_c, dm, dcj, rate,
+                                       psi_d, r_d, a_d, q)
+        e_r, e_p, e_d, e_c = _lane_rhs(kind, per_stage, r + dt * c_r, psi + dt * c_p,
+                                       delta + dt * c_d, c + dt * c_c, d1, dcj, rate, psi_d,
+                                       r_d, a_d, q)
+        # k1 + 2 k2 + 2 k3 + k4, summed in that order as the numpy path does.
         rn = r + sixth * (a_r + 2.0 * b_r + 2.0 * c_r + e_r)
         pn = psi + sixth * (a_p + 2.0 * b_p + 2.0 * c_p + e_p)
         dn = rudder_stop(delta + sixth * (a_d_ + 2.0 * b_d + 2.0 * c_d + e_d), q[MAX_ANGLE])
         cn = c + sixth * (a_c + 2.0 * b_c + 2.0 * c_c + e_c)
-        if kind == 1:
+        if kind == ASMC:
             cn = min(max(cn, q[ETA_MIN]), q[ETA_MAX])
         rate_real = (dn - delta) / dt
         rates_[j] += rate_real * rate_real
-        # NaN or inf anywhere makes this sum non-finite; so does a runaway yaw rate (the
-        # reference engine's bound).  The first such step is kept.
+        # NaN or inf anywhere makes this sum non-finite; so does a runaway yaw rate.  The
+        # first such step is kept (the general loop names the state when it matters).
         probe = rn + pn + dn + cn
         failed = (probe - probe != 0.0) | (abs(rn) > q[MAX_R])
         bad_[j] += (bad_[j] == 0.0) * failed * (k + 1.0)
@@ -146,14 +194,15 @@ def _rk4_lanes(kind, per_stage, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_,
 
 
 @_jit
-def _run_block(kind, q, runs, rows, moments, psi_ref, r_ref, a_ref, dt, n_steps,
-               per_stage, record, rec, acc, status):
+def _lane_block(kind, q, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, per_stage,
+                slots, rec, acc, status):
     """Integrate the runs ``runs`` (same parameters ``q``, controller ``kind``) together.
 
     ``q`` comes in as an argument, a tuple of scalars, so that the compiler knows it
     invariant and hoists the kernels' divisions by parameters out of the loops.
     """
     n = runs.shape[0]
+    yaw = exc.shape[1] - 1
     r_ = np.zeros(n)
     psi_ = np.zeros(n)
     delta_ = np.zeros(n)
@@ -173,30 +222,31 @@ def _run_block(kind, q, runs, rows, moments, psi_ref, r_ref, a_ref, dt, n_steps,
         for j in range(n):
             r, psi, delta, c = r_[j], psi_[j], delta_[j], c_[j]
             e = heading_error(psi, psi_d)
-            dcj, s, d_hat = _command(kind, r, e, c, r_d, a_d, q)
-            d0 = moments[rows[j], 2 * k]
+            dcj, s, d_hat = _sm_command(kind, r, e, c, r_d, a_d, q)
+            d0 = exc[rows[j], yaw, 2 * k]
             sums[0, j] += e * e
             sums[1, j] += r * r
             sums[2, j] += delta * delta
             sums[4, j] += d0 * d0
-            if kind == 2:
+            if kind == SMCNDO:
                 sums[5, j] += d_hat * d_hat
-            if record:
-                i = runs[j]
-                rec[0, i, k] = psi
-                rec[1, i, k] = r
-                rec[2, i, k] = delta
-                rec[3, i, k] = dcj
-                rec[4, i, k] = d0
-                rec[5, i, k] = s
-                if kind == 1:
-                    rec[6, i, k] = c
-                elif kind == 2:
-                    rec[7, i, k] = d_hat
+            slot = slots[runs[j]]
+            if slot >= 0:
+                rec[slot, 0, k] = psi
+                rec[slot, 1, k] = r
+                rec[slot, 2, k] = delta
+                rec[slot, 3, k] = dcj
+                rec[slot, 4, k] = d0
+                rec[slot, 5, k] = psi_d
+                rec[slot, 6, k] = s
+                if kind == ASMC:
+                    rec[slot, 7, k] = c
+                elif kind == SMCNDO:
+                    rec[slot, 8, k] = d_hat
             if k < n_steps:
                 d0_[j] = d0
-                dm_[j] = moments[rows[j], 2 * k + 1]
-                d1_[j] = moments[rows[j], 2 * k + 2]
+                dm_[j] = exc[rows[j], yaw, 2 * k + 1]
+                d1_[j] = exc[rows[j], yaw, 2 * k + 2]
                 dc_[j] = dcj
                 if q[HOLD_RATE] > 0.0:
                     rate_[j] = rudder_rate(delta, dcj, q[MAX_ANGLE], q[MAX_RATE],
@@ -207,11 +257,11 @@ def _run_block(kind, q, runs, rows, moments, psi_ref, r_ref, a_ref, dt, n_steps,
         if per_stage:
             _rk4_lanes(kind, True, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_, dc_,
                        rate_, n, k, psi_d, r_d, a_d, dt)
-        elif kind == 2:
-            _rk4_lanes(2, False, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_, dc_,
-                       rate_, n, k, psi_d, r_d, a_d, dt)
-        elif kind == 0:
-            _rk4_lanes(0, False, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_, dc_,
+        elif kind == SMCNDO:
+            _rk4_lanes(SMCNDO, False, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_,
+                       dc_, rate_, n, k, psi_d, r_d, a_d, dt)
+        elif kind == SMC:
+            _rk4_lanes(SMC, False, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_, dc_,
                        rate_, n, k, psi_d, r_d, a_d, dt)
         else:
             _rk4_lanes(kind, False, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_, dc_,
@@ -225,8 +275,8 @@ def _run_block(kind, q, runs, rows, moments, psi_ref, r_ref, a_ref, dt, n_steps,
 
 
 @_jit
-def _run_all(groups, kinds, params, rows, moments, psi_ref, r_ref, a_ref, dt, n_steps,
-             per_stage, record, rec, acc, status, lanes):
+def _lane_all(groups, kinds, params, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, per_stage,
+              slots, rec, acc, status, lanes):
     """Blocks of up to ``lanes`` runs with identical parameters (``groups``), in turn."""
     order = np.argsort(groups, kind="mergesort")
     n_runs = groups.shape[0]
@@ -239,91 +289,414 @@ def _run_all(groups, kinds, params, rows, moments, psi_ref, r_ref, a_ref, dt, n_
         runs = order[start:stop].copy()
         p = params[runs[0]]
         # A tuple of scalars: loop-invariant, no reference counting in the loops.
-        q = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12], p[13],
-             p[14], p[15], p[16], p[17], p[18], p[19], p[20], p[21], p[22], p[23])
-        _run_block(kinds[runs[0]], q, runs, rows[runs], moments, psi_ref, r_ref, a_ref, dt,
-                   n_steps, per_stage, record, rec, acc, status)
+        q = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12],
+             p[13], p[14], p[15], p[16], p[17], p[18], p[19], p[20], p[21], p[22], p[23])
+        _lane_block(kinds[runs[0]], q, runs, rows[runs], exc, psi_ref, r_ref, a_ref, dt,
+                    n_steps, per_stage, slots, rec, acc, status)
         start = stop
 
 
-def supports(plant, controller) -> bool:
-    """True if the compiled kernel integrates this plant and controller exactly.
+# ---------------------------------------------------------------------------------------
+# The general loop: any built-in plant, controller, sensors, estimator, track
+# ---------------------------------------------------------------------------------------
 
-    Examples
-    --------
-    >>> from seapilot.scenario import load_scenario
-    >>> s = load_scenario("liu2019")
-    >>> supports(s.plant(), s.controller("smc_ndo"))
-    True
-    """
-    return type(plant) is ve.YawModel and type(controller) in KINDS
+@_inline
+def _control(ckind, q, r, psi, delta, c, psi_d, r_d, a_d):
+    """Command, sliding variable, adaptive gain and NDO estimate of any built-in."""
+    e = heading_error(psi, psi_d)
+    if ckind <= SMCNDO:
+        s = sliding_variable(r - r_d, e, q[H1], q[H2])
+        gain = q[GAIN]
+        d_hat = math.nan
+        d_bar = 0.0
+        if ckind == ASMC:
+            gain = c
+        elif ckind == SMCNDO:
+            d_hat = ndo_estimate(c, r, q[NDO_GAIN], q[DA4])
+            d_bar = q[DA4] * d_hat
+        dc = sliding_mode_command(r, r_d, a_d, s, d_bar, gain, q[K], q[PHI], q[H1], q[H2],
+                                  q[DA2], q[DA3])
+        return dc, s, gain, d_hat
+    if ckind == INTEGRAL:
+        dc = integral_autopilot_command(e, r, r_d, a_d, c, q[KP], q[KD], q[KI], q[NOMOTO_K],
+                                        q[NOMOTO_T])
+        return dc, math.nan, math.nan, math.nan
+    n = int(q[0])
+    i = schedule_index(c, q[1:1 + n])
+    return q[1 + n + max(i, 0)], math.nan, math.nan, math.nan
 
 
-def _per_run(value, n_runs: int, name: str) -> list:
-    if isinstance(value, Sequence) and not isinstance(value, str):
-        if len(value) != n_runs:
-            raise ValueError(f"{name}: need one per run ({n_runs}), got {len(value)}")
-        return list(value)
-    return [value] * n_runs
+@_inline
+def _control_rate(ckind, q, r, psi, delta, c, psi_d, r_d):
+    """Derivative of the controller's state."""
+    if ckind == ASMC:
+        s = sliding_variable(r - r_d, heading_error(psi, psi_d), q[H1], q[H2])
+        return adaptive_gain_rate(s, c, q[ALPHA], q[ETA_MAX])
+    if ckind == SMCNDO:
+        return ndo_state_rate(c, r, delta, q[NDO_GAIN], q[DA1], q[DA2], q[DA3], q[DA4])
+    if ckind == INTEGRAL:
+        return integral_state_rate(heading_error(psi, psi_d), delta, q[KI], q[LIMIT])
+    if ckind == OPEN_LOOP:
+        return 1.0
+    return 0.0
 
 
-def _parameter_row(plant, steering: st.SteeringMachine, controller, dt_s: float,
-                   max_yaw_rate_rad_s: float = engine.MAX_YAW_RATE_RAD_S) -> np.ndarray:
-    p = np.zeros(N_PARAMS)
-    a = plant.coefficients
-    d = controller.design
-    p[[PA1, PA2, PA3, PA4]] = a.a1, a.a2, a.a3, a.a4
-    p[[DA1, DA2, DA3, DA4]] = d.a1, d.a2, d.a3, d.a4
-    p[[K, PHI, H1, H2]] = controller.k, controller.phi, controller.h1, controller.h2
-    if isinstance(controller, ctl.SMC):
-        p[GAIN] = controller.eta
-    elif isinstance(controller, ctl.ASMC):
-        p[[ALPHA, ETA_MIN, ETA_MAX]] = controller.alpha, controller.eta_min, controller.eta_max
+@_inline
+def _project(ckind, q, c):
+    """The controller state kept admissible after a step."""
+    if ckind == ASMC:
+        return min(max(c, q[ETA_MIN]), q[ETA_MAX])
+    if ckind == INTEGRAL and q[KI] != 0.0:
+        bound = q[LIMIT] / abs(q[KI])
+        return min(max(c, -bound), bound)
+    return c
+
+
+@_inline
+def _derivative(pkind, p, f, m, ckind, q, s, y, nx, nc, track, d_y, d_k, d_n, dc, rate,
+                sensing, seen_r, seen_psi, psi_d, r_d, a_d, per_stage, out):
+    """Derivative of the whole state ``y`` (plant, rudder, controller, track) into ``out``."""
+    ir = 0 if pkind == YAW1DOF else 3
+    ip = 1 if pkind == YAW1DOF else 5
+    delta = y[nx]
+    c = y[nx + 1] if nc else 0.0
+    if per_stage:
+        dc = _control(ckind, q, y[ir], y[ip], delta, c, psi_d, r_d, a_d)[0]
+    if s[4] > 0.0:
+        out[nx] = rate
     else:
-        p[GAIN], p[NDO_GAIN] = controller.eta0, controller.ndo_gain
-    p[C0] = controller.initial_state(1)[0, 0] if controller.state_names else 0.0
-    p[[MAX_ANGLE, MAX_RATE, DEAD_BAND]] = (steering.max_angle_rad, steering.max_rate_rad_s,
-                                           steering.dead_band_rad)
-    p[T_C] = steering.effective_time_constant(dt_s)
-    p[HOLD_RATE] = 1.0 if steering.holds_rate_over_step else 0.0
-    p[MAX_R] = max_yaw_rate_rad_s
-    return p
+        out[nx] = rudder_rate(delta, dc, s[0], s[1], s[2], s[3])
+    if pkind == YAW1DOF:
+        out[0] = yaw_acceleration(y[0], delta, d_n, p[0], p[1], p[2], p[3])
+        out[1] = y[0]
+    else:
+        a0, a1, a2, a3 = fourdof_accelerations(y[0], y[1], y[2], y[3], y[4], delta, d_y, d_k,
+                                               d_n, f, m, p[0], p[1] > 0.5, p[2], p[3], p[4],
+                                               p[5], p[6], p[7], p[8])
+        out[0], out[1], out[2], out[3] = a0, a1, a2, a3
+        out[4] = y[2]
+        out[5] = y[3]
+    if nc:
+        if sensing:
+            out[nx + 1] = _control_rate(ckind, q, seen_r, seen_psi, delta, c, psi_d, r_d)
+        else:
+            out[nx + 1] = _control_rate(ckind, q, y[ir], y[ip], delta, c, psi_d, r_d)
+    if track:
+        if pkind == YAW1DOF:
+            u = p[4]
+            v = 0.0
+        else:
+            u = y[0]
+            v = y[1]
+        cos = math.cos(y[ip])
+        sin = math.sin(y[ip])
+        out[nx + 1 + nc] = u * cos - v * sin
+        out[nx + 2 + nc] = u * sin + v * cos
 
 
-def _integrate(plants, steerings, controllers, moments, rows, dt_s, n_steps, reference,
-               controller_sampling, record, lanes, max_yaw_rate_rad_s):
-    n_runs = len(rows)
-    if reference is None:
-        reference = engine.Reference.constant(0.0, n_steps)
-    if controller_sampling not in ("step", "stage"):
-        raise ValueError("controller_sampling must be 'step' or 'stage', "
-                         f"got {controller_sampling!r}")
-    params = np.empty((n_runs, N_PARAMS))
-    kinds = np.empty(n_runs, dtype=np.int64)
-    cache: dict[tuple[int, int, int], np.ndarray] = {}
-    for i, (plant, steer, con) in enumerate(zip(plants, steerings, controllers, strict=True)):
-        key = (id(plant), id(steer), id(con))
-        if key not in cache:
-            if hasattr(con, "check_step"):
-                con.check_step(dt_s)
-            cache[key] = _parameter_row(plant, steer, con, dt_s, max_yaw_rate_rad_s)
-        params[i] = cache[key]
-        kinds[i] = KINDS[type(con)]
-    acc = np.zeros((n_runs, len(METRIC_KEYS)))
-    status = np.zeros(n_runs, dtype=np.int64)
-    rec = (np.full((len(RECORDED), n_runs, n_steps + 1), np.nan) if record
-           else np.empty((len(RECORDED), 0, 0)))
+@_jit
+def _general(pkinds, pp, ff, mm, pidx, ckinds, cp, cidx, sp, sidx, rows, exc, sens_h, sens_r,
+             has_sensors, ophi, ogamma, oh, ogain, has_observer, psi_ref, r_ref, a_ref, dt,
+             n_steps, per_stage, track, max_r, slots, rec, acc, st_step, st_state, st_value):
+    """Integrate every run in turn; failures stop their own run only."""
+    n_runs = rows.shape[0]
+    n_exc = exc.shape[1]
+    y = np.zeros(11)
+    tmp = np.zeros(11)
+    k1 = np.zeros(11)
+    k2 = np.zeros(11)
+    k3 = np.zeros(11)
+    k4 = np.zeros(11)
+    est = np.zeros(5)
+    est2 = np.zeros(5)
+    sensing = has_sensors or has_observer
+    half = 0.5 * dt
+    sixth = dt / 6.0
+    for j in range(n_runs):
+        pkind = pkinds[j]
+        p = pp[pidx[j]]
+        f = ff[pidx[j]]
+        m = mm[pidx[j]]
+        ckind = ckinds[j]
+        q = cp[cidx[j]]
+        s = sp[sidx[j]]
+        row = rows[j]
+        slot = slots[j]
+        nx = 2 if pkind == YAW1DOF else 6
+        ir = 0 if pkind == YAW1DOF else 3
+        ip = 1 if pkind == YAW1DOF else 5
+        nc = 0 if ckind == SMC else 1
+        ny = nx + 1 + nc + (2 if track else 0)
+        y[:] = 0.0
+        if pkind == FOURDOF:
+            y[0] = p[9]
+        if nc:
+            y[nx + 1] = q[C0] if ckind <= SMCNDO else 0.0
+        u0 = y[0]
+        est[:] = 0.0
+        previous_delta = 0.0
+        for k in range(n_steps + 1):
+            r = y[ir]
+            psi = y[ip]
+            delta = y[nx]
+            c = y[nx + 1] if nc else 0.0
+            psi_d = psi_ref[k]
+            r_d = r_ref[k]
+            a_d = a_ref[k]
+            r_m = r
+            psi_m = psi
+            if has_sensors:
+                r_m = r + sens_r[j, k]
+                psi_m = psi + sens_h[j, k]
+            r_c = r_m
+            psi_c = psi_m
+            if has_observer:
+                if k > 0:
+                    wave_filter_predict(est, 0.5 * (previous_delta + delta), ophi, ogamma, est2)
+                    est[:] = est2
+                wave_filter_correct(est, r_m, psi_m, oh, ogain, est2)
+                est[:] = est2
+                r_c = est[3]
+                psi_c = est[2]
+            previous_delta = delta
+            dc, sv, gain, d_hat = _control(ckind, q, r_c, psi_c, delta, c, psi_d, r_d, a_d)
+            e = heading_error(psi, psi_d)
+            d_yaw = exc[row, n_exc - 1, 2 * k]
+            acc[j, 0] += e * e
+            acc[j, 1] += r * r
+            acc[j, 2] += delta * delta
+            acc[j, 4] += d_yaw * d_yaw
+            if ckind == SMCNDO:
+                acc[j, 5] += d_hat * d_hat
+            if pkind == FOURDOF:
+                acc[j, 6] += y[4] * y[4]
+                acc[j, 7] += u0 - y[0]
+            if slot >= 0:
+                rec[slot, 0, k] = psi
+                rec[slot, 1, k] = r
+                rec[slot, 2, k] = delta
+                rec[slot, 3, k] = dc
+                rec[slot, 4, k] = d_yaw
+                rec[slot, 5, k] = psi_d
+                rec[slot, 6, k] = sv
+                rec[slot, 7, k] = gain
+                rec[slot, 8, k] = d_hat
+                if pkind == FOURDOF:
+                    rec[slot, 9, k] = y[0]
+                    rec[slot, 10, k] = y[1]
+                    rec[slot, 11, k] = y[2]
+                    rec[slot, 12, k] = y[4]
+                rec[slot, 13, k] = psi_m
+                rec[slot, 14, k] = r_m
+                rec[slot, 15, k] = psi_c
+                rec[slot, 16, k] = r_c
+                rec[slot, 17, k] = est[1]
+                if track:
+                    rec[slot, 18, k] = y[nx + 1 + nc]
+                    rec[slot, 19, k] = y[nx + 2 + nc]
+            if k == n_steps:
+                break
+            rate = 0.0
+            if s[4] > 0.0:
+                rate = rudder_rate(delta, dc, s[0], s[1], s[2], s[3])
+            i0 = 2 * k
+            if n_exc == 3:
+                y0, kk0, n0 = exc[row, 0, i0], exc[row, 1, i0], exc[row, 2, i0]
+                y1, kk1, n1 = exc[row, 0, i0 + 1], exc[row, 1, i0 + 1], exc[row, 2, i0 + 1]
+                y2, kk2, n2 = exc[row, 0, i0 + 2], exc[row, 1, i0 + 2], exc[row, 2, i0 + 2]
+            else:
+                y0, kk0, n0 = 0.0, 0.0, exc[row, 0, i0]
+                y1, kk1, n1 = 0.0, 0.0, exc[row, 0, i0 + 1]
+                y2, kk2, n2 = 0.0, 0.0, exc[row, 0, i0 + 2]
+            _derivative(pkind, p, f, m, ckind, q, s, y, nx, nc, track, y0, kk0, n0, dc, rate,
+                        sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k1)
+            for i in range(ny):
+                tmp[i] = y[i] + half * k1[i]
+            _derivative(pkind, p, f, m, ckind, q, s, tmp, nx, nc, track, y1, kk1, n1, dc,
+                        rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k2)
+            for i in range(ny):
+                tmp[i] = y[i] + half * k2[i]
+            _derivative(pkind, p, f, m, ckind, q, s, tmp, nx, nc, track, y1, kk1, n1, dc,
+                        rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k3)
+            for i in range(ny):
+                tmp[i] = y[i] + dt * k3[i]
+            _derivative(pkind, p, f, m, ckind, q, s, tmp, nx, nc, track, y2, kk2, n2, dc,
+                        rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k4)
+            for i in range(ny):
+                y[i] = y[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            y[nx] = rudder_stop(y[nx], s[0])
+            if nc:
+                y[nx + 1] = _project(ckind, q, y[nx + 1])
+            rate_real = (y[nx] - delta) / dt
+            acc[j, 3] += rate_real * rate_real
+            bad = -1
+            for i in range(ny):
+                if not math.isfinite(y[i]):
+                    bad = i
+                    break
+            if bad >= 0 or abs(y[ir]) > max_r:
+                st_step[j] = k + 1
+                st_state[j] = bad
+                st_value[j] = abs(y[ir])
+                break
+
+
+# ---------------------------------------------------------------------------------------
+# Parameter tables
+# ---------------------------------------------------------------------------------------
+
+def _plant_row(plant) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+    f = np.zeros((4, 22))
+    m = np.zeros((4, 4))
+    p = np.zeros(10)
+    if type(plant) is ve.YawModel:
+        c = plant.coefficients
+        p[:5] = c.a1, c.a2, c.a3, c.a4, plant.speed_m_s
+        return YAW1DOF, p, f, m
+    force, mass_inv, *rest = plant.kernel_parameters()
+    f[:], m[:] = force, mass_inv
+    p[:9] = [float(v) for v in rest]
+    p[9] = plant.speed_m_s
+    return FOURDOF, p, f, m
+
+
+def _controller_row(con) -> tuple[int, np.ndarray]:
+    kind = _CONTROLLERS[type(con)]
+    if kind <= SMCNDO:
+        q = np.zeros(14)
+        d = con.design
+        q[[K, PHI, H1, H2]] = con.k, con.phi, con.h1, con.h2
+        q[[DA1, DA2, DA3, DA4]] = d.a1, d.a2, d.a3, d.a4
+        if kind == SMC:
+            q[GAIN] = con.eta
+        elif kind == ASMC:
+            q[[ALPHA, ETA_MIN, ETA_MAX]] = con.alpha, con.eta_min, con.eta_max
+            q[C0] = con.initial_state(1)[0, 0]
+        else:
+            q[GAIN], q[NDO_GAIN] = con.eta0, con.ndo_gain
+            q[C0] = con.initial_state(1)[0, 0]
+        return kind, q
+    if kind == INTEGRAL:
+        kp, kd, ki = con.gains
+        gain_k, t_s = con.nomoto
+        return kind, np.array([kp, kd, ki, gain_k, t_s, con.rudder_limit_rad])
+    times = np.asarray(con.times_s, dtype=float)
+    commands = np.asarray(con.commands_rad, dtype=float)
+    return kind, np.concatenate([[times.size], times, commands])
+
+
+def _steering_row(steering, dt_s: float) -> np.ndarray:
+    return np.array([steering.max_angle_rad, steering.max_rate_rad_s, steering.dead_band_rad,
+                     steering.effective_time_constant(dt_s),
+                     1.0 if steering.holds_rate_over_step else 0.0])
+
+
+def _table(components, build):
+    """Distinct components' rows, and each run's row index (components compared by id)."""
+    index: dict[int, int] = {}
+    rows, which = [], np.empty(len(components), dtype=np.int64)
+    for i, comp in enumerate(components):
+        key = id(comp)
+        if key not in index:
+            index[key] = len(rows)
+            rows.append(build(comp))
+        which[i] = index[key]
+    return rows, which
+
+
+def _stack(rows: list[np.ndarray]) -> np.ndarray:
+    width = max(r.size for r in rows)
+    out = np.zeros((len(rows), width))
+    for i, r in enumerate(rows):
+        out[i, :r.size] = r
+    return out
+
+
+def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, reference,
+              sampling, max_yaw_rate_rad_s, sensors, observer, keep, track):
+    """Run the compiled loops (arguments as prepared by :func:`seapilot.engine.simulate_batch`).
+
+    Returns
+    -------
+    metrics : dict of str to ndarray, shape (n_runs,)
+    status : dict
+        ``step`` (0, or the step after which the run failed), ``state`` (index of the
+        first non-finite state, or -1 for a runaway yaw rate) and ``value`` (``|r|``).
+    signals : dict of str to ndarray, shape (len(keep), n_steps + 1)
+    """
+    n_runs = rows.size
+    per_stage = sampling == "stage"
     ref = [np.ascontiguousarray(x, dtype=float) for x in
            (reference.heading_rad, reference.rate_rad_s, reference.acceleration_rad_s2)]
-    # Runs with identical parameters are integrated together, lane by lane.
-    _, groups = np.unique(np.column_stack([params, kinds]), axis=0, return_inverse=True)
-    _run_all(groups.reshape(-1).astype(np.int64), kinds, params,
-             np.asarray(rows, dtype=np.int64), moments, *ref, float(dt_s), int(n_steps),
-             controller_sampling == "stage", record, rec, acc, status, lanes)
-    return kinds, acc, status, rec
+    slots = np.full(n_runs, -1, dtype=np.int64)
+    slots[keep] = np.arange(keep.size)
+    rec = np.full((keep.size, len(CATALOGUE), n_steps + 1), np.nan)
+    acc = np.zeros((n_runs, N_SUMS))
+    step = np.zeros(n_runs, np.int64)
+    state = np.zeros(n_runs, np.int64)
+    value = np.zeros(n_runs)
+    plant_rows, pidx = _table(plants, _plant_row)
+    con_rows, cidx = _table(controllers, _controller_row)
+    steer_rows, sidx = _table(steerings, lambda s: _steering_row(s, dt_s))
+    pkinds = np.array([plant_rows[i][0] for i in pidx], dtype=np.int64)
+    ckinds = np.array([con_rows[i][0] for i in cidx], dtype=np.int64)
+    rows = np.asarray(rows, dtype=np.int64)
+    lane = ((pkinds == YAW1DOF) & (ckinds <= SMCNDO)
+            & (sensors is None) & (observer is None) & (not track))
+    if lane.any():
+        idx = np.flatnonzero(lane)
+        params = np.empty((idx.size, N_LANE_PARAMS))
+        for n, i in enumerate(idx):
+            params[n, :14] = con_rows[cidx[i]][1]
+            params[n, PA1:PA4 + 1] = plant_rows[pidx[i]][1][:4]
+            params[n, MAX_ANGLE:HOLD_RATE + 1] = steer_rows[sidx[i]]
+            params[n, MAX_R] = max_yaw_rate_rad_s
+        _, groups = np.unique(np.column_stack([params, ckinds[idx]]), axis=0,
+                              return_inverse=True)
+        sub_acc = np.zeros((idx.size, N_SUMS))
+        sub_status = np.zeros(idx.size, dtype=np.int64)
+        _lane_all(groups.reshape(-1).astype(np.int64), ckinds[idx], params, rows[idx], table,
+                  *ref, float(dt_s), int(n_steps), per_stage, slots[idx], rec, sub_acc,
+                  sub_status, LANES)
+        acc[idx] = sub_acc
+        step[idx] = sub_status
+    general = np.flatnonzero(~lane)
+    # The lane loop only says when a run failed; the general loop names the state.
+    redo = np.concatenate([general, np.flatnonzero(lane)[step[lane] > 0]]).astype(np.int64)
+    if redo.size:
+        has_sensors = sensors is not None
+        sens_h = (np.ascontiguousarray(sensors.heading_rad[redo], dtype=float) if has_sensors
+                  else np.zeros((0, 0)))
+        sens_r = (np.ascontiguousarray(sensors.yaw_rate_rad_s[redo], dtype=float)
+                  if has_sensors else np.zeros((0, 0)))
+        if observer is not None:
+            ophi, ogamma, oh, ogain = (np.ascontiguousarray(a, dtype=float)
+                                       for a in observer.matrices())
+        else:
+            ophi, ogamma, oh, ogain = np.zeros((5, 5)), np.zeros(5), np.zeros((2, 5)), \
+                np.zeros((5, 2))
+        pp = _stack([r[1] for r in plant_rows])
+        ff = np.ascontiguousarray(np.stack([r[2] for r in plant_rows]))
+        mm = np.ascontiguousarray(np.stack([r[3] for r in plant_rows]))
+        cp = _stack([r[1] for r in con_rows])
+        sp = np.stack(steer_rows)
+        sub_acc = np.zeros((redo.size, N_SUMS))
+        sub_step = np.zeros(redo.size, np.int64)
+        sub_state = np.zeros(redo.size, np.int64)
+        sub_value = np.zeros(redo.size)
+        _general(pkinds[redo], pp, ff, mm, pidx[redo], ckinds[redo], cp, cidx[redo], sp,
+                 sidx[redo], rows[redo], table, sens_h, sens_r, has_sensors, ophi, ogamma, oh,
+                 ogain, observer is not None, *ref, float(dt_s), int(n_steps), per_stage,
+                 bool(track), float(max_yaw_rate_rad_s), slots[redo], rec, sub_acc, sub_step,
+                 sub_state, sub_value)
+        acc[redo] = sub_acc
+        step[redo], state[redo], value[redo] = sub_step, sub_state, sub_value
+    metrics = _metrics(acc, pkinds, ckinds, n_steps)
+    signals = _signals(rec, plants, controllers, keep, sensors, observer, track)
+    return metrics, {"step": step, "state": state, "value": value}, signals
 
 
-def _metrics_from_sums(kinds, acc, n_steps: int) -> dict[str, np.ndarray]:
+def _metrics(acc, pkinds, ckinds, n_steps: int) -> dict[str, np.ndarray]:
     n = n_steps + 1
     out = {
         "yaw_deg": np.degrees(np.sqrt(acc[:, 0] / n)),
@@ -331,188 +704,26 @@ def _metrics_from_sums(kinds, acc, n_steps: int) -> dict[str, np.ndarray]:
         "rudder_deg": np.degrees(np.sqrt(acc[:, 2] / n)),
         "rudder_rate_deg_s": np.degrees(np.sqrt(acc[:, 3] / max(n_steps, 1))),
         "wave_moment_Nm": np.sqrt(acc[:, 4] / n),
-        "ndo_estimate_Nm": np.where(kinds == 2, np.sqrt(acc[:, 5] / n), np.nan),
+        "ndo_estimate_Nm": np.where(ckinds == SMCNDO, np.sqrt(acc[:, 5] / n), np.nan),
     }
+    assert tuple(out) == tuple(key for key, _, _ in TABLE2_ROWS)
+    if (pkinds == FOURDOF).any():
+        four = pkinds == FOURDOF
+        out["roll_deg"] = np.where(four, np.degrees(np.sqrt(acc[:, 6] / n)), np.nan)
+        out["speed_loss_kn"] = np.where(four, acc[:, 7] / n / ve.KNOT_M_S, np.nan)
     return out
 
 
-def _raise_diverged(status, dt_s: float) -> None:
-    bad = np.flatnonzero(status)
-    if bad.size:
-        i = bad[np.argmin(status[bad])]
-        raise SimulationError(f"simulation diverged at t = {status[i] * dt_s:.2f} s "
-                              f"(run {i}): a state is not finite or the yaw rate ran away")
-
-
-def simulate_metrics(
-    plant,
-    steering: st.SteeringMachine | Sequence[st.SteeringMachine],
-    controller,
-    moments_Nm: np.ndarray,
-    dt_s: float,
-    n_steps: int,
-    *,
-    wave_rows: np.ndarray | None = None,
-    reference: engine.Reference | None = None,
-    controller_sampling: str = "step",
-    on_divergence: str = "raise",
-    lanes: int = LANES,
-    max_yaw_rate_rad_s: float = engine.MAX_YAW_RATE_RAD_S,
-) -> dict[str, np.ndarray]:
-    """Table 2 metrics of many closed-loop runs, without storing their time series.
-
-    Parameters
-    ----------
-    plant, steering, controller : object or sequence of objects
-        One for all runs, or one per run (runs may differ in speed, gains, controller).
-    moments_Nm : ndarray, shape (n_rows, 2 n_steps + 1)
-        Wave yaw moments sampled every ``dt/2``; run ``i`` uses row ``wave_rows[i]``.
-    dt_s : float
-        RK4 step.
-    n_steps : int
-        Number of steps.
-    wave_rows : ndarray of int, optional
-        Row of ``moments_Nm`` of each run (default: run ``i`` uses row ``i``).  Runs of
-        different controllers in the same sea share a row (common random numbers).
-    reference : Reference, optional
-        Desired heading, shared by all runs (default course keeping at 0).
-    controller_sampling : {"step", "stage"}
-        As :func:`seapilot.engine.simulate_batch`.
-    on_divergence : {"raise", "nan"}
-        A run whose state stops being finite, or whose yaw rate exceeds
-        ``max_yaw_rate_rad_s``, raises :class:`SimulationError`, or gets NaN metrics.
-    lanes : int
-        Runs interleaved in the compiled loop (a speed knob only; results do not change).
-
-    Returns
-    -------
-    dict of str to ndarray, shape (n_runs,)
-        The keys of :data:`seapilot.metrics.TABLE2_ROWS`, equal to
-        ``metrics.table2_metrics(engine.simulate_batch(...))`` to rounding.
-
-    Examples
-    --------
-    >>> from seapilot.scenario import load_scenario
-    >>> from seapilot.runner import realise_disturbance
-    >>> s = load_scenario("liu2019").with_overrides(simulation={"duration_s": 20, "seeds": 3})
-    >>> moments, _ = realise_disturbance(s, s.simulation.seed_list)
-    >>> m = simulate_metrics(s.plant(), s.steering_machine(), s.controller("smc_ndo"),
-    ...                      moments, s.simulation.dt_s, s.simulation.n_steps)
-    >>> m["yaw_deg"].shape
-    (3,)
-    """
-    moments = np.ascontiguousarray(np.atleast_2d(moments_Nm), dtype=float)
-    if moments.ndim != 2 or moments.shape[1] < 2 * n_steps + 1:
-        raise ValueError("moments_Nm must have shape (n_rows, >= 2 n_steps + 1)")
-    rows = (np.arange(moments.shape[0]) if wave_rows is None
-            else np.asarray(wave_rows, dtype=np.int64))
-    if rows.size and (rows.min() < 0 or rows.max() >= moments.shape[0]):
-        raise ValueError("wave_rows must index rows of moments_Nm")
-    if on_divergence not in ("raise", "nan"):
-        raise ValueError(f"on_divergence must be 'raise' or 'nan', got {on_divergence!r}")
-    n_runs = rows.size
-    plants = _per_run(plant, n_runs, "plant")
-    steerings = _per_run(steering, n_runs, "steering")
-    controllers = _per_run(controller, n_runs, "controller")
-    fast = np.array([supports(p, c) for p, c in zip(plants, controllers, strict=True)], bool)
-    out = {key: np.full(n_runs, np.nan) for key in METRIC_KEYS}
-    idx = np.flatnonzero(fast)
-    if idx.size:
-        kinds, acc, status, _ = _integrate([plants[i] for i in idx], [steerings[i] for i in idx],
-                                           [controllers[i] for i in idx], moments, rows[idx],
-                                           dt_s, n_steps, reference, controller_sampling, False,
-                                           lanes, max_yaw_rate_rad_s)
-        if on_divergence == "raise":
-            _raise_diverged(status, dt_s)
-        values = _metrics_from_sums(kinds, acc, n_steps)
-        for key in METRIC_KEYS:
-            values[key][status > 0] = np.nan
-            out[key][idx] = values[key]
-    # Anything else: the reference engine, one batch per distinct set of components.
-    groups: dict[tuple[int, int, int], list[int]] = {}
-    for i in np.flatnonzero(~fast):
-        groups.setdefault((id(plants[i]), id(steerings[i]), id(controllers[i])), []).append(i)
-    for members in groups.values():
-        i0 = members[0]
-        try:
-            batch = engine.simulate_batch(plants[i0], steerings[i0], controllers[i0],
-                                          moments[rows[members]], dt_s, n_steps,
-                                          reference=reference,
-                                          controller_sampling=controller_sampling,
-                                          max_yaw_rate_rad_s=max_yaw_rate_rad_s)
-        except SimulationError:
-            if on_divergence == "raise":
-                raise
-            continue
-        for key, value in table2_metrics(batch).items():
-            if key in out:
-                out[key][members] = value
-    return out
-
-
-def simulate_batch(
-    plant,
-    steering: st.SteeringMachine,
-    controller,
-    moments_Nm: np.ndarray,
-    dt_s: float,
-    n_steps: int,
-    *,
-    elevations_m: np.ndarray | None = None,
-    reference: engine.Reference | None = None,
-    seeds: tuple[int, ...] | None = None,
-    controller_sampling: str = "step",
-    max_yaw_rate_rad_s: float = engine.MAX_YAW_RATE_RAD_S,
-    sensors=None,
-    observer=None,
-) -> engine.BatchResult:
-    """Compiled drop-in for :func:`seapilot.engine.simulate_batch` (time series recorded).
-
-    Same arguments and result; the signals agree with the reference engine to rounding.
-    Plants and controllers the kernel does not cover, sensor errors and observers are
-    passed to the reference engine.
-
-    Examples
-    --------
-    >>> from seapilot.scenario import load_scenario
-    >>> from seapilot.runner import realise_disturbance
-    >>> s = load_scenario("liu2019").with_overrides(simulation={"duration_s": 10, "seeds": 2})
-    >>> moments, _ = realise_disturbance(s, (0, 1))
-    >>> b = simulate_batch(s.plant(), s.steering_machine(), s.controller("asmc"), moments,
-    ...                    0.1, 100)
-    >>> b.yaw_rad.shape
-    (2, 101)
-    """
-    moments = np.atleast_2d(np.asarray(moments_Nm, dtype=float))
-    if (not supports(plant, controller) or moments.ndim != 2 or sensors is not None
-            or observer is not None):
-        return engine.simulate_batch(plant, steering, controller, moments_Nm, dt_s, n_steps,
-                                     elevations_m=elevations_m, reference=reference,
-                                     seeds=seeds, controller_sampling=controller_sampling,
-                                     max_yaw_rate_rad_s=max_yaw_rate_rad_s, sensors=sensors,
-                                     observer=observer)
-    if moments.shape[1] < 2 * n_steps + 1:
-        raise ValueError("moments_Nm must hold 2 n_steps + 1 samples per run")
-    moments = np.ascontiguousarray(moments)
-    n_runs = moments.shape[0]
-    if reference is None:
-        reference = engine.Reference.constant(0.0, n_steps)
-    _, _, status, rec = _integrate([plant] * n_runs, [steering] * n_runs,
-                                   [controller] * n_runs, moments, np.arange(n_runs), dt_s,
-                                   n_steps, reference, controller_sampling, True, LANES,
-                                   max_yaw_rate_rad_s)
-    _raise_diverged(status, dt_s)
-    signals = {name: np.full((n_runs, n_steps + 1), np.nan) for name, _ in engine.SIGNALS}
-    for j, name in enumerate(RECORDED):
-        signals[name] = rec[j]
-    signals["heading_reference_rad"] = np.tile(np.asarray(reference.heading_rad, float),
-                                               (n_runs, 1))
-    if elevations_m is not None:
-        signals["wave_elevation_m"] = np.array(np.atleast_2d(elevations_m)[:, 0:2 * n_steps + 1:2])
-    return engine.BatchResult(
-        time_s=np.arange(n_steps + 1) * dt_s,
-        seeds=tuple(seeds) if seeds is not None else tuple(range(n_runs)),
-        controller=controller.name,
-        signals=signals,
-        dt_s=dt_s,
-    )
+def _signals(rec, plants, controllers, keep, sensors, observer, track) -> dict[str, np.ndarray]:
+    if not keep.size:
+        return {}
+    names = [s.name for s in SIGNALS if s.name != "wave_elevation_m"]
+    declared = {s.name for i in keep for s in (*controllers[i].signals, *plants[i].signals)}
+    names += [n for n in CATALOGUE if n in declared]
+    if sensors is not None or observer is not None:
+        names += [s.name for s in SENSING_SIGNALS]
+    if observer is not None:
+        names += [s.name for s in observer.signals]
+    if track:
+        names += [s.name for s in TRACK_SIGNALS]
+    return {name: np.ascontiguousarray(rec[:, CATALOGUE.index(name), :]) for name in names}

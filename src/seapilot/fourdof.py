@@ -46,8 +46,10 @@ from functools import cache
 from importlib import resources
 
 import numpy as np
+from numba.extending import register_jitable
 
 from .errors import ConfigError
+from .protocols import Signal
 from .vessel import (
     NAVAL_VESSEL,
     VesselParticulars,
@@ -76,36 +78,70 @@ forces are one matrix product, which is what makes the model fast on batches of 
 """
 
 
-def _regressors(x: np.ndarray) -> np.ndarray:
-    """The :data:`REGRESSORS` of a state ``(>= 5, n_runs)``, shape ``(22, n_runs)``."""
-    u, v, p, r, b = x[0], x[1], x[2], x[3], x[4]
+@register_jitable
+def hull_regressors(u, v, p, r, b):
+    """The :data:`REGRESSORS` of a state, a tuple of 22 (floats or arrays; compiles)."""
     au, av, ar = np.abs(u), np.abs(v), np.abs(r)
     bu, bau = b * u, b * au
-    out = np.empty((len(REGRESSORS), *np.shape(u)))
-    # Row assignment into one array: np.stack of 22 rows costs more than the products.
-    out[0] = u * au
-    out[1] = v * r
-    out[2] = r * r
-    out[3] = p * r
-    out[4] = au * v
-    out[5] = u * r
-    out[6] = v * av
-    out[7] = v * ar
-    out[8] = r * av
-    out[9] = bau * av
-    out[10] = bau * ar
-    out[11] = bu * u
-    out[12] = au * p
-    out[13] = p * np.abs(p)
-    out[14] = p
-    out[15] = b * b * b
-    out[16] = b
-    out[17] = au * r
-    out[18] = r * ar
-    out[19] = bu * ar
-    out[20] = bu * au
-    out[21] = bau * np.abs(b)
-    return out
+    return (u * au, v * r, r * r, p * r, au * v, u * r, v * av, v * ar, r * av, bau * av,
+            bau * ar, bu * u, au * p, p * np.abs(p), p, b * b * b, b, au * r, r * ar, bu * ar,
+            bu * au, bau * np.abs(b))
+
+
+@register_jitable
+def rudder_lift_drag(u, v, p, r, delta, flow_angle, lever_m, depth_m, stall_rad,
+                     pressure_area_per_u2, lift_slope_per_rad, cd0, induced_drag_factor):
+    """Lift, drag and effective angle of attack of all rudders together (compiles)."""
+    alpha = delta
+    if flow_angle:
+        alpha = alpha - np.arctan2(v - lever_m * r - depth_m * p, u)
+    alpha = np.minimum(np.maximum(alpha, -stall_rad), stall_rad)
+    pressure_area = pressure_area_per_u2 * u * u
+    lift_coefficient = lift_slope_per_rad * alpha
+    lift = pressure_area * lift_coefficient
+    drag = pressure_area * (cd0 + induced_drag_factor * lift_coefficient * lift_coefficient)
+    return lift, drag, alpha
+
+
+@register_jitable
+def generalised_forces(u, v, p, r, b, delta, d_y, d_k, d_n, force_matrix, thrust_n, flow_angle,
+                       lever_m, depth_m, stall_rad, pressure_area_per_u2, lift_slope_per_rad,
+                       cd0, induced_drag_factor):
+    """``[X, Y, K, N]`` on the hull: hydrodynamics, rigid body, rudders, thrust, waves.
+
+    One implementation for the numpy reference path (arrays, one entry per run) and the
+    compiled engine (floats): the hull forces are linear in :func:`hull_regressors`.
+    """
+    q = hull_regressors(u, v, p, r, b)
+    x = 0.0 * u
+    y = 0.0 * u
+    k = 0.0 * u
+    n = 0.0 * u
+    for j in range(22):
+        x = x + force_matrix[0, j] * q[j]
+        y = y + force_matrix[1, j] * q[j]
+        k = k + force_matrix[2, j] * q[j]
+        n = n + force_matrix[3, j] * q[j]
+    lift, drag, _ = rudder_lift_drag(u, v, p, r, delta, flow_angle, lever_m, depth_m,
+                                     stall_rad, pressure_area_per_u2, lift_slope_per_rad, cd0,
+                                     induced_drag_factor)
+    return (x + (thrust_n - drag), y + lift + d_y, k - depth_m * lift + d_k,
+            n - lever_m * lift + d_n)
+
+
+def fourdof_accelerations(u, v, p, r, b, delta, d_y, d_k, d_n, force_matrix, mass_inverse,
+                          thrust_n, flow_angle, lever_m, depth_m, stall_rad,
+                          pressure_area_per_u2, lift_slope_per_rad, cd0, induced_drag_factor):
+    """``(u_dot, v_dot, p_dot, r_dot)`` from ``M nu_dot = tau`` (floats or arrays; compiles)."""
+    x, y, k, n = generalised_forces(u, v, p, r, b, delta, d_y, d_k, d_n, force_matrix, thrust_n,
+                                    flow_angle, lever_m, depth_m, stall_rad,
+                                    pressure_area_per_u2, lift_slope_per_rad, cd0,
+                                    induced_drag_factor)
+    m = mass_inverse
+    return (m[0, 0] * x + m[0, 1] * y + m[0, 2] * k + m[0, 3] * n,
+            m[1, 0] * x + m[1, 1] * y + m[1, 2] * k + m[1, 3] * n,
+            m[2, 0] * x + m[2, 1] * y + m[2, 2] * k + m[2, 3] * n,
+            m[3, 0] * x + m[3, 1] * y + m[3, 2] * k + m[3, 3] * n)
 
 
 @dataclass(frozen=True)
@@ -288,10 +324,12 @@ class FourDofModel:
     state_names = ("surge_speed_m_s", "sway_speed_m_s", "roll_rate_rad_s", "yaw_rate_rad_s",
                    "roll_rad", "yaw_rad")
     excitation_names = ("sway_force_N", "roll_moment_Nm", "yaw_moment_Nm")
-    yaw_excitation_index = 2
-    extra_signals = (("surge_speed_m_s", 0), ("sway_speed_m_s", 1), ("roll_rate_rad_s", 2),
-                     ("roll_rad", 4))
-    """Plant states the engine records besides yaw and yaw rate: (signal name, state row)."""
+    n_excitation = 3
+    signals = (Signal("surge_speed_m_s", "m/s", "surge speed u"),
+               Signal("sway_speed_m_s", "m/s", "sway speed v"),
+               Signal("roll_rate_rad_s", "rad/s", "roll rate p"),
+               Signal("roll_rad", "rad", "roll angle phi"))
+    """Plant states recorded besides yaw and yaw rate."""
 
     def __post_init__(self) -> None:
         if not self.speed_m_s > 0:
@@ -429,18 +467,30 @@ class FourDofModel:
     def _lift_drag(self, x: np.ndarray, delta):
         """Lift, drag and effective angle of attack of all rudders together."""
         h = self.hydro
-        u = x[0]
-        alpha = np.asarray(delta, dtype=float)
-        if self.rudder_flow_angle:
-            transverse = x[1] - self.vessel.rudder_lever_m * x[3] - self.rudder_depth_m * x[2]
-            alpha = alpha - np.arctan2(transverse, u)
-        alpha = np.clip(alpha, -h.rudder_stall_rad, h.rudder_stall_rad)
-        pressure_area = self._pressure_area_per_u2 * u * u
-        lift_coefficient = self.vessel.lift_slope_per_rad * alpha
-        lift = pressure_area * lift_coefficient
-        drag = pressure_area * (h.rudder_cd0
-                                + self._induced_drag_factor * lift_coefficient**2)
-        return lift, drag, alpha
+        return rudder_lift_drag(x[0], x[1], x[2], x[3], np.asarray(delta, dtype=float),
+                                self.rudder_flow_angle, self.vessel.rudder_lever_m,
+                                self.rudder_depth_m, h.rudder_stall_rad,
+                                self._pressure_area_per_u2, self.vessel.lift_slope_per_rad,
+                                h.rudder_cd0, self._induced_drag_factor)
+
+    def kernel_parameters(self) -> tuple:
+        """Arguments after the excitation of :func:`fourdof_accelerations`, in order."""
+        h = self.hydro
+        return (self._force_matrix, self._mass_inverse, self._thrust, self.rudder_flow_angle,
+                self.vessel.rudder_lever_m, self.rudder_depth_m, h.rudder_stall_rad,
+                self._pressure_area_per_u2, self.vessel.lift_slope_per_rad, h.rudder_cd0,
+                self._induced_drag_factor)
+
+    @staticmethod
+    def _excitation(d, n_runs):
+        d = np.asarray(d, dtype=float)
+        if d.ndim == 2:
+            if d.shape[0] != 3:
+                raise ValueError("a stacked wave excitation must have 3 rows (Y, K, N), "
+                                 f"got {d.shape}")
+            return d[0], d[1], d[2]
+        zero = np.zeros(n_runs)
+        return zero, zero, np.broadcast_to(d, (n_runs,))
 
     def forces(self, x: np.ndarray, delta, d=0.0) -> np.ndarray:
         """Total generalised force ``[X, Y, K, N]`` on the hull, shape (4, n_runs).
@@ -455,21 +505,11 @@ class FourDofModel:
             Wave excitation: a yaw moment (scalar or shape (n_runs,), N m), or sway force,
             roll moment and yaw moment stacked, shape (3, n_runs).
         """
-        lift, drag, _ = self._lift_drag(x, delta)
-        tau = self._force_matrix @ _regressors(x)
-        tau[0] += self._thrust - drag
-        tau[1] += lift
-        tau[2] -= self.rudder_depth_m * lift
-        tau[3] -= self.vessel.rudder_lever_m * lift
-        d = np.asarray(d, dtype=float)
-        if d.ndim == 2:
-            if d.shape[0] != 3:
-                raise ValueError("a stacked wave excitation must have 3 rows (Y, K, N), "
-                                 f"got {d.shape}")
-            tau[1:] += d
-        else:
-            tau[3] += d
-        return tau
+        d_y, d_k, d_n = self._excitation(d, x.shape[1])
+        force_matrix, _, *rest = self.kernel_parameters()
+        return np.stack(generalised_forces(x[0], x[1], x[2], x[3], x[4],
+                                           np.asarray(delta, dtype=float), d_y, d_k, d_n,
+                                           force_matrix, *rest))
 
     def derivative(self, x: np.ndarray, delta, d) -> np.ndarray:
         """``[u_dot, v_dot, p_dot, r_dot, phi_dot, psi_dot]``, shape (6, n_runs).
@@ -483,8 +523,26 @@ class FourDofModel:
         d : array_like
             Wave excitation, see :meth:`forces`.
         """
-        acceleration = self._mass_inverse @ self.forces(x, delta, d)
-        return np.concatenate([acceleration, x[2:4]])
+        d_y, d_k, d_n = self._excitation(d, x.shape[1])
+        acc = fourdof_accelerations(x[0], x[1], x[2], x[3], x[4], np.asarray(delta, dtype=float),
+                                    d_y, d_k, d_n, *self.kernel_parameters())
+        return np.stack([*acc, x[2], x[3]])
+
+    def parameters(self) -> dict:
+        """Design speed, thrust and the coefficient sets."""
+        return {"speed_m_s": self.speed_m_s, "thrust_N": self._thrust,
+                "rudder_flow_angle": self.rudder_flow_angle, "vessel": self.vessel,
+                "hydro": self.hydro}
+
+    def record(self, x: np.ndarray) -> dict[str, np.ndarray]:
+        """Surge, sway, roll rate and roll."""
+        return {"surge_speed_m_s": x[0], "sway_speed_m_s": x[1], "roll_rate_rad_s": x[2],
+                "roll_rad": x[4]}
+
+    @staticmethod
+    def velocity(x: np.ndarray):
+        """Body velocities ``(u, v)``."""
+        return x[0], x[1]
 
     @staticmethod
     def yaw_rate(x: np.ndarray) -> np.ndarray:

@@ -16,8 +16,14 @@ import math
 import numpy as np
 from scipy.signal import welch
 
-from .controllers import heading_error
+from .angles import heading_error
 from .vessel import KNOT_M_S
+
+__all__ = ["TABLE2_ROWS", "PLANT_ROWS", "PAPER_TABLE2", "rms", "yaw_rmse_deg",
+           "yaw_rate_rmse_deg_s", "rudder_rmse_deg", "rudder_rate", "rudder_rate_rmse_deg_s",
+           "wave_moment_rms_Nm", "ndo_estimate_rms_Nm", "roll_rmse_deg", "speed_loss_kn",
+           "table2_metrics", "metrics_from_signals", "rudder_psd", "summarise", "METRICS",
+           "PLANT_METRICS"]
 
 TABLE2_ROWS = (
     ("yaw_deg", "Yaw angle", "degree"),
@@ -85,6 +91,9 @@ def wave_moment_rms_Nm(result):
 
 def ndo_estimate_rms_Nm(result):
     """RMS of the NDO estimate ``d_hat`` in N m (NaN for controllers without an NDO)."""
+    signals = getattr(result, "signals", None)
+    if signals is not None and "disturbance_estimate_Nm" not in signals:
+        return np.full(np.shape(result.yaw_rad)[:-1], np.nan)
     return rms(result.disturbance_estimate_Nm)
 
 
@@ -155,12 +164,29 @@ def table2_metrics(result) -> dict[str, np.ndarray]:
     >>> list(table2_metrics(simulate_scenario(s4, ["smc"])["smc"]))[-2:]
     ['roll_deg', 'speed_loss_kn']
     """
+    accumulated = getattr(result, "metrics", None)
+    if accumulated is not None:
+        return {key: np.array(value) for key, value in accumulated.items()}
     out = {key: np.atleast_1d(fn(result)) for key, fn in METRICS.items()}
     signals = getattr(result, "signals", {})
     for key, (fn, needs) in PLANT_METRICS.items():
         if needs in signals:
             out[key] = np.atleast_1d(fn(result))
     return out
+
+
+class _Signals:
+    """Signals as attributes, for the metric functions."""
+
+    def __init__(self, signals: dict, dt_s: float) -> None:
+        self.signals = signals
+        self.dt_s = dt_s
+        self.__dict__.update(signals)
+
+
+def metrics_from_signals(signals: dict[str, np.ndarray], dt_s: float) -> dict[str, np.ndarray]:
+    """:func:`table2_metrics` of recorded series (``{name: (n_runs, n_time)}``)."""
+    return table2_metrics(_Signals(signals, dt_s))
 
 
 def rudder_psd(result, nperseg: int = 1024):

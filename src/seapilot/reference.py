@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .engine import Reference
+from .results import Reference
 from .errors import ConfigError
 
 

@@ -31,9 +31,45 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm, solve_discrete_are
 
+from .angles import heading_error
 from .errors import ConfigError
+from .protocols import Signal
 from .seeding import generator
 from .vessel import YawCoefficients
+
+__all__ = ["SensorErrors", "SensorModel", "WaveFilter", "wave_filter_correct",
+           "wave_filter_predict"]
+
+WAVE_HEADING = Signal("wave_heading_estimate_rad", "rad",
+                      "wave filter's wave-frequency heading psi_w")
+
+
+def wave_filter_correct(prior, r_m, psi_m, h, gain, out):
+    """Measurement update of a 5-state filter into ``out`` (rows: states; compiles).
+
+    ``prior`` and ``out`` are ``(5,)`` (one run) or ``(5, n_runs)``; the heading
+    innovation is wrapped to (-pi, pi].
+    """
+    y0 = 0.0 * r_m
+    y1 = 0.0 * r_m
+    for i in range(5):
+        y0 = y0 + h[0, i] * prior[i]
+        y1 = y1 + h[1, i] * prior[i]
+    e0 = heading_error(psi_m, y0)
+    e1 = r_m - y1
+    for i in range(5):
+        out[i] = prior[i] + gain[i, 0] * e0 + gain[i, 1] * e1
+    return out
+
+
+def wave_filter_predict(posterior, delta, phi, gamma, out):
+    """Time update ``out = Phi x + Gamma delta`` of a 5-state filter (compiles)."""
+    for i in range(5):
+        acc = gamma[i] * delta
+        for j in range(5):
+            acc = acc + phi[i, j] * posterior[j]
+        out[i] = acc
+    return out
 
 
 @dataclass(frozen=True)
@@ -93,6 +129,13 @@ class SensorModel:
         """True when the sensors add nothing."""
         return not any((self.heading_noise_rad, self.heading_bias_rad,
                         self.yaw_rate_noise_rad_s, self.yaw_rate_bias_rad_s))
+
+    def parameters(self) -> dict[str, float]:
+        """Noise and bias of each sensor, SI units."""
+        return {"heading_noise_rad": self.heading_noise_rad,
+                "heading_bias_rad": self.heading_bias_rad,
+                "yaw_rate_noise_rad_s": self.yaw_rate_noise_rad_s,
+                "yaw_rate_bias_rad_s": self.yaw_rate_bias_rad_s}
 
     def realise(self, seeds, n_steps: int) -> SensorErrors:
         """Errors of each seed's run, from its ``"sensors"`` stream."""
@@ -164,6 +207,7 @@ class WaveFilter:
 
     name = "wave_filter"
     state_names = ("xi", "psi_w", "psi_L", "r_L", "bias")
+    signals = (WAVE_HEADING,)
 
     def __post_init__(self) -> None:
         for field_name in ("wave_frequency_rad_s", "wave_damping", "wave_heading_rad",
@@ -216,17 +260,29 @@ class WaveFilter:
         """A-priori estimate at ``t = 0`` (zero), shape ``(5, n_runs)``."""
         return np.zeros((5, n_runs))
 
+    def parameters(self) -> dict[str, float]:
+        """The filter's design parameters (SI units)."""
+        from dataclasses import fields
+
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name != "design"}
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(Phi, Gamma, H, K)``: transition, rudder input, measurement and gain."""
+        return self._phi, self._gamma, self._h, self._gain
+
     def correct(self, prior: np.ndarray, r_m, psi_m) -> np.ndarray:
         """Measurement update; the heading innovation is wrapped to (-pi, pi]."""
-        from .controllers import heading_error
-
-        y_hat = self._h @ prior
-        innovation = np.stack([heading_error(psi_m, y_hat[0]), r_m - y_hat[1]])
-        return prior + self._gain @ innovation
+        return wave_filter_correct(prior, r_m, psi_m, self._h, self._gain,
+                                   np.empty_like(prior, dtype=float))
 
     def predict(self, posterior: np.ndarray, delta) -> np.ndarray:
         """Time update over one step with the rudder angle held."""
-        return self._phi @ posterior + self._gamma[:, None] * delta
+        return wave_filter_predict(posterior, delta, self._phi, self._gamma,
+                                   np.empty_like(posterior, dtype=float))
+
+    def record(self, estimate: np.ndarray) -> dict[str, np.ndarray]:
+        """The estimated wave-frequency heading."""
+        return {"wave_heading_estimate_rad": estimate[1]}
 
     @staticmethod
     def low_frequency(estimate: np.ndarray):

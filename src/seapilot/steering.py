@@ -21,6 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ConfigError
+from .protocols import Signal
+
+__all__ = ["SteeringMachine", "rudder_rate", "rudder_stop"]
 
 
 @dataclass(frozen=True)
@@ -73,6 +76,23 @@ class SteeringMachine:
             dead_band_rad=math.radians(dead_band_deg),
             time_constant_s=time_constant_s,
         )
+
+    state_names = ("rudder_rad",)
+    signals: tuple[Signal, ...] = ()
+
+    def parameters(self) -> dict[str, float]:
+        """Limits and time constant, SI units."""
+        return {"max_angle_rad": self.max_angle_rad, "max_rate_rad_s": self.max_rate_rad_s,
+                "dead_band_rad": self.dead_band_rad, "time_constant_s": self.time_constant_s}
+
+    def rate(self, delta, delta_c, dt_s: float):
+        """Rudder rate for command ``delta_c`` at angle ``delta`` (:func:`rudder_rate`)."""
+        return rudder_rate(delta, delta_c, self.max_angle_rad, self.max_rate_rad_s,
+                           self.dead_band_rad, self.effective_time_constant(dt_s))
+
+    def stop(self, delta):
+        """The mechanical stop (:func:`rudder_stop`)."""
+        return rudder_stop(delta, self.max_angle_rad)
 
     def effective_time_constant(self, dt_s: float) -> float:
         """Time constant used in :func:`rudder_rate`: ``dt`` for the ideal servo."""

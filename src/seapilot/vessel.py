@@ -15,6 +15,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+__all__ = ["KNOT_M_S", "knots_to_m_s", "VesselParticulars", "NAVAL_VESSEL", "YawCoefficients",
+           "yaw_coefficients", "yaw_acceleration", "rudder_moment", "hydrodynamic_moment",
+           "YawModel"]
+
 KNOT_M_S = 1852.0 / 3600.0
 
 
@@ -193,6 +197,8 @@ class YawModel:
 
     name = "yaw1dof"
     state_names = ("yaw_rate_rad_s", "yaw_rad")
+    signals = ()
+    n_excitation = 1
 
     def __post_init__(self) -> None:
         # Derived once: the engine calls derivative() four times a step.
@@ -212,6 +218,19 @@ class YawModel:
         c = self._coefficients
         r = x[0]
         return np.stack([yaw_acceleration(r, delta, d, c.a1, c.a2, c.a3, c.a4), r])
+
+    def parameters(self) -> dict[str, float]:
+        """Speed and the eq. (6) coefficients."""
+        c = self._coefficients
+        return {"speed_m_s": self.speed_m_s, "a1": c.a1, "a2": c.a2, "a3": c.a3, "a4": c.a4}
+
+    def record(self, x) -> dict:
+        """No signal beyond the yaw rate and heading every run records."""
+        return {}
+
+    def velocity(self, x):
+        """Body velocities ``(u, v)``: the constant speed ahead, no sway."""
+        return np.full(np.shape(x[0]), float(self.speed_m_s)), np.zeros(np.shape(x[0]))
 
     @staticmethod
     def yaw_rate(x):

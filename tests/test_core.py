@@ -1,0 +1,131 @@
+"""The simulation core: compiled and numpy paths agree for every combination of built-ins."""
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from seapilot import engine
+from seapilot.controllers import OpenLoop
+from seapilot.errors import SimulationError
+from seapilot.runner import realise_disturbance
+from seapilot.scenario import load_scenario
+from seapilot.sensors import SensorModel
+
+SEEDS = (0, 1, 2)
+CONTROLLERS = ("smc", "asmc", "smc_ndo", "pid", "lqr", "open_loop")
+TOLERANCE = 1e-12
+"""Relative agreement of the two paths: signals relative to each signal's largest value,
+metrics relative to each metric (the sums run in a different order)."""
+
+
+def _scenario(plant: str, course_change: bool):
+    s = load_scenario("liu2019").with_overrides(simulation={"duration_s": 30.0, "seeds": 3},
+                                                vessel={"plant": plant})
+    if course_change:
+        s = s.with_overrides(reference={"heading_changes_deg": [10.0, -5.0],
+                                        "change_times_s": [2.0, 15.0]})
+    return s
+
+
+def _controller(s, name):
+    if name == "open_loop":
+        return OpenLoop((0.0, 7.05, 15.0), (0.0, math.radians(10), math.radians(-5)))
+    return s.controller(name)
+
+
+def _agree(a, b):
+    assert sorted(a.signals) == sorted(b.signals)
+    assert sorted(a.metrics) == sorted(b.metrics)
+    for name, ref in b.signals.items():
+        got = a.signals[name]
+        assert np.array_equal(np.isnan(got), np.isnan(ref)), name
+        scale = np.nanmax(np.abs(ref)) if np.isfinite(ref).any() else 0.0
+        if scale > 0:
+            assert np.nanmax(np.abs(got - ref)) <= TOLERANCE * scale, name
+    for name, ref in b.metrics.items():
+        assert np.array_equal(np.isnan(a.metrics[name]), np.isnan(ref)), name
+        ok = np.isfinite(ref)
+        assert np.all(np.abs(a.metrics[name][ok] - ref[ok]) <= TOLERANCE * np.abs(ref[ok])), name
+
+
+@pytest.mark.parametrize("plant", ["yaw1dof", "fourdof"])
+@pytest.mark.parametrize("controller", CONTROLLERS)
+@pytest.mark.parametrize("variant", ["plain", "stage", "sensors", "wave_filter", "track",
+                                     "course_change"])
+def test_compiled_equals_reference(plant, controller, variant):
+    s = _scenario(plant, variant == "course_change")
+    sim = s.simulation
+    moments, elevations = realise_disturbance(s, SEEDS)
+    kwargs = {"elevations_m": elevations, "seeds": SEEDS, "reference": s.reference_signal()}
+    if variant == "stage":
+        kwargs["controller_sampling"] = "stage"
+    if variant in ("sensors", "wave_filter"):
+        model = SensorModel(math.radians(0.2), math.radians(0.5), math.radians(0.05), 0.0)
+        kwargs["sensors"] = model.realise(SEEDS, sim.n_steps)
+    if variant == "wave_filter":
+        kwargs["observer"] = s.with_overrides(sensors={"observer": "wave_filter"}).observer()
+    if variant == "track":
+        kwargs["track"] = True
+    args = (s.plant(), s.steering_machine(), _controller(s, controller), moments, sim.dt_s,
+            sim.n_steps)
+    compiled = engine.simulate_batch(*args, path="compiled", **kwargs)
+    reference = engine.simulate_batch(*args, path="reference", **kwargs)
+    _agree(compiled, reference)
+    assert np.all(compiled.metrics["yaw_deg"] > 0)
+
+
+def test_auto_path_is_compiled_for_built_ins_and_numpy_with_a_notice_otherwise():
+    s = _scenario("yaw1dof", False)
+    sim = s.simulation
+    moments, _ = realise_disturbance(s, SEEDS)
+    plant, steering = s.plant(), s.steering_machine()
+    assert engine.engine_path([plant], [steering], [s.controller("smc")]) == "compiled"
+
+    class MySMC(type(s.controller("smc"))):
+        pass
+
+    mine = MySMC(plant.coefficients)
+    assert engine.engine_path([plant], [steering], [mine]) == "reference"
+    with pytest.warns(engine.PurePythonWarning, match="MySMC has no compiled form"):
+        slow = engine.simulate_batch(plant, steering, mine, moments, sim.dt_s, sim.n_steps)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fast = engine.simulate_batch(plant, steering, s.controller("smc"), moments, sim.dt_s,
+                                     sim.n_steps)
+    _agree(fast, slow)
+
+
+def test_record_keeps_the_series_asked_for_and_every_run_s_metrics():
+    s = _scenario("yaw1dof", False)
+    sim = s.simulation
+    moments, _ = realise_disturbance(s, SEEDS)
+    args = (s.plant(), s.steering_machine(), s.controller("smc_ndo"), moments, sim.dt_s,
+            sim.n_steps)
+    full = engine.simulate_batch(*args, seeds=SEEDS)
+    some = engine.simulate_batch(*args, seeds=SEEDS, record=[2])
+    none = engine.simulate_batch(*args, seeds=SEEDS, record="none")
+    assert some.recorded == (2,) and some.yaw_rad.shape == (1, sim.n_steps + 1)
+    assert np.array_equal(some.run(2).yaw_rad, full.run(2).yaw_rad)
+    with pytest.raises(IndexError, match="run 0 was not recorded"):
+        some.run(0)
+    assert none.signals == {}
+    for key in full.metrics:
+        assert np.array_equal(none.metrics[key], full.metrics[key], equal_nan=True)
+
+
+@pytest.mark.parametrize("path", ["compiled", "reference"])
+def test_a_failing_run_is_named_or_left_nan(path):
+    s = _scenario("yaw1dof", False)
+    sim = s.simulation
+    moments, _ = realise_disturbance(s, SEEDS)
+    moments[1] *= 200.0  # only seed 1 is driven beyond the runaway bound
+    args = (s.plant(), s.steering_machine(), s.controller("smc"), moments, sim.dt_s,
+            sim.n_steps)
+    with pytest.raises(SimulationError, match=r"ran away at t = .* s \(seed 1\): state "
+                                              r"yaw_rate_rad_s"):
+        engine.simulate_batch(*args, seeds=SEEDS, path=path)
+    got = engine.simulate_batch(*args, seeds=SEEDS, path=path, on_divergence="nan")
+    assert np.isnan(got.metrics["yaw_deg"][1])
+    assert np.isfinite(got.metrics["yaw_deg"][[0, 2]]).all()
