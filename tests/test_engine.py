@@ -84,7 +84,7 @@ def test_divergence_is_reported_with_time_and_state():
 
     n = 50
     d = np.full((1, 2 * n + 1), np.inf)
-    with pytest.raises(SimulationError, match=r"t = 0.10 s: state yaw_rate_rad_s"):
+    with pytest.raises(SimulationError, match=r"t = 0.10 s \(seed 0\): state yaw_rate_rad_s"):
         simulate_batch(YawModel(), SteeringMachine(), OpenLoop(), d, 0.1, n)
 
 

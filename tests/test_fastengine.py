@@ -1,4 +1,4 @@
-"""The compiled batch engine against the reference engine: same equations, 1e-9 agreement."""
+"""The compiled path against the numpy path: lanes, mixed runs, failures, no series."""
 
 import math
 from dataclasses import replace
@@ -6,7 +6,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from seapilot import engine, fastengine
+from seapilot import engine
 from seapilot.controllers import ASMC, SMC, SMCNDO, OpenLoop
 from seapilot.errors import SimulationError
 from seapilot.metrics import table2_metrics
@@ -15,7 +15,15 @@ from seapilot.scenario import load_scenario
 from seapilot.steering import SteeringMachine
 from seapilot.vessel import NAVAL_VESSEL, YawModel, knots_to_m_s
 
-RTOL = 1e-9
+RTOL = 1e-12
+
+
+def compiled(*args, **kwargs):
+    return engine.simulate_batch(*args, path="compiled", **kwargs)
+
+
+def reference(*args, **kwargs):
+    return engine.simulate_batch(*args, path="reference", **kwargs)
 SCEN = load_scenario("liu2019").with_overrides(simulation={"duration_s": 60.0, "seeds": 3})
 SIM = SCEN.simulation
 MOMENTS, ELEVATIONS = realise_disturbance(SCEN, SIM.seed_list)
@@ -43,13 +51,13 @@ def assert_metrics_close(a, b):
 @pytest.mark.parametrize("sampling", ["step", "stage"])
 def test_batch_reproduces_reference_engine(name, sampling):
     plant, steering, con = SCEN.plant(), SCEN.steering_machine(), SCEN.controller(name)
-    ref = engine.simulate_batch(plant, steering, con, MOMENTS, SIM.dt_s, SIM.n_steps,
-                                elevations_m=ELEVATIONS, controller_sampling=sampling)
-    fast = fastengine.simulate_batch(plant, steering, con, MOMENTS, SIM.dt_s, SIM.n_steps,
-                                     elevations_m=ELEVATIONS, controller_sampling=sampling)
+    ref = reference(plant, steering, con, MOMENTS, SIM.dt_s, SIM.n_steps,
+                    elevations_m=ELEVATIONS, controller_sampling=sampling)
+    fast = compiled(plant, steering, con, MOMENTS, SIM.dt_s, SIM.n_steps,
+                    elevations_m=ELEVATIONS, controller_sampling=sampling)
     assert_signals_close(ref, fast)
-    metrics = fastengine.simulate_metrics(plant, steering, con, MOMENTS, SIM.dt_s, SIM.n_steps,
-                                          controller_sampling=sampling)
+    metrics = compiled(plant, steering, con, MOMENTS, SIM.dt_s, SIM.n_steps,
+                       controller_sampling=sampling, record="none").metrics
     assert_metrics_close(table2_metrics(ref), metrics)
     # The controller really acted: the runs are not trivially zero.
     assert np.all(metrics["rudder_deg"] > 0.1)
@@ -63,10 +71,8 @@ def test_ideal_servo_and_a_turning_reference():
                            -0.0005 * np.sin(0.05 * t))
     for name in ("smc_ndo", "asmc", "smc"):
         con = SCEN.controller(name)
-        a = engine.simulate_batch(SCEN.plant(), steering, con, MOMENTS, SIM.dt_s, n,
-                                  reference=ref)
-        b = fastengine.simulate_batch(SCEN.plant(), steering, con, MOMENTS, SIM.dt_s, n,
-                                      reference=ref)
+        a = reference(SCEN.plant(), steering, con, MOMENTS, SIM.dt_s, n, reference=ref)
+        b = compiled(SCEN.plant(), steering, con, MOMENTS, SIM.dt_s, n, reference=ref)
         assert_signals_close(a, b)
 
 
@@ -86,22 +92,21 @@ def test_mixed_runs_in_one_call_equal_separate_batches():
             plant_list.append(plant)
             con_list.append(con)
             rows.append(row)
-    got = fastengine.simulate_metrics(plant_list, steering, con_list, MOMENTS, SIM.dt_s,
-                                      SIM.n_steps, wave_rows=np.array(rows), lanes=3)
+    got = compiled(plant_list, steering, con_list, MOMENTS, SIM.dt_s, SIM.n_steps,
+                   wave_rows=np.array(rows), record="none").metrics
     for i, (plant, con, row) in enumerate(zip(plant_list, con_list, rows, strict=True)):
-        ref = table2_metrics(engine.simulate_batch(plant, steering, con, MOMENTS[[row]],
-                                                   SIM.dt_s, SIM.n_steps))
+        ref = table2_metrics(reference(plant, steering, con, MOMENTS[[row]], SIM.dt_s,
+                                       SIM.n_steps))
         assert_metrics_close(ref, {k: v[[i]] for k, v in got.items()})
 
 
-def test_unsupported_components_fall_back_to_the_reference_engine():
+def test_open_loop_and_a_changed_hull_run_compiled():
     con = OpenLoop(times_s=(0.0, 10.0), commands_rad=(0.1, -0.1))
-    plant = YawModel(replace(NAVAL_VESSEL, n_rr_kg_m2=-150e6))  # the kernel has no OpenLoop
-    got = fastengine.simulate_metrics(plant, SCEN.steering_machine(), con, MOMENTS, SIM.dt_s,
-                                      SIM.n_steps)
-    ref = table2_metrics(engine.simulate_batch(plant, SCEN.steering_machine(), con, MOMENTS,
-                                               SIM.dt_s, SIM.n_steps))
-    assert not fastengine.supports(plant, con)
+    plant = YawModel(replace(NAVAL_VESSEL, n_rr_kg_m2=-150e6))
+    got = compiled(plant, SCEN.steering_machine(), con, MOMENTS, SIM.dt_s, SIM.n_steps).metrics
+    ref = table2_metrics(reference(plant, SCEN.steering_machine(), con, MOMENTS, SIM.dt_s,
+                                   SIM.n_steps))
+    assert engine.engine_path([plant], [SCEN.steering_machine()], [con]) == "compiled"
     assert_metrics_close(ref, got)
 
 
@@ -109,11 +114,11 @@ def test_divergence_raises_or_gives_nan():
     moments = MOMENTS.copy()
     moments[1, 101] = math.inf
     con = SCEN.controller("smc_ndo")
-    with pytest.raises(SimulationError, match="diverged at t = 5.10 s"):
-        fastengine.simulate_metrics(SCEN.plant(), SCEN.steering_machine(), con, moments,
-                                    SIM.dt_s, SIM.n_steps)
-    got = fastengine.simulate_metrics(SCEN.plant(), SCEN.steering_machine(), con, moments,
-                                      SIM.dt_s, SIM.n_steps, on_divergence="nan")
+    with pytest.raises(SimulationError, match=r"diverged at t = 5.10 s \(seed 1\): state "
+                                              r"yaw_rate_rad_s is not finite"):
+        compiled(SCEN.plant(), SCEN.steering_machine(), con, moments, SIM.dt_s, SIM.n_steps)
+    got = compiled(SCEN.plant(), SCEN.steering_machine(), con, moments, SIM.dt_s, SIM.n_steps,
+                   on_divergence="nan").metrics
     assert np.isnan(got["yaw_deg"][1]) and np.isfinite(got["yaw_deg"][[0, 2]]).all()
 
 
@@ -121,8 +126,10 @@ def test_metrics_need_no_time_series():
     # 200 runs of 60 s: the result is six numbers per run, nothing of length n_steps.
     con = SCEN.controller("smc")
     rows = np.arange(200) % 3
-    got = fastengine.simulate_metrics(SCEN.plant(), SCEN.steering_machine(), con, MOMENTS,
-                                      SIM.dt_s, SIM.n_steps, wave_rows=rows)
+    batch = compiled(SCEN.plant(), SCEN.steering_machine(), con, MOMENTS, SIM.dt_s,
+                     SIM.n_steps, wave_rows=rows, record="none")
+    got = batch.metrics
+    assert batch.signals == {} and batch.n_runs == 200
     assert all(v.shape == (200,) for v in got.values())
     np.testing.assert_array_equal(got["yaw_deg"][rows == 1], got["yaw_deg"][1])
 
@@ -131,10 +138,10 @@ def test_runaway_bound_as_in_the_reference_engine():
     con = SCEN.controller("smc")
     args = (SCEN.plant(), SCEN.steering_machine(), con, MOMENTS, SIM.dt_s, SIM.n_steps)
     with pytest.raises(SimulationError, match="ran away"):
-        engine.simulate_batch(*args, max_yaw_rate_rad_s=1e-4)
-    with pytest.raises(SimulationError):
-        fastengine.simulate_metrics(*args, max_yaw_rate_rad_s=1e-4)
-    got = fastengine.simulate_metrics(*args, max_yaw_rate_rad_s=1e-4, on_divergence="nan")
+        reference(*args, max_yaw_rate_rad_s=1e-4)
+    with pytest.raises(SimulationError, match="ran away"):
+        compiled(*args, max_yaw_rate_rad_s=1e-4)
+    got = compiled(*args, max_yaw_rate_rad_s=1e-4, on_divergence="nan").metrics
     assert np.isnan(got["yaw_deg"]).all()
-    fine = fastengine.simulate_metrics(*args, max_yaw_rate_rad_s=1.0, on_divergence="nan")
+    fine = compiled(*args, max_yaw_rate_rad_s=1.0, on_divergence="nan").metrics
     assert np.isfinite(fine["yaw_deg"]).all()

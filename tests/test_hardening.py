@@ -37,8 +37,8 @@ def test_bound_is_physical_not_a_hair_trigger():
 
 
 def test_non_finite_state_is_reported_without_warnings(recwarn):
-    with pytest.raises(SimulationError, match=r"diverged at t = .* s: state yaw_rate_rad_s is "
-                                              "not finite"):
+    with pytest.raises(SimulationError, match=r"diverged at t = .* s \(seed 7\): state "
+                                              "yaw_rate_rad_s is not finite"):
         batch(1e300, max_yaw_rate_rad_s=np.inf)
     assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
 
@@ -92,7 +92,6 @@ def test_failed_report_in_reproduce_writes_nothing(tmp_path, capsys, monkeypatch
 
 @pytest.mark.parametrize(("overrides", "field"), [
     ({"simulation": {"duration_s": 0.01}}, "simulation.duration_s"),
-    ({"simulation": {"duration_s": 86400.0, "dt_s": 0.001, "seeds": 1000}}, "simulation.seeds"),
     ({"vessel": {"speed_kn": 1e-300}}, "vessel.speed_kn"),
     ({"sea": {"period_s": 5e-324}}, "sea.period_s"),
     ({"sea": {"hs_m": 1e-300}}, "sea.hs_m"),

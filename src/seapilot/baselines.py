@@ -180,8 +180,8 @@ class _IntegralAutopilot:
     def command(self, r, psi, delta, state, psi_d, r_d, a_d):
         """Rudder command at the start of a step (no internal signal to record)."""
         kp, kd, ki = self._gains
-        dc = integral_autopilot_command(heading_error(psi, psi_d), r, r_d, a_d, state[0], kp, kd, ki,
-                                        *self._nomoto)
+        e = heading_error(psi, psi_d)
+        dc = integral_autopilot_command(e, r, r_d, a_d, state[0], kp, kd, ki, *self._nomoto)
         return dc, {}
 
     def state_derivative(self, r, psi, delta, state, psi_d, r_d):

@@ -208,8 +208,11 @@ def _combo_scenario(scenario: Scenario, names, combo) -> tuple[str, Scenario]:
 def run_chunk(chunk: Chunk) -> np.ndarray:
     """Simulate a chunk: metrics of shape ``(n_combos, n_seeds, len(METRICS))``.
 
-    This is what a Dask worker runs; it depends only on the chunk.  The plant rows of
-    :data:`METRICS` (roll, speed loss) are NaN on the 1-DOF plant.
+    This is what a Dask worker runs; it depends only on the chunk.  Every run goes
+    through :func:`seapilot.engine.simulate_batch` (compiled for the built-ins), with the
+    runner's own waves and sensor errors for each seed, bit for bit; a run that fails gets
+    NaN metrics.  The plant rows of :data:`METRICS` (roll, speed loss) are NaN on the
+    1-DOF plant.
 
     Examples
     --------
@@ -217,65 +220,33 @@ def run_chunk(chunk: Chunk) -> np.ndarray:
     >>> run_chunk(sw.chunks()[0]).shape
     (3, 2, 8)
     """
-    from . import fastengine
-    from .seeding import generator
-    from .vessel import YawModel
-    from .waves import realise_batch
+    from .engine import simulate_batch
+    from .runner import realise_disturbance
 
     s = chunk.scenario
     sim = s.simulation
-    plant, steering = s.plant(), s.steering_machine()
-    if (type(plant) is not YawModel or s.sensor_model() is not None
-            or s.observer() is not None):
-        return _run_chunk_with_runner(chunk)
-    # The runner's waves (same generator, bit for bit), without the unused elevation.
-    rngs = [generator(seed, "waves") for seed in chunk.seeds]
-    moments, _ = realise_batch(s.disturbance(), 0.5 * sim.dt_s, 2 * sim.n_steps + 1, rngs,
-                               elevation=False)
+    # Elevation is not synthesised: a campaign keeps metrics only.
+    moments, _ = realise_disturbance(s, chunk.seeds, elevation=False)
     controllers = []
     for combo in chunk.combos:
         name, scenario = _combo_scenario(s, chunk.control_names, combo)
         controllers += [scenario.controller(name)] * len(chunk.seeds)
-    rows = np.tile(np.arange(len(chunk.seeds)), len(chunk.combos))
-    values = fastengine.simulate_metrics(plant, steering, controllers, moments, sim.dt_s,
-                                         sim.n_steps, wave_rows=rows,
-                                         reference=s.reference_signal(),
-                                         controller_sampling=sim.controller_sampling,
-                                         on_divergence="nan")
+    n_seeds = len(chunk.seeds)
+    rows = np.tile(np.arange(n_seeds), len(chunk.combos))
+    model = s.sensor_model()
+    sensors = None
+    if model is not None:
+        errors = model.realise(chunk.seeds, sim.n_steps)
+        sensors = type(errors)(np.tile(errors.heading_rad, (len(chunk.combos), 1)),
+                               np.tile(errors.yaw_rate_rad_s, (len(chunk.combos), 1)))
+    batch = simulate_batch(s.plant(), s.steering_machine(), controllers, moments, sim.dt_s,
+                           sim.n_steps, wave_rows=rows, reference=s.reference_signal(),
+                           controller_sampling=sim.controller_sampling, sensors=sensors,
+                           observer=s.observer(), seeds=[chunk.seeds[i] for i in rows],
+                           record="none", on_divergence="nan")
     nan = np.full(len(controllers), np.nan)
-    out = np.stack([values.get(key, nan) for key in METRICS], axis=-1)
-    return out.reshape(len(chunk.combos), len(chunk.seeds), len(METRICS))
-
-
-def _run_chunk_with_runner(chunk: Chunk) -> np.ndarray:
-    """A chunk through :func:`seapilot.runner.simulate_scenario` itself.
-
-    For what the compiled kernel leaves to the reference engine: other plants (4-DOF),
-    sensor errors, wave filters.  A run that fails gets NaN metrics (the batch is retried
-    seed by seed to find it).
-    """
-    from .errors import SimulationError
-    from .metrics import table2_metrics
-    from .runner import simulate_scenario
-
-    out = np.full((len(chunk.combos), len(chunk.seeds), len(METRICS)), np.nan)
-    for c_index, combo in enumerate(chunk.combos):
-        name, scenario = _combo_scenario(chunk.scenario, chunk.control_names, combo)
-        try:
-            batches = [simulate_scenario(scenario, [name], list(chunk.seeds))[name]]
-            where = [slice(None)]
-        except SimulationError:
-            batches, where = [], []
-            for i, seed in enumerate(chunk.seeds):
-                with contextlib.suppress(SimulationError):
-                    batches.append(simulate_scenario(scenario, [name], [seed])[name])
-                    where.append(slice(i, i + 1))
-        for batch, seeds in zip(batches, where, strict=True):
-            metrics = table2_metrics(batch)
-            nan = np.full(batch.n_runs, np.nan)
-            out[c_index, seeds] = np.stack([metrics.get(key, nan) for key in METRICS],
-                                           axis=-1)
-    return out
+    out = np.stack([batch.metrics.get(key, nan) for key in METRICS], axis=-1)
+    return out.reshape(len(chunk.combos), n_seeds, len(METRICS))
 
 
 # ---------------------------------------------------------------------------------------

@@ -683,6 +683,7 @@ class FourDofWaveForces:
     sway_rao: RaoTable | None = None
     roll_rao: RaoTable | None = None
     yaw_rao: RaoTable | None = None
+    n_excitation = 3
 
     def __post_init__(self) -> None:
         if self.n_components < 10:

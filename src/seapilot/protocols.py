@@ -160,7 +160,7 @@ class SensorModel(Protocol):
         """Parameters by name, SI units."""
 
     def realise(self, seeds, n_steps: int):
-        """Errors of each seed's run at the step times (a :class:`~seapilot.sensors.SensorErrors`)."""
+        """Errors of each seed's run at the step times (``SensorErrors``)."""
 
 
 @runtime_checkable
@@ -192,7 +192,13 @@ class Estimator(Protocol):
 
 @runtime_checkable
 class Disturbance(Protocol):
-    """The sea's excitation of a run, sampled on ``t = k step`` from a seeded generator."""
+    """The sea's excitation of a run, sampled on ``t = k step`` from a seeded generator.
+
+    ``n_excitation`` is 1 (a yaw moment) or 3 (sway force, roll moment, yaw moment, in
+    the series' ``excitation``), as the plant it drives takes.
+    """
+
+    n_excitation: int
 
     def realise(self, step_s: float, n_samples: int, rng: np.random.Generator):
         """A :class:`~seapilot.waves.DisturbanceSeries` (``moment_Nm``, ``elevation_m``)."""

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .results import Reference
 from .errors import ConfigError
+from .results import Reference
 
 
 def commanded_heading(time_s, changes_rad, change_times_s, initial_rad: float = 0.0):

@@ -2,23 +2,52 @@
 
 This is the glue between a :class:`~seapilot.scenario.Scenario` and the engine; it is what
 ``seapilot run`` and ``seapilot reproduce`` call, and what the Python API exposes as
-:func:`simulate` (one run) and :func:`simulate_scenario` (all controllers, all seeds).
+:func:`simulate` (one run or a batch) and :func:`simulate_scenario` (all controllers).
 All controllers of a scenario see the same wave realisations (common random numbers), so
 their differences are the controllers', not the seas'.
+
+Seeds are realised and integrated in chunks of :data:`CHUNK_SEEDS`, so memory stays
+bounded for any number of seeds: the metrics of every run are kept, the time series only
+of the recorded runs (by default, as many of the first seeds as
+:data:`RECORD_BUDGET_SAMPLES` allows).
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
-from .engine import BatchResult, SimulationResult, simulate_batch
+from .engine import simulate_batch
 from .errors import ConfigError
+from .results import BatchResult, SimulationResult
 from .scenario import Scenario, load_scenario
 from .seeding import generator
 
+__all__ = ["CHUNK_SEEDS", "RECORD_BUDGET_SAMPLES", "realise_disturbance", "recorded_runs",
+           "simulate_scenario", "simulate", "metrics_csv", "run_scenario_files"]
 
-def realise_disturbance(scenario: Scenario, seeds) -> tuple[np.ndarray, np.ndarray]:
+CHUNK_SEEDS = 256
+"""Seeds whose waves are realised and integrated together (a memory bound, not a result)."""
+
+RECORD_BUDGET_SAMPLES = 500_000
+"""Samples per controller (runs x time steps) whose series ``record="auto"`` keeps: all
+runs of a small batch (40 seeds x 600 s is 240,000), the first seeds of a large one."""
+
+
+def realise_disturbance(scenario: Scenario, seeds,
+                        elevation: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
     """Wave excitation and elevation of each seed, sampled every ``dt/2``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+    seeds : sequence of int
+        Seeds; each run's waves come from its own ``"waves"`` stream, so a seed's waves
+        do not depend on the other seeds realised with it.
+    elevation : bool
+        Also synthesise the wave elevation (None is returned otherwise).
 
     Returns
     -------
@@ -26,7 +55,7 @@ def realise_disturbance(scenario: Scenario, seeds) -> tuple[np.ndarray, np.ndarr
         Wave yaw moment; for a disturbance with several degrees of freedom (the 4-DOF
         plant's :class:`~seapilot.fourdof.FourDofWaveForces`) the sway force, roll moment
         and yaw moment stacked, as :func:`~seapilot.engine.simulate_batch` takes them.
-    elevations_m : ndarray, shape (n_seeds, 2 n_steps + 1)
+    elevations_m : ndarray, shape (n_seeds, 2 n_steps + 1), or None
         Elevation is NaN for disturbances without waves.
 
     Examples
@@ -36,28 +65,59 @@ def realise_disturbance(scenario: Scenario, seeds) -> tuple[np.ndarray, np.ndarr
     >>> realise_disturbance(s, [0, 1])[0].shape
     (2, 3, 21)
     """
+    from .waves import realise_batch
+
     sim = scenario.simulation
     n_samples = 2 * sim.n_steps + 1
     disturbance = scenario.disturbance()
-    moments = None
-    elevations = np.full((len(seeds), n_samples), np.nan)
-    for i, seed in enumerate(seeds):
-        series = disturbance.realise(0.5 * sim.dt_s, n_samples, generator(seed, "waves"))
-        excitation = getattr(series, "excitation", series.moment_Nm)
-        if moments is None:
-            moments = np.empty((len(seeds), *np.shape(excitation)))
-        moments[i] = excitation
-        if series.elevation_m is not None:
+    rngs = [generator(seed, "waves") for seed in seeds]
+    if getattr(disturbance, "n_excitation", 1) == 1:
+        return realise_batch(disturbance, 0.5 * sim.dt_s, n_samples, rngs, elevation)
+    moments = np.empty((len(seeds), disturbance.n_excitation, n_samples))
+    elevations = np.full((len(seeds), n_samples), np.nan) if elevation else None
+    for i, rng in enumerate(rngs):
+        series = disturbance.realise(0.5 * sim.dt_s, n_samples, rng)
+        moments[i] = series.excitation
+        if elevation and series.elevation_m is not None:
             elevations[i] = series.elevation_m
-    if moments is None:
-        moments = np.empty((0, n_samples))
     return moments, elevations
+
+
+def recorded_runs(record, n_seeds: int, n_steps: int) -> np.ndarray:
+    """Indices of the runs whose series are kept, for ``record`` of :func:`simulate_scenario`.
+
+    Examples
+    --------
+    >>> recorded_runs("auto", 40, 6000).size, recorded_runs("auto", 10_000, 6000).size
+    (40, 83)
+    """
+    if isinstance(record, str):
+        if record == "auto":
+            return np.arange(min(n_seeds, max(1, RECORD_BUDGET_SAMPLES // (n_steps + 1))))
+        if record == "all":
+            return np.arange(n_seeds)
+        if record == "none":
+            return np.arange(0)
+        raise ConfigError("record", f"must be 'auto', 'all', 'none', a count or run indices, "
+                                    f"got {record!r}")
+    if isinstance(record, int | np.integer):
+        if record < 0:
+            raise ConfigError("record", f"a count must be >= 0, got {record}")
+        return np.arange(min(int(record), n_seeds))
+    idx = np.unique(np.asarray(record, dtype=np.int64))
+    if idx.size and (idx[0] < 0 or idx[-1] >= n_seeds):
+        raise ConfigError("record", f"run indices must lie in [0, {n_seeds}), got {idx.tolist()}")
+    return idx
 
 
 def simulate_scenario(
     scenario: Scenario | str,
     controllers: list[str] | None = None,
-    seeds: list[int] | None = None,
+    seeds: Sequence[int] | None = None,
+    *,
+    record="auto",
+    track: bool = False,
+    chunk_seeds: int = CHUNK_SEEDS,
 ) -> dict[str, BatchResult]:
     """Simulate every controller of a scenario over its seeds.
 
@@ -67,8 +127,16 @@ def simulate_scenario(
         A scenario, a packaged scenario name or a TOML path.
     controllers : list of str, optional
         Subset of the scenario's controllers (default: all, in the scenario's order).
-    seeds : list of int, optional
+    seeds : sequence of int, optional
         Seeds (default: the scenario's).
+    record : {"auto", "all", "none"}, int or sequence of int
+        Runs whose time series are kept (indices into ``seeds``, or the first ``n``);
+        ``"auto"`` keeps as many of the first runs as :data:`RECORD_BUDGET_SAMPLES`
+        allows.  Every run's metrics are kept (``BatchResult.metrics``).
+    track : bool
+        Also integrate and record the track (``north_m``, ``east_m``).
+    chunk_seeds : int
+        Seeds integrated together (memory, not results).
 
     Returns
     -------
@@ -89,39 +157,73 @@ def simulate_scenario(
         if name not in scenario.controllers:
             raise ConfigError("controller", f"must be one of the scenario's controllers "
                                             f"({', '.join(scenario.controllers)}), got {name!r}")
-    seeds = tuple(seeds) if seeds is not None else scenario.simulation.seed_list
-    moments, elevations = realise_disturbance(scenario, seeds)
-    plant, steering, sim = scenario.plant(), scenario.steering_machine(), scenario.simulation
+    if not chunk_seeds >= 1:
+        raise ConfigError("chunk_seeds", f"must be >= 1, got {chunk_seeds}")
+    seeds = tuple(int(s) for s in seeds) if seeds is not None else scenario.simulation.seed_list
+    sim = scenario.simulation
+    keep = recorded_runs(record, len(seeds), sim.n_steps)
+    plant, steering = scenario.plant(), scenario.steering_machine()
     reference, observer = scenario.reference_signal(), scenario.observer()
     sensor_model = scenario.sensor_model()
-    sensors = sensor_model.realise(seeds, sim.n_steps) if sensor_model is not None else None
+    built = {name: scenario.controller(name) for name in names}
+    parts: dict[str, list[BatchResult]] = {name: [] for name in names}
+    for start in range(0, len(seeds), chunk_seeds):
+        chunk = seeds[start:start + chunk_seeds]
+        local = keep[(keep >= start) & (keep < start + len(chunk))] - start
+        moments, elevations = realise_disturbance(scenario, chunk, elevation=bool(local.size))
+        sensors = sensor_model.realise(chunk, sim.n_steps) if sensor_model is not None else None
+        for name in names:
+            parts[name].append(simulate_batch(
+                plant, steering, built[name], moments, sim.dt_s, sim.n_steps,
+                elevations_m=elevations, seeds=chunk, controller_sampling=sim.controller_sampling,
+                reference=reference, sensors=sensors, observer=observer, record=local,
+                track=track))
     out = {}
     for name in names:
-        batch = simulate_batch(plant, steering, scenario.controller(name), moments, sim.dt_s,
-                               sim.n_steps, elevations_m=elevations, seeds=seeds,
-                               controller_sampling=sim.controller_sampling,
-                               reference=reference, sensors=sensors, observer=observer)
+        batch = _concatenate(parts[name], seeds, keep)
         batch.meta["scenario"] = scenario.name
         out[name] = batch
     return out
 
 
+def _concatenate(parts: list[BatchResult], seeds, keep) -> BatchResult:
+    if len(parts) == 1:
+        return parts[0]
+    first = parts[0]
+    metrics = {key: np.concatenate([p.metrics[key] for p in parts]) for key in first.metrics}
+    with_series = [p for p in parts if p.recorded]
+    signals = ({name: np.concatenate([p.signals[name] for p in with_series])
+                for name in with_series[0].signals} if with_series else {})
+    return BatchResult(time_s=first.time_s, seeds=tuple(seeds), controller=first.controller,
+                       signals=signals, dt_s=first.dt_s, metrics=metrics,
+                       recorded=tuple(int(i) for i in keep))
+
+
 def simulate(scenario: Scenario | str = "liu2019", controller: str = "smc_ndo",
-             seed: int = 0) -> SimulationResult:
-    """Simulate one controller for one wave seed.
+             seed: int = 0, *, seeds: Sequence[int] | None = None, record="auto",
+             track: bool = False) -> SimulationResult | BatchResult:
+    """Simulate one controller for one wave seed, or for a batch of seeds.
 
     Parameters
     ----------
     scenario : Scenario or str
         A scenario, a packaged scenario name or a TOML path.
     controller : str
-        ``"smc_ndo"``, ``"asmc"`` or ``"smc"`` (gains from the scenario, or defaults).
+        A controller name (``"smc_ndo"``, ``"asmc"``, ``"smc"``, ``"pid"``, ``"lqr"``;
+        gains from the scenario, or the defaults).
     seed : int
-        Wave seed.
+        Wave seed of the one run.
+    seeds : sequence of int, optional
+        Seeds of a batch: a :class:`~seapilot.results.BatchResult` is returned (metrics of
+        every run, series of the runs ``record`` keeps) instead of one run.
+    record : {"auto", "all", "none"}, int or sequence of int
+        For a batch, as :func:`simulate_scenario`.
+    track : bool
+        Also integrate the track (``north_m``, ``east_m``).
 
     Returns
     -------
-    SimulationResult
+    SimulationResult or BatchResult
 
     Examples
     --------
@@ -129,6 +231,8 @@ def simulate(scenario: Scenario | str = "liu2019", controller: str = "smc_ndo",
     >>> r = simulate(s, "smc", seed=1)
     >>> float(r.time_s[-1]), r.to_pandas().shape[0]
     (30.0, 301)
+    >>> simulate(s, "smc", seeds=range(5), record="none").metrics["yaw_deg"].shape
+    (5,)
     """
     if isinstance(scenario, str):
         scenario = load_scenario(scenario)
@@ -140,7 +244,11 @@ def simulate(scenario: Scenario | str = "liu2019", controller: str = "smc_ndo",
             raise ConfigError("controller", f"must be one of {', '.join(CONTROLLERS)}, "
                                             f"got {controller!r}")
         scenario = replace(scenario, controllers={**scenario.controllers, controller: {}})
-    return simulate_scenario(scenario, [controller], [seed])[controller].run(0)
+    if seeds is not None:
+        return simulate_scenario(scenario, [controller], list(seeds), record=record,
+                                 track=track)[controller]
+    return simulate_scenario(scenario, [controller], [seed], record="all",
+                             track=track)[controller].run(0)
 
 
 def metrics_csv(results) -> str:

@@ -46,10 +46,6 @@ PLANTS = ("yaw1dof", "fourdof")
 """Plant models: the paper's 1-DOF yaw model, the 4-DOF surge-sway-roll-yaw model."""
 
 
-MAX_SAMPLES = 20_000_000
-"""Bound on steps x seeds of a scenario: a batch holds every run's signals in memory
-(about 110 bytes a step and run, so 2 GB at the bound; the paper's campaign is 240 000)."""
-
 
 def _opt(doc: str, **rules: Any):
     return {"doc": doc, **rules}
@@ -504,11 +500,6 @@ class Scenario:
         if sim.n_steps < 1:
             raise ConfigError("simulation.duration_s", f"must be at least one step "
                                                        f"(dt_s = {sim.dt_s}), got {sim.duration_s}")
-        if sim.n_steps * sim.seeds > MAX_SAMPLES:
-            raise ConfigError("simulation.seeds", f"(duration_s / dt_s) x seeds must be <= "
-                                                  f"{MAX_SAMPLES:.0e} (all runs are held in "
-                                                  f"memory), got {sim.n_steps * sim.seeds:.3g}; "
-                                                  "split the seeds with first_seed")
         self.plant()
         self.steering_machine()
         self.disturbance()

@@ -17,7 +17,7 @@ from dataclasses import MISSING, fields
 from pathlib import Path
 
 from .controllers import CONTROLLERS
-from .scenario import MAX_SAMPLES, PACKAGED, SECTIONS, controller_fields
+from .scenario import PACKAGED, SECTIONS, controller_fields
 
 _RULES = (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<="))
 
@@ -82,10 +82,10 @@ def scenario_reference() -> str:
             lines.append(f"| `{f.name}` | {_type_name(f.type)} | {_default(default)} | "
                          f"{_allowed(f.metadata)} | {f.metadata.get('doc', '')} |")
         if section == "simulation":
-            lines += ["", f"Across fields: `duration_s` must be at least one step `dt_s`, and "
-                          f"`duration_s / dt_s * seeds` at most {MAX_SAMPLES:,} (every run "
-                          "of a batch is held in memory; split larger campaigns with "
-                          "`first_seed`)."]
+            lines += ["", "Across fields: `duration_s` must be at least one step `dt_s`. "
+                          "There is no bound on `seeds`: runs are integrated in chunks, "
+                          "every run's metrics are kept and the time series of the first "
+                          "runs only (see `seapilot.runner.RECORD_BUDGET_SAMPLES`)."]
     lines += ["", "## [controllers.NAME]", "",
               "The controllers to run, in order, each with its gains. Without a `controllers` "
               "section all three run with the defaults below; with one, only those listed "

@@ -20,7 +20,6 @@ import math
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
-from typing import Protocol
 
 import numpy as np
 from scipy.interpolate import RegularGridInterpolator
@@ -468,17 +467,11 @@ class DisturbanceSeries:
     elevation_m: np.ndarray | None = None
 
 
-class Disturbance(Protocol):
-    """Anything that can produce a yaw-moment time series for a seeded run."""
-
-    def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
-        """Sample the disturbance on ``t = k step_s`` for ``k < n_samples``."""
-        ...
-
-
 @dataclass(frozen=True)
 class NoDisturbance:
     """Calm water: zero moment."""
+
+    n_excitation = 1
 
     def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
         return DisturbanceSeries(np.zeros(n_samples))
@@ -495,6 +488,7 @@ class ConstantMoment:
     """
 
     moment_Nm: float
+    n_excitation = 1
 
     def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
         return DisturbanceSeries(np.full(n_samples, float(self.moment_Nm)))
@@ -517,6 +511,7 @@ class SinusoidalMoment:
     amplitude_Nm: float
     frequency_rad_s: float
     phase_rad: float = 0.0
+    n_excitation = 1
 
     def __post_init__(self) -> None:
         if not self.frequency_rad_s > 0:
@@ -567,6 +562,7 @@ class RaoWaveMoment:
     speed_m_s: float
     rao: RaoTable
     n_components: int = 200
+    n_excitation = 1
 
     def __post_init__(self) -> None:
         if self.n_components < 10:
@@ -640,6 +636,7 @@ class WaveShapedMoment:
     speed_m_s: float
     rms_moment_Nm: float = 713313.61
     n_components: int = 200
+    n_excitation = 1
 
     def __post_init__(self) -> None:
         if not self.rms_moment_Nm > 0:
