@@ -122,7 +122,7 @@ def test_n_bauv_readings():
 def test_straight_course_without_forcing_keeps_the_initial_state():
     x0 = MODEL.initial_state(1)
     np.testing.assert_allclose(MODEL.derivative(x0, np.zeros(1), 0.0), 0.0, atol=1e-15)
-    run = simulate_open_loop(MODEL, lambda t, x: 0.0, 1000.0, dt_s=0.1)
+    run = simulate_open_loop(MODEL, 0.0, 1000.0, dt_s=0.1)
     np.testing.assert_allclose(run.states, np.repeat(x0, run.time_s.size, axis=1),
                                rtol=0, atol=1e-12)
     np.testing.assert_allclose(run.east_m, 0.0, atol=1e-9)
@@ -132,8 +132,8 @@ def test_straight_course_without_forcing_keeps_the_initial_state():
 @pytest.fixture(scope="module")
 def step_responses():
     delta = math.radians(3.0)
-    four = simulate_open_loop(MODEL, lambda t, x: delta, 200.0)
-    one = simulate_open_loop(YawModel(), lambda t, x: delta, 200.0)
+    four = simulate_open_loop(MODEL, delta, 200.0)
+    one = simulate_open_loop(YawModel(), delta, 200.0)
     return four, one
 
 
@@ -155,7 +155,7 @@ def test_roll_free_decay_matches_the_linearised_roll_equation():
     dt = 0.05
     x0 = MODEL.initial_state(1)[:, 0]
     x0[4] = math.radians(2.0)
-    run = simulate_open_loop(MODEL, lambda t, x: 0.0, 30.0, dt_s=dt, initial_state=x0)
+    run = simulate_open_loop(MODEL, 0.0, 30.0, dt_s=dt, initial_state=x0)
     t_peak, phi_peak = _peaks(run.time_s, run.states[4], dt)
     assert phi_peak.size >= 4
     log_dec = np.log(phi_peak[:-1] / phi_peak[1:])
@@ -176,7 +176,7 @@ def test_roll_free_decay_matches_the_linearised_roll_equation():
 def test_no_drift_after_a_roll_disturbance():
     x0 = MODEL.initial_state(1)[:, 0]
     x0[4] = math.radians(5.0)
-    run = simulate_open_loop(MODEL, lambda t, x: 0.0, 400.0, dt_s=0.1, initial_state=x0)
+    run = simulate_open_loop(MODEL, 0.0, 400.0, dt_s=0.1, initial_state=x0)
     final = run.states[:, -1]
     assert final[0] == pytest.approx(U0, rel=1e-6)
     np.testing.assert_allclose(final[1:5], 0.0, atol=1e-7)  # v, p, r, phi back to rest

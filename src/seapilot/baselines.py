@@ -173,6 +173,10 @@ class _IntegralAutopilot:
     def check_step(self, dt_s: float) -> None:
         """Nothing to check: the integrator is slow at any sensible step."""
 
+    def update(self, state, r, psi, psi_d):
+        """No discrete state: the integrator is integrated."""
+        return state
+
     def initial_state(self, n_runs: int) -> np.ndarray:
         """Integral of the heading error at ``t = 0`` (zero), shape ``(1, n_runs)``."""
         return np.zeros((1, n_runs))

@@ -42,7 +42,8 @@ from .vessel import YawCoefficients
 
 __all__ = [
     "heading_error", "sliding_variable", "sliding_mode_command", "adaptive_gain_rate",
-    "ndo_state_rate", "ndo_estimate", "schedule_index", "SMC", "ASMC", "SMCNDO", "OpenLoop",
+    "ndo_state_rate", "ndo_estimate", "schedule_index", "zigzag_side", "SMC", "ASMC", "SMCNDO",
+    "OpenLoop", "ZigZag",
     "CONTROLLERS", "PAPER_CONTROLLERS", "GAIN_LIMIT", "SMALLEST_SCALE", "RK4_REAL_STABILITY",
     "SLIDING_VARIABLE", "ADAPTIVE_GAIN", "DISTURBANCE_ESTIMATE",
 ]
@@ -94,6 +95,15 @@ def ndo_state_rate(z, r, delta, a, a1, a2, a3, a4):
 def ndo_estimate(z, r, a, a4):
     """Disturbance estimate ``d_hat = z + p(r)``, ``p = a r / a4``, eqs. (25), (29)."""
     return z + a / a4 * r
+
+
+def zigzag_side(side, psi, heading_rad):
+    """Rudder side of a zig-zag after the heading ``psi``: reversed once it passes the order.
+
+    A positive rudder drives the heading negative, so the rudder on ``side`` is reversed
+    when ``-side psi`` reaches ``heading_rad`` (floats or arrays; compiles).
+    """
+    return side * (1.0 - 2.0 * (-side * psi >= heading_rad))
 
 
 def schedule_index(clock_s, times_s):
@@ -157,6 +167,10 @@ class _SlidingModeBase:
 
     def check_step(self, dt_s: float) -> None:
         """Nothing to check: the law is algebraic or slowly adaptive."""
+
+    def update(self, state, r, psi, psi_d):
+        """No discrete state: the state is returned as it is."""
+        return state
 
     def initial_state(self, n_runs: int) -> np.ndarray:
         """Controller state at ``t = 0``, shape ``(n_states, n_runs)``."""
@@ -367,6 +381,10 @@ class OpenLoop:
     def check_step(self, dt_s: float) -> None:
         """Any step works: the schedule is sampled at the step times."""
 
+    def update(self, state, r, psi, psi_d):
+        """No discrete state: the clock is integrated."""
+        return state
+
     def initial_state(self, n_runs: int) -> np.ndarray:
         return np.zeros((1, n_runs))
 
@@ -381,3 +399,58 @@ class OpenLoop:
     def project(self, state):
         return state
 
+
+
+@dataclass(frozen=True)
+class ZigZag:
+    """The rudder of a zig-zag manoeuvre: ``+rudder``, reversed at each heading order.
+
+    The rudder is put over to ``+rudder_rad`` (a turn to port); each time the heading
+    change reaches ``heading_rad`` on the side the rudder drives it, the rudder is
+    reversed (IMO MSC.137(76), ISO 13643).  The side is a discrete state, updated at each
+    sample (:meth:`update`), so the reversal is decided once per step.
+
+    Parameters
+    ----------
+    rudder_rad : float
+        Rudder angle of the manoeuvre, rad (> 0).
+    heading_rad : float
+        Heading change that triggers each reversal, rad (> 0).
+    """
+
+    rudder_rad: float = math.radians(10.0)
+    heading_rad: float = math.radians(10.0)
+    name = "zigzag"
+    label = "zig-zag"
+    state_names: tuple[str, ...] = field(default=("rudder_side",), init=False, repr=False)
+    signals: tuple[Signal, ...] = field(default=(), init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        for key in ("rudder_rad", "heading_rad"):
+            value = getattr(self, key)
+            if not (math.isfinite(value) and 0 < value < math.pi):
+                raise ConfigError(f"zigzag.{key}", f"must be in (0, pi) rad, got {value}")
+
+    def parameters(self) -> dict[str, float]:
+        """Rudder angle and heading order, rad."""
+        return {"rudder_rad": self.rudder_rad, "heading_rad": self.heading_rad}
+
+    def check_step(self, dt_s: float) -> None:
+        """Any step works (the reversal is decided once per step)."""
+
+    def initial_state(self, n_runs: int) -> np.ndarray:
+        """The rudder starts on the positive side."""
+        return np.ones((1, n_runs))
+
+    def update(self, state, r, psi, psi_d):
+        """Reverse the side once the heading has passed the order."""
+        return zigzag_side(state, psi, self.heading_rad)
+
+    def command(self, r, psi, delta, state, psi_d, r_d, a_d):
+        return state[0] * self.rudder_rad, {}
+
+    def state_derivative(self, r, psi, delta, state, psi_d, r_d):
+        return np.zeros_like(state)
+
+    def project(self, state):
+        return state

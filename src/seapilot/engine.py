@@ -134,6 +134,7 @@ def simulate_batch(
     record="all",
     track: bool = False,
     wave_rows: Sequence[int] | None = None,
+    initial_state: np.ndarray | None = None,
     on_divergence: str = "raise",
     path: str = "auto",
 ) -> BatchResult:
@@ -179,6 +180,9 @@ def simulate_batch(
     wave_rows : sequence of int, optional
         Row of ``moments_Nm`` of each run (default run ``i`` uses row ``i``); runs of
         different controllers in one sea share a row (common random numbers).
+    initial_state : ndarray, shape (n_plant_states,), optional
+        Plant state of every run at ``t = 0`` (e.g. an initial heel for a roll decay);
+        default the plant's ``initial_state``.
     on_divergence : {"raise", "nan"}
         A run whose state stops being finite or whose yaw rate exceeds the bound raises
         :class:`~seapilot.errors.SimulationError`, or gets NaN metrics.
@@ -240,9 +244,16 @@ def simulate_batch(
     for con in {id(c): c for c in controllers}.values():
         con.check_step(dt_s)
     keep = _record_indices(record, n_runs)
+    if initial_state is not None:
+        initial_state = np.asarray(initial_state, dtype=float).reshape(-1)
+        for p in {id(p): p for p in plants}.values():
+            if initial_state.size != len(p.state_names):
+                raise ValueError(f"initial_state: need {len(p.state_names)} values "
+                                 f"({', '.join(p.state_names)}), got {initial_state.size}")
     chosen = engine_path(plants, steerings, controllers, observer) if path == "auto" else path
     args = (plants, steerings, controllers, table, rows, dt_s, n_steps, reference,
-            controller_sampling, max_yaw_rate_rad_s, sensors, observer, keep, track)
+            controller_sampling, max_yaw_rate_rad_s, sensors, observer, keep, track,
+            initial_state)
     if chosen == "compiled":
         metrics, status, signals = fastengine.integrate(*args)
     else:
@@ -288,7 +299,7 @@ def _raise_failure(status, failed, seeds, dt_s, bound, plants, controllers) -> N
 
 
 def _integrate_reference(plants, steerings, controllers, table, rows, dt_s, n_steps, reference,
-                         sampling, bound, sensors, observer, keep, track, stop_at_failure):
+                         sampling, bound, sensors, observer, keep, track, x0, stop_at_failure):
     """The numpy path: one vectorised loop per distinct set of components."""
     n_runs = rows.size
     groups: dict[tuple[int, int, int], list[int]] = {}
@@ -307,7 +318,7 @@ def _integrate_reference(plants, steerings, controllers, table, rows, dt_s, n_st
             group_sensors = type(sensors)(sensors.heading_rad[idx], sensors.yaw_rate_rad_s[idx])
         signals, step, state, value = _reference_loop(
             plants[i0], steerings[i0], controllers[i0], table[rows[idx]], dt_s, n_steps,
-            reference, sampling, bound, group_sensors, observer, track, stop_at_failure)
+            reference, sampling, bound, group_sensors, observer, track, x0, stop_at_failure)
         status["step"][idx], status["state"][idx], status["value"][idx] = step, state, value
         values = metrics_from_signals(signals, dt_s)
         for key, v in values.items():
@@ -325,7 +336,7 @@ def _integrate_reference(plants, steerings, controllers, table, rows, dt_s, n_st
 
 
 def _reference_loop(plant, steering, controller, table, dt_s, n_steps, reference, sampling,
-                    bound, sensors, observer, track, stop_at_failure=False):
+                    bound, sensors, observer, track, x0=None, stop_at_failure=False):
     """Integrate runs sharing one set of components; series of all of them."""
     n_runs = table.shape[0]
     # Sample-major (n_samples, n_dof, n_runs) so that each sample is the plant's (n_dof, n_runs).
@@ -337,7 +348,8 @@ def _reference_loop(plant, steering, controller, table, dt_s, n_steps, reference
     sensing = sensors is not None or observer is not None
     hold_rate = steering.holds_rate_over_step
 
-    x0 = plant.initial_state(n_runs)
+    x0 = (plant.initial_state(n_runs) if x0 is None
+          else np.repeat(np.asarray(x0, dtype=float)[:, None], n_runs, axis=1))
     nx = x0.shape[0]
     nc = len(controller.state_names)
     parts = [x0, np.zeros((1, n_runs)), controller.initial_state(n_runs)]
@@ -398,6 +410,8 @@ def _reference_loop(plant, steering, controller, table, dt_s, n_steps, reference
             rec["controller_yaw_rate_rad_s"][k] = r_c
             seen = (r_c, psi_c)
             previous_delta = delta.copy()
+        if nc:
+            y[nx + 1:nx + 1 + nc] = controller.update(y[nx + 1:nx + 1 + nc], r_c, psi_c, psi_d)
         delta_c, internals = controller.command(r_c, psi_c, delta, y[nx + 1:nx + 1 + nc],
                                                 psi_d, r_d, a_d)
         rec["yaw_rad"][k] = psi

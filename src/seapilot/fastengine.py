@@ -60,6 +60,7 @@ adaptive_gain_rate = _inline(ctl.adaptive_gain_rate)
 ndo_state_rate = _inline(ctl.ndo_state_rate)
 ndo_estimate = _inline(ctl.ndo_estimate)
 schedule_index = _inline(ctl.schedule_index)
+zigzag_side = _inline(ctl.zigzag_side)
 nomoto_feedforward = _inline(bl.nomoto_feedforward)
 integral_autopilot_command = _inline(bl.integral_autopilot_command)
 integral_state_rate = _inline(bl.integral_state_rate)
@@ -68,10 +69,10 @@ wave_filter_predict = _inline(se.wave_filter_predict)
 
 # Plant kinds and controller kinds of the parameter tables.
 YAW1DOF, FOURDOF = 0, 1
-SMC, ASMC, SMCNDO, INTEGRAL, OPEN_LOOP = 0, 1, 2, 3, 4
+SMC, ASMC, SMCNDO, INTEGRAL, OPEN_LOOP, ZIGZAG = 0, 1, 2, 3, 4, 5
 _PLANTS = {ve.YawModel: YAW1DOF, fd.FourDofModel: FOURDOF}
 _CONTROLLERS = {ctl.SMC: SMC, ctl.ASMC: ASMC, ctl.SMCNDO: SMCNDO, bl.PID: INTEGRAL,
-                bl.LQR: INTEGRAL, ctl.OpenLoop: OPEN_LOOP}
+                bl.LQR: INTEGRAL, ctl.OpenLoop: OPEN_LOOP, ctl.ZigZag: ZIGZAG}
 _OTHERS = (st.SteeringMachine, se.WaveFilter)
 
 # Columns of a sliding-mode controller row (the lane loop's parameter tuple appends the
@@ -321,6 +322,8 @@ def _control(ckind, q, r, psi, delta, c, psi_d, r_d, a_d):
         dc = integral_autopilot_command(e, r, r_d, a_d, c, q[KP], q[KD], q[KI], q[NOMOTO_K],
                                         q[NOMOTO_T])
         return dc, math.nan, math.nan, math.nan
+    if ckind == ZIGZAG:
+        return c * q[0], math.nan, math.nan, math.nan
     n = int(q[0])
     i = schedule_index(c, q[1:1 + n])
     return q[1 + n + max(i, 0)], math.nan, math.nan, math.nan
@@ -352,7 +355,7 @@ def _project(ckind, q, c):
     return c
 
 
-@_inline
+@_jit
 def _derivative(pkind, p, f, m, ckind, q, s, y, nx, nc, track, d_y, d_k, d_n, dc, rate,
                 sensing, seen_r, seen_psi, psi_d, r_d, a_d, per_stage, out):
     """Derivative of the whole state ``y`` (plant, rudder, controller, track) into ``out``."""
@@ -397,7 +400,8 @@ def _derivative(pkind, p, f, m, ckind, q, s, y, nx, nc, track, d_y, d_k, d_n, dc
 @_jit
 def _general(pkinds, pp, ff, mm, pidx, ckinds, cp, cidx, sp, sidx, rows, exc, sens_h, sens_r,
              has_sensors, ophi, ogamma, oh, ogain, has_observer, psi_ref, r_ref, a_ref, dt,
-             n_steps, per_stage, track, max_r, slots, rec, acc, st_step, st_state, st_value):
+             n_steps, per_stage, track, max_r, x0, slots, rec, acc, st_step, st_state,
+             st_value):
     """Integrate every run in turn; failures stop their own run only."""
     n_runs = rows.shape[0]
     n_exc = exc.shape[1]
@@ -428,10 +432,15 @@ def _general(pkinds, pp, ff, mm, pidx, ckinds, cp, cidx, sp, sidx, rows, exc, se
         nc = 0 if ckind == SMC else 1
         ny = nx + 1 + nc + (2 if track else 0)
         y[:] = 0.0
-        if pkind == FOURDOF:
+        if x0.shape[0] == nx:
+            y[:nx] = x0
+        elif pkind == FOURDOF:
             y[0] = p[9]
         if nc:
-            y[nx + 1] = q[C0] if ckind <= SMCNDO else 0.0
+            if ckind <= SMCNDO:
+                y[nx + 1] = q[C0]
+            elif ckind == ZIGZAG:
+                y[nx + 1] = 1.0
         u0 = y[0]
         est[:] = 0.0
         previous_delta = 0.0
@@ -459,6 +468,9 @@ def _general(pkinds, pp, ff, mm, pidx, ckinds, cp, cidx, sp, sidx, rows, exc, se
                 r_c = est[3]
                 psi_c = est[2]
             previous_delta = delta
+            if ckind == ZIGZAG:
+                c = zigzag_side(c, psi_c, q[1])
+                y[nx + 1] = c
             dc, sv, gain, d_hat = _control(ckind, q, r_c, psi_c, delta, c, psi_d, r_d, a_d)
             e = heading_error(psi, psi_d)
             d_yaw = exc[row, n_exc - 1, 2 * k]
@@ -576,6 +588,8 @@ def _controller_row(con) -> tuple[int, np.ndarray]:
             q[GAIN], q[NDO_GAIN] = con.eta0, con.ndo_gain
             q[C0] = con.initial_state(1)[0, 0]
         return kind, q
+    if kind == ZIGZAG:
+        return kind, np.array([con.rudder_rad, con.heading_rad])
     if kind == INTEGRAL:
         kp, kd, ki = con.gains
         gain_k, t_s = con.nomoto
@@ -613,7 +627,7 @@ def _stack(rows: list[np.ndarray]) -> np.ndarray:
 
 
 def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, reference,
-              sampling, max_yaw_rate_rad_s, sensors, observer, keep, track):
+              sampling, max_yaw_rate_rad_s, sensors, observer, keep, track, initial_state):
     """Run the compiled loops (arguments as prepared by :func:`seapilot.engine.simulate_batch`).
 
     Returns
@@ -641,8 +655,8 @@ def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, refere
     pkinds = np.array([plant_rows[i][0] for i in pidx], dtype=np.int64)
     ckinds = np.array([con_rows[i][0] for i in cidx], dtype=np.int64)
     rows = np.asarray(rows, dtype=np.int64)
-    lane = ((pkinds == YAW1DOF) & (ckinds <= SMCNDO)
-            & (sensors is None) & (observer is None) & (not track))
+    lane = ((pkinds == YAW1DOF) & (ckinds <= SMCNDO) & (sensors is None)
+            & (observer is None) & (not track) & (initial_state is None))
     if lane.any():
         idx = np.flatnonzero(lane)
         params = np.empty((idx.size, N_LANE_PARAMS))
@@ -687,8 +701,9 @@ def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, refere
         _general(pkinds[redo], pp, ff, mm, pidx[redo], ckinds[redo], cp, cidx[redo], sp,
                  sidx[redo], rows[redo], table, sens_h, sens_r, has_sensors, ophi, ogamma, oh,
                  ogain, observer is not None, *ref, float(dt_s), int(n_steps), per_stage,
-                 bool(track), float(max_yaw_rate_rad_s), slots[redo], rec, sub_acc, sub_step,
-                 sub_state, sub_value)
+                 bool(track), float(max_yaw_rate_rad_s),
+                 np.zeros(0) if initial_state is None else initial_state, slots[redo], rec,
+                 sub_acc, sub_step, sub_state, sub_value)
         acc[redo] = sub_acc
         step[redo], state[redo], value[redo] = sub_step, sub_state, sub_value
     metrics = _metrics(acc, pkinds, ckinds, n_steps)

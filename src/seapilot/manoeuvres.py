@@ -1,9 +1,9 @@
 """Standard open-loop manoeuvres of the 4-DOF model: turning circle and zig-zag.
 
-The rudder is commanded open loop through the steering machine
-(:func:`seapilot.steering.rudder_rate`), and the plant, the rudder angle and the horizontal
-position are advanced together by a fixed-step classical RK4 with the command held over
-each step (as in :mod:`seapilot.engine`).  Calm water.
+The rudder is commanded open loop through the steering machine, and the plant, the rudder
+angle and the horizontal position are advanced together by the engine
+(:func:`seapilot.engine.simulate_batch` with ``track=True``, compiled for the built-in
+plants): fixed-step classical RK4 with the command held over each step.  Calm water.
 
 Conventions: the ship starts at the origin on course ``psi = 0`` (north) at the design
 speed; ``north_m`` is along and ``east_m`` across the initial course.  A positive rudder
@@ -23,16 +23,16 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from .controllers import OpenLoop, ZigZag
 from .errors import ConfigError
 from .fourdof import FourDofModel
 from .outputs import staged_output
-from .steering import SteeringMachine, rudder_rate, rudder_stop
+from .steering import SteeringMachine
 from .vessel import KNOT_M_S
 
 
@@ -62,23 +62,23 @@ class OpenLoopRun:
 
 def simulate_open_loop(
     model,
-    command: Callable[[float, np.ndarray], float],
+    command,
     duration_s: float,
     *,
     steering: SteeringMachine | None = None,
     dt_s: float = 0.1,
     initial_state: np.ndarray | None = None,
 ) -> OpenLoopRun:
-    """Integrate one run with an open-loop rudder command (fixed-step RK4, calm water).
+    """One calm-water run with an open-loop rudder, on :func:`seapilot.engine.simulate_batch`.
 
     Parameters
     ----------
-    model : object
-        A plant of :mod:`seapilot.engine` (``initial_state``, ``derivative``,
-        ``heading``); positions are integrated for plants with surge and sway states
-        (:class:`~seapilot.fourdof.FourDofModel`), else left at zero.
-    command : callable
-        ``command(t, x) -> delta_c`` in rad, evaluated at the start of each step and held.
+    model : Plant
+        The plant; the track is integrated from its body velocities and heading.
+    command : float or Controller
+        A constant rudder command (rad), or a controller of the engine such as
+        :class:`~seapilot.controllers.OpenLoop` (a schedule) or
+        :class:`~seapilot.controllers.ZigZag`.
     duration_s : float
         Length of the run.
     steering : SteeringMachine, optional
@@ -94,56 +94,23 @@ def simulate_open_loop(
     -------
     OpenLoopRun
     """
+    from .engine import simulate_batch
+
     steering = steering or SteeringMachine(dead_band_rad=0.0)
-    max_angle, max_rate = steering.max_angle_rad, steering.max_rate_rad_s
-    dead_band, t_c = steering.dead_band_rad, steering.effective_time_constant(dt_s)
-    tracked = isinstance(model, FourDofModel)
+    if isinstance(command, int | float):
+        command = OpenLoop((0.0,), (float(command),))
     n_steps = int(round(duration_s / dt_s))
-    x0 = model.initial_state(1)
-    if initial_state is not None:
-        x0 = np.asarray(initial_state, dtype=float).reshape(x0.shape)
-    nx = x0.shape[0]
-    y = np.vstack([x0, np.zeros((3, 1))])  # plant, rudder, north, east
-
-    def rhs(y, delta_c, rate):
-        x, delta = y[:nx], y[nx]
-        ddelta = rate if rate is not None else rudder_rate(delta, delta_c, max_angle,
-                                                           max_rate, dead_band, t_c)
-        parts = [model.derivative(x, delta, 0.0), np.atleast_1d(ddelta)[None, :]]
-        if tracked:
-            u, v, psi = x[0], x[1], model.heading(x)
-            c, s = np.cos(psi), np.sin(psi)
-            parts.append(np.stack([u * c - v * s, u * s + v * c]))
-        else:
-            parts.append(np.zeros((2, 1)))
-        return np.concatenate(parts)
-
-    out = np.empty((nx + 3, n_steps + 1))
-    commands = np.empty(n_steps + 1)
-    half = 0.5 * dt_s
-    for k in range(n_steps + 1):
-        t = k * dt_s
-        out[:, k] = y[:, 0]
-        delta_c = float(command(t, y[:nx, 0]))
-        commands[k] = delta_c
-        if k == n_steps:
-            break
-        # The ideal servo holds one rate over the step; a servo with t_c follows the error.
-        rate = (rudder_rate(y[nx], delta_c, max_angle, max_rate, dead_band, t_c)
-                if steering.holds_rate_over_step else None)
-        k1 = rhs(y, delta_c, rate)
-        k2 = rhs(y + half * k1, delta_c, rate)
-        k3 = rhs(y + half * k2, delta_c, rate)
-        k4 = rhs(y + dt_s * k3, delta_c, rate)
-        y = y + (dt_s / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        y[nx] = rudder_stop(y[nx], max_angle)
+    run = simulate_batch(model, steering, command, np.zeros((1, 2 * n_steps + 1)), dt_s,
+                         n_steps, track=True, initial_state=initial_state)
+    # Every state of a built-in plant is a recorded signal of the same name.
+    states = np.stack([run.signals[name][0] for name in model.state_names])
     return OpenLoopRun(
-        time_s=np.arange(n_steps + 1) * dt_s,
-        states=out[:nx].copy(),
-        rudder_rad=out[nx].copy(),
-        rudder_command_rad=commands,
-        north_m=out[nx + 1].copy(),
-        east_m=out[nx + 2].copy(),
+        time_s=run.time_s,
+        states=states,
+        rudder_rad=run.rudder_rad[0],
+        rudder_command_rad=run.rudder_command_rad[0],
+        north_m=run.north_m[0],
+        east_m=run.east_m[0],
     )
 
 
@@ -243,8 +210,7 @@ def turning_circle(
     """
     rudder = math.radians(rudder_deg)
     steering = _steering_for(rudder, steering)
-    run = simulate_open_loop(model, lambda t, x: rudder, duration_s, steering=steering,
-                             dt_s=dt_s)
+    run = simulate_open_loop(model, rudder, duration_s, steering=steering, dt_s=dt_s)
     side = -math.copysign(1.0, rudder)  # positive rudder turns to port
     turned = side * model.heading(run.states)
     t90, t180 = _crossing(run.time_s, turned, math.pi / 2), _crossing(run.time_s, turned, math.pi)
@@ -270,22 +236,6 @@ def turning_circle(
         lpp_m=model.vessel.lpp_m,
         run=run,
     )
-
-
-class _ZigzagCommand:
-    """Rudder reversal logic of a zig-zag; keeps which side the rudder is on."""
-
-    def __init__(self, rudder_rad: float, heading_rad: float, heading_of) -> None:
-        self.heading_of = heading_of
-        self.rudder = rudder_rad
-        self.heading = heading_rad
-        self.sign = 1.0
-
-    def __call__(self, t: float, x: np.ndarray) -> float:
-        # Positive rudder drives the heading negative, so reverse when -sign * psi passes it.
-        if -self.sign * self.heading_of(x) >= self.heading:
-            self.sign = -self.sign
-        return self.sign * self.rudder
 
 
 @dataclass(frozen=True)
@@ -342,8 +292,8 @@ def zigzag(
     """
     rudder, heading = math.radians(rudder_deg), math.radians(heading_deg)
     steering = _steering_for(rudder, steering)
-    run = simulate_open_loop(model, _ZigzagCommand(rudder, heading, model.heading), duration_s,
-                             steering=steering, dt_s=dt_s)
+    run = simulate_open_loop(model, ZigZag(rudder, heading), duration_s, steering=steering,
+                             dt_s=dt_s)
     flips = np.flatnonzero(np.diff(np.sign(run.rudder_command_rad)) != 0) + 1
     if flips.size < 3:
         raise ConfigError("manoeuvre.duration_s",

@@ -122,10 +122,11 @@ class SteeringGear(Protocol):
 class Controller(Protocol):
     """A heading controller, sampled once per step (zero-order hold on its command).
 
-    Its continuous state (``state_names``, shape ``(n_states, n_runs)``) is integrated by
-    the engine's RK4 from :meth:`state_derivative`, then :meth:`project` keeps it
-    admissible.  The heading and rate it is given are what it sees (measured or
-    estimated); ``psi_d, r_d, a_d`` are the reference.
+    Its state (``state_names``, shape ``(n_states, n_runs)``) is updated at each sample by
+    :meth:`update` (discrete logic, such as a zig-zag's rudder side), integrated by the
+    engine's RK4 from :meth:`state_derivative`, then kept admissible by :meth:`project`.
+    The heading and rate it is given are what it sees (measured or estimated);
+    ``psi_d, r_d, a_d`` are the reference.
     """
 
     name: str
@@ -141,6 +142,10 @@ class Controller(Protocol):
 
     def initial_state(self, n_runs: int) -> np.ndarray:
         """State at ``t = 0``."""
+
+    def update(self, state, r, psi, psi_d) -> np.ndarray:
+        """Discrete update of the state at the sample instant, before :meth:`command`
+        (the identity for a controller whose state is only integrated)."""
 
     def command(self, r, psi, delta, state, psi_d, r_d, a_d) -> tuple[np.ndarray, dict]:
         """Rudder command (rad) and the values of ``signals`` at the sample instant."""
@@ -346,6 +351,8 @@ def _check_controller(c, problems: list[str]) -> None:
     psi = np.array([0.0, 0.05, -0.1])
     delta = np.zeros(n)
     zero = 0.0
+    state = np.asarray(c.update(state, r, psi, zero), dtype=float)
+    _finite(state, (len(c.state_names), n), "update(state, r, psi, psi_d)", problems)
     out = c.command(r, psi, delta, state, zero, zero, zero)
     if not (isinstance(out, tuple) and len(out) == 2 and isinstance(out[1], dict)):
         problems.append("command(...) must return (delta_c, {signal name: value})")
