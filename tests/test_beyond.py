@@ -6,12 +6,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pytest
 
-from seapilot.baselines import LQR, PID, nomoto_from_coefficients, nomoto_step_fit
+from seapilot.baselines import LQR, PID, nomoto_from_coefficients
 from seapilot.cli import main
 from seapilot.controllers import heading_error
 from seapilot.coursechange import course_change_metrics
 from seapilot.engine import simulate_batch
 from seapilot.errors import ConfigError
+from seapilot.manoeuvres import nomoto_step_fit
 from seapilot.reference import ReferenceModel
 from seapilot.runner import realise_disturbance, simulate_scenario
 from seapilot.scenario import load_scenario, scenario_to_toml

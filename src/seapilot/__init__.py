@@ -33,8 +33,8 @@ _EXPORTS = {
     "simulate": "runner",
     "simulate_scenario": "runner",
     "simulate_batch": "engine",
-    "BatchResult": "engine",
-    "SimulationResult": "engine",
+    "BatchResult": "results",
+    "SimulationResult": "results",
     # metrics and figures
     "table2_metrics": "metrics",
     "summarise": "metrics",
@@ -46,6 +46,8 @@ _EXPORTS = {
     "Reproduction": "reproduce",
     "build_report": "report",
     "write_report": "report",
+    # components
+    "check_component": "conformance",
     # errors
     "ConfigError": "errors",
     "SimulationError": "errors",
@@ -59,11 +61,13 @@ __all__ = [  # noqa: RUF022 - grouped as _EXPORTS, not sorted
     "simulate", "simulate_scenario", "simulate_batch", "BatchResult", "SimulationResult",
     "table2_metrics", "summarise", "rudder_psd", "save_paper_figures",
     "reproduce_paper", "Reproduction", "build_report", "write_report",
-    "ConfigError", "SimulationError",
+    "check_component", "ConfigError", "SimulationError",
 ]
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
-    from .engine import BatchResult, SimulationResult, simulate_batch
+    from .conformance import check_component
+    from .engine import simulate_batch
+    from .results import BatchResult, SimulationResult
     from .errors import ConfigError, SimulationError
     from .metrics import rudder_psd, summarise, table2_metrics
     from .plotting import save_paper_figures

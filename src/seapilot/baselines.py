@@ -6,9 +6,10 @@ the vessel's eq. (6) coefficients by linearisation about ``r = 0`` (the quadrati
 
     T = -1 / a1,      K = -a3 / a1
 
-(``K < 0``: positive rudder turns to port, as in eq. 4).  :func:`nomoto_step_fit` fits
-``K, T`` to a simulated rudder step of the full nonlinear plant instead; for small steps
-it agrees with the linearisation, for large ones it shows the effect of ``a2``.
+(``K < 0``: positive rudder turns to port, as in eq. 4).
+:func:`seapilot.manoeuvres.nomoto_step_fit` fits ``K, T`` to a simulated rudder step of
+the full nonlinear plant instead; for small steps it agrees with the linearisation, for
+large ones it shows the effect of ``a2``.
 
 Both controllers share the structure
 
@@ -42,7 +43,7 @@ from .errors import ConfigError
 from .protocols import Signal
 from .vessel import YawCoefficients
 
-__all__ = ["nomoto_from_coefficients", "nomoto_step_fit", "nomoto_feedforward",
+__all__ = ["nomoto_from_coefficients", "nomoto_feedforward",
            "integral_autopilot_command", "integral_state_rate", "PID", "LQR"]
 
 
@@ -60,44 +61,6 @@ def nomoto_from_coefficients(design: YawCoefficients) -> tuple[float, float]:
         raise ConfigError("vessel", f"a1 must be < 0 (a course-stable ship) for a Nomoto "
                                     f"model, got {design.a1}")
     return -design.a3 / design.a1, -1.0 / design.a1
-
-
-def nomoto_step_fit(plant, rudder_rad: float, duration_s: float = 60.0,
-                    dt_s: float = 0.05) -> tuple[float, float]:
-    """Fit ``K, T`` to the yaw-rate response of ``plant`` to a rudder step.
-
-    The plant is integrated in calm water with the rudder held at ``rudder_rad`` (no
-    steering machine) and ``r(t) = K delta (1 - exp(-t / T))`` is fitted by least squares.
-
-    Examples
-    --------
-    >>> from seapilot.vessel import YawModel
-    >>> k, t = nomoto_step_fit(YawModel(), math.radians(0.01))
-    >>> round(k, 3), round(t, 2)
-    (-0.216, 3.23)
-    """
-    from scipy.optimize import curve_fit
-
-    from .controllers import OpenLoop
-    from .engine import simulate_batch
-    from .steering import SteeringMachine
-
-    n = int(round(duration_s / dt_s))
-    # An ideal servo with a huge rate limit puts the rudder on the step within one step.
-    steering = SteeringMachine(max_angle_rad=max(abs(rudder_rad) * 2, 1e-6),
-                               max_rate_rad_s=1e6, dead_band_rad=0.0, time_constant_s=0.0)
-    res = simulate_batch(plant, steering, OpenLoop((0.0,), (rudder_rad,)),
-                         np.zeros((1, 2 * n + 1)), dt_s, n)
-    # The ideal servo ramps the rudder over the first step: on average it acts from dt/2.
-    t = res.time_s[1:] - 0.5 * dt_s
-    r = res.yaw_rate_rad_s[0, 1:]
-
-    def model(t, k, t_s):
-        return k * rudder_rad * (1.0 - np.exp(-t / t_s))
-
-    k0, t0 = nomoto_from_coefficients(plant.coefficients)
-    (k, t_s), _ = curve_fit(model, t, r, p0=(k0, t0))
-    return float(k), float(t_s)
 
 
 @register_jitable

@@ -55,6 +55,12 @@ from .scenario import (
     scenario_to_toml,
 )
 
+__all__ = ["SEA_AXES", "METRICS", "UNITS", "LONG_NAMES", "PLANT_KEYS", "present_metrics",
+           "SWEEP_KEYS", "PACKAGED_SWEEPS", "CONNECT_TIMEOUT_S", "ALLOWED_AXES", "Sweep", "Chunk",
+           "run_chunk", "sweep_from_text", "load_sweep", "checkpoint_dir", "SweepResult",
+           "run_sweep", "dim_name", "assemble", "tidy_metrics", "summary_table", "write_results",
+           "save_polar_plots"]
+
 SEA_AXES = {"hs_m": "sea", "period_s": "sea", "heading_deg": "sea", "speed_kn": "vessel"}
 """Axes that change the sea a run sees, and the scenario section each sets."""
 
@@ -801,7 +807,7 @@ def save_polar_plots(dataset: Any, folder: Path) -> list[str]:
     """
     from matplotlib.figure import Figure
 
-    from .plotting import _colour, _label
+    from .plotting import controller_colour, controller_label
 
     if "heading_deg" not in dataset.dims or dataset.sizes["heading_deg"] < 2:
         return []
@@ -823,8 +829,8 @@ def save_polar_plots(dataset: Any, folder: Path) -> list[str]:
                 values = line.values
                 if np.ptp(theta) + np.min(np.diff(theta)) >= 2 * math.pi - 1e-9:
                     theta, values = np.append(theta, theta[:1]), np.append(values, values[:1])
-                ax.plot(theta, values, marker="o", ms=3, label=_label(str(name)),
-                        color=_colour(str(name)))
+                ax.plot(theta, values, marker="o", ms=3, label=controller_label(str(name)),
+                        color=controller_colour(str(name)))
             ax.set_title(title)
         fig.axes[0].legend(loc="lower left", bbox_to_anchor=(-0.15, -0.12))
         where = ", ".join(f"{d} = {v:g}" for d, v in sel.items())

@@ -15,6 +15,8 @@ from pathlib import Path
 from . import __version__
 from .errors import ConfigError, SeapilotError, SimulationError, one_line
 
+__all__ = ["EXIT_USAGE", "build_parser", "main"]
+
 EXIT_USAGE = 2
 
 
@@ -116,7 +118,7 @@ def _cmd_reproduce(args) -> int:
 
 
 def _cmd_run(args) -> int:
-    from .runner import run_scenario_files
+    from .runfiles import run_scenario_files
     from .scenario import load_scenario
 
     scenario = load_scenario(args.scenario)

@@ -24,6 +24,8 @@ import numpy as np
 
 from .angles import heading_error
 
+__all__ = ["CHANGE_METRICS", "course_change_metrics", "course_change_table"]
+
 CHANGE_METRICS = (
     ("overshoot_deg", "overshoot beyond the ordered heading, deg"),
     ("overshoot_pct", "overshoot in per cent of the change"),

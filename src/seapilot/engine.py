@@ -261,7 +261,7 @@ def simulate_batch(
             slow = [type(c).__name__ for c in (*plants, *steerings, *controllers, observer)
                     if c is not None and not fastengine.is_compiled(c)]
             warnings.warn(f"{', '.join(sorted(set(slow)))} has no compiled form: running "
-                          "on the numpy path (slower)", PurePythonWarning, stacklevel=2)
+                          "on the numpy path (slower)", PurePythonWarning, stacklevel=3)
         metrics, status, signals = _integrate_reference(*args, on_divergence == "raise")
     failed = np.flatnonzero(status["step"] > 0)
     if failed.size and on_divergence == "raise":

@@ -8,6 +8,8 @@ status 2; library users can catch it like any ``ValueError``.
 
 from __future__ import annotations
 
+__all__ = ["one_line", "SeapilotError", "ConfigError", "SimulationError"]
+
 
 def one_line(text: str) -> str:
     """``text`` with control characters escaped, so that an error stays one printable line.

@@ -61,10 +61,15 @@ from .waves import (
     GRAVITY_M_S2,
     RaoTable,
     WaveSpectrum,
-    _wave_components,
     encounter_frequency,
     synthesise,
+    wave_components,
 )
+
+__all__ = ["N_BAUV_READINGS", "REGRESSORS", "hull_regressors", "rudder_lift_drag",
+           "generalised_forces", "fourdof_accelerations", "FourDofCoefficients",
+           "NAVAL_VESSEL_4DOF", "RudderForces", "FourDofModel", "FORCE_RAO_DOFS",
+           "naval_vessel_force_rao", "FourDofWaveSeries", "FourDofWaveForces"]
 
 N_BAUV_READINGS = ("b|uv|", "b|ub|")
 """Readings of the ``N_bauv`` term: the coefficient's name, or the published MSS code."""
@@ -696,7 +701,7 @@ class FourDofWaveForces:
     def realise(self, step_s: float, n_samples: int,
                 rng: np.random.Generator) -> FourDofWaveSeries:
         """Sample the excitation on ``t = k step_s`` for ``k < n_samples``."""
-        omega, amplitude, phase = _wave_components(self.spectrum, self.n_components, rng)
+        omega, amplitude, phase = wave_components(self.spectrum, self.n_components, rng)
         w_e = encounter_frequency(omega, self.speed_m_s, self.heading_rad)
         wave = amplitude * np.exp(1j * phase)
         rows = [wave * rao(omega, self.speed_m_s, self.heading_rad)

@@ -33,6 +33,8 @@ import numpy as np
 from .errors import ConfigError
 from .waves import GRAVITY_M_S2
 
+__all__ = ["box_yaw_moment_rao", "FroudeKrylovRao"]
+
 
 def _first_moment_integral(q, length):
     """``I(q, l) = integral_{-l/2}^{l/2} x sin(q x) dx``, with its small-q limit."""

@@ -28,12 +28,17 @@ from pathlib import Path
 
 import numpy as np
 
+from .baselines import nomoto_from_coefficients
 from .controllers import OpenLoop, ZigZag
 from .errors import ConfigError
 from .fourdof import FourDofModel
 from .outputs import staged_output
 from .steering import SteeringMachine
 from .vessel import KNOT_M_S
+
+__all__ = ["OpenLoopRun", "simulate_open_loop", "nomoto_step_fit", "TurningCircle",
+           "turning_circle", "Zigzag", "zigzag", "manoeuvre_table", "write_manoeuvre_report",
+           "manoeuvres_command"]
 
 
 @dataclass(frozen=True)
@@ -112,6 +117,42 @@ def simulate_open_loop(
         north_m=run.north_m[0],
         east_m=run.east_m[0],
     )
+
+
+def nomoto_step_fit(plant, rudder_rad: float, duration_s: float = 60.0,
+                    dt_s: float = 0.05) -> tuple[float, float]:
+    """Fit ``K, T`` to the yaw-rate response of ``plant`` to a rudder step.
+
+    The plant is integrated in calm water with the rudder held at ``rudder_rad`` (no
+    steering machine) and ``r(t) = K delta (1 - exp(-t / T))`` is fitted by least squares.
+
+    Examples
+    --------
+    >>> from seapilot.vessel import YawModel
+    >>> k, t = nomoto_step_fit(YawModel(), math.radians(0.01))
+    >>> round(k, 3), round(t, 2)
+    (-0.216, 3.23)
+    """
+    from scipy.optimize import curve_fit
+
+    from .engine import simulate_batch
+
+    n = int(round(duration_s / dt_s))
+    # An ideal servo with a huge rate limit puts the rudder on the step within one step.
+    steering = SteeringMachine(max_angle_rad=max(abs(rudder_rad) * 2, 1e-6),
+                               max_rate_rad_s=1e6, dead_band_rad=0.0, time_constant_s=0.0)
+    res = simulate_batch(plant, steering, OpenLoop((0.0,), (rudder_rad,)),
+                         np.zeros((1, 2 * n + 1)), dt_s, n)
+    # The ideal servo ramps the rudder over the first step: on average it acts from dt/2.
+    t = res.time_s[1:] - 0.5 * dt_s
+    r = res.yaw_rate_rad_s[0, 1:]
+
+    def model(t, k, t_s):
+        return k * rudder_rad * (1.0 - np.exp(-t / t_s))
+
+    k0, t0 = nomoto_from_coefficients(plant.coefficients)
+    (k, t_s), _ = curve_fit(model, t, r, p0=(k0, t0))
+    return float(k), float(t_s)
 
 
 def _steering_for(rudder_rad: float, steering: SteeringMachine | None) -> SteeringMachine:

@@ -17,6 +17,8 @@ from pathlib import Path
 
 from .errors import ConfigError
 
+__all__ = ["staged_output", "write_text_atomic"]
+
 
 @contextlib.contextmanager
 def staged_output(out_dir: str | Path, option: str = "--out") -> Iterator[Path]:

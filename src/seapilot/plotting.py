@@ -15,16 +15,23 @@ from matplotlib.figure import Figure
 from .metrics import rudder_psd
 from .vessel import hydrodynamic_moment, rudder_moment
 
+__all__ = ["COLOURS", "LABELS", "controller_label", "controller_colour", "ZOOM_S",
+           "figure_wave_disturbance", "figure_yaw", "figure_rudder", "figure_rudder_spectrum",
+           "figure_rudder_moment", "figure_hydrodynamic_moment", "figure_roll",
+           "save_paper_figures", "figure_course_change"]
+
 COLOURS = {"smc_ndo": "#1b9e77", "asmc": "#d95f02", "smc": "#7570b3", "pid": "#e7298a",
            "lqr": "#66a61e"}
 LABELS = {"smc_ndo": "SMCNDO", "asmc": "ASMC", "smc": "SMC", "pid": "PID", "lqr": "LQR"}
 
 
-def _label(name: str) -> str:
+def controller_label(name: str) -> str:
+    """Display label of a controller (``"smc_ndo"`` -> ``"SMCNDO"``)."""
     return LABELS.get(name, name)
 
 
-def _colour(name: str) -> str | None:
+def controller_colour(name: str) -> str | None:
+    """Plot colour of a controller (None: matplotlib's next colour)."""
     return COLOURS.get(name)
 
 
@@ -70,7 +77,8 @@ def _compare(results, run: int, values, ylabel: str, title: str) -> Figure:
     for name, batch in results.items():
         y = values(batch)[run]
         for ax, lw in ((full, 0.5), (zoom, 1.1)):
-            ax.plot(batch.time_s, y, lw=lw, color=_colour(name), label=_label(name))
+            ax.plot(batch.time_s, y, lw=lw, color=controller_colour(name),
+                    label=controller_label(name))
         window = _zoom_window(batch.time_s)
     full.set_title(title)
     zoom.set_xlim(*window)
@@ -101,7 +109,7 @@ def figure_rudder_spectrum(results) -> Figure:
     ax = fig.subplots()
     for name, batch in results.items():
         w, p = rudder_psd(batch)
-        ax.plot(w, p, lw=1.0, color=_colour(name), label=_label(name))
+        ax.plot(w, p, lw=1.0, color=controller_colour(name), label=controller_label(name))
     ax.set_xlim(0, 4)
     ax.set_xlabel("frequency (rad/s)")
     ax.set_ylabel("rudder PSD (deg$^2$ s/rad)")
@@ -190,10 +198,11 @@ def figure_course_change(results, run: int = 0) -> Figure:
     ax1.plot(first.time_s, np.degrees(first.heading_reference_rad[run]), lw=1.6, color="k",
              ls="--", label="reference psi_d")
     for name, batch in results.items():
-        ax1.plot(batch.time_s, np.degrees(batch.yaw_rad[run]), lw=0.8, color=_colour(name),
-                 label=_label(name))
-        ax2.plot(batch.time_s, np.degrees(batch.rudder_rad[run]), lw=0.6, color=_colour(name),
-                 label=_label(name))
+        colour, label = controller_colour(name), controller_label(name)
+        ax1.plot(batch.time_s, np.degrees(batch.yaw_rad[run]), lw=0.8, color=colour,
+                 label=label)
+        ax2.plot(batch.time_s, np.degrees(batch.rudder_rad[run]), lw=0.6, color=colour,
+                 label=label)
     ax1.set_ylabel("heading (deg)")
     ax1.set_title("Course change")
     ax1.legend(loc="best", fontsize=8)

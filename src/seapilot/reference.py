@@ -27,6 +27,8 @@ import numpy as np
 from .errors import ConfigError
 from .results import Reference
 
+__all__ = ["commanded_heading", "ReferenceModel"]
+
 
 def commanded_heading(time_s, changes_rad, change_times_s, initial_rad: float = 0.0):
     """Piecewise-constant heading order ``psi_r(t)``: the sum of the changes ordered so far.

@@ -28,6 +28,9 @@ from pathlib import Path
 from .errors import ConfigError
 from .outputs import write_text_atomic
 
+__all__ = ["REPORT_NAME", "MAX_TABLE_ROWS", "PREVIEW_ROWS", "COMPARISON", "format_cell",
+           "build_report", "write_report"]
+
 REPORT_NAME = "report.html"
 """File name of the report inside the output folder."""
 

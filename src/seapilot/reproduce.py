@@ -23,6 +23,9 @@ from .report import write_report
 from .runner import simulate_scenario
 from .scenario import PLANTS, READINGS, Scenario, load_scenario, scenario_to_toml
 
+__all__ = ["COLUMNS", "Table2", "table2_from_results", "table2_csv", "spread_csv", "comparison_csv",
+           "timeseries_csv", "format_comparison", "Reproduction", "reproduce"]
+
 COLUMNS = {"smc_ndo": "SMCNDO", "asmc": "ASMC", "smc": "SMC", "pid": "PID", "lqr": "LQR"}
 """Controller names and column labels: the paper's, in its order, then the baselines."""
 

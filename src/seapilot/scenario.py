@@ -35,6 +35,11 @@ from .waves import (
     naval_vessel_yaw_rao,
 )
 
+__all__ = ["PACKAGED", "READINGS", "PLANTS", "SimulationConfig", "VesselConfig", "SeaConfig",
+           "SteeringConfig", "ReferenceConfig", "SensorsConfig", "ParticularsConfig", "SECTIONS",
+           "OPTIONAL_SECTIONS", "CONTROLLER_CONTEXT", "controller_fields", "Scenario",
+           "scenario_from_dict", "read_packaged_or_file", "load_scenario", "scenario_to_toml"]
+
 PACKAGED = {"liu2019": "liu2019.toml", "liu2019_wave_shaped": "liu2019_wave_shaped.toml",
             "course_change": "course_change.toml"}
 """Scenario names shipped with the package and their files."""

@@ -19,6 +19,8 @@ from pathlib import Path
 from .controllers import CONTROLLERS
 from .scenario import PACKAGED, SECTIONS, controller_fields
 
+__all__ = ["scenario_reference", "main"]
+
 _RULES = (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<="))
 
 

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["STREAMS", "generator"]
+
 STREAMS = {"waves": 0, "sensors": 1, "tuning": 2}
 
 

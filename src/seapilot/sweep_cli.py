@@ -9,6 +9,8 @@ from pathlib import Path
 from .campaign import checkpoint_dir, load_sweep, run_sweep
 from .errors import ConfigError
 
+__all__ = ["run_sweep_command"]
+
 
 def run_sweep_command(args) -> int:
     """Handler of ``seapilot sweep``; returns the exit status."""

@@ -34,6 +34,9 @@ import numpy as np
 from .errors import ConfigError, SimulationError
 from .scenario import Scenario
 
+__all__ = ["PENALTY", "GAIN_BOUNDS", "CostWeights", "TuningSet", "gain_bounds", "TuningResult",
+           "tune", "history_csv", "tune_files", "add_tune_arguments", "cmd_tune"]
+
 PENALTY = 1000.0
 """Cost of gains a controller rejects or a run that diverges."""
 
@@ -110,7 +113,7 @@ class TuningSet:
             moments, sensors_h, sensors_r = [], [], []
             sim = self.scenarios[0].simulation
             for sc in self.scenarios:
-                m, _ = realise_disturbance(sc, self.seeds)
+                m, _ = realise_disturbance(sc, self.seeds, elevation=False)
                 moments.append(m)
                 model = sc.sensor_model()
                 if model is not None:
@@ -135,24 +138,25 @@ class TuningSet:
             ``rudder_deg``, ``rudder_rate_deg_s``, ``cost`` (seed means).
         """
         from .engine import simulate_batch
-        from .metrics import rudder_rate_rmse_deg_s, rudder_rmse_deg, yaw_rmse_deg
 
         moments, sensors = self._realised()
         sim = scenario.simulation
         n_sea, n_seed = len(self.scenarios), len(self.seeds)
         try:
             ctl = scenario.controller(controller)
+            # Metrics only: the series of the runs are never needed by the search.
             batch = simulate_batch(scenario.plant(), scenario.steering_machine(), ctl, moments,
                                    sim.dt_s, sim.n_steps, reference=scenario.reference_signal(),
                                    controller_sampling=sim.controller_sampling,
-                                   sensors=sensors, observer=scenario.observer())
+                                   sensors=sensors, observer=scenario.observer(),
+                                   record="none")
         except (ConfigError, SimulationError):
             nan = np.full(n_sea, np.nan)
             return {"cost": PENALTY, "yaw_deg": nan, "rudder_deg": nan,
                     "rudder_rate_deg_s": nan, "sea_cost": np.full(n_sea, PENALTY)}
-        yaw = yaw_rmse_deg(batch).reshape(n_sea, n_seed)
-        rud = rudder_rmse_deg(batch).reshape(n_sea, n_seed)
-        rate = rudder_rate_rmse_deg_s(batch).reshape(n_sea, n_seed)
+        yaw = batch.metrics["yaw_deg"].reshape(n_sea, n_seed)
+        rud = batch.metrics["rudder_deg"].reshape(n_sea, n_seed)
+        rate = batch.metrics["rudder_rate_deg_s"].reshape(n_sea, n_seed)
         cost = yaw + weights.rudder * rud + weights.rudder_rate * rate
         total = float(np.mean(cost))
         if not math.isfinite(total):

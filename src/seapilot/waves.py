@@ -27,6 +27,11 @@ from scipy.interpolate import RegularGridInterpolator
 from .errors import ConfigError
 from .vessel import KNOT_M_S
 
+__all__ = ["GRAVITY_M_S2", "ittc_spectrum", "jonswap_spectrum", "WaveSpectrum",
+           "encounter_frequency", "RaoTable", "naval_vessel_yaw_rao", "synthesise", "realise_batch",
+           "DisturbanceSeries", "NoDisturbance", "ConstantMoment", "SinusoidalMoment",
+           "wave_components", "RaoWaveMoment", "WaveShapedMoment"]
+
 GRAVITY_M_S2 = 9.81
 
 
@@ -523,7 +528,7 @@ class SinusoidalMoment:
         return DisturbanceSeries(moment)
 
 
-def _wave_components(spectrum: WaveSpectrum, n_components: int, rng: np.random.Generator,
+def wave_components(spectrum: WaveSpectrum, n_components: int, rng: np.random.Generator,
                      frequency_range: tuple[float, float] | None = None):
     """Random-frequency-in-bin components: frequencies, amplitudes ``sqrt(2 S dw)``, phases.
 
@@ -588,7 +593,7 @@ class RaoWaveMoment:
         ``elevation=False`` the elevation is not synthesised (None is returned).
         """
         band = self.spectrum.frequency_range()
-        parts = [_wave_components(self.spectrum, self.n_components, rng, band) for rng in rngs]
+        parts = [wave_components(self.spectrum, self.n_components, rng, band) for rng in rngs]
         omegas = np.concatenate([p[0] for p in parts])
         if hasattr(self.rao, "at"):  # a RaoTable: interpolated once in speed and heading
             raos = self.rao.at(self.speed_m_s, self.heading_rad)(omegas)
@@ -649,7 +654,7 @@ class WaveShapedMoment:
         return float(self.rms_moment_Nm)
 
     def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
-        omega, amp, eps = _wave_components(self.spectrum, self.n_components, rng)
+        omega, amp, eps = wave_components(self.spectrum, self.n_components, rng)
         gain = self.rms_moment_Nm / (self.spectrum.hs_m / 4.0)
         w_e = encounter_frequency(omega, self.speed_m_s, self.heading_rad)
         moment = synthesise(omega, gain * amp * np.exp(1j * eps), step_s, n_samples)[0]
