@@ -67,13 +67,13 @@ __all__ = [  # noqa: RUF022 - grouped as _EXPORTS, not sorted
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
     from .conformance import check_component
     from .engine import simulate_batch
-    from .results import BatchResult, SimulationResult
     from .errors import ConfigError, SimulationError
     from .metrics import rudder_psd, summarise, table2_metrics
     from .plotting import save_paper_figures
     from .report import build_report, write_report
     from .reproduce import Reproduction
     from .reproduce import reproduce as reproduce_paper
+    from .results import BatchResult, SimulationResult
     from .runner import simulate, simulate_scenario
     from .scenario import Scenario, load_scenario, scenario_from_dict, scenario_to_toml
     from .scenariodoc import scenario_reference

@@ -69,6 +69,9 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--plant", default=None,
                      help="plant model: yaw1dof (default, the paper's) or fourdof")
     rep.add_argument("--no-report", action="store_true", help="skip report.html")
+    rep.add_argument("--threads", type=_positive_int("--threads"), default=1,
+                     help="threads integrating chunks of seeds at once (default 1; 2 uses "
+                          "both cores of a 2-core machine; results do not change)")
 
     run = sub.add_parser("run", help="run a scenario file (all its controllers and seeds)")
     run.add_argument("scenario", help="scenario TOML file or packaged name")
@@ -77,6 +80,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--duration", type=_positive_float("--duration"), default=None)
     run.add_argument("--no-figures", action="store_true")
     run.add_argument("--no-report", action="store_true", help="skip report.html")
+    run.add_argument("--threads", type=_positive_int("--threads"), default=1,
+                     help="threads integrating chunks of seeds at once (default 1; results "
+                          "do not change)")
 
     rpt = sub.add_parser("report", help="write DIR/report.html from an output folder")
     rpt.add_argument("dir", metavar="DIR", help="output folder of reproduce or run")
@@ -110,7 +116,7 @@ def _cmd_reproduce(args) -> int:
 
     start = time.perf_counter()
     rep = reproduce(args.reading, args.out, args.seeds, args.duration, not args.no_figures,
-                    not args.no_report, plant=args.plant)
+                    not args.no_report, plant=args.plant, threads=args.threads)
     print(rep.report)
     print(f"\nwrote {len(rep.files)} files to {rep.out_dir} in "
           f"{time.perf_counter() - start:.1f} s")
@@ -132,7 +138,7 @@ def _cmd_run(args) -> int:
     out = Path(args.out) if args.out else Path("results") / scenario.name
     start = time.perf_counter()
     summary, files = run_scenario_files(scenario, out, figures=not args.no_figures,
-                                        report=not args.no_report)
+                                        report=not args.no_report, threads=args.threads)
     print(summary)
     print(f"\nwrote {len(files)} files to {out} in {time.perf_counter() - start:.1f} s")
     return 0

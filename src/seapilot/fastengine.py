@@ -43,7 +43,8 @@ from .results import SENSING_SIGNALS, SIGNALS, TRACK_SIGNALS
 __all__ = ["LANES", "CATALOGUE", "is_compiled", "integrate"]
 
 # One implementation of each equation: the library's own kernels, compiled.
-_jit = numba.njit(cache=True, error_model="numpy")
+# nogil: chunks of runs may be integrated on several threads (runner's ``workers``).
+_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 # Inlined into the loop at numba-IR level: a call per stage would cost more than its body.
 _inline = numba.njit(cache=True, inline="always", error_model="numpy")
 yaw_acceleration = _inline(ve.yaw_acceleration)

@@ -118,6 +118,7 @@ def simulate_scenario(
     record="auto",
     track: bool = False,
     chunk_seeds: int = CHUNK_SEEDS,
+    threads: int = 1,
 ) -> dict[str, BatchResult]:
     """Simulate every controller of a scenario over its seeds.
 
@@ -137,6 +138,10 @@ def simulate_scenario(
         Also integrate and record the track (``north_m``, ``east_m``).
     chunk_seeds : int
         Seeds integrated together (memory, not results).
+    threads : int
+        Threads that realise and integrate chunks at the same time (the compiled loops
+        and the wave synthesis release the interpreter lock, so 2 uses both cores of a
+        2-core machine).  Results do not depend on it.
 
     Returns
     -------
@@ -166,18 +171,30 @@ def simulate_scenario(
     reference, observer = scenario.reference_signal(), scenario.observer()
     sensor_model = scenario.sensor_model()
     built = {name: scenario.controller(name) for name in names}
-    parts: dict[str, list[BatchResult]] = {name: [] for name in names}
-    for start in range(0, len(seeds), chunk_seeds):
+    if not threads >= 1:
+        raise ConfigError("threads", f"must be >= 1, got {threads}")
+
+    def run_chunk(start: int) -> dict[str, BatchResult]:
         chunk = seeds[start:start + chunk_seeds]
         local = keep[(keep >= start) & (keep < start + len(chunk))] - start
         moments, elevations = realise_disturbance(scenario, chunk, elevation=bool(local.size))
         sensors = sensor_model.realise(chunk, sim.n_steps) if sensor_model is not None else None
-        for name in names:
-            parts[name].append(simulate_batch(
-                plant, steering, built[name], moments, sim.dt_s, sim.n_steps,
-                elevations_m=elevations, seeds=chunk, controller_sampling=sim.controller_sampling,
-                reference=reference, sensors=sensors, observer=observer, record=local,
-                track=track))
+        return {name: simulate_batch(
+            plant, steering, built[name], moments, sim.dt_s, sim.n_steps,
+            elevations_m=elevations, seeds=chunk, controller_sampling=sim.controller_sampling,
+            reference=reference, sensors=sensors, observer=observer, record=local,
+            track=track) for name in names}
+
+    starts = range(0, len(seeds), chunk_seeds)
+    if threads == 1 or len(starts) == 1:
+        done = [run_chunk(start) for start in starts]
+    else:
+        from concurrent.futures import ThreadPoolExecutor
+
+        # map keeps the order of the chunks: the result is the same as with one worker.
+        with ThreadPoolExecutor(max_workers=threads) as pool:
+            done = list(pool.map(run_chunk, starts))
+    parts = {name: [d[name] for d in done] for name in names}
     out = {}
     for name in names:
         batch = _concatenate(parts[name], seeds, keep)

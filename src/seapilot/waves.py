@@ -346,7 +346,7 @@ def _phasor_kernel():
     """:func:`_phasor_rows` compiled (numba imported on first use, not with the module)."""
     import numba
 
-    return numba.njit(cache=True, error_model="numpy")(_phasor_rows)
+    return numba.njit(cache=True, nogil=True, error_model="numpy")(_phasor_rows)
 
 
 def synthesise(omega, coefficients, step_s: float, n_samples: int, start_s: float = 0.0):
