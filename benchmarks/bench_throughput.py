@@ -1,10 +1,14 @@
-"""Throughput of the campaign engine against a scalar pure-Python RK4 loop, on one core.
+"""Throughput of the simulation core against a scalar pure-Python RK4 loop, on one core.
 
-(a) The batch path of a campaign: ``waves.realise_batch`` (irregular waves, the liu2019 sea,
-    one realisation per seed) and ``fastengine.simulate_metrics`` (compiled RK4, Table 2
-    metrics accumulated in the loop) for ``--runs`` runs (default 1000) of SMC+NDO, 600 s at
-    dt = 0.1 s.  Best wall time of ``--repeats`` repetitions, numba compilation excluded
-    (warmed up first and reported).
+(a) The batch path: ``runner.realise_disturbance`` (irregular waves, the liu2019 sea, one
+    realisation per seed, no elevation) and ``engine.simulate_batch`` with
+    ``record="none"`` (compiled RK4, Table 2 metrics accumulated in the loop) for
+    ``--runs`` runs (default 1000) of SMC+NDO, 600 s at dt = 0.1 s.  Best wall time of
+    ``--repeats`` repetitions, numba compilation excluded (warmed up first and reported).
+(a4) The same for the 4-DOF plant (surge, sway, roll, yaw) with sway, roll and yaw wave
+    forces from the RAOs, ``--runs-4dof`` runs (default 200).
+(a2) (a) on both cores: ``runner.simulate_scenario(threads=2)``, against the same on one
+    thread, both unpinned, in the same run (skipped on a one-core machine).
 (b) The baseline: the same closed loop (same waves, ZOH command, steering machine, NDO,
     RK4 stages, rudder stop) written as a straightforward scalar program in plain Python
     floats, wave synthesis included like (a): the moment is the sum of the same regular
@@ -12,8 +16,8 @@
     engine's for the same seeds.  The last line's ratio is against this baseline.
 (b') For context: the scalar loop alone, fed the library's vectorised wave synthesis, so
     that the gain of the compiled loop by itself is visible too.
-(c) For context only: the reference numpy engine (``engine.simulate_batch``, vectorised
-    over runs, recording every signal) on the same waves.
+(c) For context only: the engine's numpy path (``engine.simulate_batch(path="reference")``,
+    vectorised over runs, recording every signal) on the same waves.
 
 The process is pinned to one CPU and every thread pool (numba, BLAS) is limited to one
 thread.  The last line is ``throughput_ratio=<batch/baseline> run_steps_per_s=<batch>``.
@@ -31,28 +35,39 @@ for _var in ("NUMBA_NUM_THREADS", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MK
 import argparse  # noqa: E402
 import math  # noqa: E402
 import time  # noqa: E402
+from dataclasses import replace  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from seapilot import engine, fastengine  # noqa: E402
+from seapilot import engine  # noqa: E402
+from seapilot.runner import realise_disturbance, simulate_scenario  # noqa: E402
 from seapilot.scenario import load_scenario  # noqa: E402
 from seapilot.seeding import generator  # noqa: E402
 from seapilot.waves import (  # noqa: E402
-    _wave_components,
     encounter_frequency,
     realise_batch,
+    wave_components,
 )
 
 
 def batch(scenario, seeds):
     """Waves and compiled closed loop for all seeds: the Table 2 metrics."""
     sim = scenario.simulation
-    rngs = [generator(seed, "waves") for seed in seeds]
-    moments, _ = realise_batch(scenario.disturbance(), 0.5 * sim.dt_s, 2 * sim.n_steps + 1,
-                               rngs, elevation=False)
-    return fastengine.simulate_metrics(scenario.plant(), scenario.steering_machine(),
-                                       scenario.controller("smc_ndo"), moments, sim.dt_s,
-                                       sim.n_steps)
+    moments, _ = realise_disturbance(scenario, seeds, elevation=False)
+    return engine.simulate_batch(scenario.plant(), scenario.steering_machine(),
+                                 scenario.controller("smc_ndo"), moments, sim.dt_s,
+                                 sim.n_steps, record="none").metrics
+
+
+def best_of(repeats, fn):
+    """Best wall and CPU time of ``repeats`` calls of ``fn``."""
+    walls, cpus = [], []
+    for _ in range(repeats):
+        w0, c0 = time.perf_counter(), time.process_time()
+        fn()
+        walls.append(time.perf_counter() - w0)
+        cpus.append(time.process_time() - c0)
+    return min(walls), min(cpus)
 
 
 def pure_python_waves(scenario, seed, step, n_samples):
@@ -64,7 +79,7 @@ def pure_python_waves(scenario, seed, step, n_samples):
     """
     dist = scenario.disturbance()
     rng = generator(seed, "waves")
-    omega, amp, eps = _wave_components(dist.spectrum, dist.n_components, rng,
+    omega, amp, eps = wave_components(dist.spectrum, dist.n_components, rng,
                                        dist.spectrum.frequency_range())
     w_e = encounter_frequency(omega, dist.speed_m_s, dist.heading_rad)
     f = dist.rao(omega, dist.speed_m_s, dist.heading_rad)
@@ -136,9 +151,11 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=1000)
     parser.add_argument("--baseline-runs", type=int, default=16)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--runs-4dof", type=int, default=200)
     args = parser.parse_args()
-    if hasattr(os, "sched_setaffinity"):
-        cpu = sorted(os.sched_getaffinity(0))[-1]
+    all_cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
+    if all_cpus:
+        cpu = all_cpus[-1]
         os.sched_setaffinity(0, {cpu})
         print(f"pinned to CPU {cpu}; load average {os.getloadavg()[0]:.2f} "
               f"on {os.cpu_count()} CPUs")
@@ -161,13 +178,9 @@ def main() -> None:
         cpus.append(time.process_time() - c0)
     rw, rc = args.runs * steps / min(walls), args.runs * steps / min(cpus)
     sim = scenario.simulation
-    wave_walls = []
-    for _ in range(args.repeats):
-        w0 = time.perf_counter()
-        realise_batch(scenario.disturbance(), 0.5 * sim.dt_s, 2 * steps + 1,
-                      [generator(s, "waves") for s in seeds], elevation=False)
-        wave_walls.append(time.perf_counter() - w0)
-    wave_share = min(wave_walls) / min(walls)
+    wave_wall, _ = best_of(args.repeats, lambda: realise_disturbance(scenario, seeds,
+                                                                     elevation=False))
+    wave_share = wave_wall / min(walls)
     print(f"(a) batch engine: {args.runs} runs in {min(walls):.3f} s wall (best of "
           f"{args.repeats}; CPU {min(cpus):.3f} s), waves ~{100 * wave_share:.0f} % of it: "
           f"{rw:.4g} run-steps/s wall, {rc:.4g} CPU")
@@ -198,15 +211,42 @@ def main() -> None:
                 np.max(np.abs(rudder / metrics["rudder_deg"][:n] - 1)))
     print(f"baseline vs batch metrics, largest relative difference: {agree:.2e}")
 
-    # For context: the reference numpy engine, vectorised over runs (waves excluded).
+    # The 4-DOF plant with sway, roll and yaw wave forces, one core.
+    four = scenario.with_overrides(vessel={"plant": "fourdof"})
+    batch(four.with_overrides(simulation={"duration_s": 1.0}), [0, 1])
+    seeds4 = list(range(args.runs_4dof))
+    w4, c4 = best_of(args.repeats, lambda: batch(four, seeds4))
+    w4_waves, _ = best_of(args.repeats, lambda: realise_disturbance(four, seeds4,
+                                                                   elevation=False))
+    print(f"(a4) 4-DOF plant, sway/roll/yaw wave forces: {args.runs_4dof} runs in {w4:.3f} s "
+          f"wall (CPU {c4:.3f} s), waves ~{100 * w4_waves / w4:.0f} % of it: "
+          f"{args.runs_4dof * steps / w4:.4g} run-steps/s")
+
+    # Both cores: chunks of seeds on two threads, against one thread, same run.
+    if len(all_cpus) >= 2:
+        os.sched_setaffinity(0, set(all_cpus))
+        os.environ["NUMBA_NUM_THREADS"] = str(len(all_cpus))
+        one = replace(scenario, controllers={"smc_ndo": {}}).with_overrides(
+            simulation={"seeds": args.runs})
+        simulate_scenario(one.with_overrides(simulation={"seeds": 2, "duration_s": 1.0}))
+        w1, _ = best_of(args.repeats, lambda: simulate_scenario(one, record="none"))
+        w2, _ = best_of(args.repeats, lambda: simulate_scenario(one, record="none",
+                                                               threads=2))
+        print(f"(a2) simulate_scenario, {args.runs} runs: 1 thread {w1:.3f} s, 2 threads "
+              f"{w2:.3f} s: {w1 / w2:.2f}x ({args.runs * steps / w2:.4g} run-steps/s on "
+              f"{len(all_cpus)} CPUs)")
+        os.sched_setaffinity(0, {cpu})
+
+    # For context: the numpy path of the engine, vectorised over runs (waves excluded).
     n_ref = min(args.runs, 200)
     moments, _ = realise_batch(scenario.disturbance(), 0.5 * sim.dt_s, 2 * steps + 1,
                                [generator(s, "waves") for s in range(n_ref)], elevation=False)
     w0 = time.perf_counter()
     engine.simulate_batch(scenario.plant(), scenario.steering_machine(),
-                          scenario.controller("smc_ndo"), moments, sim.dt_s, steps)
+                          scenario.controller("smc_ndo"), moments, sim.dt_s, steps,
+                          path="reference")
     re_ = n_ref * steps / (time.perf_counter() - w0)
-    print(f"(c) for context, engine.simulate_batch (numpy, {n_ref} runs, no waves): "
+    print(f"(c) for context, the engine's numpy path ({n_ref} runs, no waves): "
           f"{re_:.4g} run-steps/s")
     print(f"throughput_ratio={rw / rb:.1f} run_steps_per_s={rw:.0f}")
 
