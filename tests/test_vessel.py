@@ -1,4 +1,4 @@
-"""Vessel particulars and the eq. (6) coefficients against DESIGN.md section 1."""
+"""Vessel particulars and the eq. (6) coefficients against docs/model.md section 1."""
 
 import math
 

@@ -3,7 +3,7 @@
 This is the model of Blanke & Christensen (1993) as adapted by Perez & Blanke (2002) for the
 51.5 m naval patrol vessel and published with Fossen's Marine Systems Simulator (MSS,
 ``navalvessel``); the paper's 1-DOF yaw model (:class:`~seapilot.vessel.YawModel`) is its
-reduction to yaw alone.  DESIGN.md section 7 gives the equations and the coefficients; all
+reduction to yaw alone.  docs/model.md section 9 gives the equations and the coefficients; all
 coefficients live in :class:`FourDofCoefficients`, and the yaw values shared with the 1-DOF
 model (mass, ``x_G``, ``I_zz``, ``N_rdot``, ``N_|u|r``, ``N_r|r|``) and the rudder particulars
 are taken from :class:`~seapilot.vessel.VesselParticulars`, so there is one source for each.
@@ -112,7 +112,7 @@ def _regressors(x: np.ndarray) -> np.ndarray:
 class FourDofCoefficients:
     """Coefficients of the 4-DOF model that the 1-DOF particulars do not hold (SI units).
 
-    Defaults are the naval vessel of DESIGN.md section 7.  Names follow the model:
+    Defaults are the naval vessel of docs/model.md section 9.  Names follow the model:
     ``a`` stands for an absolute value (``y_auv`` multiplies ``|u| v``), ``b`` for the roll
     angle ``phi`` (``k_bbb`` multiplies ``phi^3``).  Mass, ``x_G``, ``I_zz``, ``N_rdot``,
     ``N_|u|r``, ``N_r|r|``, the water density and the rudder area, count, lever and lift slope
@@ -230,7 +230,7 @@ k_buu_kg_rad : float
 
 
 NAVAL_VESSEL_4DOF = FourDofCoefficients()
-"""The 4-DOF coefficients of the paper's vessel (DESIGN.md section 7)."""
+"""The 4-DOF coefficients of the paper's vessel (docs/model.md section 9)."""
 
 
 @dataclass(frozen=True)
@@ -262,7 +262,7 @@ class FourDofModel:
     vessel : VesselParticulars
         Mass, yaw derivatives and rudder particulars (shared with the 1-DOF model).
     hydro : FourDofCoefficients
-        The other coefficients of DESIGN.md section 7.
+        The other coefficients of docs/model.md section 9.
     speed_m_s : float
         Design speed ``u0``: initial surge speed, the speed the thrust holds on a straight
         course, and the speed of the 1-DOF design coefficients.
@@ -379,7 +379,7 @@ class FourDofModel:
     def force_matrix(self) -> np.ndarray:
         """Coefficients of the :data:`REGRESSORS` in the hull forces ``[X, Y, K, N]``, (4, 22).
 
-        Hydrodynamic and rigid-body Coriolis terms of DESIGN.md section 7 together; the
+        Hydrodynamic and rigid-body Coriolis terms of docs/model.md section 9 together; the
         rudders, the thrust and the waves are added in :meth:`forces`.
         """
         return self._force_matrix.copy()
@@ -408,7 +408,7 @@ class FourDofModel:
         return x
 
     def rudder_forces(self, x: np.ndarray, delta) -> RudderForces:
-        """Lift and drag of all rudders and their forces on the hull (DESIGN.md section 7).
+        """Lift and drag of all rudders and their forces on the hull (docs/model.md section 9).
 
         Parameters
         ----------

@@ -94,7 +94,7 @@ class VesselParticulars:
 
 
 NAVAL_VESSEL = VesselParticulars()
-"""The paper's vessel (Table 1 and DESIGN.md section 1)."""
+"""The paper's vessel (Table 1 and docs/model.md section 1)."""
 
 
 @dataclass(frozen=True)

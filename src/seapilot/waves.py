@@ -72,7 +72,7 @@ def ittc_spectrum(omega, hs_m: float, period_s: float, period: str = "T1"):
 
 
 def jonswap_spectrum(omega, hs_m: float, peak_period_s: float, gamma: float = 3.3):
-    """JONSWAP spectrum in (Hs, peak period, gamma), m^2 s (DESIGN.md section 3).
+    """JONSWAP spectrum in (Hs, peak period, gamma), m^2 s (docs/model.md section 3).
 
     ``S = (1 - 0.287 ln gamma) (5/16) Hs^2 w0^4 w^-5 exp(-1.25 (w0/w)^4) gamma^Y`` with
     ``Y = exp(-(w - w0)^2 / (2 sigma^2 w0^2))``, sigma 0.07 below ``w0`` and 0.09 above.
