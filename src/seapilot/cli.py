@@ -79,7 +79,10 @@ def build_parser() -> argparse.ArgumentParser:
     rpt = sub.add_parser("report", help="write DIR/report.html from an output folder")
     rpt.add_argument("dir", metavar="DIR", help="output folder of reproduce or run")
 
-    sub.add_parser("scenarios", help="list the packaged scenarios")
+    scn = sub.add_parser("scenarios", help="list the packaged scenarios")
+    scn.add_argument("--show", metavar="NAME", default=None,
+                     help="print the TOML file of packaged scenario NAME (for example "
+                          "template, a commented starting point) instead of the list")
 
     swp = sub.add_parser("sweep", help="run a campaign: a grid of sea states, headings, speeds, "
                                        "controllers, gains and seeds (resumable)")
@@ -146,6 +149,14 @@ def _cmd_report(args) -> int:
 def _cmd_scenarios(args) -> int:
     from .scenario import PACKAGED, load_scenario
 
+    if args.show is not None:
+        if args.show not in PACKAGED:
+            raise ConfigError("scenarios --show", f"must be a packaged scenario "
+                                                  f"({', '.join(PACKAGED)}), got {args.show!r}")
+        from .scenario import read_packaged_or_file
+
+        print(read_packaged_or_file(args.show, PACKAGED, "scenarios", "scenario")[0], end="")
+        return 0
     for name in PACKAGED:
         print(f"{name:24s} {load_scenario(name).description}")
     return 0

@@ -36,7 +36,7 @@ from .waves import (
 )
 
 PACKAGED = {"liu2019": "liu2019.toml", "liu2019_wave_shaped": "liu2019_wave_shaped.toml",
-            "course_change": "course_change.toml"}
+            "course_change": "course_change.toml", "template": "template.toml"}
 """Scenario names shipped with the package and their files."""
 
 READINGS = {"rao": "liu2019", "wave-shaped": "liu2019_wave_shaped"}

@@ -41,6 +41,84 @@ def _first_line(doc: str | None) -> str:
     return (doc or "").strip().splitlines()[0] if doc else ""
 
 
+GAIN_DOCS: dict[str, dict[str, tuple[str, str, str]]] = {
+    "smc_ndo": {
+        "k": ("1/s", "> a1 (-0.309 at 15 kn), magnitude <= 1e6",
+              "yaw-rate feedback of u = -k r + u0 (eq. 11); sets h2 = (k - a1) h1, the "
+              "weight of the heading error in s"),
+        "phi": ("rad/s", ">= 1e-6, <= 1e6",
+                "boundary layer of tanh(s/phi): thinner is closer to switching (more rudder "
+                "chatter), wider is smoother and softer"),
+        "h1": ("-", ">= 1e-6, <= 1e6",
+               "scale of the sliding vector h = (h1, h2); h2 follows from A_c^T h = 0"),
+        "eta0": ("rad/s^2", "magnitude <= 1e6",
+                 "switching gain on the observer's estimation error (eq. 32)"),
+        "ndo_gain": ("1/s", "> 0, ndo_gain x dt_s < 2.785 (RK4 stability)",
+                     "observer gain a: the estimate d_hat converges at this rate; higher "
+                     "follows the waves faster and passes more sensor noise"),
+    },
+    "asmc": {
+        "k": ("1/s", "> a1 (-0.309 at 15 kn), magnitude <= 1e6", "as for smc_ndo"),
+        "phi": ("rad/s", ">= 1e-6, <= 1e6", "as for smc_ndo"),
+        "h1": ("-", ">= 1e-6, <= 1e6", "as for smc_ndo"),
+        "alpha": ("s^2", ">= 1e-6, <= 1e6",
+                  "adaptation eta_hat_dot = |s| / alpha (eq. 20): smaller adapts faster; "
+                  "not given by the paper"),
+        "eta0": ("rad/s^2", "in [eta_min, eta_max]", "initial adaptive gain eta_hat(0)"),
+        "eta_min": ("rad/s^2", "> 0, <= eta_max", "lower bound of eta_hat"),
+        "eta_max": ("rad/s^2", ">= eta_min, <= 1e6",
+                    "upper bound of eta_hat (adaptation stops there)"),
+    },
+    "smc": {
+        "k": ("1/s", "> a1 (-0.309 at 15 kn), magnitude <= 1e6", "as for smc_ndo"),
+        "phi": ("rad/s", ">= 1e-6, <= 1e6", "as for smc_ndo"),
+        "h1": ("-", ">= 1e-6, <= 1e6", "as for smc_ndo"),
+        "eta": ("rad/s^2", "magnitude <= 1e6",
+                "switching gain of eta tanh(s/phi) (eq. 18): larger rejects more "
+                "disturbance and moves the rudder more"),
+    },
+    "pid": {
+        "natural_frequency_rad_s": ("rad/s", "> 0, <= 10",
+                                    "bandwidth of the heading loop: higher turns and "
+                                    "corrects faster, with more rudder"),
+        "damping": ("-", "> 0, <= 10", "damping ratio of the dominant closed-loop poles"),
+        "integral_ratio": ("-", "> 0, <= 10",
+                           "integral pole at integral_ratio x natural_frequency_rad_s: "
+                           "removes a steady offset, slowly"),
+    },
+    "lqr": {
+        "heading_weight": ("1/rad^2", ">= 1e-6, <= 1e6", "cost on the heading error"),
+        "rate_weight": ("s^2/rad^2", ">= 0, <= 1e6", "cost on the yaw-rate error"),
+        "integral_weight": ("1/(rad^2 s^2)", ">= 0, <= 1e6",
+                            "cost on the integral of the heading error (steady offset)"),
+        "rudder_weight": ("1/rad^2", ">= 1e-6, <= 1e6",
+                          "cost on the rudder: larger gives a calmer rudder and a looser "
+                          "heading"),
+    },
+}
+"""Unit, allowed range (as the controllers check it) and meaning of every gain.
+
+``tests/test_docs.py`` checks that this covers every gain of every controller and
+probes the stated bounds against the validation, so that the table cannot drift."""
+
+
+def gain_table(name: str) -> list[str]:
+    """The Markdown table of a controller's gains: default, unit, range, meaning.
+
+    Examples
+    --------
+    >>> gain_table("smc")[2].startswith("| `k` | `0.1` | 1/s |")
+    True
+    """
+    docs = GAIN_DOCS.get(name, {})
+    lines = ["| gain | default | unit | allowed | meaning |", "| --- | --- | --- | --- | --- |"]
+    for gain, value in controller_fields(name).items():
+        unit, allowed, meaning = docs.get(gain, ("", "", ""))
+        meaning = meaning.replace("|", "\\|")  # a literal |s| would split the cell
+        lines.append(f"| `{gain}` | {_default(value)} | {unit} | {allowed} | {meaning} |")
+    return lines
+
+
 def scenario_reference() -> str:
     """The scenario file reference in Markdown, from the validation schema.
 
@@ -89,19 +167,19 @@ def scenario_reference() -> str:
     lines += ["", "## [controllers.NAME]", "",
               "The controllers to run, in order, each with its gains. Without a `controllers` "
               "section all three run with the defaults below; with one, only those listed "
-              "run, and a gain left out takes its default. Gains are finite numbers; each "
-              "controller checks its own ranges when the scenario is loaded.",
+              "run, and a gain left out takes its default. Gains are finite numbers in "
+              "radians and seconds; each controller checks its own ranges (below) when the "
+              "scenario is loaded. a1 is the vessel's eq. (6) coefficient at the "
+              "scenario's speed ([model.md](model.md) section 1).",
               ""]
     for name, cls in CONTROLLERS.items():
-        gains = controller_fields(name)
         lines += [f"### [controllers.{name}]: {cls.label}", "",
                   _first_line(cls.__doc__), "",
-                  "| gain | default |", "| --- | --- |"]
-        lines += [f"| `{gain}` | {_default(value)} |" for gain, value in gains.items()]
+                  *gain_table(name)]
         lines.append("")
-    lines += ["The meaning of each gain and the values chosen for the reproduction are in",
-              "the controllers' docstrings (`help(seapilot.controllers.SMC)`) and in",
-              "[reproduction.md](reproduction.md)."]
+    lines += ["The equations behind the gains are in [model.md](model.md) sections 5 and 6,",
+              "what each does in practice in [first-scenario.md](first-scenario.md), and",
+              "the values chosen for the reproduction in [reproduction.md](reproduction.md)."]
     return "\n".join(lines) + "\n"
 
 
