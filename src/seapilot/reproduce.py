@@ -18,7 +18,7 @@ import numpy as np
 
 from .metrics import PAPER_TABLE2, PLANT_ROWS, TABLE2_ROWS, summarise, table2_metrics
 from .outputs import staged_output
-from .plotting import figure_roll, save_paper_figures
+from .plotting import figure_roll, save_paper_figures, scenario_caption
 from .report import write_report
 from .runner import simulate_scenario
 from .scenario import PLANTS, READINGS, Scenario, load_scenario, scenario_to_toml
@@ -286,10 +286,12 @@ def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu201
                 files.append(name)
             if figures:
                 paths = save_paper_figures(results, stage, scenario.particulars.vessel(),
-                                           scenario.vessel.speed_m_s)
+                                           scenario.vessel.speed_m_s,
+                                           caption=scenario_caption(scenario))
                 files += [p.name for p in paths]
                 if "roll_deg" in table.rows():
-                    figure_roll(results).savefig(stage / "fig_roll.png", dpi=110)
+                    figure_roll(results, caption=scenario_caption(scenario)).savefig(
+                        stage / "fig_roll.png", dpi=110)
                     files.append("fig_roll.png")
         text = format_comparison(table, title)
         if stage is not None:

@@ -175,7 +175,7 @@ def run_scenario_files(scenario: Scenario, out_dir, figures: bool = True,
         Names of the files written.
     """
     from .outputs import staged_output
-    from .plotting import save_paper_figures
+    from .plotting import save_paper_figures, scenario_caption
     from .reproduce import spread_csv, table2_csv, table2_from_results, timeseries_csv
     from .scenario import scenario_to_toml
 
@@ -200,12 +200,14 @@ def run_scenario_files(scenario: Scenario, out_dir, figures: bool = True,
         files = list(outputs)
         if figures:
             paths = save_paper_figures(results, stage, scenario.particulars.vessel(),
-                                       scenario.vessel.speed_m_s)
+                                       scenario.vessel.speed_m_s,
+                                       caption=scenario_caption(scenario))
             files += [p.name for p in paths]
             if "course_change.csv" in outputs:
                 from .plotting import figure_course_change
 
-                figure_course_change(results).savefig(stage / "fig_course_change.png", dpi=110)
+                figure_course_change(results, caption=scenario_caption(scenario)).savefig(
+                    stage / "fig_course_change.png", dpi=110)
                 files.append("fig_course_change.png")
         if report:
             from .report import write_report
