@@ -804,7 +804,7 @@ def write_results(sweep: Sweep, dataset: Any, folder: Path, plots: bool = True,
     (folder / "base.toml").write_text(scenario_to_toml(sweep.base), encoding="utf-8")
     files = ["results.nc", "metrics.csv", "summary.csv", "sweep.toml", "base.toml"]
     if plots:
-        files += save_polar_plots(dataset, folder)
+        files += save_polar_plots(dataset, folder, sweep)
     if report:
         from .report import write_report
 
@@ -813,10 +813,57 @@ def write_results(sweep: Sweep, dataset: Any, folder: Path, plots: bool = True,
     return files
 
 
-def save_polar_plots(dataset: Any, folder: Path) -> list[str]:
+def _axis_text(axis: str, value: Any) -> str:
+    """A swept value under its physical name: ``Hs 1.5 m``, ``SMC eta 2``.
+
+    Examples
+    --------
+    >>> _axis_text("hs_m", 1.5), _axis_text("controllers.smc.eta", 2.0)
+    ('Hs 1.5 m', 'SMC eta 2')
+    """
+    from .plotting import _label
+
+    if axis.startswith("controllers."):
+        _, name, gain = axis.split(".", 2)
+        return f"{_label(name)} {gain} {value:g}"
+    formats = {"hs_m": "Hs {:g} m", "period_s": "period {:g} s", "speed_kn": "{:g} kn",
+               "heading_deg": "wave heading {:g} deg", "controller": "{}"}
+    text = formats.get(axis, axis + " {}")
+    return text.format(_label(str(value)) if axis == "controller" else value)
+
+
+def _polar_caption(sweep: Any, dataset: Any, swept: dict[str, Any]) -> str:
+    """The sea state of one polar figure: swept values, then the base scenario's."""
+    base = sweep.base if sweep is not None else None
+    parts = [_axis_text(axis, value) for axis, value in swept.items()]
+    if base is not None:
+        from .plotting import spectrum_label
+
+        sea = base.sea
+        spectrum, period = spectrum_label(sea)
+        fixed = {"hs_m": f"Hs {sea.hs_m:g} m", "period_s": f"{period} {sea.period_s:g} s",
+                 "speed_kn": f"{base.vessel.speed_kn:g} kn"}
+        parts = [f"{spectrum}, {sea.moment} moment"] + parts + [
+            text for axis, text in fixed.items() if axis not in swept]
+    seeds = dataset["seed"].values
+    parts.append(f"mean over {seeds.size} seeds ({seeds.min()}-{seeds.max()})"
+                 if seeds.size > 1 else f"seed {seeds[0]}")
+    return ", ".join(parts)
+
+
+POLAR_TICKS = ((0, "0\nfollowing"), (45, "45"), (90, "90 beam\n(from port)"), (135, "135"),
+               (180, "180 head"), (225, "225"), (270, "270 beam\n(from starboard)"),
+               (315, "315"))
+"""Angular labels of the polar plots (wave heading, deg)."""
+
+
+def save_polar_plots(dataset: Any, folder: Path, sweep: Any = None) -> list[str]:
     """Polar plots of yaw and rudder RMSE (mean over seeds) against heading, per controller.
 
-    One PNG per combination of the other axes; none when heading is not swept.
+    One PNG per combination of the other axes; none when heading is not swept.  The ship
+    points up: head seas (180 deg) at the top, following seas at the bottom, waves from
+    port on the left; the radius is the RMSE.  Titles name the swept values physically
+    (``Hs 1.5 m``) and, with ``sweep``, the base scenario's sea state.
 
     Examples
     --------
@@ -825,7 +872,7 @@ def save_polar_plots(dataset: Any, folder: Path) -> list[str]:
     ...                      'heading_deg = [60, 120]\\nseeds = 2\\n')
     >>> ds = assemble(sw, sw.chunks(), {c.index: run_chunk(c) for c in sw.chunks()})
     >>> with tempfile.TemporaryDirectory() as d:
-    ...     save_polar_plots(ds, Path(d))
+    ...     save_polar_plots(ds, Path(d), sw)
     ['polar.png']
     """
     from matplotlib.figure import Figure
@@ -840,12 +887,16 @@ def save_polar_plots(dataset: Any, folder: Path) -> list[str]:
     for values in itertools.product(*(mean[d].values for d in others)):
         sel = dict(zip(others, values, strict=True))
         part = mean.sel(sel) if sel else mean
-        fig = Figure(figsize=(10, 5), layout="constrained")
-        for i, (key, title) in enumerate((("yaw_deg", "yaw angle RMSE, deg"),
-                                          ("rudder_deg", "rudder angle RMSE, deg"))):
+        fig = Figure(figsize=(11, 6), layout="constrained")
+        for i, (key, title) in enumerate((("yaw_deg", "yaw angle RMSE (deg)"),
+                                          ("rudder_deg", "rudder angle RMSE (deg)"))):
             ax = fig.add_subplot(1, 2, i + 1, projection="polar")
-            ax.set_theta_zero_location("N")
+            # Bow up: 180 deg (head seas) at the top, 90 deg (waves from port) on the left.
+            ax.set_theta_zero_location("S")
             ax.set_theta_direction(-1)
+            ax.set_thetagrids([deg for deg, _ in POLAR_TICKS],
+                              [text for _, text in POLAR_TICKS], fontsize=8)
+            ax.tick_params(axis="y", labelsize=8)
             for name in part["controller"].values:
                 line = part[key].sel(controller=name).sortby("heading_deg")
                 theta = np.radians(line["heading_deg"].values)
@@ -854,10 +905,11 @@ def save_polar_plots(dataset: Any, folder: Path) -> list[str]:
                     theta, values = np.append(theta, theta[:1]), np.append(values, values[:1])
                 ax.plot(theta, values, marker="o", ms=3, label=_label(str(name)),
                         color=_colour(str(name)))
-            ax.set_title(title)
-        fig.axes[0].legend(loc="lower left", bbox_to_anchor=(-0.15, -0.12))
-        where = ", ".join(f"{d} = {v:g}" for d, v in sel.items())
-        fig.suptitle("wave heading (0 following, 180 head seas)" + (f"; {where}" if where else ""))
+            ax.set_title(title, pad=14)
+        fig.axes[0].legend(loc="lower left", bbox_to_anchor=(-0.18, -0.12), fontsize=8)
+        swept = {dataset[d].attrs.get("axis", d): v for d, v in sel.items()}
+        fig.suptitle("RMSE against wave heading (bow up: head seas at the top)\n"
+                     + _polar_caption(sweep, dataset, swept))
         name = "polar" + "".join(f"_{d}-{v:g}" for d, v in sel.items()) + ".png"
         fig.savefig(folder / name, dpi=110)
         files.append(name)

@@ -33,6 +33,20 @@ SLIDING_MODE = ("smc_ndo", "asmc", "smc")
 chatters at the wave frequency and would hide the calmer PID and LQR traces."""
 
 
+def spectrum_label(sea) -> tuple[str, str]:
+    """Printable name of a ``[sea]`` section's spectrum and the symbol of its period.
+
+    Examples
+    --------
+    >>> from seapilot.scenario import SeaConfig
+    >>> spectrum_label(SeaConfig())
+    ('ITTC (T1)', 'T1')
+    """
+    return {"ittc_t1": ("ITTC (T1)", "T1"), "ittc_t0": ("ITTC (T0)", "T0"),
+            "ittc_tz": ("ITTC (Tz)", "Tz"),
+            "jonswap": (f"JONSWAP (gamma {sea.gamma:g})", "Tp")}[sea.spectrum]
+
+
 def scenario_caption(scenario) -> str:
     """One line naming the sea state and speed of a scenario, for figure titles.
 
@@ -59,9 +73,7 @@ def scenario_caption(scenario) -> str:
     if sea.disturbance == "sinusoidal":
         return (f"sinusoidal moment {sea.moment_Nm:g} N m at {sea.frequency_rad_s:g} rad/s, "
                 f"{speed}")
-    kind = {"ittc_t1": ("ITTC (T1)", "T1"), "ittc_t0": ("ITTC (T0)", "T0"),
-            "ittc_tz": ("ITTC (Tz)", "Tz"), "jonswap": (f"JONSWAP (gamma {sea.gamma:g})",
-                                                        "Tp")}[sea.spectrum]
+    kind = spectrum_label(sea)
     return (f"{kind[0]} Hs {sea.hs_m:g} m, {kind[1]} {sea.period_s:g} s, wave heading "
             f"{sea.heading_deg:g} deg (180 = head seas), {sea.moment} moment, {speed}")
 
