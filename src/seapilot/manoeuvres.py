@@ -437,6 +437,51 @@ def write_manoeuvre_report(
     return {"figure": out / "fourdof_manoeuvres.png", "table": out / "fourdof_manoeuvres.csv"}
 
 
+def _draw_turning_circle(ax, circle: TurningCircle, lpp: float) -> None:
+    """Track of the turning circle in ship lengths, with advance, transfer and tactical
+    diameter drawn as dimension lines (IMO MSC.137(76) definitions)."""
+    run = circle.run
+    east, north = run.east_m / lpp, run.north_m / lpp
+    ax.plot(east, north, color="#1f77b4", lw=1.4, label="track of the centre of gravity")
+    ax.plot([0], [0], "ko", ms=4)
+    # Where the heading has changed by 90 and 180 deg (the points the measures refer to).
+    turned = -math.copysign(1.0, circle.rudder_rad) * run.states[5]
+    side = math.copysign(1.0, float(east[np.argmax(np.abs(east))]))
+    points = {}
+    for label, level in (("90", math.pi / 2), ("180", math.pi)):
+        t_x = _crossing(run.time_s, turned, level)
+        points[label] = (float(np.interp(t_x, run.time_s, east)),
+                         float(np.interp(t_x, run.time_s, north)))
+    (e90, n90), (e180, n180) = points["90"], points["180"]
+    advance, transfer = circle.advance_m / lpp, circle.transfer_m / lpp
+    tactical = circle.tactical_diameter_m / lpp
+    arrow = {"arrowstyle": "<->", "lw": 1.0}
+
+    def dimension(start, end, colour, text, where, **kw):
+        ax.annotate("", start, end, arrowprops={**arrow, "color": colour})
+        ax.text(*where, text, color=colour, fontsize=8, **kw)
+
+    ax.plot([0, 0], [0, n90], color="0.6", lw=0.6, ls=":")
+    dimension((0, 0), (0, n90), "#c0392b", f"advance\n{advance:.2f} L",
+              (-side * 0.15, n90 / 2), ha="right" if side > 0 else "left", va="center")
+    dimension((0, n90), (e90, n90), "#27ae60", f"transfer {transfer:.2f} L",
+              (e90 / 2, n90 + 0.12), ha="center", va="bottom")
+    low = min(float(north.min()), 0.0) - 0.35
+    ax.plot([e180, e180], [n180, low], color="0.6", lw=0.6, ls=":")
+    ax.plot([0, 0], [0, low], color="0.6", lw=0.6, ls=":")
+    dimension((0, low), (e180, low), "#8e44ad", f"tactical diameter {tactical:.2f} L",
+              (e180 / 2, low - 0.1), ha="center", va="top")
+    ax.plot([e90, e180], [n90, n180], "o", color="k", ms=3)
+    ax.set_aspect("equal")
+    ax.set_xlabel("east / Lpp (initial course north)")
+    ax.set_ylabel("north / Lpp")
+    ax.set_ylim(low - 0.8, None)
+    # Room for the advance label on the side away from the turn.
+    lo, hi = float(east.min()), float(east.max())
+    ax.set_xlim(lo - (1.2 if side > 0 else 0.3), hi + (1.2 if side < 0 else 0.3))
+    ax.grid(True, alpha=0.3)
+
+
 def _write_report_files(model, circle: TurningCircle, zz: Zigzag, out: Path) -> None:
     # The object-oriented Agg canvas leaves pyplot's global backend and figures alone.
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -449,14 +494,9 @@ def _write_report_files(model, circle: TurningCircle, zz: Zigzag, out: Path) -> 
     FigureCanvasAgg(fig)
     ax_tc, ax_zz = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1, 1.6]})
     lpp = model.vessel.lpp_m
-    ax_tc.plot(circle.run.east_m / lpp, circle.run.north_m / lpp)
-    ax_tc.plot([0], [0], "ko")
-    ax_tc.set_aspect("equal")
-    ax_tc.set_xlabel("east / Lpp")
-    ax_tc.set_ylabel("north / Lpp")
-    ax_tc.set_title(f"turning circle, {rudder_deg:g} deg rudder: "
-                    f"D_T = {circle.tactical_diameter_m / lpp:.2f} Lpp")
-    ax_tc.grid(True, alpha=0.3)
+    _draw_turning_circle(ax_tc, circle, lpp)
+    ax_tc.set_title(f"turning circle, {rudder_deg:g} deg rudder, "
+                    f"{model.speed_m_s / KNOT_M_S:g} kn, calm water", fontsize=10)
     ax_zz.plot(zz.run.time_s, np.degrees(zz.run.states[5]), label="heading psi")
     ax_zz.plot(zz.run.time_s, np.degrees(zz.run.rudder_rad), label="rudder delta")
     ax_zz.axhline(zigzag_deg[1], color="0.6", lw=0.8, ls="--")
