@@ -63,7 +63,7 @@ def scenario_caption(scenario) -> str:
     --------
     >>> from seapilot.scenario import load_scenario
     >>> scenario_caption(load_scenario("liu2019"))
-    'ITTC (T1) Hs 1.5 m, T1 7.5 s, wave heading 135 deg (180 = head seas), rao moment, 15 kn'
+    'ITTC (T1) Hs 1.5 m, T1 7.5 s, wave heading 135 deg, rao moment, 15 kn'
     """
     sea, speed = scenario.sea, f"{scenario.vessel.speed_kn:g} kn"
     if sea.disturbance == "none":
@@ -75,7 +75,7 @@ def scenario_caption(scenario) -> str:
                 f"{speed}")
     kind = spectrum_label(sea)
     return (f"{kind[0]} Hs {sea.hs_m:g} m, {kind[1]} {sea.period_s:g} s, wave heading "
-            f"{sea.heading_deg:g} deg (180 = head seas), {sea.moment} moment, {speed}")
+            f"{sea.heading_deg:g} deg, {sea.moment} moment, {speed}")
 
 
 def _title(text: str, results, run: int | None, caption: str | None) -> str:
@@ -84,7 +84,7 @@ def _title(text: str, results, run: int | None, caption: str | None) -> str:
     if run is None:
         seeds = first.seeds
         where = (f"seed {seeds[0]}" if len(seeds) == 1
-                 else f"mean over seeds {seeds[0]}-{seeds[-1]}")
+                 else f"{len(seeds)} seeds ({seeds[0]}-{seeds[-1]})")
     else:
         where = f"seed {first.seeds[run]}"
     return f"{text}\n{caption + ', ' if caption else ''}{where}"
@@ -111,7 +111,7 @@ def figure_wave_disturbance(results, run: int = 0, caption: str | None = None) -
     t = first.time_s
     ax1.plot(t, first.wave_elevation_m[run], lw=0.6, color="#1f77b4")
     ax1.set_ylabel("wave elevation (m)")
-    ax1.set_title(_title("Wave disturbance", results, run, caption))
+    ax1.set_title(_title("Wave disturbance", results, run, caption), fontsize="medium")
     d = first.wave_moment_Nm[run] / 1e6
     error = None
     if "smc_ndo" in results:
@@ -143,7 +143,7 @@ def _compare(results, run: int, values, ylabel: str, title: str,
         for ax, lw in ((full, 0.5), (zoom, 1.1)):
             ax.plot(batch.time_s, y, lw=lw, color=_colour(name), label=_label(name))
         window = _zoom_window(batch.time_s)
-    full.set_title(_title(title, results, run, caption))
+    full.set_title(_title(title, results, run, caption), fontsize="medium")
     zoom.set_xlim(*window)
     zoom.set_title(f"last {window[1] - window[0]:g} s", fontsize="medium")
     for ax in (full, zoom):
@@ -176,7 +176,8 @@ def figure_rudder_spectrum(results, caption: str | None = None) -> Figure:
     ax.set_xlim(0, 4)
     ax.set_xlabel("frequency (rad/s)")
     ax.set_ylabel("rudder PSD (deg$^2$ s/rad)")
-    ax.set_title(_title("Comparison of rudder angle spectrum", results, None, caption))
+    ax.set_title(_title("Comparison of rudder angle spectrum", results, None, caption),
+                 fontsize="medium")
     ax.legend(loc="upper right")
     ax.grid(alpha=0.3)
     return fig
@@ -295,5 +296,5 @@ def figure_course_change(results, run: int = 0, caption: str | None = None) -> F
         rudder.set_xlabel("time (s)")
         for ax in (heading, error, rudder):
             ax.grid(alpha=0.3)
-    fig.suptitle(_title("Course change", results, run, caption))
+    fig.suptitle(_title("Course change", results, run, caption), fontsize="medium")
     return fig
