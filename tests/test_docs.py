@@ -514,3 +514,25 @@ def test_template_holds_every_section_and_scenarios_show_prints_it(tmp_path, cap
     assert not scenario.reference.is_course_keeping and not scenario.sensors.is_perfect
     assert main(["scenarios", "--show", "nope"]) == 2
     assert "scenarios --show" in capsys.readouterr().err
+
+
+def _slug(heading: str) -> str:
+    """GitHub's anchor of a Markdown heading."""
+    text = re.sub(r"[^\w\- ]", "", heading.strip().lower())
+    return text.replace(" ", "-")
+
+
+@pytest.mark.parametrize("page", PAGES, ids=[str(p.relative_to(ROOT)) for p in PAGES])
+def test_relative_links_resolve(page):
+    text = page.read_text(encoding="utf-8")
+    text = re.sub(r"```.*?```", "", text, flags=re.S)  # links inside code are not links
+    for target in re.findall(r"\]\(([^)\s]+)\)", text):
+        if re.match(r"^[a-z]+:", target):
+            continue
+        path, _, anchor = target.partition("#")
+        file = (page.parent / path).resolve() if path else page
+        assert file.exists(), f"{page.relative_to(ROOT)}: broken link {target!r}"
+        if anchor and file.suffix == ".md":
+            headings = re.findall(r"^#+ (.+)$", file.read_text(encoding="utf-8"), re.M)
+            assert anchor in {_slug(h) for h in headings}, (
+                f"{page.relative_to(ROOT)}: no heading for anchor {target!r}")
