@@ -288,7 +288,7 @@ def figure_course_change(results, run: int = 0, caption: str | None = None) -> F
             rudder.plot(t, np.degrees(batch.rudder_rad[run]), lw=0.6, color=_colour(name),
                         label=_label(name))
         group = "sliding-mode controllers" if names[0] in SLIDING_MODE else "other controllers"
-        heading.set_title(group)
+        heading.set_title(f"{group}: {', '.join(_label(n) for n in names)}")
         heading.legend(loc="best", fontsize=8)
         heading.set_ylabel("heading psi (deg)")
         error.set_ylabel("tracking error psi - psi_d (deg)")

@@ -149,6 +149,14 @@ def scenario_reference() -> str:
         "(`seapilot scenarios` lists them; `seapilot run liu2019` runs one by name).",
         "",
         "Top-level keys: `name` (string, default `\"scenario\"`) and `description` (string).",
+        "",
+        "A commented template holding every section: `seapilot scenarios --show template`",
+        "([first-scenario.md](first-scenario.md) walks through it).",
+        "",
+        "Sign conventions ([model.md](model.md) section 11): heading, yaw rate and heading",
+        "changes are positive to starboard; a positive rudder angle turns the ship to port;",
+        "`sea.heading_deg` is the direction the waves travel relative to the bow (0 following",
+        "seas, 90 beam seas from port, 180 head seas).",
     ]
     for section, cls in SECTIONS.items():
         lines += ["", f"## [{section}]", "", _first_line(cls.__doc__).replace(
