@@ -74,13 +74,13 @@ GAIN_DOCS: dict[str, dict[str, tuple[str, str, str]]] = {
         "phi": ("rad/s", ">= 1e-6, <= 1e6", "as for smc_ndo"),
         "h1": ("-", ">= 1e-6, <= 1e6", "as for smc_ndo"),
         "eta": ("rad/s^2", "magnitude <= 1e6",
-                "switching gain of eta tanh(s/phi) (eq. 18): larger rejects more "
-                "disturbance and moves the rudder more"),
+                "switching gain of eta tanh(s/phi) (eq. 18): larger makes a stiffer loop "
+                "and moves the rudder more"),
     },
     "pid": {
         "natural_frequency_rad_s": ("rad/s", "> 0, <= 10",
                                     "bandwidth of the heading loop: higher turns and "
-                                    "corrects faster, with more rudder"),
+                                    "corrects faster"),
         "damping": ("-", "> 0, <= 10", "damping ratio of the dominant closed-loop poles"),
         "integral_ratio": ("-", "> 0, <= 10",
                            "integral pole at integral_ratio x natural_frequency_rad_s: "
@@ -92,8 +92,8 @@ GAIN_DOCS: dict[str, dict[str, tuple[str, str, str]]] = {
         "integral_weight": ("1/(rad^2 s^2)", ">= 0, <= 1e6",
                             "cost on the integral of the heading error (steady offset)"),
         "rudder_weight": ("1/rad^2", ">= 1e-6, <= 1e6",
-                          "cost on the rudder: larger gives a calmer rudder and a looser "
-                          "heading"),
+                          "cost on the rudder: larger gives a calmer rudder and, beyond "
+                          "a point, a looser heading"),
     },
 }
 """Unit, allowed range (as the controllers check it) and meaning of every gain.
