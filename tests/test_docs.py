@@ -48,6 +48,7 @@ import os
 import re
 import runpy
 import shlex
+import shutil
 import subprocess
 import sys
 import tomllib
@@ -181,6 +182,8 @@ RUNNABLE = [b for b in BLOCKS if b.kind in {"python", "shell", "toml"}]
 
 
 def _repo_state() -> set[str]:
+    if shutil.which("git") is None or not (ROOT / ".git").exists():
+        pytest.skip("needs git and a git checkout to see what a block writes")
     out = subprocess.run(["git", "status", "--porcelain", "--ignored", "--untracked-files=all"],
                          cwd=ROOT, capture_output=True, text=True, check=True).stdout
     return {ln for ln in out.splitlines() if not any(c in ln for c in CACHES)}
