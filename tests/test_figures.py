@@ -38,6 +38,8 @@ def test_caption_names_the_sea_state_in_physical_units():
                                       "rao moment, 15 kn")
     jonswap = base.with_overrides(sea={"spectrum": "jonswap", "hs_m": 3.0, "period_s": 9.0})
     assert scenario_caption(jonswap).startswith("JONSWAP (gamma 3.3) Hs 3 m, Tp 9 s")
+    assert scenario_caption(base.with_overrides(vessel={"plant": "fourdof"})).endswith(
+        "15 kn, fourdof plant")
     calm = base.with_overrides(sea={"disturbance": "none"})
     assert scenario_caption(calm) == "calm water, 15 kn"
     constant = base.with_overrides(sea={"disturbance": "constant", "moment_Nm": 2e5})

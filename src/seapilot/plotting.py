@@ -66,6 +66,8 @@ def scenario_caption(scenario) -> str:
     'ITTC (T1) Hs 1.5 m, T1 7.5 s, wave heading 135 deg, rao moment, 15 kn'
     """
     sea, speed = scenario.sea, f"{scenario.vessel.speed_kn:g} kn"
+    if scenario.vessel.plant != "yaw1dof":
+        speed += f", {scenario.vessel.plant} plant"
     if sea.disturbance == "none":
         return f"calm water, {speed}"
     if sea.disturbance == "constant":
