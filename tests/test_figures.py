@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 
 from seapilot.controllers import heading_error
 from seapilot.plotting import (
-    _label,
+    controller_label,
     figure_course_change,
     figure_wave_disturbance,
     figure_yaw,
@@ -71,19 +71,19 @@ def test_course_change_has_a_tracking_error_panel_per_controller_group(course_ch
     assert len(fig.axes) == 6  # heading, tracking error, rudder x (sliding mode, others)
     titles = [ax.get_title() for ax in fig.axes if ax.get_title()]
     sliding, other = ["smc_ndo", "asmc", "smc"], ["pid", "lqr"]
-    assert titles == [f"sliding-mode controllers: {', '.join(map(_label, sliding))}",
-                      f"other controllers: {', '.join(map(_label, other))}"]
+    assert titles == [f"sliding-mode controllers: {', '.join(map(controller_label, sliding))}",
+                      f"other controllers: {', '.join(map(controller_label, other))}"]
     error_axes = [ax for ax in fig.axes if "tracking error" in ax.get_ylabel()]
     assert len(error_axes) == 2
     psi_d = results["pid"].heading_reference_rad[0]
     pid = next(ln for ax in error_axes for ln in ax.get_lines()
-               if ln.get_label() == _label("pid"))
+               if ln.get_label() == controller_label("pid"))
     np.testing.assert_allclose(pid.get_ydata(),
                                np.degrees(heading_error(results["pid"].yaw_rad[0], psi_d)))
     # PID and LQR are drawn apart from the chattering sliding-mode rudders.
     rudder_axes = [ax for ax in fig.axes if "rudder" in ax.get_ylabel()]
     labels = [{ln.get_label() for ln in ax.get_lines()} for ax in rudder_axes]
-    assert labels == [set(map(_label, sliding)), set(map(_label, other))]
+    assert labels == [set(map(controller_label, sliding)), set(map(controller_label, other))]
     only_smc = figure_course_change({"smc": results["smc"]})
     assert len(only_smc.axes) == 3
 

@@ -798,15 +798,15 @@ def _axis_text(axis: str, value: Any) -> str:
     >>> _axis_text("hs_m", 1.5), _axis_text("controllers.smc.eta", 2.0)
     ('Hs 1.5 m', 'SMC eta 2')
     """
-    from .plotting import _label
+    from .plotting import controller_label
 
     if axis.startswith("controllers."):
         _, name, gain = axis.split(".", 2)
-        return f"{_label(name)} {gain} {value:g}"
+        return f"{controller_label(name)} {gain} {value:g}"
     formats = {"hs_m": "Hs {:g} m", "period_s": "period {:g} s", "speed_kn": "{:g} kn",
                "heading_deg": "wave heading {:g} deg", "controller": "{}"}
     text = formats.get(axis, axis + " {}")
-    return text.format(_label(str(value)) if axis == "controller" else value)
+    return text.format(controller_label(str(value)) if axis == "controller" else value)
 
 
 def _polar_caption(sweep: Any, dataset: Any, swept: dict[str, Any]) -> str:
