@@ -1,12 +1,15 @@
 """Spectra, encounter frequency, RAO interpolation and the seeded wave realisation."""
 
+import csv
 import math
+from importlib import resources
 
 import numpy as np
 import pytest
 from scipy.integrate import quad
 
 from seapilot.errors import ConfigError
+from seapilot.fourdof import naval_vessel_force_rao
 from seapilot.seeding import generator
 from seapilot.waves import (
     RaoWaveMoment,
@@ -88,6 +91,68 @@ def test_rao_on_grid_points_and_symmetry():
     mid = np.abs(rao(np.array([1.0]), U, math.radians(140.0)))[0]
     lo, hi = sorted(np.abs(rao(np.array([1.0]), U, math.radians(h)))[0] for h in (135.0, 150.0))
     assert lo - 1 <= mid <= hi + 1
+
+
+def _tabulated_rows(name, dof=None):
+    """The rows of a packaged RAO CSV, read independently of ``RaoTable``."""
+    text = resources.files("seapilot").joinpath(f"data/{name}").read_text(encoding="utf-8")
+    rows = csv.DictReader(line for line in text.splitlines() if not line.startswith("#"))
+    return [r for r in rows if dof is None or r["dof"] == dof]
+
+
+def _check_phase_unit(rao, rows, amplitude_column):
+    """At tabulated points the complex RAO's angle is the tabulated phase, in radians."""
+    # every 37th row, away from near-zero amplitudes (angle undefined there) and from
+    # phases that are nearly the same read in degrees or radians (|phase| >= 0.5 rad)
+    amplitudes = np.array([float(r[amplitude_column]) for r in rows])
+    picked = [r for r in rows[::37] if float(r[amplitude_column]) > 1e-3 * amplitudes.max()
+              and abs(float(r["phase_rad"])) >= 0.5]
+    assert len(picked) > 20
+    for r in picked:
+        f = rao(np.array([float(r["omega_rad_s"])]), float(r["speed_m_s"]),
+                math.radians(float(r["heading_deg"])))[0]
+        phase = float(r["phase_rad"])
+        # the angle mod 2 pi, compared on the unit circle (no branch-cut trouble)
+        assert abs(np.exp(1j * np.angle(f)) - np.exp(1j * phase)) < 1e-9, r
+        assert abs(f) == pytest.approx(float(r[amplitude_column]), rel=1e-9), r
+
+
+def test_yaw_rao_phase_is_read_in_radians():
+    _check_phase_unit(naval_vessel_yaw_rao(), _tabulated_rows("naval_vessel_yaw_moment_rao.csv"),
+                      "amplitude_N_m_per_m")
+
+
+@pytest.mark.parametrize("dof", ["sway", "roll", "yaw"])
+def test_force_rao_phase_is_read_in_radians(dof):
+    _check_phase_unit(naval_vessel_force_rao(dof),
+                      _tabulated_rows("naval_vessel_force_rao.csv", dof), "amplitude")
+
+
+def test_yaw_rao_dip_is_a_near_zero_crossing():
+    """Where the yaw-moment amplitude dips (135 deg, 0 m/s), the phase swings by ~pi.
+
+    A complex RAO that passes close to zero turns its phase by nearly pi across the dip;
+    this holds for the tabulated phase read in radians (2.76 rad over 1.57-1.95 rad/s), not
+    in degrees (2.76 deg).
+    """
+    rows = [r for r in _tabulated_rows("naval_vessel_yaw_moment_rao.csv")
+            if float(r["speed_m_s"]) == 0.0 and float(r["heading_deg"]) == 135.0]
+    w = np.array([float(r["omega_rad_s"]) for r in rows])
+    amp = np.array([float(r["amplitude_N_m_per_m"]) for r in rows])
+    phase = np.array([float(r["phase_rad"]) for r in rows])
+    band = (w > 1.3) & (w < 2.2)
+    k = np.flatnonzero(band)[np.argmin(amp[band])]
+    assert 1.6 <= w[k] <= 1.8  # the dip: 1.23 MN m/m at 1.745 rad/s
+    assert amp[k] < 0.5 * amp[k - 1] and amp[k] < 0.5 * amp[w > 1.3][0]
+    # from the tabulated point before the dip to the second one after it
+    swing = phase[k + 2] - phase[k - 1]
+    assert 2.5 < swing < 3.2
+    # away from the dip the phase moves slowly: over 1.34-1.57 rad/s by less than 0.5 rad
+    assert abs(phase[k - 1] - phase[k - 3]) < 0.5
+    # and the complex chord across the dip passes near zero, as the amplitude does
+    rao = naval_vessel_yaw_rao()
+    f = rao(w[[k - 1, k + 2]], 0.0, math.radians(135.0))
+    assert abs(f.mean()) < 0.6 * amp[k]
 
 
 def test_rao_speed_beyond_table_is_an_error():

@@ -193,13 +193,21 @@ class RaoTable:
     @classmethod
     def from_csv(cls, path_or_text, amplitude_column: str = "amplitude_N_m_per_m",
                  dof: str | None = None) -> RaoTable:
-        """Read a table in the layout of ``data/naval_vessel_yaw_moment_rao.csv``."""
+        """Read a table in the layout of ``data/naval_vessel_yaw_moment_rao.csv``.
+
+        The phase column is ``phase_rad``, in radians (MSS's ``forceRAO.phase``, unwrapped
+        along frequency, so its values may lie far outside ``[-pi, pi]``).
+        """
         if isinstance(path_or_text, str) and "\n" in path_or_text:
             lines = path_or_text.splitlines()
         else:
             with open(path_or_text, encoding="utf-8") as fh:
                 lines = fh.read().splitlines()
-        rows = list(csv.DictReader(line for line in lines if line and not line.startswith("#")))
+        reader = csv.DictReader(line for line in lines if line and not line.startswith("#"))
+        if "phase_rad" not in (reader.fieldnames or []):
+            raise ConfigError("rao", f"the table needs a phase column 'phase_rad' (radians), "
+                                     f"got columns {reader.fieldnames}")
+        rows = list(reader)
         if dof is not None:
             rows = [row for row in rows if row["dof"] == dof]
         speeds = np.unique([float(row["speed_m_s"]) for row in rows])
@@ -210,8 +218,10 @@ class RaoTable:
             i = np.searchsorted(speeds, float(row["speed_m_s"]))
             j = np.searchsorted(headings, float(row["heading_deg"]))
             k = np.searchsorted(omegas, float(row["omega_rad_s"]))
+            # MSS stores forceRAO phases in radians, unwrapped along frequency (the
+            # -16..66 of the naval vessel's tables are radians, not degrees)
             values[i, j, k] = float(row[amplitude_column]) * np.exp(
-                1j * math.radians(float(row["phase"]))
+                1j * float(row["phase_rad"])
             )
         if np.isnan(values).any():
             raise ConfigError("rao", "table is not a full speed x heading x frequency grid")
