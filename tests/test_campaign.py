@@ -4,7 +4,7 @@ import os
 import signal
 import subprocess
 import sys
-import time
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -165,6 +165,43 @@ def _env():
     return env
 
 
+# Runs ``seapilot ARGS`` with ``campaign.run_chunk`` wrapped so that, once AFTER chunks are
+# checkpointed, the next chunk prints a line and sleeps instead of computing: the signal
+# then arrives at a known point, however loaded the machine (a sweep of this size finishes
+# its remaining chunks in well under a second, so a poll for checkpoint files can miss it).
+_PAUSING = """
+import sys, time
+from seapilot import campaign
+from seapilot.cli import main
+after, compute, calls = int(sys.argv[1]), campaign.run_chunk, []
+def run_chunk(chunk):
+    calls.append(chunk.index)
+    if len(calls) > after:
+        print("paused before chunk", len(calls), flush=True)
+        time.sleep(600)
+    return compute(chunk)
+campaign.run_chunk = run_chunk
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+def _sweep_paused_after(after, args):
+    """Start the sweep subprocess; return once it has paused with AFTER chunks saved."""
+    proc = subprocess.Popen([sys.executable, "-c", _PAUSING, str(after), *args], env=_env(),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # A guard against a hang only (e.g. an import that blocks), not a timing assumption.
+    watchdog = threading.Timer(600, proc.kill)
+    watchdog.start()
+    try:
+        for line in proc.stdout:
+            if line.startswith("paused before chunk"):
+                return proc
+    finally:
+        watchdog.cancel()
+    proc.wait()
+    pytest.fail(f"the sweep exited ({proc.returncode}) before pausing: {proc.stderr.read()}")
+
+
 RESUMABLE = """
 [sweep]
 base = "liu2019"
@@ -182,22 +219,15 @@ def test_sigkill_mid_sweep_then_resume_equals_uninterrupted(tmp_path):
     path.write_text(RESUMABLE)
     out = tmp_path / "killed"
     cmd = [sys.executable, "-m", "seapilot.cli", "sweep", str(path), "--out", str(out)]
-    proc = subprocess.Popen(cmd, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     n_chunks = 60
-    seen = 0
-    deadline = time.monotonic() + 120
+    proc = _sweep_paused_after(3, cmd[3:])
     try:
-        while time.monotonic() < deadline and proc.poll() is None:
-            seen = len(list(out.glob(".checkpoint/*/chunk-*.npy")))
-            if seen >= 3:
-                proc.send_signal(signal.SIGKILL)
-                break
-            time.sleep(0.002)
+        proc.send_signal(signal.SIGKILL)
     finally:
         proc.wait()
-    assert proc.returncode == -signal.SIGKILL, "the sweep ended before it could be killed"
+    assert proc.returncode == -signal.SIGKILL
     done = len(list(out.glob(".checkpoint/*/chunk-*.npy")))
-    assert 3 <= done < n_chunks
+    assert done == 3
     assert not (out / "results.nc").exists()
     # No temporary files count as chunks; a torn write never lands under the final name.
     for p in out.glob(".checkpoint/*/chunk-*.npy"):
@@ -246,14 +276,9 @@ def test_ctrl_c_keeps_checkpoints_and_says_how_to_resume(tmp_path):
     path.write_text(RESUMABLE)
     out = tmp_path / "interrupted"
     cmd = [sys.executable, "-m", "seapilot.cli", "sweep", str(path), "--out", str(out)]
-    proc = subprocess.Popen(cmd, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and proc.poll() is None:
-        if len(list(out.glob(".checkpoint/*/chunk-*.npy"))) >= 2:
-            proc.send_signal(signal.SIGINT)
-            break
-        time.sleep(0.002)
+    # Ctrl-C while the third chunk is being computed, two chunks checkpointed
+    proc = _sweep_paused_after(2, cmd[3:])
+    proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     # The progress bar (a carriage-return line) may be redrawn once more as it closes, so
@@ -263,10 +288,10 @@ def test_ctrl_c_keeps_checkpoints_and_says_how_to_resume(tmp_path):
                for line in lines), err
     assert "Traceback" not in err
     assert not (out / "results.nc").exists()
-    kept = len(list(out.glob(".checkpoint/*/chunk-*.npy")))
+    assert len(list(out.glob(".checkpoint/*/chunk-*.npy"))) == 2
     again = subprocess.run(cmd, env=_env(), capture_output=True, text=True, timeout=300)
     assert again.returncode == 0, again.stderr
-    assert f"resuming: {kept} of 60 chunks" in again.stderr
+    assert "resuming: 2 of 60 chunks" in again.stderr
 
 
 def test_existing_scheduler_by_address(tmp_path):

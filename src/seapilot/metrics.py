@@ -230,3 +230,37 @@ def summarise(values: np.ndarray) -> dict[str, float]:
     std = float(v.std(ddof=1)) if n > 1 else 0.0
     half = float(student_t.ppf(0.975, n - 1) * std / math.sqrt(n)) if n > 1 else 0.0
     return {"mean": mean, "std": std, "ci95_low": mean - half, "ci95_high": mean + half, "n": n}
+
+
+def paired_difference(a, b) -> dict[str, float]:
+    """Mean per-run difference ``a - b`` with its 95 % Student-t interval (paired).
+
+    For two controllers run on the same seeds (common random numbers), the per-seed
+    difference removes the sea's scatter, which both share; its interval is far narrower
+    than the difference of two independent intervals.  Pairs where either value is NaN are
+    left out.
+
+    Parameters
+    ----------
+    a, b : array_like
+        One value per run, the same runs in the same order.
+
+    Returns
+    -------
+    dict
+        :func:`summarise` of ``a - b`` plus ``significant``: the interval excludes zero.
+
+    Examples
+    --------
+    >>> d = paired_difference([1.0, 2.0, 3.0, 4.0], [0.5, 1.4, 2.6, 3.5])
+    >>> round(d["mean"], 3), d["n"], d["significant"]
+    (0.5, 4, True)
+    """
+    x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if x.shape != y.shape:
+        raise ValueError(f"paired_difference: a and b need the same shape, got {x.shape} "
+                         f"and {y.shape}")
+    stats: dict[str, float] = dict(summarise(x - y))
+    stats["significant"] = bool(stats["n"] > 1 and (stats["ci95_low"] > 0.0
+                                                    or stats["ci95_high"] < 0.0))
+    return stats
