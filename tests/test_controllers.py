@@ -32,11 +32,14 @@ def test_h_from_ac_transpose_h_zero():
     assert smc.h2 == pytest.approx(0.4094, abs=1e-4)
 
 
-@pytest.mark.parametrize("d_Nm", [1e5, -2.5e5, 4e5])
-def test_smc_settles_at_analytic_heading_error(d_Nm):
-    smc = SMC(design=C, k=0.1, phi=1.0, eta=2.0)
+@pytest.mark.parametrize(("d_Nm", "h1"), [(1e5, 1.0), (-2.5e5, 1.0), (4e5, 1.0),
+                                         (2e5, 0.5), (-2e5, 2.0)])
+def test_smc_settles_at_analytic_heading_error(d_Nm, h1):
+    # Steady state of eq. (18): r = 0 and a3 delta = -a4 d, so (eta/h1) tanh(s/phi) = a4 d
+    # with s = h2 e: e = phi atanh(h1 a4 d / eta) / h2, h2 = (k - a1) h1.
+    smc = SMC(design=C, k=0.1, phi=1.0, eta=2.0, h1=h1)
     res = constant_run(smc, d_Nm)
-    expected = smc.phi * math.atanh(C.a4 * d_Nm / smc.eta) / smc.h2
+    expected = smc.phi * math.atanh(h1 * C.a4 * d_Nm / smc.eta) / smc.h2
     assert res.yaw_rad[0, -1] == pytest.approx(expected, rel=1e-4)
     assert abs(res.yaw_rate_rad_s[0, -1]) < 1e-9
 

@@ -162,8 +162,9 @@ def test_rao_speed_beyond_table_is_an_error():
 
 def test_theoretical_rms_moment_close_to_paper():
     m = RaoWaveMoment(WaveSpectrum(), CHI, U, naval_vessel_yaw_rao())
-    # DESIGN.md: ~0.74 MN m; the paper reports 0.713 MN m from one realisation.
-    assert m.theoretical_rms_Nm() == pytest.approx(0.742e6, rel=0.01)
+    # 0.738 MN m with the RAO phases in radians; the paper reports 0.713 MN m from one
+    # realisation.
+    assert m.theoretical_rms_Nm() == pytest.approx(0.738e6, rel=0.01)
 
 
 def test_realised_moment_variance_matches_spectral_integral():
