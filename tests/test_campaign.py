@@ -294,6 +294,51 @@ def test_ctrl_c_keeps_checkpoints_and_says_how_to_resume(tmp_path):
     assert "resuming: 2 of 60 chunks" in again.stderr
 
 
+def _interrupt_inside_compiled_code():
+    """What numba raises when Ctrl-C lands in one of its Python callbacks."""
+    try:
+        raise KeyboardInterrupt
+    except KeyboardInterrupt as exc:
+        raise SystemError("CPUDispatcher(<function _phasor_rows>) returned a result with an "
+                          "exception set") from exc
+
+
+def test_ctrl_c_inside_compiled_code_is_still_an_interrupt(tmp_path, monkeypatch, capsys):
+    # Seen under load: the SIGINT arrived while the wave synthesis (numba) was unpickling
+    # through _numba_unpickle, and the sweep ended in a SystemError traceback, exit 1.
+    path = tmp_path / "tiny.toml"
+    path.write_text(TINY)
+    compute, calls = campaign.run_chunk, []
+
+    def run_chunk(chunk):
+        calls.append(chunk.index)
+        if len(calls) > 2:
+            _interrupt_inside_compiled_code()
+        return compute(chunk)
+
+    monkeypatch.setattr(campaign, "run_chunk", run_chunk)
+    out = tmp_path / "o"
+    status, _, err = run_cli(["sweep", str(path), "--out", str(out)], capsys)
+    assert status == 130
+    assert err.strip().splitlines()[-1].startswith("seapilot: interrupted; completed chunks")
+    assert len(list(out.glob(".checkpoint/*/chunk-*.npy"))) == 2
+
+    def other_error(chunk):
+        raise SystemError("a real internal error")
+
+    monkeypatch.setattr(campaign, "run_chunk", other_error)
+    with pytest.raises(SystemError, match="a real internal error"):
+        main(["sweep", str(path), "--out", str(tmp_path / "p")])
+
+
+def test_ctrl_c_inside_compiled_code_in_other_commands(monkeypatch, capsys):
+    from seapilot import cli
+
+    monkeypatch.setattr(cli, "_cmd_reproduce", lambda args: _interrupt_inside_compiled_code())
+    status, _, err = run_cli(["reproduce"], capsys)
+    assert status == 130 and err == "seapilot: interrupted; no partial output was written\n"
+
+
 def test_existing_scheduler_by_address(tmp_path):
     from distributed import LocalCluster
 

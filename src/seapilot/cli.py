@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from . import __version__
-from .errors import ConfigError, SeapilotError, SimulationError, one_line
+from .errors import ConfigError, SeapilotError, SimulationError, caused_by_interrupt, one_line
 
 EXIT_USAGE = 2
 
@@ -188,7 +188,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SeapilotError as exc:
         print(f"seapilot: error: {one_line(str(exc))}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, SystemError) as exc:
+        # numba turns a Ctrl-C that lands in a callback into a chained SystemError
+        if not caused_by_interrupt(exc):
+            raise
         print("seapilot: interrupted; no partial output was written", file=sys.stderr)
         return 130
 

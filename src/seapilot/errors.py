@@ -55,3 +55,33 @@ class ConfigError(SeapilotError, ValueError):
 
 class SimulationError(SeapilotError, RuntimeError):
     """A simulation left the physically meaningful region (non-finite or runaway state)."""
+
+
+def caused_by_interrupt(exc: BaseException) -> bool:
+    """Whether ``exc`` is, or was raised because of, a ``KeyboardInterrupt``.
+
+    A Ctrl-C that lands while numba-compiled code is calling back into Python (numba
+    unpickles constants and exceptions lazily through ``_numba_unpickle``) surfaces as a
+    ``SystemError`` chained to the ``KeyboardInterrupt``; it is still the user's interrupt.
+
+    Examples
+    --------
+    >>> try:
+    ...     try:
+    ...         raise KeyboardInterrupt
+    ...     except KeyboardInterrupt as inner:
+    ...         raise SystemError("returned a result with an exception set") from inner
+    ... except SystemError as exc:
+    ...     caused_by_interrupt(exc)
+    True
+    >>> caused_by_interrupt(SystemError("unrelated"))
+    False
+    """
+    seen: set[int] = set()
+    current: BaseException | None = exc
+    while current is not None and id(current) not in seen:
+        if isinstance(current, KeyboardInterrupt):
+            return True
+        seen.add(id(current))
+        current = current.__cause__ or current.__context__
+    return False

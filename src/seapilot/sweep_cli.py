@@ -7,7 +7,7 @@ import time
 from pathlib import Path
 
 from .campaign import checkpoint_dir, load_sweep, run_sweep
-from .errors import ConfigError
+from .errors import ConfigError, caused_by_interrupt
 
 
 def run_sweep_command(args) -> int:
@@ -26,7 +26,9 @@ def run_sweep_command(args) -> int:
     start = time.perf_counter()
     try:
         result = run_sweep(sweep, out, workers=args.workers, scheduler=args.scheduler, log=log)
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, SystemError) as exc:
+        if not caused_by_interrupt(exc):
+            raise
         print(f"seapilot: interrupted; completed chunks are kept in "
               f"{checkpoint_dir(out, sweep)}; run the same command again to resume",
               file=sys.stderr)
