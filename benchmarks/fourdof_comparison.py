@@ -1,10 +1,12 @@
 """The paper's comparison on the 1-DOF and the 4-DOF plant, side by side, with timings.
 
 Runs ``seapilot.reproduce.reproduce`` (the rao reading, all three controllers, the same
-seeded waves) once per plant and writes one CSV row per metric and controller::
+seeded waves) once per plant and prints one CSV row per metric and controller; with
+``--out PATH`` it also writes them to PATH (an existing file only with ``--overwrite``).
+Regenerate the table in the docs with::
 
-    PYTHONPATH=src python benchmarks/fourdof_comparison.py [--seeds 40] [--duration 600]
-        [--out docs/fourdof_comparison.csv]
+    PYTHONPATH=src python benchmarks/fourdof_comparison.py \\
+        --out docs/fourdof_comparison.csv --overwrite
 
 The speed goal (README of the issue): the 4-DOF reproduction with the defaults within
 about 20 s on 2 cores; the 1-DOF one takes 3-4 s.
@@ -15,7 +17,9 @@ from __future__ import annotations
 import argparse
 import csv
 import io
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -23,12 +27,20 @@ from seapilot.outputs import write_text_atomic
 from seapilot.reproduce import reproduce
 
 
-def main() -> None:
+def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=40)
-    parser.add_argument("--duration", type=float, default=600.0)
-    parser.add_argument("--out", default="docs/fourdof_comparison.csv")
-    args = parser.parse_args()
+    parser.add_argument("--seeds", type=int, default=40,
+                        help="wave seeds per plant, >= 1 (default 40)")
+    parser.add_argument("--duration", type=float, default=600.0,
+                        help="simulated time per run, s, > 0 (default 600)")
+    parser.add_argument("--out", metavar="PATH", default=None,
+                        help="also write the CSV to PATH (default: print it only)")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace PATH if it exists (default: refuse, exit 2)")
+    args = parser.parse_args(argv)
+    if args.out is not None and Path(args.out).exists() and not args.overwrite:
+        parser.exit(2, f"{parser.prog}: error: --out: {args.out!r} exists; give --overwrite "
+                       "to replace it\n")
 
     tables, seconds = {}, {}
     for plant in ("yaw1dof", "fourdof"):
@@ -52,11 +64,14 @@ def main() -> None:
             writer.writerow([metric, column, "" if np.isnan(a) else f"{a:.5g}",
                              f"{s['mean']:.5g}", f"{s['ci95_low']:.5g}", f"{s['ci95_high']:.5g}",
                              "" if np.isnan(ratio) else f"{ratio:.3f}"])
-    write_text_atomic(args.out, buf.getvalue())
+    if args.out is not None:
+        write_text_atomic(args.out, buf.getvalue())
     print(buf.getvalue())
+    wrote = f"; wrote {args.out}" if args.out is not None else ""
     print(f"{args.seeds} seeds x {args.duration:g} s: yaw1dof {seconds['yaw1dof']:.1f} s, "
-          f"fourdof {seconds['fourdof']:.1f} s (compute, no figures); wrote {args.out}")
+          f"fourdof {seconds['fourdof']:.1f} s (compute, no figures){wrote}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

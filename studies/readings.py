@@ -1,6 +1,6 @@
 """One-at-a-time sensitivity of Table 2 to every reading of the paper's ambiguities.
 
-For each reading of the wave moment (``rao``, ``wave-shaped``) it starts from the packaged
+For each reading of the wave moment (``rao``, ``wave_shaped``) it starts from the packaged
 scenario and changes one reading at a time, reporting the MARE over the 14 Table 2 entries,
 the three yaw RMSEs, the SMC/SMCNDO rudder-rate ratio (the paper has 1.00) and whether the
 paper's yaw ordering SMCNDO < ASMC < SMC holds.  It then scans the ASMC adaptation gain

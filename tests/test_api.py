@@ -129,7 +129,8 @@ def test_import_is_lazy_and_fast():
 
 def test_scenario_reference_is_up_to_date():
     assert (DOCS / "scenarios.md").read_text() == scenario_reference(), (
-        "docs/scenarios.md is stale: python -m seapilot.scenariodoc docs/scenarios.md")
+        "docs/scenarios.md is stale: python -m seapilot.scenariodoc --out docs/scenarios.md "
+        "--overwrite")
 
 
 def test_scenario_reference_covers_the_schema():

@@ -55,7 +55,7 @@ def test_reference_respects_limits_reaches_target_without_overshoot(change_deg):
 
 
 def test_reference_model_rejects_bad_parameters():
-    with pytest.raises(ConfigError, match="reference.damping"):
+    with pytest.raises(ValueError, match=r"^ReferenceModel\.damping: must be > 0"):
         ReferenceModel(0.1, 0.0)
 
 
@@ -216,7 +216,9 @@ def test_tune_cli_writes_a_ready_scenario(tmp_path, capsys):
     _, err = capsys.readouterr()
     assert status == 0, err
     tuned = load_scenario(out / "tuned.toml")
-    assert "pid" in tuned.controllers and tuned.simulation.duration_s == 20.0
+    # tuned on 20 s runs, but the scenario written keeps the scenario's own duration
+    assert "pid" in tuned.controllers and tuned.simulation.duration_s == 600.0
+    assert (out / "report.html").is_file() and "tuned.toml" in (out / "report.html").read_text()
     assert (out / "before_after.csv").read_text().startswith("set,sea_state,")
     assert len((out / "history.csv").read_text().splitlines()) == 1 + 12
 
@@ -227,7 +229,10 @@ def test_course_change_scenario_round_trips_and_paper_scenario_is_unchanged(tmp_
     s = load_scenario("course_change")
     path = tmp_path / "c.toml"
     path.write_text(scenario_to_toml(s))
-    assert load_scenario(path) == replace(s, source=str(path))
+    again = load_scenario(path)
+    # the written file states every gain, defaults included; the controllers are the same
+    assert replace(again, controllers=s.controllers) == replace(s, source=str(path))
+    assert all(again.controller(n) == s.controller(n) for n in s.controllers)
     text = scenario_to_toml(load_scenario("liu2019"))
     assert "[reference]" not in text and "[sensors]" not in text
     assert list(load_scenario("liu2019").controllers) == ["smc_ndo", "asmc", "smc"]

@@ -7,7 +7,7 @@ import pytest
 
 from seapilot.controllers import ASMC, SMC, SMCNDO, heading_error
 from seapilot.engine import simulate_batch
-from seapilot.errors import ConfigError
+from seapilot.errors import ConfigError, ParameterError
 from seapilot.runner import simulate
 from seapilot.scenario import load_scenario
 from seapilot.steering import SteeringMachine
@@ -70,7 +70,7 @@ def test_ndo_estimate_converges_at_rate_a(dt):
 
 
 def test_ndo_gain_unstable_for_rk4_is_rejected():
-    with pytest.raises(ConfigError, match="ndo_gain"):
+    with pytest.raises(ParameterError, match="SMCNDO.ndo_gain"):
         SMCNDO(design=C, ndo_gain=28.0).check_step(0.1)
     SMCNDO(design=C, ndo_gain=27.8).check_step(0.1)
 
@@ -100,32 +100,32 @@ def test_heading_error_wraps():
 
 
 def test_controller_parameter_errors_name_the_field():
-    with pytest.raises(ConfigError, match="controllers.smc.phi"):
+    with pytest.raises(ParameterError, match=r"^SMC\.phi: must be >= 1e-06 .* rad/s"):
         SMC(design=C, phi=0.0)
-    with pytest.raises(ConfigError, match="controllers.asmc.alpha"):
+    with pytest.raises(ParameterError, match=r"^ASMC\.alpha: .* s\^2"):
         ASMC(design=C, alpha=-1.0)
-    with pytest.raises(ConfigError, match="controllers.smc_ndo.k"):
+    with pytest.raises(ParameterError, match=r"^SMCNDO\.k: must exceed a1"):
         SMCNDO(design=C, k=-1.0)
 
 
 @pytest.mark.parametrize(
     ("cls", "kwargs", "field"),
     [
-        (ASMC, {"alpha": 5e-324}, "controllers.asmc.alpha"),  # |s|/alpha overflows
-        (SMC, {"h1": 5e-324}, "controllers.smc.h1"),  # eta/h1 overflows
-        (SMC, {"eta": 1e300}, "controllers.smc.eta"),
-        (SMCNDO, {"eta0": float("inf")}, "controllers.smc_ndo.eta0"),
+        (ASMC, {"alpha": 5e-324}, "ASMC.alpha"),  # |s|/alpha overflows
+        (SMC, {"h1": 5e-324}, "SMC.h1"),  # eta/h1 overflows
+        (SMC, {"eta": 1e300}, "SMC.eta"),
+        (SMCNDO, {"eta0": float("inf")}, "SMCNDO.eta0"),
     ],
 )
 def test_gains_that_overflow_the_control_law_are_refused(cls, kwargs, field):
-    with pytest.raises(ConfigError, match=field):
+    with pytest.raises(ParameterError, match=field):
         cls(design=C, **kwargs)
 
 
 def test_lqr_and_pid_refuse_gains_that_have_no_finite_design():
     from seapilot.baselines import LQR, PID
 
-    with pytest.raises(ConfigError, match="controllers.pid.natural_frequency_rad_s"):
+    with pytest.raises(ParameterError, match="PID.natural_frequency_rad_s"):
         PID(design=C, rudder_limit_rad=0.436, natural_frequency_rad_s=1e300)
-    with pytest.raises(ConfigError, match="controllers.lqr.heading_weight"):
+    with pytest.raises(ParameterError, match="LQR.heading_weight"):
         LQR(design=C, rudder_limit_rad=0.436, heading_weight=1e300)

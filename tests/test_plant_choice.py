@@ -124,7 +124,7 @@ def test_reproduce_on_the_fourdof_plant_end_to_end(tmp_path, capsys):
     ("args", "needle"),
     [
         (["reproduce", "--plant", "sixdof"], "--plant: must be one of yaw1dof, fourdof"),
-        (["reproduce", "--plant", "fourdof", "--reading", "wave-shaped"], "sea.moment"),
+        (["reproduce", "--plant", "fourdof", "--reading", "wave_shaped"], "sea.moment"),
         (["manoeuvres", "--rudder", "0"], "--rudder"),
         (["manoeuvres", "--rudder", "wide"], "--rudder"),
         (["manoeuvres", "--zigzag", "10"], "--zigzag"),
@@ -146,7 +146,7 @@ def test_unknown_plant_in_a_scenario_file_names_the_field(tmp_path, capsys):
     status, _, err = run_cli(["run", str(path), "--out", str(tmp_path / "never")], capsys)
     assert status == 2
     assert err.strip() == ("seapilot: error: vessel.plant: must be one of yaw1dof, fourdof, "
-                           "got 'sixdof'")
+                           f"got 'sixdof' (in {path})")
     assert not (tmp_path / "never").exists()
 
 

@@ -11,13 +11,13 @@ import pytest
 from seapilot.reproduce import reproduce
 
 
-@pytest.fixture(scope="module", params=["rao", "wave-shaped"])
+@pytest.fixture(scope="module", params=["rao", "wave_shaped"])
 def reproduction(request):
     return reproduce(request.param, out_dir=None, figures=False)
 
 
 def test_mare_within_bound(reproduction):
-    bound = {"rao": 0.20, "wave-shaped": 0.10}[reproduction.reading]
+    bound = {"rao": 0.20, "wave_shaped": 0.10}[reproduction.reading]
     assert len(reproduction.table.comparison()) == 14
     assert reproduction.table.mare() <= bound
 
@@ -36,7 +36,7 @@ def test_rudder_rate_ratio_like_paper(reproduction):
 def test_wave_moment_and_ndo_estimate_near_paper(reproduction):
     # rao: a physical result (+-8 %); wave-shaped: the moment is scaled to the paper's RMS,
     # so only the realisation scatter of 40 seeds x 600 s separates them (+-2 %).
-    tol = {"rao": 0.08, "wave-shaped": 0.02}[reproduction.reading]
+    tol = {"rao": 0.08, "wave_shaped": 0.02}[reproduction.reading]
     t = reproduction.table
     assert t.mean("SMCNDO", "wave_moment_Nm") == pytest.approx(713313.61, rel=tol)
     assert t.mean("SMCNDO", "ndo_estimate_Nm") == pytest.approx(699968.28, rel=0.08)

@@ -36,8 +36,31 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg import solve_continuous_are
 
-from .errors import ConfigError
+from .bounds import Range, check_ranges
+from .errors import ConfigError, ParameterError
 from .vessel import YawCoefficients
+
+# Beyond 10 rad/s (or 10x) the pole placement asks for gains no rudder can follow and the
+# arithmetic overflows; the bounds keep designs physical and finite.  Only the ratios of
+# the LQR weights matter; 1e-6..1e6 keeps the Riccati equation well conditioned.
+BASELINE_GAIN_RANGES: dict[str, dict[str, Range]] = {
+    "pid": {
+        "natural_frequency_rad_s": Range(0.0, 10.0, low_open=True, unit="rad/s",
+                                         doc="w_n of the dominant closed-loop pair"),
+        "damping": Range(0.0, 10.0, low_open=True, doc="zeta of the dominant pair"),
+        "integral_ratio": Range(0.0, 10.0, low_open=True,
+                                doc="Third pole at -integral_ratio * w_n (integral action)"),
+    },
+    "lqr": {
+        "heading_weight": Range(1e-6, 1e6, unit="1/rad^2", doc="q_e, weight of the heading error"),
+        "rate_weight": Range(0.0, 1e6, unit="s^2/rad^2", doc="q_r, weight of the rate error"),
+        "integral_weight": Range(0.0, 1e6, unit="1/(rad^2 s^2)",
+                                 doc="q_z, weight of the heading-error integral"),
+        "rudder_weight": Range(1e-6, 1e6, unit="1/rad^2", doc="r_u, weight of the rudder"),
+    },
+}
+"""Allowed range, unit and meaning of the PID and LQR gains (see
+:data:`seapilot.controllers.GAIN_RANGES`)."""
 
 
 def nomoto_from_coefficients(design: YawCoefficients) -> tuple[float, float]:
@@ -112,6 +135,8 @@ class _IntegralAutopilot:
                                          repr=False)
 
     def __post_init__(self) -> None:
+        Range(0.0, math.pi / 2, low_open=True, unit="rad").check(
+            type(self).__name__, "rudder_limit_rad", self.rudder_limit_rad)
         gain_k, t_s = nomoto_from_coefficients(self.design)
         object.__setattr__(self, "_nomoto", (gain_k, t_s))
         kp, kd, ki = self._design_gains(gain_k, t_s)
@@ -183,11 +208,15 @@ class PID(_IntegralAutopilot):
         scenario passes the steering machine's limit less its dead band, since the servo
         stops within the dead band of a saturated command).
     natural_frequency_rad_s : float
-        ``w_n`` of the dominant closed-loop pair, rad/s.
+        ``w_n`` of the dominant closed-loop pair, rad/s; ``0 < w_n <= 10``.
     damping : float
-        ``zeta`` of the dominant pair.
+        ``zeta`` of the dominant pair, dimensionless; ``0 < zeta <= 10``.
     integral_ratio : float
-        Third pole at ``-integral_ratio * w_n`` (slow integral action).
+        Third pole at ``-integral_ratio * w_n`` (slow integral action), dimensionless;
+        ``0 < integral_ratio <= 10``.
+
+    A gain outside its range (:data:`BASELINE_GAIN_RANGES`) raises
+    :class:`~seapilot.errors.ParameterError` naming it.
 
     Examples
     --------
@@ -204,12 +233,7 @@ class PID(_IntegralAutopilot):
     label = "PID"
 
     def __post_init__(self) -> None:
-        # Beyond 10 rad/s (or 10x) the pole placement asks for gains no rudder can follow
-        # and the arithmetic overflows; the bounds keep designs physical and finite.
-        for key in ("natural_frequency_rad_s", "damping", "integral_ratio"):
-            value = getattr(self, key)
-            if not 0 < value <= 10.0:
-                raise ConfigError(f"controllers.pid.{key}", f"must be in (0, 10], got {value}")
+        check_ranges(self, BASELINE_GAIN_RANGES["pid"])
         super().__post_init__()
 
     def _design_gains(self, gain_k: float, t_s: float):
@@ -238,13 +262,16 @@ class LQR(_IntegralAutopilot):
     rudder_limit_rad : float
         Rudder limit for the anti-windup.
     heading_weight : float
-        ``q_e``, 1/rad^2.
+        ``q_e``, 1/rad^2; ``1e-6 <= q_e <= 1e6``.
     rate_weight : float
-        ``q_r``, s^2/rad^2.
+        ``q_r``, s^2/rad^2; ``0 <= q_r <= 1e6``.
     integral_weight : float
-        ``q_z``, 1/(rad^2 s^2).
+        ``q_z``, 1/(rad^2 s^2); ``0 <= q_z <= 1e6``.
     rudder_weight : float
-        ``r_u``, 1/rad^2.
+        ``r_u``, 1/rad^2; ``1e-6 <= r_u <= 1e6``.
+
+    Weights outside their ranges raise :class:`~seapilot.errors.ParameterError`; weights
+    whose Riccati equation has no solution raise it for ``heading_weight``.
 
     Examples
     --------
@@ -262,14 +289,7 @@ class LQR(_IntegralAutopilot):
     label = "LQR"
 
     def __post_init__(self) -> None:
-        for key in ("heading_weight", "rudder_weight"):
-            value = getattr(self, key)
-            if not 1e-6 <= value <= 1e6:
-                raise ConfigError(f"controllers.lqr.{key}", f"must be in [1e-6, 1e6], got {value}")
-        for key in ("rate_weight", "integral_weight"):
-            value = getattr(self, key)
-            if not 0 <= value <= 1e6:
-                raise ConfigError(f"controllers.lqr.{key}", f"must be in [0, 1e6], got {value}")
+        check_ranges(self, BASELINE_GAIN_RANGES["lqr"])
         super().__post_init__()
 
     def _design_gains(self, gain_k: float, t_s: float):
@@ -282,7 +302,7 @@ class LQR(_IntegralAutopilot):
         try:
             p = solve_continuous_are(a, b, q, np.array([[self.rudder_weight]]))
         except (np.linalg.LinAlgError, ValueError) as exc:
-            raise ConfigError("controllers.lqr", f"these weights have no finite LQR "
-                                                 f"solution ({exc})") from None
+            raise ParameterError("LQR", "heading_weight", f"these weights have no finite LQR "
+                                                          f"solution ({exc})") from None
         ki, kp, kd = (b.T @ p / self.rudder_weight)[0]
         return kp, kd, ki

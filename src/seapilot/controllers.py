@@ -30,11 +30,12 @@ all three are zero and the laws reduce exactly to the paper's eqs. (18), (24) an
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import ConfigError
+from .bounds import Range, check_ranges
+from .errors import ParameterError
 from .vessel import YawCoefficients
 
 GAIN_LIMIT = 1e6
@@ -45,6 +46,37 @@ SMALLEST_SCALE = 1e-6
 
 RK4_REAL_STABILITY = 2.785293563405282
 """RK4 is stable for ``x_dot = -a x`` while ``a dt`` stays below this value."""
+
+# Gains far outside these bounds overflow double precision inside the control law
+# (gain / h1, |s| / alpha) before any physics is involved.  A switching gain <= 0 turns
+# the switching term against the sliding condition: with eta = -1 the SMC reaches yaw
+# errors of 25-30 deg in the paper's sea, so the gains that must be positive are.
+_SLIDING_MODE_RANGES = {
+    "k": Range(-GAIN_LIMIT, GAIN_LIMIT, unit="1/s",
+               doc="State-feedback gain of u = -k r; must also exceed a1 (h2 > 0)"),
+    "phi": Range(SMALLEST_SCALE, GAIN_LIMIT, unit="rad/s",
+                 doc="Boundary-layer thickness of tanh(s/phi)"),
+    "h1": Range(SMALLEST_SCALE, GAIN_LIMIT, doc="Scale of the sliding vector (h2 follows)"),
+}
+_POSITIVE_GAIN = dict(low=0.0, high=GAIN_LIMIT, low_open=True, unit="rad/s^2")
+
+GAIN_RANGES: dict[str, dict[str, Range]] = {
+    "smc_ndo": {**_SLIDING_MODE_RANGES,
+                "eta0": Range(**_POSITIVE_GAIN, doc="Switching gain on the estimation error"),
+                "ndo_gain": Range(0.0, GAIN_LIMIT, low_open=True, unit="1/s",
+                                  doc="Observer gain; also ndo_gain * dt_s < 2.785 (RK4)")},
+    "asmc": {**_SLIDING_MODE_RANGES,
+             "alpha": Range(SMALLEST_SCALE, GAIN_LIMIT, unit="s^2",
+                            doc="Adaptation gain of d(eta_hat)/dt = abs(s) / alpha"),
+             "eta0": Range(**_POSITIVE_GAIN, doc="Initial adaptive gain; in [eta_min, eta_max]"),
+             "eta_min": Range(**_POSITIVE_GAIN, doc="Lower bound of the adaptive gain"),
+             "eta_max": Range(**_POSITIVE_GAIN, doc="Upper bound; >= eta_min")},
+    "smc": {**_SLIDING_MODE_RANGES, "eta": Range(**_POSITIVE_GAIN, doc="Switching gain")},
+}
+"""Allowed range, unit and meaning of every controller gain, by controller name; the
+classical baselines add theirs (:data:`seapilot.baselines.BASELINE_GAIN_RANGES`).  Each
+controller checks its gains against its table in ``__post_init__`` and raises
+:class:`~seapilot.errors.ParameterError`; ``docs/scenarios.md`` is generated from it."""
 
 
 # ---------------------------------------------------------------------------------------
@@ -103,26 +135,12 @@ class _SlidingModeBase:
     state_names: tuple[str, ...] = field(default=(), init=False, repr=False)
 
     def __post_init__(self) -> None:
-        # Gains far outside these bounds overflow double precision inside the control law
-        # (gain / h1, |s| / alpha) before any physics is involved.
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if f.name == "design" or not isinstance(value, int | float):
-                continue
-            if not (math.isfinite(value) and abs(value) <= GAIN_LIMIT):
-                raise ConfigError(f"controllers.{self.name}.{f.name}",
-                                  f"must be finite with magnitude <= {GAIN_LIMIT:g}, got {value}")
-        if not self.phi >= SMALLEST_SCALE:
-            raise ConfigError(f"controllers.{self.name}.phi",
-                              f"must be >= {SMALLEST_SCALE:g}, got {self.phi}")
-        if not self.h1 >= SMALLEST_SCALE:
-            raise ConfigError(f"controllers.{self.name}.h1",
-                              f"must be >= {SMALLEST_SCALE:g}, got {self.h1}")
+        check_ranges(self, GAIN_RANGES.get(self.name, _SLIDING_MODE_RANGES))
         if not self.k - self.design.a1 > 0:
-            raise ConfigError(
-                f"controllers.{self.name}.k",
-                f"must exceed a1 = {self.design.a1:.4f} 1/s so that h2 > 0, got {self.k}",
-            )
+            raise ParameterError(
+                type(self).__name__, "k",
+                f"must exceed a1 = {self.design.a1:.4f} 1/s so that h2 > 0, got {self.k!r}",
+                f"> a1 = {self.design.a1:.4f} and <= {GAIN_LIMIT:g} 1/s")
 
     @property
     def h2(self) -> float:
@@ -154,13 +172,19 @@ class SMC(_SlidingModeBase):
     design : YawCoefficients
         Design model (eq. 6 coefficients).
     k : float
-        State-feedback gain, 1/s.
+        State-feedback gain, 1/s; ``a1 < k <= 1e6`` (``a1`` = -0.309 1/s for the naval
+        vessel at 15 kn), so that ``h2 = (k - a1) h1 > 0``.
     phi : float
-        Boundary-layer thickness of ``tanh(s/phi)``, rad/s.
+        Boundary-layer thickness of ``tanh(s/phi)``, rad/s; ``1e-6 <= phi <= 1e6``.
     h1 : float
-        Scale of the sliding vector (``h2`` follows from ``A_c^T h = 0``).
+        Scale of the sliding vector (``h2`` follows from ``A_c^T h = 0``), dimensionless;
+        ``1e-6 <= h1 <= 1e6``.
     eta : float
-        Switching gain, rad/s^2.
+        Switching gain, rad/s^2; ``0 < eta <= 1e6`` (a negative gain pushes the state
+        away from the sliding surface).
+
+    A parameter outside its range (:data:`GAIN_RANGES`) raises
+    :class:`~seapilot.errors.ParameterError` naming it.
     """
 
     eta: float = 2.0
@@ -187,12 +211,13 @@ class ASMC(_SlidingModeBase):
         As :class:`SMC`.
     alpha : float
         Adaptation gain of ``eta_hat_dot = |s| / alpha``, in s^2 (``|s|`` in rad/s,
-        ``eta_hat`` in rad/s^2).  The paper does not give it; 2.17 is chosen inside the
-        window where the paper's yaw ordering holds (``docs/reproduction.md``).
+        ``eta_hat`` in rad/s^2); ``1e-6 <= alpha <= 1e6``.  The paper does not give it;
+        2.17 is chosen inside the window where the paper's yaw ordering holds
+        (``docs/reproduction.md``).
     eta0 : float
-        Initial gain ``eta_hat(0)``, rad/s^2.
+        Initial gain ``eta_hat(0)``, rad/s^2; ``eta_min <= eta0 <= eta_max``.
     eta_min, eta_max : float
-        Bounds of the adaptive gain, rad/s^2.
+        Bounds of the adaptive gain, rad/s^2; ``0 < eta_min <= eta_max <= 1e6``.
     """
 
     alpha: float = 2.17
@@ -205,18 +230,15 @@ class ASMC(_SlidingModeBase):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if not self.alpha >= SMALLEST_SCALE:
-            raise ConfigError("controllers.asmc.alpha",
-                              f"must be >= {SMALLEST_SCALE:g}, got {self.alpha}")
-        if not 0 < self.eta_min <= self.eta_max:
-            raise ConfigError(
-                "controllers.asmc.eta_min",
-                f"must satisfy 0 < eta_min <= eta_max, got {self.eta_min}, {self.eta_max}",
-            )
+        if not self.eta_min <= self.eta_max:
+            raise ParameterError(
+                "ASMC", "eta_min", f"must be <= eta_max = {self.eta_max!r} rad/s^2, got "
+                                   f"{self.eta_min!r}", f"(0, eta_max = {self.eta_max!r}] rad/s^2")
         if not self.eta_min <= self.eta0 <= self.eta_max:
-            raise ConfigError(
-                "controllers.asmc.eta0", f"must lie in [eta_min, eta_max], got {self.eta0}"
-            )
+            raise ParameterError(
+                "ASMC", "eta0", f"must lie in [eta_min, eta_max] = [{self.eta_min!r}, "
+                                f"{self.eta_max!r}] rad/s^2, got {self.eta0!r}",
+                f"[{self.eta_min!r}, {self.eta_max!r}] rad/s^2")
 
     def initial_state(self, n_runs: int) -> np.ndarray:
         return np.full((1, n_runs), float(self.eta0))
@@ -247,9 +269,11 @@ class SMCNDO(_SlidingModeBase):
     k, phi, h1 : float
         As :class:`SMC`.
     eta0 : float
-        Switching gain on the estimation error, rad/s^2.
+        Switching gain on the estimation error, rad/s^2; ``0 < eta0 <= 1e6``.
     ndo_gain : float
         Observer gain ``a = L(r, psi)``, 1/s; the estimate converges at this rate.
+        ``0 < ndo_gain``, and ``ndo_gain * dt_s < 2.785`` so that RK4 integrates the
+        observer stably (:meth:`check_step`; 27.8 1/s at dt = 0.1 s).
     """
 
     eta0: float = 1.5
@@ -260,17 +284,15 @@ class SMCNDO(_SlidingModeBase):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if not self.ndo_gain > 0:
-            raise ConfigError("controllers.smc_ndo.ndo_gain", f"must be > 0, got {self.ndo_gain}")
 
     def check_step(self, dt_s: float) -> None:
         """Reject an observer gain that RK4 cannot integrate stably at ``dt_s``."""
         if self.ndo_gain * dt_s >= RK4_REAL_STABILITY:
-            raise ConfigError(
-                "controllers.smc_ndo.ndo_gain",
+            raise ParameterError(
+                "SMCNDO", "ndo_gain",
                 f"ndo_gain * dt must be < {RK4_REAL_STABILITY:.3f} for a stable RK4 observer, "
                 f"got {self.ndo_gain} * {dt_s} = {self.ndo_gain * dt_s:.3f}",
-            )
+                f"> 0 and < {RK4_REAL_STABILITY / dt_s:.4g} 1/s at dt = {dt_s:g} s")
 
     def estimate(self, r, state):
         """Disturbance moment estimate ``d_hat`` (N m)."""
@@ -320,10 +342,10 @@ class OpenLoop:
 
     def __post_init__(self) -> None:
         if len(self.times_s) != len(self.commands_rad) or not self.times_s:
-            raise ConfigError("controllers.open_loop", "times_s and commands_rad must have "
-                                                      "the same non-zero length")
+            raise ParameterError("OpenLoop", "commands_rad", "must have as many entries as "
+                                                             "times_s, at least one")
         if np.any(np.diff(self.times_s) <= 0):
-            raise ConfigError("controllers.open_loop.times_s", "must be increasing")
+            raise ParameterError("OpenLoop", "times_s", "must be increasing")
 
     def initial_state(self, n_runs: int) -> np.ndarray:
         return np.zeros((1, n_runs))
@@ -345,3 +367,6 @@ class OpenLoop:
 from .baselines import LQR, PID  # noqa: E402
 
 CONTROLLERS.update(pid=PID, lqr=LQR)
+from .baselines import BASELINE_GAIN_RANGES  # noqa: E402
+
+GAIN_RANGES.update(BASELINE_GAIN_RANGES)

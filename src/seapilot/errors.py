@@ -55,3 +55,40 @@ class ConfigError(SeapilotError, ValueError):
 
 class SimulationError(SeapilotError, RuntimeError):
     """A simulation left the physically meaningful region (non-finite or runaway state)."""
+
+
+class ParameterError(SeapilotError, ValueError):
+    """A component refused one of its own parameters (named in the component's own unit).
+
+    Components (the steering machine, controllers, the reference model, the sensors and
+    the wave filter, the vessel particulars) check their parameters where they live and
+    raise this error naming *their* parameter (``SteeringMachine.max_angle_rad``), in
+    their unit.  The scenario layer turns it into a :class:`ConfigError` naming the TOML
+    key, the file and the allowed range.
+
+    Parameters
+    ----------
+    owner : str
+        The component's class name (``"SteeringMachine"``).
+    parameter : str
+        The parameter's name in the component (``"max_angle_rad"``).
+    message : str
+        What is allowed, in the parameter's unit (``"must be > 0 rad, got -0.1"``).
+    allowed : str, optional
+        The allowed range alone (``"> 0 rad"``), for the scenario layer's message.
+    """
+
+    def __init__(self, owner: str, parameter: str, message: str, allowed: str = "") -> None:
+        self.owner = owner
+        self.parameter = parameter
+        self.message = message
+        self.allowed = allowed
+        super().__init__(one_line(f"{owner}.{parameter}: {message}"))
+
+
+class SeapilotWarning(UserWarning):
+    """A notice about accepted input (an old spelling); the CLI prints it in one line."""
+
+
+class SpellingWarning(SeapilotWarning):
+    """An alternative spelling of a name was accepted and mapped to the one spelling."""

@@ -94,7 +94,8 @@ def simulate_open_loop(
     -------
     OpenLoopRun
     """
-    steering = steering or SteeringMachine(dead_band_rad=0.0)
+    # Trials keep Fossen's unit-gain servo (t_c = 1 s), not the scenario default 0.8 s.
+    steering = steering or SteeringMachine(dead_band_rad=0.0, time_constant_s=1.0)
     max_angle, max_rate = steering.max_angle_rad, steering.max_rate_rad_s
     dead_band, t_c = steering.dead_band_rad, steering.effective_time_constant(dt_s)
     tracked = isinstance(model, FourDofModel)
@@ -150,7 +151,7 @@ def simulate_open_loop(
 def _steering_for(rudder_rad: float, steering: SteeringMachine | None) -> SteeringMachine:
     if steering is None:
         return SteeringMachine(max_angle_rad=max(math.radians(25.0), abs(rudder_rad)),
-                               dead_band_rad=0.0)
+                               dead_band_rad=0.0, time_constant_s=1.0)
     if abs(rudder_rad) > steering.max_angle_rad + 1e-12:
         raise ConfigError(
             "manoeuvre.rudder_deg",
@@ -397,6 +398,7 @@ def write_manoeuvre_report(
     rudder_deg: float = 25.0,
     zigzag_deg: tuple[float, float] = (10.0, 10.0),
     duration_s: float | None = None,
+    report: bool = False,
 ) -> dict[str, Path]:
     """Run the turning circle and the zig-zag and write a figure and a CSV table.
 
@@ -414,11 +416,14 @@ def write_manoeuvre_report(
         Rudder angle and switching heading of the zig-zag, deg.
     duration_s : float, optional
         Length of both runs (default: 300 s turning circle, 150 s zig-zag).
+    report : bool
+        Also write ``report.html`` (:func:`seapilot.report.write_report`) over them.
 
     Returns
     -------
     dict
-        Paths of the ``"figure"`` (PNG) and the ``"table"`` (CSV).
+        Paths of the ``"figure"`` (PNG) and the ``"table"`` (CSV), and of the
+        ``"report"`` with ``report``.
 
     Examples
     --------
@@ -434,7 +439,15 @@ def write_manoeuvre_report(
         circle = turning_circle(model, rudder_deg, **run_length)
         zz = zigzag(model, *zigzag_deg, **run_length)
         _write_report_files(model, circle, zz, stage)
-    return {"figure": out / "fourdof_manoeuvres.png", "table": out / "fourdof_manoeuvres.csv"}
+        if report:
+            from .report import write_report
+
+            write_report(stage, "seapilot manoeuvres: turning circle and zig-zag (4-DOF)",
+                         label=str(out))
+    paths = {"figure": out / "fourdof_manoeuvres.png", "table": out / "fourdof_manoeuvres.csv"}
+    if report:
+        paths["report"] = out / "report.html"
+    return paths
 
 
 def _write_report_files(model, circle: TurningCircle, zz: Zigzag, out: Path) -> None:
@@ -489,8 +502,8 @@ def _angle_option(option: str, text: str, upper_deg: float) -> float:
 
 
 def manoeuvres_command(out_dir: str | Path = "results/fourdof", rudder: str = "25",
-                       zigzag_spec: str = "10/10",
-                       duration_s: float | None = None) -> tuple[str, dict[str, Path]]:
+                       zigzag_spec: str = "10/10", duration_s: float | None = None,
+                       report: bool = True) -> tuple[str, dict[str, Path]]:
     """``seapilot manoeuvres``: turning circle and zig-zag of the 4-DOF model, to files.
 
     Parameters
@@ -503,6 +516,8 @@ def manoeuvres_command(out_dir: str | Path = "results/fourdof", rudder: str = "2
         Zig-zag ``"rudder/heading"`` in deg (``--zigzag``), each in (0, 35] and (0, 90].
     duration_s : float, optional
         Length of both runs, s (``--duration``).
+    report : bool
+        Write ``report.html`` too (``--no-report``: not).
 
     Returns
     -------
@@ -527,7 +542,8 @@ def manoeuvres_command(out_dir: str | Path = "results/fourdof", rudder: str = "2
     zz_deg = (_angle_option("--zigzag", parts[0], 35.0), _angle_option("--zigzag", parts[1], 90.0))
     try:
         paths = write_manoeuvre_report(FourDofModel(), out_dir, rudder_deg=rudder_deg,
-                                       zigzag_deg=zz_deg, duration_s=duration_s)
+                                       zigzag_deg=zz_deg, duration_s=duration_s,
+                                       report=report)
     except ConfigError as exc:
         if exc.field != "manoeuvre.duration_s":
             raise

@@ -24,8 +24,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .bounds import Range, check_ranges
 from .engine import Reference
-from .errors import ConfigError
+from .errors import ParameterError
+
+REFERENCE_RANGES = {
+    "natural_frequency_rad_s": Range(0.0, 100.0, low_open=True, unit="rad/s"),
+    "damping": Range(0.0, 100.0, low_open=True),
+    "max_rate_rad_s": Range(0.0, 100.0, low_open=True, unit="rad/s"),
+    "max_accel_rad_s2": Range(0.0, 100.0, low_open=True, unit="rad/s^2"),
+}
+"""Allowed ranges of the :class:`ReferenceModel` parameters, in its units (a scenario's
+``[reference]`` section is stricter, in degrees)."""
 
 
 def commanded_heading(time_s, changes_rad, change_times_s, initial_rad: float = 0.0):
@@ -48,18 +58,24 @@ def commanded_heading(time_s, changes_rad, change_times_s, initial_rad: float = 
 class ReferenceModel:
     """Third-order heading reference model with rate and acceleration limits.
 
+    The defaults are the scenario defaults of ``[reference]``: 0.15 rad/s, 1, 2 deg/s
+    and 0.5 deg/s^2.
+
     Parameters
     ----------
     natural_frequency_rad_s : float
-        ``omega_n``; the desired heading settles in about ``6 / omega_n`` s (zeta = 1).
+        ``omega_n``, rad/s; the desired heading settles in about ``6 / omega_n`` s
+        (zeta = 1).  In (0, 100].
     damping : float
-        ``zeta`` of the second-order part (>= 1 for no overshoot).
+        ``zeta`` of the second-order part (>= 1 for no overshoot).  In (0, 100].
     max_rate_rad_s : float
-        Limit of ``|r_d|``.
+        Limit of ``|r_d|``, rad/s.  In (0, 100].
     max_accel_rad_s2 : float
-        Limit of ``|a_d|``.
+        Limit of ``|a_d|``, rad/s^2.  In (0, 100].
     substeps : int
-        Euler substeps per engine step.
+        Euler substeps per engine step, >= 1.
+
+    A parameter outside its range raises :class:`~seapilot.errors.ParameterError`.
 
     Examples
     --------
@@ -69,21 +85,18 @@ class ReferenceModel:
     (10.0, True)
     """
 
-    natural_frequency_rad_s: float = 0.1
+    natural_frequency_rad_s: float = 0.15
     damping: float = 1.0
-    max_rate_rad_s: float = math.radians(1.0)
-    max_accel_rad_s2: float = math.radians(0.2)
+    max_rate_rad_s: float = math.radians(2.0)
+    max_accel_rad_s2: float = math.radians(0.5)
     substeps: int = 20
 
     def __post_init__(self) -> None:
-        checks = (("natural_frequency_rad_s", self.natural_frequency_rad_s),
-                  ("damping", self.damping), ("max_rate_deg_s", self.max_rate_rad_s),
-                  ("max_accel_deg_s2", self.max_accel_rad_s2))
-        for name, value in checks:
-            if not (math.isfinite(value) and value > 0):
-                raise ConfigError(f"reference.{name}", f"must be a finite number > 0, got {value}")
-        if self.substeps < 1:
-            raise ConfigError("reference.substeps", f"must be >= 1, got {self.substeps}")
+        check_ranges(self, REFERENCE_RANGES)
+        if isinstance(self.substeps, bool) or not isinstance(self.substeps, int) \
+                or self.substeps < 1:
+            raise ParameterError("ReferenceModel", "substeps",
+                                 f"must be an integer >= 1, got {self.substeps!r}", ">= 1")
 
     def generate(self, changes_rad, change_times_s, dt_s: float, n_steps: int,
                  initial_rad: float = 0.0) -> Reference:

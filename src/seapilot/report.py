@@ -6,7 +6,12 @@ output folder.  Two files get special treatment:
 
 - ``table2_vs_paper.csv`` (a reproduction) is shown first, as the paper's Table 2 beside
   seapilot's values with relative differences and their mean absolute value (MARE);
-- ``scenario.toml`` is shown verbatim, and its seeds are quoted in the header.
+- ``scenario.toml`` is shown verbatim, and its seeds are quoted in the header; other TOML
+  files (``tuned.toml``, ``sweep.toml``) are shown verbatim with the text output.
+
+A folder holds results when a seapilot command wrote it: a table, figure, dataset or
+scenario file at its top level (:func:`has_results`); ``seapilot report`` refuses any other
+folder.
 
 Everything is inlined (CSS in a ``<style>`` element, figures as base64 ``data:`` URIs), so
 the file opens offline and can be mailed or archived alone.  Large tables (the time
@@ -226,6 +231,35 @@ def _scenario_meta(text: str) -> dict[str, str]:
     return meta
 
 
+RESULT_SUFFIXES = (".csv", ".png", ".nc")
+"""Suffixes of the files seapilot commands write as results."""
+
+RESULT_NAMES = ("scenario.toml", "tuned.toml", "sweep.toml")
+"""Other files that only a seapilot output folder holds."""
+
+
+def has_results(folder: str | Path) -> bool:
+    """True when ``folder`` holds, at its top level, a file a seapilot command writes.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> has_results(d)
+    False
+    >>> _ = (d / "metrics.csv").write_text("controller,seed\\n")
+    >>> has_results(d)
+    True
+    """
+    folder = Path(folder)
+    try:
+        return any(p.is_file() and not p.name.startswith(".")
+                   and (p.suffix in RESULT_SUFFIXES or p.name in RESULT_NAMES)
+                   for p in folder.iterdir())
+    except OSError:
+        return False
+
+
 def _files(folder: Path, suffix: str) -> list[Path]:
     found = [p for p in folder.rglob(f"*{suffix}")
              if p.is_file() and not any(part.startswith(".")
@@ -258,7 +292,7 @@ def build_report(folder: str | Path, title: str | None = None,
     Raises
     ------
     ConfigError
-        If ``folder`` is not a folder, or holds neither tables nor figures.
+        If ``folder`` is not a folder, or holds no results (:func:`has_results`).
 
     Examples
     --------
@@ -274,10 +308,11 @@ def build_report(folder: str | Path, title: str | None = None,
     folder = Path(folder)
     if not folder.is_dir():
         raise ConfigError("DIR", f"must be an output folder, got {str(folder)!r}")
+    if not has_results(folder):
+        raise ConfigError("DIR", f"{str(folder)!r} holds no seapilot results (no .csv, .png, "
+                                 f".nc or scenario.toml at its top level)")
     tables = [p for p in _files(folder, ".csv")]
     figures = _files(folder, ".png")
-    if not tables and not figures:
-        raise ConfigError("DIR", f"{str(folder)!r} holds no tables (.csv) or figures (.png)")
     when = (generated or _dt.datetime.now(_dt.UTC)).strftime("%Y-%m-%d %H:%M UTC")
     scenario_path = folder / "scenario.toml"
     scenario_text = (scenario_path.read_bytes().decode("utf-8", errors="replace")
@@ -308,7 +343,9 @@ def build_report(folder: str | Path, title: str | None = None,
     if figures:
         parts.append('<h2 id="figures">Figures</h2>')
         parts += [_figure(p, p.relative_to(folder).as_posix()) for p in figures]
-    texts = [p for p in _files(folder, ".txt")]
+    texts = [*_files(folder, ".txt"),
+             *(p for p in _files(folder, ".toml") if p.relative_to(folder).as_posix()
+               != "scenario.toml")]
     if texts:
         parts.append('<h2 id="notes">Text output</h2>')
         for p in texts:

@@ -1,6 +1,6 @@
 """Reproduction of the paper's Table 2 and Figures 3-8 (``seapilot reproduce``).
 
-Runs the packaged scenario of a reading (``rao`` or ``wave-shaped``) for all three
+Runs the packaged scenario of a reading (``rao`` or ``wave_shaped``) for all three
 controllers over many wave seeds, and compares the seed means with the paper's Table 2:
 relative difference of each of the 14 entries and their mean absolute relative error
 (MARE).  See ``docs/reproduction.md`` for the readings and their justification.
@@ -21,10 +21,34 @@ from .outputs import staged_output
 from .plotting import figure_roll, save_paper_figures
 from .report import write_report
 from .runner import simulate_scenario
-from .scenario import PLANTS, READINGS, Scenario, load_scenario, scenario_to_toml
+from .scenario import PLANTS, READINGS, Scenario, canonical_name, load_scenario, scenario_to_toml
 
 COLUMNS = {"smc_ndo": "SMCNDO", "asmc": "ASMC", "smc": "SMC", "pid": "PID", "lqr": "LQR"}
 """Controller names and column labels: the paper's, in its order, then the baselines."""
+
+
+DEFAULT_OUT = "<default>"
+"""``out_dir`` of :func:`reproduce` meaning :func:`default_reproduce_dir`."""
+
+
+def default_reproduce_dir(reading: str = "rao", plant: str | None = None) -> Path:
+    """Default output folder of ``seapilot reproduce``: one per reading and plant.
+
+    ``results/liu2019`` for the paper's reading on the paper's plant; the reading
+    (``_wave_shaped``) and the plant (``_fourdof``) are appended otherwise, so that a
+    variant never overwrites the default run.
+
+    Examples
+    --------
+    >>> default_reproduce_dir().as_posix()
+    'results/liu2019'
+    >>> default_reproduce_dir("wave_shaped", "fourdof").as_posix()
+    'results/liu2019_wave_shaped_fourdof'
+    """
+    name = "liu2019" + ("" if reading == "rao" else f"_{reading}")
+    if plant not in (None, "yaw1dof"):
+        name += f"_{plant}"
+    return Path("results") / name
 
 
 @dataclass
@@ -181,7 +205,7 @@ class Reproduction:
     scenario : Scenario
         The scenario run (with the seeds and duration overrides).
     reading : str
-        ``"rao"`` or ``"wave-shaped"``.
+        ``"rao"`` or ``"wave_shaped"``.
     table : Table2
         Statistics over seeds and the comparison with the paper.
     out_dir : Path or None
@@ -209,7 +233,7 @@ class Reproduction:
     report: str
 
 
-def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu2019",
+def reproduce(reading: str = "rao", out_dir: str | Path | None = DEFAULT_OUT,
               seeds: int | None = None, duration_s: float | None = None,
               figures: bool = True, report: bool = True,
               plant: str | None = None) -> Reproduction:
@@ -217,10 +241,12 @@ def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu201
 
     Parameters
     ----------
-    reading : {"rao", "wave-shaped"}
-        Reading of the paper's wave moment.
+    reading : {"rao", "wave_shaped"}
+        Reading of the paper's wave moment (``wave-shaped`` is accepted with a
+        :class:`~seapilot.errors.SpellingWarning`).
     out_dir : str, Path or None
-        Output folder (``None``: compute only, write nothing).
+        Output folder (``None``: compute only, write nothing; default: one folder per
+        reading and plant, :func:`default_reproduce_dir`).
     seeds : int, optional
         Number of wave seeds (default: the scenario's, 40).
     duration_s : float, optional
@@ -248,10 +274,14 @@ def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu201
     """
     from .errors import ConfigError
 
+    reading = canonical_name(reading, READINGS, "--reading")
     if reading not in READINGS:
         raise ConfigError("--reading", f"must be one of {', '.join(READINGS)}, got {reading!r}")
+    plant = canonical_name(plant, PLANTS, "--plant") if plant is not None else None
     if plant is not None and plant not in PLANTS:
         raise ConfigError("--plant", f"must be one of {', '.join(PLANTS)}, got {plant!r}")
+    if isinstance(out_dir, str) and out_dir == DEFAULT_OUT:
+        out_dir = default_reproduce_dir(reading, plant)
     scenario = load_scenario(READINGS[reading])
     overrides = {}
     if seeds is not None:

@@ -12,15 +12,18 @@ generated from :data:`SCHEMA`.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import tomllib
+import warnings
+from collections.abc import Iterator
 from dataclasses import dataclass, field, fields, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from .controllers import CONTROLLERS, PAPER_CONTROLLERS
-from .errors import ConfigError
+from .errors import ConfigError, ParameterError, SpellingWarning
 from .fourdof import NAVAL_VESSEL_4DOF, FourDofModel, FourDofWaveForces
 from .froudekrylov import FroudeKrylovRao
 from .steering import SteeringMachine
@@ -39,8 +42,59 @@ PACKAGED = {"liu2019": "liu2019.toml", "liu2019_wave_shaped": "liu2019_wave_shap
             "course_change": "course_change.toml"}
 """Scenario names shipped with the package and their files."""
 
-READINGS = {"rao": "liu2019", "wave-shaped": "liu2019_wave_shaped"}
-"""Readings of the paper's wave moment and the packaged scenario of each."""
+READINGS = {"rao": "liu2019", "wave_shaped": "liu2019_wave_shaped"}
+"""Readings of the paper's wave moment and the packaged scenario of each (one spelling:
+``wave_shaped``, as ``sea.moment``; ``wave-shaped`` is accepted with a notice)."""
+
+
+def canonical_name(value: str, names, field: str, aliases: dict[str, str] | None = None) -> str:
+    """The one spelling of ``value`` among ``names``, accepting the other spellings.
+
+    A name is spelled in snake case (``wave_shaped``, ``smc_ndo``) in the CLI, TOML, CSV
+    and NetCDF.  ``wave-shaped``, ``SMCNDO``, ``smc-ndo`` and ``SMC+NDO`` (any case, ``-``
+    for ``_``, or an entry of ``aliases``) are accepted with a
+    :class:`~seapilot.errors.SpellingWarning`; anything else is returned unchanged for the
+    caller to reject.
+
+    Parameters
+    ----------
+    value : str
+        The name as given.
+    names : iterable of str
+        The names in their one spelling.
+    field : str
+        Option or key, for the notice.
+    aliases : dict, optional
+        Further spellings (lower case) and the name each stands for.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as w:
+    ...     warnings.simplefilter("always")
+    ...     name = canonical_name("wave-shaped", READINGS, "--reading")
+    >>> name, str(w[0].message)
+    ('wave_shaped', "--reading: 'wave-shaped' is spelled 'wave_shaped'; accepted")
+    """
+    names = tuple(names)
+    if not isinstance(value, str) or value in names:
+        return value
+    key = value.strip().lower()
+    table = {n.lower().replace("-", "_"): n for n in names}
+    table.update({n.replace("_", ""): n for n in names})
+    table.update(aliases or {})
+    found = table.get(key.replace("-", "_")) or table.get(key.replace("-", "").replace("+", ""))
+    if found is None:
+        return value
+    warnings.warn(f"{field}: {value!r} is spelled {found!r}; accepted", SpellingWarning,
+                  stacklevel=2)
+    return found
+
+
+def canonical_controller(name: str, field: str = "controller") -> str:
+    """The controller name (``smc_ndo``) for any of its spellings (``SMCNDO``, ``SMC+NDO``)."""
+    return canonical_name(name, CONTROLLERS, field,
+                          {cls.label.lower().replace("+", ""): n for n, cls in CONTROLLERS.items()})
 
 PLANTS = ("yaw1dof", "fourdof")
 """Plant models: the paper's 1-DOF yaw model, the 4-DOF surge-sway-roll-yaw model."""
@@ -343,13 +397,15 @@ class Scenario:
                 raise ConfigError("particulars", "must be the naval vessel's with "
                                                  "vessel.plant = fourdof")
             return FourDofModel(NAVAL_VESSEL, NAVAL_VESSEL_4DOF, self.vessel.speed_m_s)
-        return YawModel(self.particulars.vessel(), self.vessel.speed_m_s)
+        with _as_config_error({}, default_section="particulars"):
+            return YawModel(self.particulars.vessel(), self.vessel.speed_m_s)
 
     def steering_machine(self) -> SteeringMachine:
         """The steering machine."""
         s = self.steering
-        return SteeringMachine.from_degrees(s.max_angle_deg, s.max_rate_deg_s, s.dead_band_deg,
-                                            s.time_constant_s)
+        with _as_config_error(_STEERING_KEYS):
+            return SteeringMachine.from_degrees(s.max_angle_deg, s.max_rate_deg_s,
+                                                s.dead_band_deg, s.time_constant_s)
 
     def disturbance(self):
         """The disturbance of the scenario's sea.
@@ -407,9 +463,11 @@ class Scenario:
             st = self.steering
             context["rudder_limit_rad"] = math.radians(max(st.max_angle_deg - st.dead_band_deg,
                                                            0.5 * st.max_angle_deg))
-        ctl = cls(**context, **gains)
-        if hasattr(ctl, "check_step"):
-            ctl.check_step(self.simulation.dt_s)
+        with _as_config_error({"rudder_limit_rad": "steering.max_angle_deg"},
+                              default_section=f"controllers.{name}"):
+            ctl = cls(**context, **gains)
+            if hasattr(ctl, "check_step"):
+                ctl.check_step(self.simulation.dt_s)
         return ctl
 
     def reference_signal(self):
@@ -418,23 +476,31 @@ class Scenario:
         ref = self.reference
         if ref.is_course_keeping:
             return None
-        from .reference import ReferenceModel
-
-        model = ReferenceModel(ref.natural_frequency_rad_s, ref.damping,
-                               math.radians(ref.max_rate_deg_s),
-                               math.radians(ref.max_accel_deg_s2))
+        model = self.reference_model()
         return model.generate([math.radians(c) for c in ref.heading_changes_deg],
                               ref.change_times_s, self.simulation.dt_s,
                               self.simulation.n_steps, math.radians(ref.initial_heading_deg))
+
+    def reference_model(self):
+        """The :class:`~seapilot.reference.ReferenceModel` of ``[reference]``."""
+        from .reference import ReferenceModel
+
+        ref = self.reference
+        with _as_config_error(_REFERENCE_KEYS):
+            return ReferenceModel(ref.natural_frequency_rad_s, ref.damping,
+                                  math.radians(ref.max_rate_deg_s),
+                                  math.radians(ref.max_accel_deg_s2))
 
     def sensor_model(self):
         """The :class:`~seapilot.sensors.SensorModel` (None for perfect sensors)."""
         from .sensors import SensorModel
 
         s = self.sensors
-        model = SensorModel(math.radians(s.heading_noise_deg), math.radians(s.heading_bias_deg),
-                            math.radians(s.yaw_rate_noise_deg_s),
-                            math.radians(s.yaw_rate_bias_deg_s))
+        with _as_config_error(_SENSOR_KEYS):
+            model = SensorModel(math.radians(s.heading_noise_deg),
+                                math.radians(s.heading_bias_deg),
+                                math.radians(s.yaw_rate_noise_deg_s),
+                                math.radians(s.yaw_rate_bias_deg_s))
         return None if model.is_perfect else model
 
     def wave_filter_frequency_rad_s(self) -> float:
@@ -465,31 +531,66 @@ class Scenario:
             return None
         from .sensors import WaveFilter
 
-        return WaveFilter(self.plant().coefficients, self.wave_filter_frequency_rad_s(),
-                          s.wave_damping, math.radians(s.wave_heading_deg),
-                          s.rate_noise_rad_s2, s.bias_noise_rad_s,
-                          math.radians(max(s.heading_noise_deg, s.filter_heading_sigma_deg)),
-                          math.radians(max(s.yaw_rate_noise_deg_s,
-                                           s.filter_yaw_rate_sigma_deg_s)),
-                          self.simulation.dt_s)
+        with _as_config_error(_WAVE_FILTER_KEYS):
+            return WaveFilter(self.plant().coefficients, self.wave_filter_frequency_rad_s(),
+                              s.wave_damping, math.radians(s.wave_heading_deg),
+                              s.rate_noise_rad_s2, s.bias_noise_rad_s,
+                              math.radians(max(s.heading_noise_deg, s.filter_heading_sigma_deg)),
+                              math.radians(max(s.yaw_rate_noise_deg_s,
+                                               s.filter_yaw_rate_sigma_deg_s)),
+                              self.simulation.dt_s)
 
     def with_overrides(self, **sections: dict[str, Any]) -> Scenario:
         """A copy with fields of some sections replaced, validated like the file.
 
+        This is the Python way to change any value of a scenario, gains included.
+
         Parameters
         ----------
         **sections : dict
-            Per section name (``simulation``, ``vessel``, ``sea``, ``steering``), the
-            fields to replace.
+            Per section name (``simulation``, ``vessel``, ``particulars``, ``sea``,
+            ``steering``, ``reference``, ``sensors``), the fields to replace; and
+            ``controllers``: per controller name, the gains to replace (a controller not
+            yet in the scenario is added with its defaults for the other gains).
+
+        Raises
+        ------
+        ConfigError
+            Naming the dotted key (``controllers.asmc.alpha``) for an unknown section, key,
+            controller or gain, a value of the wrong type or out of range.
 
         Examples
         --------
-        >>> s = load_scenario("liu2019").with_overrides(simulation={"seeds": 3})
-        >>> s.simulation.seeds
-        3
+        >>> s = load_scenario("liu2019").with_overrides(simulation={"seeds": 3},
+        ...                                             controllers={"asmc": {"alpha": 3.5}})
+        >>> s.simulation.seeds, s.controllers["asmc"]["alpha"], s.controller("asmc").alpha
+        (3, 3.5, 3.5)
+        >>> s.with_overrides(controllers={"asmc": {"alpha": -1.0}})
+        Traceback (most recent call last):
+        ...
+        seapilot.errors.ConfigError: controllers.asmc.alpha: must be >= 1e-06 ... got -1.0
         """
-        changes = {}
+        changes: dict[str, Any] = {}
         for section, values in sections.items():
+            if section == "controllers":
+                if not isinstance(values, dict):
+                    raise ConfigError("controllers", f"must be a dict of controller name to "
+                                                     f"gains, got {values!r}")
+                merged_ctl = {name: dict(gains) for name, gains in self.controllers.items()}
+                for name, gains in values.items():
+                    key = canonical_controller(name, f"controllers.{name}") \
+                        if isinstance(name, str) else name
+                    if not isinstance(gains, dict):
+                        raise ConfigError(f"controllers.{name}",
+                                          f"must be a dict of gains, got {gains!r}")
+                    merged_ctl[key] = {**merged_ctl.get(key, {}), **gains}
+                changes["controllers"] = _build_controllers(merged_ctl)
+                continue
+            if section not in SECTIONS:
+                raise ConfigError(str(section), "unknown section; allowed: "
+                                                f"{', '.join([*SECTIONS, 'controllers'])}")
+            if not isinstance(values, dict):
+                raise ConfigError(section, f"must be a dict of fields, got {values!r}")
             current = getattr(self, section)
             merged = {f.name: getattr(current, f.name) for f in fields(current)}
             merged.update(values)
@@ -514,6 +615,8 @@ class Scenario:
         self.disturbance()
         for name in self.controllers:
             self.controller(name)
+        self.reference_model()
+        self.sensor_model()
         ref = self.reference
         if len(ref.heading_changes_deg) != len(ref.change_times_s):
             raise ConfigError("reference.change_times_s",
@@ -545,6 +648,78 @@ class Scenario:
         return out
 
 
+_STEERING_KEYS = {"max_angle_rad": "steering.max_angle_deg",
+                  "max_rate_rad_s": "steering.max_rate_deg_s",
+                  "dead_band_rad": "steering.dead_band_deg",
+                  "time_constant_s": "steering.time_constant_s"}
+_REFERENCE_KEYS = {"natural_frequency_rad_s": "reference.natural_frequency_rad_s",
+                   "damping": "reference.damping",
+                   "max_rate_rad_s": "reference.max_rate_deg_s",
+                   "max_accel_rad_s2": "reference.max_accel_deg_s2"}
+_SENSOR_KEYS = {"heading_noise_rad": "sensors.heading_noise_deg",
+                "heading_bias_rad": "sensors.heading_bias_deg",
+                "yaw_rate_noise_rad_s": "sensors.yaw_rate_noise_deg_s",
+                "yaw_rate_bias_rad_s": "sensors.yaw_rate_bias_deg_s"}
+_WAVE_FILTER_KEYS = {"wave_frequency_rad_s": "sensors.wave_frequency_rad_s",
+                     "wave_damping": "sensors.wave_damping",
+                     "wave_heading_rad": "sensors.wave_heading_deg",
+                     "rate_noise_rad_s2": "sensors.rate_noise_rad_s2",
+                     "bias_noise_rad_s": "sensors.bias_noise_rad_s",
+                     "heading_sigma_rad": "sensors.filter_heading_sigma_deg",
+                     "yaw_rate_sigma_rad_s": "sensors.filter_yaw_rate_sigma_deg_s",
+                     "dt_s": "simulation.dt_s"}
+"""Component parameter -> the scenario key it comes from (units may differ)."""
+
+
+def _schema_range(key: str) -> str | None:
+    """The allowed range of a scenario key from the schema, ``"> 0, <= 90"``, or None."""
+    section, _, name = key.partition(".")
+    cls = SECTIONS.get(section)
+    if cls is None:
+        return None
+    for f in fields(cls):
+        if f.name == name:
+            rules = [(r, t) for r, t in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<="))
+                     if r in f.metadata]
+            return ", ".join(f"{t} {f.metadata[r]:g}" for r, t in rules) or None
+    return None
+
+
+@contextlib.contextmanager
+def _as_config_error(keys: dict[str, str], default_section: str | None = None) -> Iterator[None]:
+    """Turn a component's :class:`ParameterError` into a :class:`ConfigError` on its key.
+
+    ``keys`` maps the component's parameter names to scenario keys; a parameter not in it
+    is ``default_section.<parameter>``.  When the key's unit differs from the
+    component's (degrees in the file, radians in the component), the message names both
+    and gives the file key's allowed range.
+    """
+    try:
+        yield
+    except ParameterError as exc:
+        key = keys.get(exc.parameter)
+        if key is None:
+            if default_section is None:
+                raise
+            key = f"{default_section}.{exc.parameter}"
+        if key.rpartition(".")[2] == exc.parameter:
+            message = exc.message
+        else:
+            allowed = _schema_range(key)
+            message = f"{exc.owner}.{exc.parameter} {exc.message}" + (
+                f"; allowed here: {allowed}" if allowed else "")
+        raise ConfigError(key, message) from None
+
+
+def _where(source: str) -> str:
+    """`` (in FILE)`` for a scenario read from a file, `` (packaged scenario N)``, or ``""``."""
+    if source.startswith("packaged:"):
+        return f" (packaged scenario {source.partition(':')[2]})"
+    if source.startswith("<"):
+        return ""
+    return f" (in {source})"
+
+
 def _check_value(path: str, value: Any, kind: type, rules: dict[str, Any]) -> Any:
     if "list_of" in rules:
         if not isinstance(value, list | tuple):
@@ -564,6 +739,8 @@ def _check_value(path: str, value: Any, kind: type, rules: dict[str, Any]) -> An
     elif kind is str:
         if not isinstance(value, str):
             raise ConfigError(path, f"must be a string, got {value!r}")
+    if "choices" in rules and value not in rules["choices"]:
+        value = canonical_name(value, rules["choices"], path)
     if "choices" in rules and value not in rules["choices"]:
         raise ConfigError(path, f"must be one of {', '.join(map(str, rules['choices']))}, "
                                 f"got {value!r}")
@@ -599,7 +776,10 @@ def _build_controllers(data: Any) -> dict[str, dict[str, float]]:
         raise ConfigError("controllers", "must be a table with at least one of "
                                          f"{', '.join(CONTROLLERS)}")
     out = {}
-    for name, gains in data.items():
+    for given, gains in data.items():
+        name = canonical_controller(given, f"controllers.{given}")
+        if name in out:
+            raise ConfigError(f"controllers.{given}", f"is {name!r}, given twice")
         if name not in CONTROLLERS:
             raise ConfigError(f"controllers.{name}",
                               f"unknown controller; allowed: {', '.join(CONTROLLERS)}")
@@ -635,6 +815,17 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario
     >>> s.sea.hs_m, s.controllers
     (2.0, {'smc': {'eta': 3.0}})
     """
+    try:
+        return _scenario_from_dict(data, source)
+    except ConfigError as exc:
+        if exc.message.endswith(")") and _where(source) and exc.message.endswith(_where(source)):
+            raise
+        raise ConfigError(exc.field, exc.message + _where(source)) from None
+
+
+def _scenario_from_dict(data: dict[str, Any], source: str) -> Scenario:
+    if not isinstance(data, dict):
+        raise ConfigError("scenario", f"must be a table, got {data!r}")
     allowed = {"name", "description", "controllers", *SECTIONS}
     for key in data:
         if key not in allowed:
@@ -730,8 +921,50 @@ def _toml_value(value: Any) -> str:
     return f'"{text}"'
 
 
+def applies(scenario: Scenario, section: str, key: str) -> bool:
+    """Whether ``section.key`` acts on the runs of ``scenario`` (else it is not written).
+
+    A sea without waves has no spectrum; a constant moment no frequency; an ITTC spectrum
+    no ``gamma``; only the ``wave_shaped`` moment has an RMS; the wave-filter keys act only
+    with ``observer = "wave_filter"``.
+
+    Examples
+    --------
+    >>> s = load_scenario("liu2019")
+    >>> applies(s, "sea", "hs_m"), applies(s, "sea", "gamma"), applies(s, "sea", "moment_Nm")
+    (True, False, False)
+    """
+    if section == "sea":
+        sea = scenario.sea
+        if key == "disturbance":
+            return True
+        if sea.disturbance == "irregular":
+            if key == "gamma":
+                return sea.spectrum == "jonswap"
+            if key == "rms_moment_Nm":
+                return sea.moment == "wave_shaped"
+            return key not in ("moment_Nm", "frequency_rad_s")
+        if sea.disturbance == "constant":
+            return key == "moment_Nm"
+        if sea.disturbance == "sinusoidal":
+            return key in ("moment_Nm", "frequency_rad_s")
+        return False
+    if section == "sensors":
+        filter_keys = {f.name for f in fields(SensorsConfig)} - {
+            "heading_noise_deg", "heading_bias_deg", "yaw_rate_noise_deg_s",
+            "yaw_rate_bias_deg_s", "observer"}
+        return key not in filter_keys or scenario.sensors.observer != "none"
+    return True
+
+
 def scenario_to_toml(scenario: Scenario) -> str:
-    """The scenario as TOML text that :func:`load_scenario` reads back to an equal scenario.
+    """The scenario exactly as run, as TOML text that :func:`load_scenario` reads back.
+
+    Every key that acts on the runs is written, with its value (defaults included, every
+    gain of every controller); keys that do not act (:func:`applies`) and the optional
+    sections at their defaults (course keeping, perfect sensors, the naval vessel's
+    particulars) are left out.  Loading the text gives a scenario that runs to the same
+    bits.
 
     Parameters
     ----------
@@ -745,8 +978,12 @@ def scenario_to_toml(scenario: Scenario) -> str:
     Examples
     --------
     >>> import tomllib
-    >>> text = scenario_to_toml(load_scenario("liu2019"))
-    >>> scenario_from_dict(tomllib.loads(text)).to_dict() == load_scenario("liu2019").to_dict()
+    >>> s = load_scenario("liu2019")
+    >>> text = scenario_to_toml(s)
+    >>> again = scenario_from_dict(tomllib.loads(text))
+    >>> again.sea == s.sea, all(again.controller(n) == s.controller(n) for n in s.controllers)
+    (True, True)
+    >>> "h1 = 1.0" in text  # a gain left at its default is written too
     True
     """
     data = scenario.to_dict()
@@ -756,8 +993,10 @@ def scenario_to_toml(scenario: Scenario) -> str:
         if section in OPTIONAL_SECTIONS and getattr(scenario, section) == cls():
             continue
         lines += ["", f"[{section}]"]
-        lines += [f"{key} = {_toml_value(value)}" for key, value in data[section].items()]
+        lines += [f"{key} = {_toml_value(value)}" for key, value in data[section].items()
+                  if applies(scenario, section, key)]
     for name, gains in data["controllers"].items():
         lines += ["", f"[controllers.{name}]"]
-        lines += [f"{key} = {_toml_value(value)}" for key, value in gains.items()]
+        full = {**controller_fields(name), **gains}
+        lines += [f"{key} = {_toml_value(float(value))}" for key, value in full.items()]
     return "\n".join(lines) + "\n"

@@ -31,9 +31,31 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm, solve_discrete_are
 
-from .errors import ConfigError
+from .bounds import Range, check_ranges
 from .seeding import generator
 from .vessel import YawCoefficients
+
+SENSOR_RANGES = {
+    "heading_noise_rad": Range(0.0, math.pi, unit="rad"),
+    "heading_bias_rad": Range(-math.pi, math.pi, unit="rad"),
+    "yaw_rate_noise_rad_s": Range(0.0, 10.0, unit="rad/s"),
+    "yaw_rate_bias_rad_s": Range(-10.0, 10.0, unit="rad/s"),
+}
+"""Allowed ranges of the :class:`SensorModel` parameters (a scenario's ``[sensors]`` is
+stricter, in degrees)."""
+
+_POSITIVE = dict(low=0.0, low_open=True)
+WAVE_FILTER_RANGES = {
+    "wave_frequency_rad_s": Range(**_POSITIVE, high=100.0, unit="rad/s"),
+    "wave_damping": Range(**_POSITIVE, high=10.0),
+    "wave_heading_rad": Range(**_POSITIVE, high=math.pi / 2, unit="rad"),
+    "rate_noise_rad_s2": Range(**_POSITIVE, high=1e3, unit="rad/s^2/sqrt(Hz)"),
+    "bias_noise_rad_s": Range(**_POSITIVE, high=1e3, unit="rad/sqrt(s)"),
+    "heading_sigma_rad": Range(0.0, math.pi, unit="rad"),
+    "yaw_rate_sigma_rad_s": Range(0.0, 10.0, unit="rad/s"),
+    "dt_s": Range(**_POSITIVE, high=10.0, unit="s"),
+}
+"""Allowed ranges of the :class:`WaveFilter` parameters, in its units."""
 
 
 @dataclass(frozen=True)
@@ -75,6 +97,9 @@ class SensorModel:
     yaw_rate_bias_rad_s : float
         Gyro bias.
 
+    Ranges (:data:`SENSOR_RANGES`): noises ``[0, pi]`` rad and ``[0, 10]`` rad/s, biases
+    ``[-pi, pi]`` rad and ``[-10, 10]`` rad/s; outside, :class:`~seapilot.errors.ParameterError`.
+
     Examples
     --------
     >>> m = SensorModel(heading_noise_rad=0.01)
@@ -87,6 +112,9 @@ class SensorModel:
     heading_bias_rad: float = 0.0
     yaw_rate_noise_rad_s: float = 0.0
     yaw_rate_bias_rad_s: float = 0.0
+
+    def __post_init__(self) -> None:
+        check_ranges(self, SENSOR_RANGES)
 
     @property
     def is_perfect(self) -> bool:
@@ -130,7 +158,9 @@ class WaveFilter:
     design : YawCoefficients
         Design model; its linearisation gives the Nomoto ``K, T``.
     wave_frequency_rad_s : float
-        ``w0``, the dominant encounter frequency of the wave-induced yaw.
+        ``w0``, the dominant encounter frequency of the wave-induced yaw, rad/s.  It has
+        no default: a scenario derives it from the sea (``sensors.wave_frequency_rad_s
+        = 0``, the encounter frequency of the spectral peak).
     wave_damping : float
         ``lambda`` of the wave model (0.05-0.2 typical).
     wave_heading_rad : float
@@ -144,6 +174,9 @@ class WaveFilter:
     dt_s : float
         Sampling step (the engine step).
 
+    The other defaults are the scenario defaults of ``[sensors]``; the ranges are in
+    :data:`WAVE_FILTER_RANGES` (outside, :class:`~seapilot.errors.ParameterError`).
+
     Examples
     --------
     >>> from seapilot.vessel import YawModel
@@ -153,7 +186,7 @@ class WaveFilter:
     """
 
     design: YawCoefficients
-    wave_frequency_rad_s: float = 1.0
+    wave_frequency_rad_s: float
     wave_damping: float = 0.1
     wave_heading_rad: float = math.radians(0.5)
     rate_noise_rad_s2: float = 1e-3
@@ -166,12 +199,7 @@ class WaveFilter:
     state_names = ("xi", "psi_w", "psi_L", "r_L", "bias")
 
     def __post_init__(self) -> None:
-        for field_name in ("wave_frequency_rad_s", "wave_damping", "wave_heading_rad",
-                           "rate_noise_rad_s2", "bias_noise_rad_s", "dt_s"):
-            value = getattr(self, field_name)
-            if not (math.isfinite(value) and value > 0):
-                raise ConfigError(f"sensors.{field_name}", f"must be a finite number > 0, "
-                                                           f"got {value}")
+        check_ranges(self, WAVE_FILTER_RANGES)
         a, b, g, q, h, r = self._model()
         phi, gamma, qd = _discretise(a, b, g, q, self.dt_s)
         rd = r

@@ -20,7 +20,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ConfigError
+from .bounds import Range, check_ranges
+
+STEERING_RANGES = {
+    "max_angle_rad": Range(0.0, math.pi / 2, low_open=True, unit="rad",
+                           doc="Rudder angle limit"),
+    "max_rate_rad_s": Range(0.0, 1e6, low_open=True, unit="rad/s", doc="Rudder rate limit"),
+    "dead_band_rad": Range(0.0, math.pi / 2, high_open=True, unit="rad",
+                           doc="Dead band on the angle error"),
+    "time_constant_s": Range(0.0, 1000.0, unit="s", doc="Servo time constant (0: ideal)"),
+}
+"""Allowed ranges of the :class:`SteeringMachine` parameters, in its units."""
 
 
 @dataclass(frozen=True)
@@ -36,27 +46,33 @@ class SteeringMachine:
     dead_band_rad : float
         Dead band on the angle error (the paper's delta_min = 0.5 deg).
     time_constant_s : float
-        Servo time constant ``t_c``; 0 selects the ideal per-step servo.  The default 1 s
-        is the convention of Fossen's vessel models; the packaged Liu (2019) scenarios use
-        0.8 s (see ``docs/reproduction.md``).
+        Servo time constant ``t_c``, s; 0 selects the ideal per-step servo.  The default
+        0.8 s is the scenario default (``[steering] time_constant_s``) and the value the
+        reproduction of Liu (2019) is calibrated with (``docs/reproduction.md``); Fossen's
+        vessel models use 1 s (the manoeuvres pass it explicitly).
+
+    Allowed ranges (:data:`STEERING_RANGES`; a scenario's ``[steering]`` section is
+    stricter, in degrees): ``0 < max_angle_rad <= pi/2``, ``0 < max_rate_rad_s <= 1e6``,
+    ``0 <= dead_band_rad < pi/2``, ``0 <= time_constant_s <= 1000``.  A value outside
+    raises :class:`~seapilot.errors.ParameterError` naming the parameter.
+
+    Examples
+    --------
+    >>> SteeringMachine().time_constant_s
+    0.8
+    >>> SteeringMachine(max_angle_rad=-0.1)
+    Traceback (most recent call last):
+    ...
+    seapilot.errors.ParameterError: SteeringMachine.max_angle_rad: must be > 0 ... got -0.1
     """
 
     max_angle_rad: float = math.radians(25.0)
     max_rate_rad_s: float = math.radians(15.0)
     dead_band_rad: float = math.radians(0.5)
-    time_constant_s: float = 1.0
+    time_constant_s: float = 0.8
 
     def __post_init__(self) -> None:
-        if not self.max_angle_rad > 0:
-            raise ConfigError("steering.max_angle_deg", f"must be > 0, got {self.max_angle_rad}")
-        if not self.max_rate_rad_s > 0:
-            raise ConfigError("steering.max_rate_deg_s", f"must be > 0, got {self.max_rate_rad_s}")
-        if not self.dead_band_rad >= 0:
-            raise ConfigError("steering.dead_band_deg", f"must be >= 0, got {self.dead_band_rad}")
-        if not self.time_constant_s >= 0:
-            raise ConfigError(
-                "steering.time_constant_s", f"must be >= 0, got {self.time_constant_s}"
-            )
+        check_ranges(self, STEERING_RANGES)
 
     @classmethod
     def from_degrees(
@@ -64,7 +80,7 @@ class SteeringMachine:
         max_angle_deg: float = 25.0,
         max_rate_deg_s: float = 15.0,
         dead_band_deg: float = 0.5,
-        time_constant_s: float = 1.0,
+        time_constant_s: float = 0.8,
     ) -> SteeringMachine:
         """Build from limits given in degrees (the units of the paper and of scenarios)."""
         return cls(

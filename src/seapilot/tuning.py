@@ -255,9 +255,12 @@ def tune(scenario: Scenario, controller: str | None = None, budget: int = 200,
     from .scenario import controller_fields
     from .seeding import generator
 
+    from .scenario import canonical_controller
+
     weights = weights or CostWeights()
     if controller is None:
         controller = next(iter(scenario.controllers))
+    controller = canonical_controller(controller, "--controller")
     if controller not in CONTROLLERS:
         raise ConfigError("--controller", f"must be one of {', '.join(CONTROLLERS)}, "
                                           f"got {controller!r}")
@@ -348,26 +351,62 @@ def history_csv(history) -> str:
     return buf.getvalue()
 
 
-def tune_files(scenario: Scenario, out_dir, **options) -> tuple[str, list[str]]:
-    """Run :func:`tune` and write ``tuned.toml``, ``before_after.csv``, ``history.csv`` and
-    ``tuning_report.txt`` into ``out_dir`` atomically; returns the report and file names."""
+def tune_files(scenario: Scenario, out_dir, tuning_duration_s: float | None = None,
+               report: bool = True, **options) -> tuple[str, list[str]]:
+    """Run :func:`tune` and write its files into ``out_dir`` atomically.
+
+    Files: ``tuned.toml`` (``scenario`` with the tuned gains: its own duration, not the
+    tuning runs'), ``before_after.csv``, ``history.csv``, ``tuning_report.txt`` and, with
+    ``report``, ``report.html``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario to tune, as given (its duration is the one written).
+    out_dir : str or Path
+        Output folder.
+    tuning_duration_s : float, optional
+        Length of the tuning runs, s (``--duration``; default: the scenario's).
+    report : bool
+        Write ``report.html``.
+    **options
+        Passed to :func:`tune`.
+
+    Returns
+    -------
+    report : str
+        The printable report.
+    files : list of str
+        Names of the files written.
+    """
     from .outputs import staged_output
     from .scenario import scenario_to_toml
 
+    tuning_scenario = scenario
+    if tuning_duration_s is not None:
+        tuning_scenario = scenario.with_overrides(simulation={"duration_s": tuning_duration_s})
     with staged_output(out_dir) as stage:
-        res = tune(scenario, **options)
+        res = tune(tuning_scenario, **options)
+        written = replace(res.scenario, simulation=scenario.simulation)
+        written.validate()
         gains = "\n".join(f"  {n:<26s}{res.before[n]:>12.5g} -> {res.after[n]:.5g}"
                           for n in res.after)
-        report = (f"tuned {res.controller} on {scenario.name} in {res.evaluations} cost "
-                  f"evaluations\n{gains}\n\n"
-                  + res.table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
-        files = {"tuned.toml": scenario_to_toml(res.scenario),
+        report_text = (f"tuned {res.controller} on {scenario.name} in {res.evaluations} cost "
+                       f"evaluations\n{gains}\n\n"
+                       + res.table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+        files = {"tuned.toml": scenario_to_toml(written),
                  "before_after.csv": res.table.to_csv(index=False, float_format="%.6g"),
                  "history.csv": history_csv(res.history),
-                 "tuning_report.txt": report + "\n"}
+                 "tuning_report.txt": report_text + "\n"}
         for name, text in files.items():
             (stage / name).write_text(text, encoding="utf-8")
-    return report, list(files)
+        names = list(files)
+        if report:
+            from .report import write_report
+
+            names.append(write_report(stage, f"seapilot tune: {res.controller} on "
+                                             f"{scenario.name}", label=str(out_dir)).name)
+    return report_text, names
 
 
 def _float_list(option: str):
@@ -390,24 +429,30 @@ def add_tune_arguments(parser, positive_int, positive_float) -> None:
     """Options of ``seapilot tune`` (kept here so the CLI module stays small)."""
     parser.add_argument("scenario", help="scenario TOML file or packaged name")
     parser.add_argument("--controller", default=None,
-                        help="controller to tune (default: the scenario's first)")
+                        help="controller to tune: smc_ndo, asmc, smc, pid or lqr (default: "
+                             "the scenario's first)")
     parser.add_argument("--budget", type=positive_int("--budget"), default=200,
                         help="maximum number of cost evaluations (default 200)")
     parser.add_argument("--seeds", type=positive_int("--seeds"), default=4,
                         help="wave seeds per sea state (default 4)")
     parser.add_argument("--duration", type=positive_float("--duration"), default=None,
-                        help="simulated time per run, s (default: the scenario's)")
+                        help="simulated time of each tuning run, s, > 0 (default: the "
+                             "scenario's; tuned.toml keeps the scenario's own)")
     parser.add_argument("--hs-m", type=_float_list("--hs-m"), default=None,
                         help="significant wave heights of the sea-state grid, e.g. 1.0,2.5")
     parser.add_argument("--wave-heading-deg", type=_float_list("--wave-heading-deg"),
                         default=None, help="wave headings of the grid, e.g. 90,135,180")
     parser.add_argument("--rudder-weight", type=float, default=0.05,
-                        help="cost weight of the rudder RMSE (default 0.05 per deg)")
+                        help="cost weight of the rudder RMSE, per deg, >= 0 (default 0.05)")
     parser.add_argument("--rate-weight", type=float, default=0.05,
-                        help="cost weight of the rudder-rate RMSE (default 0.05 per deg/s)")
-    parser.add_argument("--seed", type=int, default=0, help="optimiser seed (default 0)")
+                        help="cost weight of the rudder-rate RMSE, per deg/s, >= 0 "
+                             "(default 0.05)")
+    parser.add_argument("--seed", type=int, default=0,
+                        help="optimiser seed, an integer >= 0 (default 0)")
     parser.add_argument("--out", default=None, help="output folder (default "
                                                     "results/tune_NAME_CONTROLLER)")
+    parser.add_argument("--no-report", action="store_true",
+                        help="skip report.html (default: write it)")
 
 
 def cmd_tune(args) -> int:
@@ -419,7 +464,7 @@ def cmd_tune(args) -> int:
 
     scenario = load_scenario(args.scenario)
     if args.duration is not None:
-        scenario = scenario.with_overrides(simulation={"duration_s": args.duration})
+        scenario.with_overrides(simulation={"duration_s": args.duration})  # validates
     if args.seed < 0:
         raise ConfigError("--seed", f"must be >= 0, got {args.seed}")
     for option, values in (("--hs-m", args.hs_m), ("--wave-heading-deg",
@@ -431,11 +476,16 @@ def cmd_tune(args) -> int:
             except ConfigError as exc:
                 raise ConfigError(option, exc.message) from None
     weights = CostWeights(args.rudder_weight, args.rate_weight)
-    controller = args.controller or next(iter(scenario.controllers))
+    from .scenario import canonical_controller
+
+    controller = (canonical_controller(args.controller, "--controller") if args.controller
+                  else next(iter(scenario.controllers)))
     gain_bounds(controller, scenario.simulation.dt_s)
     out = Path(args.out) if args.out else Path("results") / f"tune_{scenario.name}_{controller}"
     start = time.perf_counter()
-    report, files = tune_files(scenario, out, controller=controller, budget=args.budget,
+    report, files = tune_files(scenario, out, tuning_duration_s=args.duration,
+                               report=not args.no_report, controller=controller,
+                               budget=args.budget,
                                seeds=args.seeds, hs_m=args.hs_m,
                                heading_deg=args.wave_heading_deg, weights=weights,
                                seed=args.seed)

@@ -15,12 +15,35 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .bounds import Range, check_ranges
+from .errors import ParameterError
+
 KNOT_M_S = 1852.0 / 3600.0
 
 
 def knots_to_m_s(speed_kn: float) -> float:
     """Convert a speed in knots to metres per second."""
     return speed_kn * KNOT_M_S
+
+
+_POSITIVE = dict(low=0.0, low_open=True)
+PARTICULARS_RANGES = {
+    "lpp_m": Range(**_POSITIVE, unit="m"),
+    "beam_m": Range(**_POSITIVE, unit="m"),
+    "draft_m": Range(**_POSITIVE, unit="m"),
+    "displacement_m3": Range(**_POSITIVE, unit="m^3"),
+    "rho_kg_m3": Range(**_POSITIVE, unit="kg/m^3"),
+    "izz_kg_m2": Range(**_POSITIVE, unit="kg m^2"),
+    "xg_m": Range(unit="m"),
+    "n_rdot_kg_m2": Range(high=0.0, unit="kg m^2"),
+    "n_ur_kg_m2_s": Range(high=0.0, high_open=True, unit="kg m^2/s"),
+    "n_rr_kg_m2": Range(high=0.0, unit="kg m^2"),
+    "rudder_lever_m": Range(**_POSITIVE, unit="m"),
+    "rudder_area_m2": Range(**_POSITIVE, unit="m^2"),
+    "rudder_count": Range(1.0, 64.0),
+    "lift_slope_per_deg": Range(**_POSITIVE, unit="1/deg"),
+}
+"""Physical ranges of the :class:`VesselParticulars` fields, in their units."""
 
 
 @dataclass(frozen=True)
@@ -53,6 +76,12 @@ class VesselParticulars:
         Number of rudders acting together.
     lift_slope_per_deg : float
         ``dC_L/d delta`` at zero angle, per degree of rudder angle.
+
+    Each value must be finite and physical (:data:`PARTICULARS_RANGES`): lengths, areas,
+    volume, density, inertia and lift slope > 0, the damping derivatives and the added
+    inertia <= 0 (``N_|U|r`` < 0), at least one rudder; otherwise
+    :class:`~seapilot.errors.ParameterError` names the parameter.  A scenario's
+    ``[particulars]`` section is stricter (``docs/scenarios.md``).
     """
 
     lpp_m: float = 51.5
@@ -69,6 +98,12 @@ class VesselParticulars:
     rudder_area_m2: float = 1.5
     rudder_count: int = 2
     lift_slope_per_deg: float = 0.054
+
+    def __post_init__(self) -> None:
+        check_ranges(self, PARTICULARS_RANGES)
+        if isinstance(self.rudder_count, bool) or not isinstance(self.rudder_count, int):
+            raise ParameterError("VesselParticulars", "rudder_count",
+                                 f"must be an integer >= 1, got {self.rudder_count!r}", ">= 1")
 
     @property
     def mass_kg(self) -> float:
