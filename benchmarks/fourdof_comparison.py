@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from seapilot.outputs import write_text_atomic
-from seapilot.reproduce import reproduce
+from seapilot.reproduce import NAMES, reproduce
 
 
 def main(argv=None) -> int:
@@ -61,7 +61,7 @@ def main(argv=None) -> int:
             if not s["n"]:
                 continue
             ratio = s["mean"] / a if np.isfinite(a) else np.nan
-            writer.writerow([metric, column, "" if np.isnan(a) else f"{a:.5g}",
+            writer.writerow([metric, NAMES.get(column, column), "" if np.isnan(a) else f"{a:.5g}",
                              f"{s['mean']:.5g}", f"{s['ci95_low']:.5g}", f"{s['ci95_high']:.5g}",
                              "" if np.isnan(ratio) else f"{ratio:.3f}"])
     if args.out is not None:

@@ -27,7 +27,7 @@ def test_reproduce_end_to_end(tmp_path, capsys):
     assert "MARE over the 14 Table 2 entries" in out
     with open(out_dir / "table2.csv", newline="") as fh:
         rows = list(csv.reader(fh))
-    assert rows[0] == ["metric", "SMCNDO", "ASMC", "SMC"]
+    assert rows[0] == ["metric", "smc_ndo", "asmc", "smc"]
     assert [r[0] for r in rows[1:]] == ["yaw_deg", "yaw_rate_deg_s", "rudder_deg",
                                         "rudder_rate_deg_s", "wave_moment_Nm",
                                         "ndo_estimate_Nm"]

@@ -112,7 +112,7 @@ def test_reproduce_on_the_fourdof_plant_end_to_end(tmp_path, capsys):
     assert "fourdof plant" in out and "roll_deg" in out
     with open(out_dir / "table2.csv", newline="") as fh:
         rows = list(csv.reader(fh))
-    assert rows[0] == ["metric", "SMCNDO", "ASMC", "SMC"]
+    assert rows[0] == ["metric", "smc_ndo", "asmc", "smc"]
     assert [r[0] for r in rows[1:]] == [m for m, _, _ in TABLE2_ROWS] + ["roll_deg",
                                                                        "speed_loss_kn"]
     assert all(float(x) > 0 for x in rows[-2][1:] + rows[-1][1:])

@@ -49,8 +49,8 @@ RK4_REAL_STABILITY = 2.785293563405282
 
 # Gains far outside these bounds overflow double precision inside the control law
 # (gain / h1, |s| / alpha) before any physics is involved.  A switching gain <= 0 turns
-# the switching term against the sliding condition: with eta = -1 the SMC reaches yaw
-# errors of 25-30 deg in the paper's sea, so the gains that must be positive are.
+# the switching term against the sliding condition: with eta = -1 (or eta0 = -1 for the
+# SMC+NDO) the liu2019 runs reach a yaw RMSE of about 170 deg, so these must be positive.
 _SLIDING_MODE_RANGES = {
     "k": Range(-GAIN_LIMIT, GAIN_LIMIT, unit="1/s",
                doc="State-feedback gain of u = -k r; must also exceed a1 (h2 > 0)"),

@@ -24,7 +24,12 @@ from .runner import simulate_scenario
 from .scenario import PLANTS, READINGS, Scenario, canonical_name, load_scenario, scenario_to_toml
 
 COLUMNS = {"smc_ndo": "SMCNDO", "asmc": "ASMC", "smc": "SMC", "pid": "PID", "lqr": "LQR"}
-"""Controller names and column labels: the paper's, in its order, then the baselines."""
+"""Controller names and their display labels: the paper's, in its order, then the
+baselines.  Files (CSV, NetCDF, TOML) spell a controller by its name (``smc_ndo``); the
+label (``SMCNDO``, the paper's) is for printed tables, figures and :class:`Table2` keys."""
+
+NAMES = {label: name for name, label in COLUMNS.items()}
+"""Display label -> controller name."""
 
 
 DEFAULT_OUT = "<default>"
@@ -127,14 +132,14 @@ def _fmt(value: float) -> str:
 
 
 def table2_csv(table: Table2) -> str:
-    """``table2.csv``: header ``metric,SMCNDO,ASMC,SMC``, seed means.
+    """``table2.csv``: header ``metric,smc_ndo,asmc,smc`` (controller names), seed means.
 
     The paper's six rows; for the 4-DOF plant also ``roll_deg`` and ``speed_loss_kn``.
     """
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     columns = [c for c in COLUMNS.values() if c in table.stats]
-    writer.writerow(["metric", *columns])
+    writer.writerow(["metric", *(NAMES.get(c, c) for c in columns)])
     for metric in table.rows():
         writer.writerow([metric, *(_fmt(table.mean(c, metric)) for c in columns)])
     return buf.getvalue()
@@ -149,7 +154,7 @@ def spread_csv(table: Table2) -> str:
         for column, rows in table.stats.items():
             s = rows[metric]
             if s["n"]:
-                writer.writerow([metric, column, _fmt(s["mean"]), _fmt(s["std"]),
+                writer.writerow([metric, NAMES.get(column, column), _fmt(s["mean"]), _fmt(s["std"]),
                                  _fmt(s["ci95_low"]), _fmt(s["ci95_high"]), s["n"]])
     return buf.getvalue()
 
@@ -160,7 +165,8 @@ def comparison_csv(table: Table2) -> str:
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(["metric", "controller", "seapilot", "paper", "rel_diff"])
     for row in table.comparison():
-        writer.writerow([row["metric"], row["controller"], _fmt(row["seapilot"]),
+        writer.writerow([row["metric"], NAMES.get(row["controller"], row["controller"]),
+                         _fmt(row["seapilot"]),
                          _fmt(row["paper"]), f"{row['rel_diff']:.4f}"])
     return buf.getvalue()
 

@@ -252,10 +252,8 @@ def tune(scenario: Scenario, controller: str | None = None, budget: int = 200,
     from scipy.optimize import differential_evolution
 
     from .controllers import CONTROLLERS
-    from .scenario import controller_fields
+    from .scenario import canonical_controller, controller_fields
     from .seeding import generator
-
-    from .scenario import canonical_controller
 
     weights = weights or CostWeights()
     if controller is None:
