@@ -21,8 +21,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from seapilot.cli import main
+from seapilot.controllers import CONTROLLERS, GAIN_RANGES
+from seapilot.errors import ConfigError
 from seapilot.scenario import SECTIONS as SCHEMA
-from seapilot.scenario import controller_fields
+from seapilot.scenario import controller_fields, load_scenario
 
 # A longer campaign: SEAPILOT_FUZZ_EXAMPLES=2000 python -m pytest tests/test_fuzz.py
 EXAMPLES = int(os.environ.get("SEAPILOT_FUZZ_EXAMPLES", "0")) or None
@@ -63,6 +65,20 @@ def in_bounds(draw, f):
                 | st.sampled_from([low, high]).filter(lambda v: ("gt" not in rules or v > low)))
 
 
+def gain_in_range(controller, gain):
+    r = GAIN_RANGES[controller][gain]
+    return st.floats(max(r.low, -1e6), min(r.high, 1e6), exclude_min=r.low_open,
+                     exclude_max=r.high_open)
+
+
+def gain_bound(controller, gain):
+    """A value at a bound of the gain's range or just outside it."""
+    r = GAIN_RANGES[controller][gain]
+    edges = [v for v in (r.low, r.high) if math.isfinite(v)]
+    return st.sampled_from(edges + [math.nextafter(v, d) for v in edges
+                                    for d in (-math.inf, math.inf)])
+
+
 @st.composite
 def mutated(draw):
     data = {k: (dict(v) if isinstance(v, dict) else v) for k, v in PACKAGED.items()}
@@ -72,9 +88,11 @@ def mutated(draw):
         f = draw(st.sampled_from([f for f in cls.__dataclass_fields__.values() if f.init]))
         data.setdefault(name, {})[f.name] = in_bounds(draw, f)
     for _ in range(draw(st.integers(0, 2))):
-        ctl = draw(st.sampled_from(sorted(PACKAGED["controllers"])))
+        # every controller's gains, the baselines' too: at their bounds, inside, or wild
+        ctl = draw(st.sampled_from(sorted(CONTROLLERS)))
         gain = draw(st.sampled_from(sorted(controller_fields(ctl))))
-        data["controllers"][ctl][gain] = draw(extreme | st.floats(-1e3, 1e3))
+        data["controllers"].setdefault(ctl, {})[gain] = draw(
+            extreme | st.floats(-1e3, 1e3) | gain_in_range(ctl, gain) | gain_bound(ctl, gain))
     for _ in range(draw(st.integers(0, 3))):
         action = draw(st.sampled_from(["set", "set", "set", "drop_key", "drop_section",
                                        "new_key", "replace_section", "top"]))
@@ -199,3 +217,37 @@ def test_fuzzed_command_lines(command, options):
                 args += ["--duration", "0.5"]
         status, err = run_main(args)
         check(status, err)
+
+
+BASE = load_scenario("liu2019").with_overrides(simulation={"duration_s": 1.0, "seeds": 1})
+ALL_GAINS = sorted((c, g) for c in CONTROLLERS for g in controller_fields(c))
+
+
+@settings(max_examples=EXAMPLES or 150, deadline=None, derandomize=DERANDOMIZE)
+@given(st.sampled_from(ALL_GAINS), st.data())
+def test_every_gain_is_checked_against_its_documented_range(controller_gain, data):
+    """Outside its range a gain is refused naming it; inside, at most a cross-gain rule
+    (k > a1, eta_min <= eta0 <= eta_max, ndo_gain * dt < 2.785) refuses it, naming a gain."""
+    controller, gain = controller_gain
+    r = GAIN_RANGES[controller][gain]
+    outside = st.sampled_from([math.nan, math.inf, -math.inf])
+    if math.isfinite(r.low):
+        outside |= st.floats(max_value=r.low, exclude_max=not r.low_open, allow_nan=False)
+    if math.isfinite(r.high):
+        outside |= st.floats(min_value=r.high, exclude_min=not r.high_open, allow_nan=False)
+    value = data.draw(gain_in_range(controller, gain) | outside)
+    change = {"controllers": {controller: {gain: value}}}
+    if r.contains(value):
+        try:
+            BASE.with_overrides(**change).controller(controller)
+        except ConfigError as exc:
+            assert exc.field.startswith(f"controllers.{controller}."), str(exc)
+            assert exc.field.rpartition(".")[2] in controller_fields(controller)
+    else:
+        try:
+            BASE.with_overrides(**change)
+        except ConfigError as exc:
+            assert exc.field == f"controllers.{controller}.{gain}", str(exc)
+            assert "\n" not in str(exc)
+        else:
+            raise AssertionError(f"{controller}.{gain} = {value!r} was accepted")

@@ -161,6 +161,7 @@ def test_manoeuvres_command_end_to_end(tmp_path, capsys):
         rows = {(r["quantity"], r["unit"]): float(r["value"]) for r in csv.DictReader(fh)}
     assert 3.0 < rows[("turning circle 20 deg rudder: tactical diameter", "Lpp")] < 8.0
     assert math.isfinite(rows[("zig-zag 10/10: first overshoot", "deg")])
+    assert "fourdof_manoeuvres.csv" in (out_dir / "report.html").read_text()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
 
 

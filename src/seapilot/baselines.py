@@ -31,6 +31,7 @@ Units are SI and radians; gains act on radians (``kp`` rad/rad, ``kd`` s, ``ki``
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -295,12 +296,17 @@ class LQR(_IntegralAutopilot):
     def _design_gains(self, gain_k: float, t_s: float):
         a = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0 / t_s]])
         b = np.array([[0.0], [0.0], [gain_k / t_s]])
-        q = np.diag([self.integral_weight, self.heading_weight, self.rate_weight])
-        if self.integral_weight == 0:
-            # (A, Q^1/2) loses detectability of z; a tiny weight keeps the ARE solvable.
-            q[0, 0] = 1e-12
+        # Without a weight on z, (A, Q^1/2) loses detectability of z; a tiny weight keeps the
+        # ARE solvable (and a subnormal one, 1e-300, would break scipy's balancing).
+        q = np.diag([max(self.integral_weight, 1e-12), self.heading_weight,
+                     self.rate_weight])
         try:
-            p = solve_continuous_are(a, b, q, np.array([[self.rudder_weight]]))
+            with warnings.catch_warnings(), np.errstate(all="ignore"):
+                # A failed solve is reported below; its numpy warnings would be noise.
+                warnings.simplefilter("ignore", RuntimeWarning)
+                p = solve_continuous_are(a, b, q, np.array([[self.rudder_weight]]))
+            if not np.all(np.isfinite(p)):
+                raise ValueError("non-finite solution")
         except (np.linalg.LinAlgError, ValueError) as exc:
             raise ParameterError("LQR", "heading_weight", f"these weights have no finite LQR "
                                                           f"solution ({exc})") from None

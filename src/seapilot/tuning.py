@@ -425,21 +425,26 @@ def _float_list(option: str):
 
 def add_tune_arguments(parser, positive_int, positive_float) -> None:
     """Options of ``seapilot tune`` (kept here so the CLI module stays small)."""
-    parser.add_argument("scenario", help="scenario TOML file or packaged name")
+    parser.add_argument("scenario", help="scenario TOML file or packaged name "
+                                         "(seapilot scenarios lists them)")
     parser.add_argument("--controller", default=None,
                         help="controller to tune: smc_ndo, asmc, smc, pid or lqr (default: "
                              "the scenario's first)")
     parser.add_argument("--budget", type=positive_int("--budget"), default=200,
-                        help="maximum number of cost evaluations (default 200)")
+                        help="maximum number of cost evaluations, >= 4 per gain "
+                             "(default 200)")
     parser.add_argument("--seeds", type=positive_int("--seeds"), default=4,
-                        help="wave seeds per sea state (default 4)")
+                        help="wave seeds per sea state, >= 1 (default 4)")
     parser.add_argument("--duration", type=positive_float("--duration"), default=None,
                         help="simulated time of each tuning run, s, > 0 (default: the "
                              "scenario's; tuned.toml keeps the scenario's own)")
     parser.add_argument("--hs-m", type=_float_list("--hs-m"), default=None,
-                        help="significant wave heights of the sea-state grid, e.g. 1.0,2.5")
+                        help="significant wave heights of the sea-state grid, m, each in "
+                             "[0.01, 20], e.g. 1.0,2.5 (default: the scenario's)")
     parser.add_argument("--wave-heading-deg", type=_float_list("--wave-heading-deg"),
-                        default=None, help="wave headings of the grid, e.g. 90,135,180")
+                        default=None, help="wave headings of the grid, deg, each in "
+                                           "[-360, 360], e.g. 90,135,180 (default: the "
+                                           "scenario's)")
     parser.add_argument("--rudder-weight", type=float, default=0.05,
                         help="cost weight of the rudder RMSE, per deg, >= 0 (default 0.05)")
     parser.add_argument("--rate-weight", type=float, default=0.05,
