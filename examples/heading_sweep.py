@@ -4,7 +4,7 @@ A loop over ``Scenario.with_overrides`` and ``simulate_scenario``; the results a
 as a CSV table and a figure into one folder, and ``seapilot.write_report`` turns the
 folder into an HTML report.
 
-    python examples/heading_sweep.py [--headings 45 90 135 180] [--out sweep_heading]
+    python examples/heading_sweep.py [--headings 45 90 135 180] [--out results/sweep_heading]
 """
 
 import argparse
@@ -22,7 +22,8 @@ def main() -> None:
                         help="wave headings, deg (0 following, 180 head seas)")
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--duration", type=float, default=200.0, help="simulated time, s")
-    parser.add_argument("--out", default="sweep_heading", help="output folder")
+    parser.add_argument("--out", default="results/sweep_heading",
+                        help="output folder (default results/sweep_heading)")
     args = parser.parse_args()
 
     base = seapilot.load_scenario("liu2019").with_overrides(

@@ -1,9 +1,10 @@
 """Simulate one controller for one wave seed and plot its heading and rudder.
 
-    python examples/simulate_one.py [--duration 120] [--out simulate_one.png]
+    python examples/simulate_one.py [--duration 120] [--out results/simulate_one.png]
 """
 
 import argparse
+from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -15,7 +16,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=120.0, help="simulated time, s")
     parser.add_argument("--controller", default="smc_ndo", help="smc_ndo, asmc or smc")
-    parser.add_argument("--out", default="simulate_one.png", help="figure to write")
+    parser.add_argument("--out", default="results/simulate_one.png",
+                        help="figure to write (default results/simulate_one.png)")
     args = parser.parse_args()
 
     scenario = seapilot.load_scenario("liu2019").with_overrides(
@@ -32,6 +34,7 @@ def main() -> None:
     ax2.plot(run.time_s, np.degrees(run.rudder_rad), lw=0.8, color="C1")
     ax2.set_ylabel("rudder (deg)")
     ax2.set_xlabel("time (s)")
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(args.out, dpi=90)
     print(f"wrote {args.out}")
 

@@ -11,7 +11,6 @@ from seapilot.cli import main
 from seapilot.controllers import heading_error
 from seapilot.coursechange import course_change_metrics
 from seapilot.engine import simulate_batch
-from seapilot.errors import ConfigError
 from seapilot.reference import ReferenceModel
 from seapilot.runner import realise_disturbance, simulate_scenario
 from seapilot.scenario import load_scenario, scenario_to_toml

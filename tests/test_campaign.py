@@ -2,6 +2,7 @@
 
 import os
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -203,9 +204,18 @@ def test_sigkill_mid_sweep_then_resume_equals_uninterrupted(tmp_path):
     for p in out.glob(".checkpoint/*/chunk-*.npy"):
         assert np.load(p).shape == (3, 4, len(campaign.METRICS))
 
+    # A kill while the results are being moved into place leaves the staging folder of the
+    # dead process beside the output folder; the resumed run removes it.
+    host = "".join(c if c.isalnum() or c in "_." else "_" for c in socket.gethostname())
+    staging = tmp_path / f".killed.staging-{proc.pid}@{host}-k1ll3d"
+    staging.mkdir()
+    (staging / "results.nc").write_bytes(b"torn")
+
     again = subprocess.run(cmd, env=_env(), capture_output=True, text=True, timeout=300)
     assert again.returncode == 0, again.stderr
     assert f"resuming: {done} of {n_chunks} chunks" in again.stderr
+    assert not staging.exists()
+    assert not [p for p in tmp_path.iterdir() if ".staging-" in p.name]
     resumed = read(out / "results.nc")
 
     fresh = campaign.run_sweep(campaign.load_sweep(path), tmp_path / "fresh", quiet=True,

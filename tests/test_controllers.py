@@ -7,7 +7,7 @@ import pytest
 
 from seapilot.controllers import ASMC, SMC, SMCNDO, heading_error
 from seapilot.engine import simulate_batch
-from seapilot.errors import ConfigError, ParameterError
+from seapilot.errors import ParameterError
 from seapilot.runner import simulate
 from seapilot.scenario import load_scenario
 from seapilot.steering import SteeringMachine

@@ -30,8 +30,8 @@ def test_example_runs(script, tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() and not proc.stderr.strip(), proc.stderr
     if script.name == "heading_sweep.py":
-        lines = (tmp_path / "sweep_heading" / "sweep_heading.csv").read_text().splitlines()
+        lines = (tmp_path / "results/sweep_heading/sweep_heading.csv").read_text().splitlines()
         assert len(lines) == 1 + 2 * 3
-        assert (tmp_path / "sweep_heading" / "report.html").stat().st_size > 10_000
+        assert (tmp_path / "results/sweep_heading/report.html").stat().st_size > 10_000
     if script.name == "simulate_one.py":
-        assert (tmp_path / "simulate_one.png").stat().st_size > 0
+        assert (tmp_path / "results/simulate_one.png").stat().st_size > 0

@@ -49,6 +49,7 @@ from .metrics import PLANT_ROWS, TABLE2_ROWS, summarise
 from .scenario import (
     PACKAGED,
     Scenario,
+    canonical_controller,
     controller_fields,
     load_scenario,
     read_packaged_or_file,
@@ -304,6 +305,7 @@ def _check_axis(base: Scenario, name: str, raw: Any) -> tuple:
     if name == "controller":
         if not isinstance(raw, list) or not raw or not all(isinstance(v, str) for v in raw):
             raise ConfigError(field, f"must be a non-empty list of controller names, got {raw!r}")
+        raw = [canonical_controller(v, field) for v in raw]
         for v in raw:
             if v not in CONTROLLERS:
                 raise ConfigError(field, f"must name controllers among {', '.join(CONTROLLERS)}, "

@@ -818,7 +818,7 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario
     try:
         return _scenario_from_dict(data, source)
     except ConfigError as exc:
-        if exc.message.endswith(")") and _where(source) and exc.message.endswith(_where(source)):
+        if not _where(source) or exc.message.endswith(_where(source)):
             raise
         raise ConfigError(exc.field, exc.message + _where(source)) from None
 
