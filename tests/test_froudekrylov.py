@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from numpy.polynomial.legendre import leggauss
 
-from seapilot.errors import ConfigError
+from seapilot.errors import ConfigError, ParameterError
 from seapilot.froudekrylov import FroudeKrylovRao, box_yaw_moment_rao
 from seapilot.vessel import NAVAL_VESSEL
 from seapilot.waves import naval_vessel_yaw_rao
@@ -71,9 +71,9 @@ def test_scaled_box_is_the_order_of_the_strip_theory_rao():
 
 
 def test_bad_box_is_rejected():
-    with pytest.raises(ConfigError, match="vessel.beam_m"):
+    with pytest.raises(ParameterError, match=r"^FroudeKrylovRao\.beam_m: must be > 0 m"):
         FroudeKrylovRao(51.5, 0.0, 2.3)
-    with pytest.raises(ConfigError, match="block_coefficient"):
+    with pytest.raises(ParameterError, match=r"^FroudeKrylovRao\.block_coefficient"):
         FroudeKrylovRao(51.5, 8.6, 2.3, 1.5)
 
 

@@ -47,7 +47,7 @@ from importlib import resources
 
 import numpy as np
 
-from .errors import ConfigError
+from .errors import ConfigError, ParameterError
 from .vessel import (
     NAVAL_VESSEL,
     VesselParticulars,
@@ -226,7 +226,8 @@ k_buu_kg_rad : float
                     "rudder_span_efficiency", "rudder_stall_rad")
         for name in positive:
             if not getattr(self, name) > 0:
-                raise ConfigError(f"vessel.{name}", f"must be > 0, got {getattr(self, name)}")
+                raise ParameterError("FourDofCoefficients", name,
+                                     f"must be > 0, got {getattr(self, name)!r}", "> 0")
 
 
 NAVAL_VESSEL_4DOF = FourDofCoefficients()
@@ -294,8 +295,9 @@ class FourDofModel:
     """Plant states the engine records besides yaw and yaw rate: (signal name, state row)."""
 
     def __post_init__(self) -> None:
-        if not self.speed_m_s > 0:
-            raise ConfigError("vessel.speed_kn", f"must be > 0, got {self.speed_m_s}")
+        if not (self.speed_m_s > 0 and math.isfinite(self.speed_m_s)):
+            raise ParameterError("FourDofModel", "speed_m_s",
+                                 f"must be > 0 m/s and finite, got {self.speed_m_s!r}", "> 0 m/s")
         # Everything constant is derived once: the engine calls derivative() 4 times a step.
         set_ = object.__setattr__
         set_(self, "_coefficients", yaw_coefficients(self.vessel, self.speed_m_s))

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ConfigError
+from .errors import ParameterError
 from .waves import GRAVITY_M_S2
 
 
@@ -103,12 +103,15 @@ class FroudeKrylovRao:
     rho_kg_m3: float = 1025.0
 
     def __post_init__(self) -> None:
-        for name in ("length_m", "beam_m", "draft_m", "rho_kg_m3"):
-            if not getattr(self, name) > 0:
-                raise ConfigError(f"vessel.{name}", f"must be > 0, got {getattr(self, name)}")
+        units = {"length_m": "m", "beam_m": "m", "draft_m": "m", "rho_kg_m3": "kg/m^3"}
+        for name, unit in units.items():
+            value = getattr(self, name)
+            if not (value > 0 and math.isfinite(value)):
+                raise ParameterError("FroudeKrylovRao", name,
+                                     f"must be > 0 {unit} and finite, got {value!r}", f"> 0 {unit}")
         if not 0 < self.block_coefficient <= 1:
-            raise ConfigError("vessel.block_coefficient",
-                              f"must be in (0, 1], got {self.block_coefficient}")
+            raise ParameterError("FroudeKrylovRao", "block_coefficient",
+                                 f"must be in (0, 1], got {self.block_coefficient!r}", "(0, 1]")
 
     @classmethod
     def for_vessel(cls, vessel) -> FroudeKrylovRao:

@@ -396,7 +396,8 @@ class Scenario:
                 # The 4-DOF coefficients (sway, roll) are the naval vessel's alone.
                 raise ConfigError("particulars", "must be the naval vessel's with "
                                                  "vessel.plant = fourdof")
-            return FourDofModel(NAVAL_VESSEL, NAVAL_VESSEL_4DOF, self.vessel.speed_m_s)
+            with _as_config_error({"speed_m_s": "vessel.speed_kn"}):
+                return FourDofModel(NAVAL_VESSEL, NAVAL_VESSEL_4DOF, self.vessel.speed_m_s)
         with _as_config_error({}, default_section="particulars"):
             return YawModel(self.particulars.vessel(), self.vessel.speed_m_s)
 
@@ -439,7 +440,10 @@ class Scenario:
             return RaoWaveMoment(spectrum, heading, self.vessel.speed_m_s, naval_vessel_yaw_rao(),
                                  sea.n_components)
         if sea.moment == "froude_krylov":
-            rao = FroudeKrylovRao.for_vessel(self.particulars.vessel())
+            with _as_config_error({"length_m": "particulars.lpp_m",
+                                   "block_coefficient": "particulars.displacement_m3"},
+                                  default_section="particulars"):
+                rao = FroudeKrylovRao.for_vessel(self.particulars.vessel())
             return RaoWaveMoment(spectrum, heading, self.vessel.speed_m_s, rao, sea.n_components)
         return WaveShapedMoment(spectrum, heading, self.vessel.speed_m_s, sea.rms_moment_Nm,
                                 sea.n_components)
