@@ -48,7 +48,8 @@ values = st.one_of(
     st.lists(st.integers(0, 3), max_size=3),
     st.dictionaries(st.text(max_size=3), st.integers(), max_size=2),
     st.sampled_from(["rao", "wave_shaped", "irregular", "constant", "sinusoidal", "none",
-                     "jonswap", "ittc_t1", "stage", "step", "naval_vessel", "yaw1dof"]),
+                     "jonswap", "ittc_t1", "stage", "step", "naval_vessel", "yaw1dof",
+                     "wave-shaped", "Froude-Krylov", "FOURDOF", "wave-filter"]),
 )
 
 
@@ -149,6 +150,9 @@ def run_main(args):
 
 def check(status, err):
     assert "Traceback" not in err
+    # an accepted other spelling ("Rao", "wave-shaped") is a one-line note, not an error
+    err = "".join(line for line in err.splitlines(keepends=True)
+                  if not line.startswith("seapilot: note: "))
     if status == 0:
         assert err == "", err
     else:
