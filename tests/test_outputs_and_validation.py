@@ -254,7 +254,8 @@ def test_the_scenario_layer_names_the_key_the_file_and_the_range(tmp_path):
             ("controllers.smc_ndo", "eta0", -0.5, "controllers.smc_ndo.eta0: must be > 0"),
             ("controllers.asmc", "eta0", 20.0, "controllers.asmc.eta0: must lie in "
                                                "[eta_min, eta_max] = [1.0, 10.0]"),
-            ("steering", "max_angle_deg", -5.0, "steering.max_angle_deg: must be > 0.0")]:
+            ("steering", "max_angle_deg", -5.0,
+             "steering.max_angle_deg: must be > 0 and <= 90, got -5.0")]:
         path.write_text(f"[{section}]\n{key} = {value}\n")
         with pytest.raises(ConfigError) as info:
             load_scenario(path)

@@ -72,6 +72,21 @@ DURATION_HELP = ("simulated time per run, s, > 0 and <= 86400, at least one step
                  "(default: the scenario's, {default})")
 
 
+_OPTIONS = {"simulation.seeds": "--seeds", "simulation.duration_s": "--duration"}
+"""Scenario keys that ``--seeds`` and ``--duration`` override, for their errors."""
+
+
+@contextlib.contextmanager
+def _options_named():
+    """Report a bad ``--seeds``/``--duration`` override under the option's name."""
+    try:
+        yield
+    except ConfigError as exc:
+        if exc.field in _OPTIONS:
+            raise ConfigError(_OPTIONS[exc.field], exc.message) from None
+        raise
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (exposed for documentation and tests)."""
     parser = _Parser(prog="seapilot", description="Ship heading autopilots in waves.")
@@ -157,8 +172,9 @@ def _cmd_reproduce(args) -> int:
     start = time.perf_counter()
     reading = canonical_name(args.reading, READINGS, "--reading")
     out = args.out if args.out is not None else default_reproduce_dir(reading, args.plant)
-    rep = reproduce(reading, out, args.seeds, args.duration, not args.no_figures,
-                    not args.no_report, plant=args.plant)
+    with _options_named():
+        rep = reproduce(reading, out, args.seeds, args.duration, not args.no_figures,
+                        not args.no_report, plant=args.plant)
     print(rep.report)
     print(f"\nwrote {len(rep.files)} files to {rep.out_dir} in "
           f"{time.perf_counter() - start:.1f} s")
@@ -176,7 +192,8 @@ def _cmd_run(args) -> int:
     if args.duration is not None:
         overrides["duration_s"] = args.duration
     if overrides:
-        scenario = scenario.with_overrides(simulation=overrides)
+        with _options_named():
+            scenario = scenario.with_overrides(simulation=overrides)
     out = Path(args.out) if args.out else Path("results") / f"run_{scenario.name}"
     start = time.perf_counter()
     summary, files = run_scenario_files(scenario, out, figures=not args.no_figures,

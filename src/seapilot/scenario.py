@@ -748,10 +748,13 @@ def _check_value(path: str, value: Any, kind: type, rules: dict[str, Any]) -> An
     if "choices" in rules and value not in rules["choices"]:
         raise ConfigError(path, f"must be one of {', '.join(map(str, rules['choices']))}, "
                                 f"got {value!r}")
-    for rule, test, text in (("gt", lambda v, b: v > b, ">"), ("ge", lambda v, b: v >= b, ">="),
-                             ("lt", lambda v, b: v < b, "<"), ("le", lambda v, b: v <= b, "<=")):
-        if rule in rules and not test(value, rules[rule]):
-            raise ConfigError(path, f"must be {text} {rules[rule]}, got {value!r}")
+    checks = (("gt", lambda v, b: v > b, ">"), ("ge", lambda v, b: v >= b, ">="),
+              ("lt", lambda v, b: v < b, "<"), ("le", lambda v, b: v <= b, "<="))
+    if any(rule in rules and not test(value, rules[rule]) for rule, test, _ in checks):
+        # The whole allowed range, not only the bound crossed: the user picks a new value.
+        allowed = " and ".join(f"{text} {rules[rule]:g}" for rule, _, text in checks
+                               if rule in rules)
+        raise ConfigError(path, f"must be {allowed}, got {value!r}")
     return value
 
 
