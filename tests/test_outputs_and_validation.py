@@ -382,3 +382,11 @@ def test_range_text_and_bounds():
     assert not r.contains(0.0) and r.contains(1.0) and not r.contains(math.nan)
     assert not r.contains(True) and not r.contains("1")
     assert scenario_from_dict({}).controllers == {n: {} for n in ("smc_ndo", "asmc", "smc")}
+
+
+def test_an_out_of_range_option_is_named_as_the_option(tmp_path, inproc):
+    one_error_line(inproc(["run", "liu2019", "--seeds", "200000", "--out", "never"]),
+                   "--seeds: must be >= 1 and <= 100000, got 200000")
+    one_error_line(inproc(["reproduce", "--duration", "0.01", "--out", "never"]),
+                   "--duration: must be at least one step")
+    assert not (tmp_path / "never").exists()
