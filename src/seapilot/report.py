@@ -6,8 +6,9 @@ output folder.  Two files get special treatment:
 
 - ``table2_vs_paper.csv`` (a reproduction) is shown first, as the paper's Table 2 beside
   seapilot's values with relative differences and their mean absolute value (MARE);
-- ``scenario.toml`` is shown verbatim, and its seeds are quoted in the header; other TOML
-  files (``tuned.toml``, ``sweep.toml``) are shown verbatim with the text output.
+- ``scenario.toml`` (``tuned.toml`` of ``tune``, ``base.toml`` of a sweep, when there is no
+  ``scenario.toml``) is shown verbatim, and its seeds are quoted in the header; other TOML
+  files (``sweep.toml``) are shown verbatim with the text output.
 
 A folder holds results when a seapilot command wrote it: a table, figure, dataset or
 scenario file at its top level (:func:`has_results`); ``seapilot report`` refuses any other
@@ -237,6 +238,9 @@ RESULT_SUFFIXES = (".csv", ".png", ".nc")
 RESULT_NAMES = ("scenario.toml", "tuned.toml", "sweep.toml")
 """Other files that only a seapilot output folder holds."""
 
+SCENARIO_FILES = ("scenario.toml", "tuned.toml", "base.toml")
+"""The scenario a folder was run with, in order of preference."""
+
 
 def has_results(folder: str | Path) -> bool:
     """True when ``folder`` holds, at its top level, a file a seapilot command writes.
@@ -314,7 +318,8 @@ def build_report(folder: str | Path, title: str | None = None,
     tables = [p for p in _files(folder, ".csv")]
     figures = _files(folder, ".png")
     when = (generated or _dt.datetime.now(_dt.UTC)).strftime("%Y-%m-%d %H:%M UTC")
-    scenario_path = folder / "scenario.toml"
+    scenario_path = next((folder / name for name in SCENARIO_FILES
+                          if (folder / name).is_file()), folder / "scenario.toml")
     scenario_text = (scenario_path.read_bytes().decode("utf-8", errors="replace")
                      if scenario_path.is_file() else None)
     meta = _scenario_meta(scenario_text) if scenario_text is not None else {}
@@ -344,8 +349,7 @@ def build_report(folder: str | Path, title: str | None = None,
         parts.append('<h2 id="figures">Figures</h2>')
         parts += [_figure(p, p.relative_to(folder).as_posix()) for p in figures]
     texts = [*_files(folder, ".txt"),
-             *(p for p in _files(folder, ".toml") if p.relative_to(folder).as_posix()
-               != "scenario.toml")]
+             *(p for p in _files(folder, ".toml") if p != scenario_path)]
     if texts:
         parts.append('<h2 id="notes">Text output</h2>')
         for p in texts:
@@ -353,7 +357,7 @@ def build_report(folder: str | Path, title: str | None = None,
             body = p.read_bytes().decode("utf-8", errors="replace")
             parts.append(f"<h3>{_esc(name)}</h3><pre>{_esc(body)}</pre>")
     if scenario_text is not None:
-        parts.append('<h2 id="scenario">Scenario (scenario.toml)</h2>')
+        parts.append(f'<h2 id="scenario">Scenario ({_esc(scenario_path.name)})</h2>')
         parts.append(f"<pre>{_esc(scenario_text)}</pre>")
     parts.append("</body></html>")
     return "\n".join(parts) + "\n"
