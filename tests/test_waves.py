@@ -1,12 +1,14 @@
 """Spectra, encounter frequency, RAO interpolation and the seeded wave realisation."""
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from seapilot.errors import ConfigError
+from seapilot.errors import ConfigError, ParameterError
+from seapilot.scenario import Scenario, SeaConfig
 from seapilot.seeding import generator
 from seapilot.waves import (
     RaoWaveMoment,
@@ -58,12 +60,19 @@ def test_ittc_period_relations():
 
 
 def test_bad_spectrum_parameters_name_the_field():
-    with pytest.raises(ConfigError, match="sea.hs_m"):
+    with pytest.raises(ParameterError, match=r"^WaveSpectrum\.hs_m: must be > 0 m"):
         WaveSpectrum("ittc_t1", -1.0, 7.5)
-    with pytest.raises(ConfigError, match="sea.period_s"):
+    with pytest.raises(ParameterError, match=r"^WaveSpectrum\.period_s: must be > 0 s"):
         WaveSpectrum("ittc_t1", 1.0, 0.0)
-    with pytest.raises(ConfigError, match="sea.spectrum"):
+    with pytest.raises(ParameterError, match=r"^WaveSpectrum\.kind"):
         WaveSpectrum("bretschneider", 1.0, 7.0)
+    # through a scenario, the same errors name the TOML key
+    built = dataclasses.replace(Scenario(), sea=SeaConfig(hs_m=-1.0))
+    with pytest.raises(ConfigError, match=r"^sea\.hs_m: must be > 0 m"):
+        built.disturbance()
+    built = dataclasses.replace(Scenario(), sea=SeaConfig(spectrum="bretschneider"))
+    with pytest.raises(ConfigError, match=r"^sea\.spectrum: WaveSpectrum\.kind"):
+        built.disturbance()
 
 
 def test_encounter_frequency():

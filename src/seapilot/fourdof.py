@@ -630,7 +630,8 @@ class FourDofWaveForces:
 
     def __post_init__(self) -> None:
         if self.n_components < 10:
-            raise ConfigError("sea.n_components", f"must be >= 10, got {self.n_components}")
+            raise ParameterError("FourDofWaveForces", "n_components",
+                                 f"must be >= 10, got {self.n_components!r}", ">= 10")
         for dof in ("sway", "roll", "yaw"):
             if getattr(self, f"{dof}_rao") is None:
                 object.__setattr__(self, f"{dof}_rao", naval_vessel_force_rao(dof))

@@ -409,6 +409,11 @@ class Scenario:
                                                 s.dead_band_deg, s.time_constant_s)
 
     def disturbance(self):
+        """The disturbance of the scenario's sea (see :meth:`_disturbance`)."""
+        with _as_config_error({"kind": "sea.spectrum"}, default_section="sea"):
+            return self._disturbance()
+
+    def _disturbance(self):
         """The disturbance of the scenario's sea.
 
         A yaw moment; for the 4-DOF plant in irregular waves the sway force, roll moment and
@@ -517,7 +522,9 @@ class Scenario:
         if sea.disturbance == "irregular":
             from .waves import encounter_frequency
 
-            w0 = WaveSpectrum(sea.spectrum, sea.hs_m, sea.period_s, sea.gamma).peak_frequency_rad_s
+            with _as_config_error({"kind": "sea.spectrum"}, default_section="sea"):
+                spectrum = WaveSpectrum(sea.spectrum, sea.hs_m, sea.period_s, sea.gamma)
+            w0 = spectrum.peak_frequency_rad_s
             we = abs(float(encounter_frequency(w0, self.vessel.speed_m_s,
                                                math.radians(sea.heading_deg))))
             if we < 0.05:

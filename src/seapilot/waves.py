@@ -25,7 +25,7 @@ from typing import Protocol
 import numpy as np
 from scipy.interpolate import RegularGridInterpolator
 
-from .errors import ConfigError
+from .errors import ConfigError, ParameterError
 from .vessel import KNOT_M_S
 
 GRAVITY_M_S2 = 9.81
@@ -120,14 +120,17 @@ class WaveSpectrum:
 
     def __post_init__(self) -> None:
         if self.kind not in self.KINDS:
-            raise ConfigError("sea.spectrum",
-                              f"must be one of {', '.join(self.KINDS)}, got {self.kind!r}")
+            raise ParameterError("WaveSpectrum", "kind", f"must be one of "
+                                 f"{', '.join(self.KINDS)}, got {self.kind!r}")
         if not self.hs_m > 0:
-            raise ConfigError("sea.hs_m", f"must be > 0, got {self.hs_m}")
+            raise ParameterError("WaveSpectrum", "hs_m", f"must be > 0 m, got {self.hs_m!r}",
+                                 "> 0 m")
         if not self.period_s > 0:
-            raise ConfigError("sea.period_s", f"must be > 0, got {self.period_s}")
+            raise ParameterError("WaveSpectrum", "period_s",
+                                 f"must be > 0 s, got {self.period_s!r}", "> 0 s")
         if self.kind == "jonswap" and not 1.0 <= self.gamma <= 10.0:
-            raise ConfigError("sea.gamma", f"must be in [1, 10], got {self.gamma}")
+            raise ParameterError("WaveSpectrum", "gamma", f"must be in [1, 10], got "
+                                                          f"{self.gamma!r}", "[1, 10]")
 
     def density(self, omega):
         """Spectral density ``S(w)``, m^2 s, at wave frequencies ``omega`` (rad/s)."""
@@ -520,7 +523,8 @@ class SinusoidalMoment:
 
     def __post_init__(self) -> None:
         if not self.frequency_rad_s > 0:
-            raise ConfigError("sea.frequency_rad_s", f"must be > 0, got {self.frequency_rad_s}")
+            raise ParameterError("SinusoidalMoment", "frequency_rad_s",
+                                 f"must be > 0 rad/s, got {self.frequency_rad_s!r}", "> 0 rad/s")
 
     def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
         t = np.arange(n_samples) * step_s
@@ -570,7 +574,8 @@ class RaoWaveMoment:
 
     def __post_init__(self) -> None:
         if self.n_components < 10:
-            raise ConfigError("sea.n_components", f"must be >= 10, got {self.n_components}")
+            raise ParameterError("RaoWaveMoment", "n_components",
+                                 f"must be >= 10, got {self.n_components!r}", ">= 10")
         self.rao(np.array([1.0]), self.speed_m_s, self.heading_rad)  # validates the speed
 
     def theoretical_rms_Nm(self) -> float:
@@ -643,9 +648,11 @@ class WaveShapedMoment:
 
     def __post_init__(self) -> None:
         if not self.rms_moment_Nm > 0:
-            raise ConfigError("sea.rms_moment_Nm", f"must be > 0, got {self.rms_moment_Nm}")
+            raise ParameterError("WaveShapedMoment", "rms_moment_Nm",
+                                 f"must be > 0 N m, got {self.rms_moment_Nm!r}", "> 0 N m")
         if self.n_components < 10:
-            raise ConfigError("sea.n_components", f"must be >= 10, got {self.n_components}")
+            raise ParameterError("WaveShapedMoment", "n_components",
+                                 f"must be >= 10, got {self.n_components!r}", ">= 10")
 
     def theoretical_rms_Nm(self) -> float:
         """The target RMS moment."""
