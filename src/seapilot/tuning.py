@@ -310,7 +310,8 @@ def tune(scenario: Scenario, controller: str | None = None, budget: int = 200,
     tuned = replace(tuned, name=f"{scenario.name}_tuned_{controller}",
                     description=f"{scenario.name} with {controller} gains tuned by seapilot "
                                 f"tune (budget {budget}, {seeds} seeds x "
-                                f"{len(tuning_set.scenarios)} sea states)")
+                                f"{len(tuning_set.scenarios)} sea states x "
+                                f"{scenario.simulation.duration_s:g} s runs)")
     tuned.validate()
     table = _before_after(scenario, tuned, controller, weights, tuning_set, check_set)
     return TuningResult(tuned, controller, {n: float(start_gains[n]) for n in names}, best,
