@@ -112,7 +112,7 @@ def test_reproduce_on_the_fourdof_plant_end_to_end(tmp_path, capsys):
     assert "fourdof plant" in out and "roll_deg" in out
     with open(out_dir / "table2.csv", newline="") as fh:
         rows = list(csv.reader(fh))
-    assert rows[0] == ["metric", "SMCNDO", "ASMC", "SMC"]
+    assert rows[0] == ["metric", "smc_ndo", "asmc", "smc"]
     assert [r[0] for r in rows[1:]] == [m for m, _, _ in TABLE2_ROWS] + ["roll_deg",
                                                                        "speed_loss_kn"]
     assert all(float(x) > 0 for x in rows[-2][1:] + rows[-1][1:])
@@ -124,7 +124,7 @@ def test_reproduce_on_the_fourdof_plant_end_to_end(tmp_path, capsys):
     ("args", "needle"),
     [
         (["reproduce", "--plant", "sixdof"], "--plant: must be one of yaw1dof, fourdof"),
-        (["reproduce", "--plant", "fourdof", "--reading", "wave-shaped"], "sea.moment"),
+        (["reproduce", "--plant", "fourdof", "--reading", "wave_shaped"], "sea.moment"),
         (["manoeuvres", "--rudder", "0"], "--rudder"),
         (["manoeuvres", "--rudder", "wide"], "--rudder"),
         (["manoeuvres", "--zigzag", "10"], "--zigzag"),
@@ -146,7 +146,7 @@ def test_unknown_plant_in_a_scenario_file_names_the_field(tmp_path, capsys):
     status, _, err = run_cli(["run", str(path), "--out", str(tmp_path / "never")], capsys)
     assert status == 2
     assert err.strip() == ("seapilot: error: vessel.plant: must be one of yaw1dof, fourdof, "
-                           "got 'sixdof'")
+                           f"got 'sixdof' (in {path})")
     assert not (tmp_path / "never").exists()
 
 
@@ -161,6 +161,7 @@ def test_manoeuvres_command_end_to_end(tmp_path, capsys):
         rows = {(r["quantity"], r["unit"]): float(r["value"]) for r in csv.DictReader(fh)}
     assert 3.0 < rows[("turning circle 20 deg rudder: tactical diameter", "Lpp")] < 8.0
     assert math.isfinite(rows[("zig-zag 10/10: first overshoot", "deg")])
+    assert "fourdof_manoeuvres.csv" in (out_dir / "report.html").read_text()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
 
 

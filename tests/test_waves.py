@@ -1,6 +1,7 @@
 """Spectra, encounter frequency, RAO interpolation and the seeded wave realisation."""
 
 import csv
+import dataclasses
 import math
 from importlib import resources
 
@@ -8,8 +9,9 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from seapilot.errors import ConfigError
+from seapilot.errors import ConfigError, ParameterError
 from seapilot.fourdof import naval_vessel_force_rao
+from seapilot.scenario import Scenario, SeaConfig
 from seapilot.seeding import generator
 from seapilot.waves import (
     RaoWaveMoment,
@@ -61,12 +63,19 @@ def test_ittc_period_relations():
 
 
 def test_bad_spectrum_parameters_name_the_field():
-    with pytest.raises(ConfigError, match="sea.hs_m"):
+    with pytest.raises(ParameterError, match=r"^WaveSpectrum\.hs_m: must be > 0 m"):
         WaveSpectrum("ittc_t1", -1.0, 7.5)
-    with pytest.raises(ConfigError, match="sea.period_s"):
+    with pytest.raises(ParameterError, match=r"^WaveSpectrum\.period_s: must be > 0 s"):
         WaveSpectrum("ittc_t1", 1.0, 0.0)
-    with pytest.raises(ConfigError, match="sea.spectrum"):
+    with pytest.raises(ParameterError, match=r"^WaveSpectrum\.kind"):
         WaveSpectrum("bretschneider", 1.0, 7.0)
+    # through a scenario, the same errors name the TOML key
+    built = dataclasses.replace(Scenario(), sea=SeaConfig(hs_m=-1.0))
+    with pytest.raises(ConfigError, match=r"^sea\.hs_m: must be > 0 m"):
+        built.disturbance()
+    built = dataclasses.replace(Scenario(), sea=SeaConfig(spectrum="bretschneider"))
+    with pytest.raises(ConfigError, match=r"^sea\.spectrum: WaveSpectrum\.kind"):
+        built.disturbance()
 
 
 def test_encounter_frequency():
@@ -162,8 +171,8 @@ def test_rao_speed_beyond_table_is_an_error():
 
 def test_theoretical_rms_moment_close_to_paper():
     m = RaoWaveMoment(WaveSpectrum(), CHI, U, naval_vessel_yaw_rao())
-    # docs/model.md section 3: 0.738 MN m with the RAO phases in radians; the paper reports 0.713 MN m from one
-    # realisation.
+    # docs/model.md section 3: 0.738 MN m with the RAO phases in radians; the paper reports
+    # 0.713 MN m from one realisation.
     assert m.theoretical_rms_Nm() == pytest.approx(0.738e6, rel=0.01)
 
 

@@ -48,7 +48,7 @@ from importlib import resources
 import numpy as np
 from numba.extending import register_jitable
 
-from .errors import ConfigError
+from .errors import ConfigError, ParameterError
 from .protocols import Signal
 from .vessel import (
     NAVAL_VESSEL,
@@ -267,7 +267,8 @@ k_buu_kg_rad : float
                     "rudder_span_efficiency", "rudder_stall_rad")
         for name in positive:
             if not getattr(self, name) > 0:
-                raise ConfigError(f"vessel.{name}", f"must be > 0, got {getattr(self, name)}")
+                raise ParameterError("FourDofCoefficients", name,
+                                     f"must be > 0, got {getattr(self, name)!r}", "> 0")
 
 
 NAVAL_VESSEL_4DOF = FourDofCoefficients()
@@ -337,8 +338,9 @@ class FourDofModel:
     """Plant states recorded besides yaw and yaw rate."""
 
     def __post_init__(self) -> None:
-        if not self.speed_m_s > 0:
-            raise ConfigError("vessel.speed_kn", f"must be > 0, got {self.speed_m_s}")
+        if not (self.speed_m_s > 0 and math.isfinite(self.speed_m_s)):
+            raise ParameterError("FourDofModel", "speed_m_s",
+                                 f"must be > 0 m/s and finite, got {self.speed_m_s!r}", "> 0 m/s")
         # Everything constant is derived once: the engine calls derivative() 4 times a step.
         set_ = object.__setattr__
         set_(self, "_coefficients", yaw_coefficients(self.vessel, self.speed_m_s))
@@ -692,7 +694,8 @@ class FourDofWaveForces:
 
     def __post_init__(self) -> None:
         if self.n_components < 10:
-            raise ConfigError("sea.n_components", f"must be >= 10, got {self.n_components}")
+            raise ParameterError("FourDofWaveForces", "n_components",
+                                 f"must be >= 10, got {self.n_components!r}", ">= 10")
         for dof in ("sway", "roll", "yaw"):
             if getattr(self, f"{dof}_rao") is None:
                 object.__setattr__(self, f"{dof}_rao", naval_vessel_force_rao(dof))

@@ -1,6 +1,6 @@
 """Reproduction of the paper's Table 2 and Figures 3-8 (``seapilot reproduce``).
 
-Runs the packaged scenario of a reading (``rao`` or ``wave-shaped``) for all three
+Runs the packaged scenario of a reading (``rao`` or ``wave_shaped``) for all three
 controllers over many wave seeds, and compares the seed means with the paper's Table 2:
 relative difference of each of the 14 entries and their mean absolute relative error
 (MARE).  See ``docs/reproduction.md`` for the readings and their justification.
@@ -21,13 +21,42 @@ from .outputs import staged_output
 from .plotting import figure_roll, save_paper_figures, scenario_caption
 from .report import write_report
 from .runner import simulate_scenario
-from .scenario import PLANTS, READINGS, Scenario, load_scenario, scenario_to_toml
+from .scenario import PLANTS, READINGS, Scenario, canonical_name, load_scenario, scenario_to_toml
 
 __all__ = ["COLUMNS", "Table2", "table2_from_results", "table2_csv", "spread_csv", "comparison_csv",
            "timeseries_csv", "format_comparison", "Reproduction", "reproduce"]
 
 COLUMNS = {"smc_ndo": "SMCNDO", "asmc": "ASMC", "smc": "SMC", "pid": "PID", "lqr": "LQR"}
-"""Controller names and column labels: the paper's, in its order, then the baselines."""
+"""Controller names and their display labels: the paper's, in its order, then the
+baselines.  Files (CSV, NetCDF, TOML) spell a controller by its name (``smc_ndo``); the
+label (``SMCNDO``, the paper's) is for printed tables, figures and :class:`Table2` keys."""
+
+NAMES = {label: name for name, label in COLUMNS.items()}
+"""Display label -> controller name."""
+
+
+DEFAULT_OUT = "<default>"
+"""``out_dir`` of :func:`reproduce` meaning :func:`default_reproduce_dir`."""
+
+
+def default_reproduce_dir(reading: str = "rao", plant: str | None = None) -> Path:
+    """Default output folder of ``seapilot reproduce``: one per reading and plant.
+
+    ``results/liu2019`` for the paper's reading on the paper's plant; the reading
+    (``_wave_shaped``) and the plant (``_fourdof``) are appended otherwise, so that a
+    variant never overwrites the default run.
+
+    Examples
+    --------
+    >>> default_reproduce_dir().as_posix()
+    'results/liu2019'
+    >>> default_reproduce_dir("wave_shaped", "fourdof").as_posix()
+    'results/liu2019_wave_shaped_fourdof'
+    """
+    name = "liu2019" + ("" if reading == "rao" else f"_{reading}")
+    if plant not in (None, "yaw1dof"):
+        name += f"_{plant}"
+    return Path("results") / name
 
 
 @dataclass
@@ -106,14 +135,14 @@ def _fmt(value: float) -> str:
 
 
 def table2_csv(table: Table2) -> str:
-    """``table2.csv``: header ``metric,SMCNDO,ASMC,SMC``, seed means.
+    """``table2.csv``: header ``metric,smc_ndo,asmc,smc`` (controller names), seed means.
 
     The paper's six rows; for the 4-DOF plant also ``roll_deg`` and ``speed_loss_kn``.
     """
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     columns = [c for c in COLUMNS.values() if c in table.stats]
-    writer.writerow(["metric", *columns])
+    writer.writerow(["metric", *(NAMES.get(c, c) for c in columns)])
     for metric in table.rows():
         writer.writerow([metric, *(_fmt(table.mean(c, metric)) for c in columns)])
     return buf.getvalue()
@@ -128,7 +157,7 @@ def spread_csv(table: Table2) -> str:
         for column, rows in table.stats.items():
             s = rows[metric]
             if s["n"]:
-                writer.writerow([metric, column, _fmt(s["mean"]), _fmt(s["std"]),
+                writer.writerow([metric, NAMES.get(column, column), _fmt(s["mean"]), _fmt(s["std"]),
                                  _fmt(s["ci95_low"]), _fmt(s["ci95_high"]), s["n"]])
     return buf.getvalue()
 
@@ -139,7 +168,8 @@ def comparison_csv(table: Table2) -> str:
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(["metric", "controller", "seapilot", "paper", "rel_diff"])
     for row in table.comparison():
-        writer.writerow([row["metric"], row["controller"], _fmt(row["seapilot"]),
+        writer.writerow([row["metric"], NAMES.get(row["controller"], row["controller"]),
+                         _fmt(row["seapilot"]),
                          _fmt(row["paper"]), f"{row['rel_diff']:.4f}"])
     return buf.getvalue()
 
@@ -184,7 +214,7 @@ class Reproduction:
     scenario : Scenario
         The scenario run (with the seeds and duration overrides).
     reading : str
-        ``"rao"`` or ``"wave-shaped"``.
+        ``"rao"`` or ``"wave_shaped"``.
     table : Table2
         Statistics over seeds and the comparison with the paper.
     out_dir : Path or None
@@ -212,7 +242,7 @@ class Reproduction:
     report: str
 
 
-def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu2019",
+def reproduce(reading: str = "rao", out_dir: str | Path | None = DEFAULT_OUT,
               seeds: int | None = None, duration_s: float | None = None,
               figures: bool = True, report: bool = True,
               plant: str | None = None, threads: int = 1) -> Reproduction:
@@ -220,10 +250,12 @@ def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu201
 
     Parameters
     ----------
-    reading : {"rao", "wave-shaped"}
-        Reading of the paper's wave moment.
+    reading : {"rao", "wave_shaped"}
+        Reading of the paper's wave moment (``wave-shaped`` is accepted with a
+        :class:`~seapilot.errors.SpellingWarning`).
     out_dir : str, Path or None
-        Output folder (``None``: compute only, write nothing).
+        Output folder (``None``: compute only, write nothing; default: one folder per
+        reading and plant, :func:`default_reproduce_dir`).
     seeds : int, optional
         Number of wave seeds (default: the scenario's, 40).
     duration_s : float, optional
@@ -253,10 +285,14 @@ def reproduce(reading: str = "rao", out_dir: str | Path | None = "results/liu201
     """
     from .errors import ConfigError
 
+    reading = canonical_name(reading, READINGS, "--reading")
     if reading not in READINGS:
         raise ConfigError("--reading", f"must be one of {', '.join(READINGS)}, got {reading!r}")
+    plant = canonical_name(plant, PLANTS, "--plant") if plant is not None else None
     if plant is not None and plant not in PLANTS:
         raise ConfigError("--plant", f"must be one of {', '.join(PLANTS)}, got {plant!r}")
+    if isinstance(out_dir, str) and out_dir == DEFAULT_OUT:
+        out_dir = default_reproduce_dir(reading, plant)
     scenario = load_scenario(READINGS[reading])
     overrides = {}
     if seeds is not None:
