@@ -141,7 +141,8 @@ def build_parser() -> argparse.ArgumentParser:
     scn = sub.add_parser("scenarios", help="list the packaged scenarios and sweeps")
     scn.add_argument("--show", metavar="NAME", default=None,
                      help="print the TOML file of packaged scenario NAME (for example "
-                          "template, a commented starting point) instead of the list")
+                          "template, a commented starting point) instead of the list "
+                          "(default: the list)")
 
     swp = sub.add_parser("sweep", help="run a campaign: a grid of sea states, headings, speeds, "
                                        "controllers, gains and seeds (resumable)")

@@ -19,7 +19,7 @@ from collections.abc import Sequence
 from dataclasses import MISSING, fields
 from pathlib import Path
 
-from .controllers import CONTROLLERS
+from .controllers import CONTROLLERS, GAIN_RANGES
 from .scenario import PACKAGED, SECTIONS, controller_fields
 
 __all__ = ["scenario_reference", "main", "gain_table", "GAIN_DOCS"]
@@ -56,7 +56,7 @@ GAIN_DOCS: dict[str, dict[str, tuple[str, str, str]]] = {
                 "chatter), wider is smoother and softer"),
         "h1": ("-", ">= 1e-6, <= 1e6",
                "scale of the sliding vector h = (h1, h2); h2 follows from A_c^T h = 0"),
-        "eta0": ("rad/s^2", "magnitude <= 1e6",
+        "eta0": ("rad/s^2", "> 0, <= 1e6",
                  "switching gain on the observer's estimation error (eq. 32)"),
         "ndo_gain": ("1/s", "> 0, ndo_gain x dt_s < 2.785 (RK4 stability)",
                      "observer gain a: the estimate d_hat converges at this rate; higher "
@@ -78,7 +78,7 @@ GAIN_DOCS: dict[str, dict[str, tuple[str, str, str]]] = {
         "k": ("1/s", "> a1 (-0.309 at 15 kn), magnitude <= 1e6", "as for smc_ndo"),
         "phi": ("rad/s", ">= 1e-6, <= 1e6", "as for smc_ndo"),
         "h1": ("-", ">= 1e-6, <= 1e6", "as for smc_ndo"),
-        "eta": ("rad/s^2", "magnitude <= 1e6",
+        "eta": ("rad/s^2", "> 0, <= 1e6",
                 "switching gain of eta tanh(s/phi) (eq. 18): larger makes a stiffer loop "
                 "and moves the rudder more"),
     },
@@ -116,9 +116,16 @@ def gain_table(name: str) -> list[str]:
     True
     """
     docs = GAIN_DOCS.get(name, {})
+    ranges = GAIN_RANGES.get(name, {})
     lines = ["| gain | default | unit | allowed | meaning |", "| --- | --- | --- | --- | --- |"]
     for gain, value in controller_fields(name).items():
         unit, allowed, meaning = docs.get(gain, ("", "", ""))
+        if gain in ranges:
+            # The bounds the controller checks (controllers.GAIN_RANGES), then any extra
+            # condition the prose states (k > a1, eta0 within the adaptive bounds).
+            r = ranges[gain]
+            checked = r.text().removesuffix(r.unit).strip()
+            allowed = checked if allowed in ("", checked) else f"{checked}; {allowed}"
         meaning = meaning.replace("|", "\\|")  # a literal |s| would split the cell
         lines.append(f"| `{gain}` | {_default(value)} | {unit} | {allowed} | {meaning} |")
     return lines
