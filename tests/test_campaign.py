@@ -170,8 +170,13 @@ def _env():
 # checkpointed, the next chunk prints a line and sleeps instead of computing: the signal
 # then arrives at a known point, however loaded the machine (a sweep of this size finishes
 # its remaining chunks in well under a second, so a poll for checkpoint files can miss it).
+# A process started with SIGINT ignored (a background job of a non-interactive shell, as a
+# CI runner may start the suite) keeps it ignored, and Python then installs no
+# KeyboardInterrupt handler: the sweep would sleep through the Ctrl-C.  The wrapper
+# restores Python's handler, as an interactive terminal would have it.
 _PAUSING = """
-import sys, time
+import signal, sys, time
+signal.signal(signal.SIGINT, signal.default_int_handler)
 from seapilot import campaign
 from seapilot.cli import main
 after, compute, calls = int(sys.argv[1]), campaign.run_chunk, []
