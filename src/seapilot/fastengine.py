@@ -26,7 +26,6 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-import numba
 import numpy as np
 
 from . import controllers as ctl
@@ -34,12 +33,15 @@ from . import engine
 from . import steering as st
 from . import vessel as ve
 from .errors import SimulationError
+from .jitcache import inline_jit, kernel_jit
 from .metrics import TABLE2_ROWS, table2_metrics
 
 # One implementation of each equation: the library's own kernels, compiled.
-_jit = numba.njit(cache=True, error_model="numpy")
+# Cached on disk under a hash of every kernel module's source (a plain numba cache would
+# go stale on an edit to vessel, steering or controllers, whose kernels are inlined here).
+_jit = kernel_jit(error_model="numpy")
 # Inlined into the loop at numba-IR level: a call per stage would cost more than its body.
-_inline = numba.njit(cache=True, inline="always", error_model="numpy")
+_inline = inline_jit(error_model="numpy")
 yaw_acceleration = _inline(ve.yaw_acceleration)
 rudder_rate = _inline(st.rudder_rate)
 rudder_stop = _inline(st.rudder_stop)

@@ -340,9 +340,9 @@ def _phasor_rows(omega, step_s, count, first_re, first_im):
 @cache
 def _phasor_kernel():
     """:func:`_phasor_rows` compiled (numba imported on first use, not with the module)."""
-    import numba
+    from .jitcache import kernel_jit
 
-    return numba.njit(cache=True, error_model="numpy")(_phasor_rows)
+    return kernel_jit(error_model="numpy")(_phasor_rows)
 
 
 def synthesise(omega, coefficients, step_s: float, n_samples: int, start_s: float = 0.0):
