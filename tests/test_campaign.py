@@ -1,10 +1,12 @@
 """Sweeps: validation, equality with single runs, outputs, resume after SIGKILL, Dask."""
 
+import itertools
 import os
 import signal
 import subprocess
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +45,47 @@ def run_cli(args, capsys):
 def read(path):
     with xr.open_dataset(path, engine="scipy") as ds:
         return ds.load()
+
+
+def assert_runs_equal_runner(dataset, sweep, seeds=None, sea_points=None):
+    """Every run of a sweep's dataset equals ``runner.simulate_scenario`` (rtol 1e-9).
+
+    The expected values are built from the sweep's base scenario and axes alone, without
+    the campaign's chunks.  ``seeds`` and ``sea_points`` (dicts of sea-axis values)
+    restrict the check.
+    """
+    axes = dict(sweep.axes)
+    sea_names = [n for n, _ in sweep.axes if n in campaign.SEA_AXES]
+    gain_names = [n for n, _ in sweep.axes if n.startswith("controllers.")]
+    seeds = list(sweep.seeds if seeds is None else seeds)
+    if sea_points is None:
+        sea_points = [dict(zip(sea_names, p, strict=True))
+                      for p in itertools.product(*(axes[n] for n in sea_names))]
+    checked = 0
+    for sea in sea_points:
+        sections = {}
+        for name, value in sea.items():
+            sections.setdefault("vessel" if name == "speed_kn" else "sea", {})[name] = value
+        scenario = sweep.base.with_overrides(**sections) if sections else sweep.base
+        for controller in axes["controller"]:
+            own = [n for n in gain_names if n.split(".")[1] == controller]
+            for gains in itertools.product(*(axes[n] for n in own)):
+                params = dict(scenario.controllers.get(controller, {}))
+                params.update({n.split(".")[2]: v for n, v in zip(own, gains, strict=True)})
+                one = replace(scenario, controllers={controller: params})
+                want = table2_metrics(runner.simulate_scenario(one, [controller], seeds)
+                                      [controller])
+                where = {campaign.dim_name(n): v for n, v in sea.items()}
+                where |= {campaign.dim_name(n): v for n, v in zip(own, gains, strict=True)}
+                got = dataset.sel(controller=controller, seed=seeds, **where)
+                for key, values in want.items():
+                    # Other controllers' gain axes must not change this controller's runs.
+                    rows = got[key].transpose(..., "seed").values.reshape(-1, len(seeds))
+                    for row in rows:
+                        np.testing.assert_allclose(row, values, rtol=1e-9, atol=0,
+                                                   err_msg=f"{controller} {where} {key}")
+                checked += len(seeds)
+    assert checked > 0
 
 
 def test_packaged_example_sweep():
@@ -97,8 +140,18 @@ def test_outputs_dataset_csv_summary_and_plots(tmp_path, capsys):
     asmc = ds["rudder_deg"].sel(controller="asmc")
     np.testing.assert_array_equal(asmc.isel(controllers_smc_eta=0),
                                   asmc.isel(controllers_smc_eta=1))
-    # Heading 300 is the mirror of 60: a different sea from 90 and 135.
-    assert np.all(ds["wave_moment_Nm"] > 0)
+    # The wave moment of every run is the RMS, over the step times, of the moment the
+    # runner realises for that sea and seed (rtol 1e-9), the same for every controller.
+    sw = campaign.load_sweep(path)
+    for heading, hs in itertools.product((90.0, 135.0, 300.0), (1.5, 2.5)):
+        sea = sw.base.with_overrides(sea={"heading_deg": heading, "hs_m": hs})
+        moments, _ = runner.realise_disturbance(sea, list(sw.seeds))
+        want = np.sqrt(np.mean(moments[:, ::2] ** 2, axis=1))
+        got = ds["wave_moment_Nm"].sel(heading_deg=heading, hs_m=hs)
+        for values in got.transpose(..., "seed").values.reshape(-1, len(sw.seeds)):
+            np.testing.assert_allclose(values, want, rtol=1e-9, atol=0)
+    assert not np.allclose(ds["wave_moment_Nm"].sel(heading_deg=90.0),
+                           ds["wave_moment_Nm"].sel(heading_deg=135.0), rtol=0.01)
     tidy = pd.read_csv(out / "metrics.csv")
     assert len(tidy) == 108
     summary = pd.read_csv(out / "summary.csv")
@@ -213,21 +266,25 @@ def test_sigkill_mid_sweep_then_resume_equals_uninterrupted(tmp_path):
     for key in campaign.present_metrics(fresh.dataset):
         np.testing.assert_array_equal(resumed[key].values, fresh.dataset[key].values)
     assert not (out / ".checkpoint").exists()
+    # Both equal the runner: the first chunk (checkpointed before the kill) and the last
+    # (computed after the resume), i.e. first and last sea points and seed blocks.
+    sw = campaign.load_sweep(path)
+    assert_runs_equal_runner(resumed, sw, seeds=sw.seeds[:4],
+                             sea_points=[{"heading_deg": 0.0, "hs_m": 1.5}])
+    assert_runs_equal_runner(resumed, sw, seeds=sw.seeds[-4:],
+                             sea_points=[{"heading_deg": 270.0, "hs_m": 3.0}])
 
 
-def test_dask_local_cluster_gives_the_in_process_results(tmp_path):
+def test_dask_local_cluster_gives_the_runner_results(tmp_path):
     path = tmp_path / "tiny.toml"
     path.write_text(TINY)
     sw = campaign.load_sweep(path)
-    local = campaign.run_sweep(sw, tmp_path / "local", quiet=True, plots=False)
     cmd = [sys.executable, "-m", "seapilot.cli", "sweep", str(path), "--out",
            str(tmp_path / "dask"), "--workers", "2"]
     res = subprocess.run(cmd, env=_env(), capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     assert "dask: 2 workers" in res.stderr
-    distributed = read(tmp_path / "dask" / "results.nc")
-    for key in campaign.present_metrics(local.dataset):
-        np.testing.assert_array_equal(distributed[key].values, local.dataset[key].values)
+    assert_runs_equal_runner(read(tmp_path / "dask" / "results.nc"), sw)
 
 
 def test_unreachable_scheduler_is_a_clear_error(tmp_path, capsys, monkeypatch):
@@ -273,13 +330,11 @@ def test_existing_scheduler_by_address(tmp_path):
     from distributed import LocalCluster
 
     sw = campaign.sweep_from_text(TINY)
-    local = campaign.run_sweep(sw, tmp_path / "local", quiet=True, plots=False)
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
                       dashboard_address=None) as cluster:
         res = campaign.run_sweep(sw, tmp_path / "remote", scheduler=cluster.scheduler_address,
                                  quiet=True, plots=False)
-    for key in campaign.present_metrics(local.dataset):
-        np.testing.assert_array_equal(res.dataset[key].values, local.dataset[key].values)
+    assert_runs_equal_runner(res.dataset, sw)
 
 
 def _runner_metrics(scenario, name, seeds):
@@ -325,3 +380,52 @@ def test_fourdof_sweep_records_roll_and_speed_loss(tmp_path):
     assert {"roll_deg", "speed_loss_kn"} <= set(ds.data_vars)
     assert np.all(ds["roll_deg"].values > 0)
     assert "roll_deg" in set(campaign.tidy_metrics(ds).columns)
+
+
+MULTI_CHUNK = """
+[sweep]
+base = "liu2019"
+duration_s = 30
+seeds_per_chunk = 2
+[axes]
+heading_deg = [135, 60]
+seeds = [3, 7, 1, 12, 5]
+"""
+
+
+def test_multi_chunk_sweep_every_run_equals_simulate(tmp_path):
+    sw = campaign.sweep_from_text(MULTI_CHUNK)
+    assert len(sw.chunks()) == 6  # 2 sea points x seed blocks of 2, 2 and 1
+    ds = campaign.run_sweep(sw, tmp_path / "out", quiet=True, plots=False).dataset
+    for heading in (135.0, 60.0):
+        scenario = sw.base.with_overrides(sea={"heading_deg": heading})
+        for name in sw.base.controllers:
+            for seed in sw.seeds:
+                want = table2_metrics(runner.simulate(scenario, name, seed=seed))
+                got = ds.sel(controller=name, heading_deg=heading, seed=seed)
+                for key, value in want.items():
+                    np.testing.assert_allclose(float(got[key]), value[0], rtol=1e-9, atol=0,
+                                               err_msg=f"{name} {heading} {seed} {key}")
+
+
+def test_resume_with_gaps_among_out_of_order_checkpoints(tmp_path, monkeypatch):
+    sw = campaign.sweep_from_text(MULTI_CHUNK)
+    chunks = sw.chunks()
+    out = tmp_path / "out"
+    ckpt = campaign.checkpoint_dir(out, sw)
+    ckpt.mkdir(parents=True)
+    # Written out of order, with chunks 1 and 3 missing below the last one (5).
+    for index in (5, 0, 2, 4):
+        np.save(ckpt / f"chunk-{index:06d}.npy", campaign.run_chunk(chunks[index]))
+    computed, messages = [], []
+    run_chunk = campaign.run_chunk
+
+    def counting(chunk):
+        computed.append(chunk.index)
+        return run_chunk(chunk)
+
+    monkeypatch.setattr(campaign, "run_chunk", counting)
+    res = campaign.run_sweep(sw, out, quiet=True, plots=False, log=messages.append)
+    assert sorted(computed) == [1, 3] and res.resumed_chunks == 4
+    assert any("resuming: 4 of 6 chunks" in m for m in messages)
+    assert_runs_equal_runner(res.dataset, sw)

@@ -32,13 +32,50 @@ def test_h_from_ac_transpose_h_zero():
     assert smc.h2 == pytest.approx(0.4094, abs=1e-4)
 
 
-@pytest.mark.parametrize("d_Nm", [1e5, -2.5e5, 4e5])
-def test_smc_settles_at_analytic_heading_error(d_Nm):
-    smc = SMC(design=C, k=0.1, phi=1.0, eta=2.0)
+def analytic_smc_offset(smc, d_Nm):
+    """Steady heading error of eq. (18) under a constant moment ``d``.
+
+    At rest ``r = 0`` and ``r_dot = 0``, so the rudder balances the moment,
+    ``a3 delta = -a4 d``, and the rudder sits at its command (no dead band),
+    ``a3 delta = -(eta / h1) tanh(s / phi)``; with ``s = h2 e`` this gives
+    ``e = phi atanh(h1 a4 d / eta) / h2``, ``h2 = (k - a1) h1``.
+    """
+    return smc.phi * math.atanh(smc.h1 * C.a4 * d_Nm / smc.eta) / smc.h2
+
+
+@pytest.mark.parametrize(("d_Nm", "phi", "h1", "eta", "k"), [
+    (1e5, 1.0, 1.0, 2.0, 0.1), (-2.5e5, 1.0, 1.0, 2.0, 0.1), (4e5, 1.0, 1.0, 2.0, 0.1),
+    # phi other than 1 (tanh(s/phi) against tanh(s*phi): a factor phi^2 apart), and h1,
+    # eta and k other than the paper's, each entering the offset differently.
+    (3e5, 0.3, 1.0, 2.0, 0.1), (-3e5, 2.5, 1.0, 2.0, 0.1), (2e5, 0.5, 2.0, 1.5, 0.25),
+])
+def test_smc_settles_at_analytic_heading_error(d_Nm, phi, h1, eta, k):
+    smc = SMC(design=C, k=k, phi=phi, h1=h1, eta=eta)
     res = constant_run(smc, d_Nm)
-    expected = smc.phi * math.atanh(C.a4 * d_Nm / smc.eta) / smc.h2
-    assert res.yaw_rad[0, -1] == pytest.approx(expected, rel=1e-4)
+    # rel 1e-4: 300 s is ~120 time constants of the slowest mode (h2 / h1 ~ 0.41 1/s).
+    assert res.yaw_rad[0, -1] == pytest.approx(analytic_smc_offset(smc, d_Nm), rel=1e-4)
     assert abs(res.yaw_rate_rad_s[0, -1]) < 1e-9
+
+
+@pytest.mark.parametrize("phi", [0.3, 2.5])
+def test_smc_offset_at_phi_other_than_one_through_both_engines(phi):
+    # The scenario API (validation, the runner) and the compiled engine (sweeps).
+    from dataclasses import replace
+
+    from seapilot import fastengine
+
+    d = 3e5
+    s = load_scenario("liu2019").with_overrides(
+        simulation={"duration_s": 300.0, "seeds": 1},
+        sea={"disturbance": "constant", "moment_Nm": d}, steering={"dead_band_deg": 0.0})
+    s = replace(s, controllers={"smc": {"k": 0.1, "phi": phi, "eta": 2.0}})
+    want = analytic_smc_offset(s.controller("smc"), d)
+    assert simulate(s, "smc").yaw_rad[-1] == pytest.approx(want, rel=1e-4)
+    sim = s.simulation
+    fast = fastengine.simulate_batch(s.plant(), s.steering_machine(), s.controller("smc"),
+                                     np.full((1, 2 * sim.n_steps + 1), d), sim.dt_s,
+                                     sim.n_steps)
+    assert fast.yaw_rad[0, -1] == pytest.approx(want, rel=1e-4)
 
 
 @pytest.mark.parametrize("d_Nm", [1e5, -4e5])

@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -72,9 +73,44 @@ def test_rate_limit_gives_a_ramp():
     assert delta[-1] == 20.0 or abs(delta[-1] - 20.0) < 1e-9
 
 
-def test_rudder_rate_function_scalar_and_array_agree():
+# (rudder deg, command deg, expected rate deg/s) for 25 deg, 15 deg/s, dead band 0.5 deg,
+# t_c = 0.8 s, worked by hand: rate = clip(db(clip(command, +-25) - rudder) / 0.8, +-15).
+HAND_RATES = [
+    (0.0, 0.3, 0.0),  # inside the dead band
+    (-5.0, -5.4, 0.0),  # inside the dead band, away from zero
+    (0.0, -0.5, -0.625),  # on the dead band's edge: moves
+    (0.0, 5.0, 6.25),  # linear servo
+    (0.0, 20.0, 15.0),  # rate limit
+    (22.0, 40.0, 3.75),  # command saturated to 25 first: 3 deg / 0.8 s, not the rate limit
+    (-24.0, -60.0, -1.25),
+    (25.0, 90.0, 0.0),  # at the stop, command beyond it: no push past the limit
+]
+
+
+def test_rudder_rate_against_hand_values_scalar_and_array():
     args = (math.radians(25), math.radians(15), math.radians(0.5), 0.8)
-    d = np.linspace(-0.5, 0.5, 11)
-    dc = np.linspace(0.6, -0.6, 11)
-    vec = rudder_rate(d, dc, *args)
-    assert np.allclose(vec, [rudder_rate(a, b, *args) for a, b in zip(d, dc, strict=True)])
+    rudder, command, want = (np.radians(col) for col in zip(*HAND_RATES, strict=True))
+    np.testing.assert_allclose(rudder_rate(rudder, command, *args), want, rtol=1e-12, atol=0)
+    for d, c, w in zip(rudder, command, want, strict=True):
+        assert float(rudder_rate(float(d), float(c), *args)) == pytest.approx(w, rel=1e-12)
+
+
+@pytest.mark.parametrize("time_constant", [0.8, 0.3, 0.0])
+def test_command_beyond_the_limit_acts_exactly_as_the_limit(time_constant):
+    # Tolerance 0: the command is saturated before anything else, so the rudder's path
+    # is bit for bit that of the limit itself (the stop alone would not do this: the
+    # servo would ramp into it at a rate set by the unsaturated error).
+    sm = SteeringMachine.from_degrees(25.0, 15.0, 0.5, time_constant)
+    beyond = run_schedule([40.0, -90.0, 30.0, -25.5, 3.0], sm, steps_per_command=45)
+    limit = run_schedule([25.0, -25.0, 25.0, -25.0, 3.0], sm, steps_per_command=45)
+    np.testing.assert_array_equal(beyond.rudder_rad, limit.rudder_rad)
+    # It does reach the limit, to within the dead band that stops the servo.
+    assert 24.5 - 1e-9 <= np.degrees(np.max(np.abs(limit.rudder_rad))) <= 25.0 + 1e-12
+    args = (sm.max_angle_rad, sm.max_rate_rad_s, sm.dead_band_rad,
+            sm.effective_time_constant(DT))
+    delta = np.radians(np.linspace(-25.0, 25.0, 101))
+    for big in (26.0, 40.0, 1e3):
+        for sign in (1.0, -1.0):
+            np.testing.assert_array_equal(
+                rudder_rate(delta, np.full(101, math.radians(sign * big)), *args),
+                rudder_rate(delta, np.full(101, math.radians(sign * 25.0)), *args))
