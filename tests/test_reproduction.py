@@ -6,6 +6,9 @@ below SMC, SMC/SMCNDO rudder-rate ratio in 0.9-1.1 (paper 1.00), and for the rao
 the wave moment and NDO estimate within 8 % of the paper.
 """
 
+import math
+
+import numpy as np
 import pytest
 
 from seapilot.reproduce import reproduce
@@ -43,6 +46,12 @@ def test_wave_moment_and_ndo_estimate_near_paper(reproduction):
 
 
 def test_seed_spread_is_reported(reproduction):
+    values = np.asarray(reproduction.table.per_run["SMC"]["yaw_deg"])
     s = reproduction.table.stats["SMC"]["yaw_deg"]
-    assert s["n"] == 40 and s["std"] > 0
-    assert s["ci95_low"] < s["mean"] < s["ci95_high"]
+    assert s["n"] == 40 == values.size
+    assert s["mean"] == pytest.approx(values.mean(), rel=1e-12)
+    assert s["std"] == pytest.approx(values.std(ddof=1), rel=1e-12) and s["std"] > 0
+    # Student-t interval of the mean: t(0.975, 39 dof) = 2.0227 (tables, 5 digits).
+    half = 2.0227 * s["std"] / math.sqrt(40)
+    assert s["ci95_high"] - s["mean"] == pytest.approx(half, rel=1e-4)
+    assert s["mean"] - s["ci95_low"] == pytest.approx(half, rel=1e-4)
