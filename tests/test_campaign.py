@@ -429,3 +429,21 @@ def test_resume_with_gaps_among_out_of_order_checkpoints(tmp_path, monkeypatch):
     assert sorted(computed) == [1, 3] and res.resumed_chunks == 4
     assert any("resuming: 4 of 6 chunks" in m for m in messages)
     assert_runs_equal_runner(res.dataset, sw)
+
+
+def test_checkpoints_of_another_sweep_are_not_resumed(tmp_path):
+    # The same grid but one seed changed: the fingerprint (and checkpoint folder) differ,
+    # so the other sweep's chunks, planted as zeros, must not be taken for this one's.
+    other = campaign.sweep_from_text(MULTI_CHUNK)
+    sw = campaign.sweep_from_text(MULTI_CHUNK.replace("12, 5]", "12, 6]"))
+    out = tmp_path / "out"
+    ckpt = campaign.checkpoint_dir(out, other)
+    ckpt.mkdir(parents=True)
+    for chunk in other.chunks():
+        np.save(ckpt / f"chunk-{chunk.index:06d}.npy",
+                np.zeros((3, len(chunk.seeds), len(campaign.METRICS))))
+    assert campaign.checkpoint_dir(out, sw) != ckpt
+    res = campaign.run_sweep(sw, out, quiet=True, plots=False)
+    assert res.resumed_chunks == 0
+    assert np.all(res.dataset["rudder_deg"].values > 0)
+    assert_runs_equal_runner(res.dataset, sw, seeds=[6], sea_points=[{"heading_deg": 60.0}])

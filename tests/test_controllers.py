@@ -107,9 +107,15 @@ def test_ndo_estimate_converges_at_rate_a(dt):
 
 
 def test_ndo_gain_unstable_for_rk4_is_rejected():
+    from seapilot.controllers import RK4_REAL_STABILITY
+
     with pytest.raises(ConfigError, match="ndo_gain"):
         SMCNDO(design=C, ndo_gain=28.0).check_step(0.1)
     SMCNDO(design=C, ndo_gain=27.8).check_step(0.1)
+    # At the limit itself |R(-a dt)| = 1: the observer error would never decay.
+    assert abs(rk4_factor(-RK4_REAL_STABILITY)) == pytest.approx(1.0, abs=1e-12)
+    with pytest.raises(ConfigError, match="ndo_gain"):
+        SMCNDO(design=C, ndo_gain=RK4_REAL_STABILITY).check_step(1.0)
 
 
 def test_asmc_gain_stays_in_bounds_and_grows_while_s_nonzero():

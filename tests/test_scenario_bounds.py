@@ -1,0 +1,66 @@
+"""Every bound of the scenario schema sits where the schema says: at its value exactly.
+
+For each numeric field with a ``gt``/``ge``/``lt``/``le`` rule, the bound itself is
+accepted (``ge``, ``le``) or refused (``gt``, ``lt``), and a value just beyond it is
+refused, by a :class:`ConfigError` naming that field.  Accepting may still fail a
+cross-field check of another field (e.g. the sample budget); only this field's verdict is
+tested.
+"""
+
+import math
+from dataclasses import fields
+
+import pytest
+
+from seapilot.errors import ConfigError
+from seapilot.scenario import SECTIONS, load_scenario
+
+BASE = load_scenario("liu2019").with_overrides(simulation={"seeds": 1, "duration_s": 10.0})
+
+
+def bounds():
+    for section, cls in SECTIONS.items():
+        for f in fields(cls):
+            kind = f.type if isinstance(f.type, str) else f.type.__name__
+            if kind not in ("float", "int"):
+                continue
+            for rule in ("gt", "ge", "lt", "le"):
+                if rule in f.metadata:
+                    yield pytest.param(section, f.name, kind, rule, f.metadata[rule],
+                                       id=f"{section}.{f.name}-{rule}")
+
+
+def verdict(section, name, value):
+    """``(field, message)`` of the error, or None if accepted."""
+    try:
+        BASE.with_overrides(**{section: {name: value}})
+    except ConfigError as exc:
+        return exc.field, exc.message
+    return None
+
+
+def refused_by_bound(section, name, value):
+    """True if the field's own range check refuses the value (not another check of it,
+    such as the RAO table's speed range)."""
+    v = verdict(section, name, value)
+    return v is not None and v[0] == f"{section}.{name}" and v[1].startswith("must be")
+
+
+def beyond(bound, kind, rule):
+    if kind == "int":
+        return bound - 1 if rule in ("gt", "ge") else bound + 1
+    return math.nextafter(bound, -math.inf if rule in ("gt", "ge") else math.inf)
+
+
+@pytest.mark.parametrize(("section", "name", "kind", "rule", "bound"), list(bounds()))
+def test_bound_is_exact(section, name, kind, rule, bound):
+    field = f"{section}.{name}"
+    value = int(bound) if kind == "int" else float(bound)
+    refused = refused_by_bound(section, name, value)
+    assert refused == (rule in ("gt", "lt")), f"{field} = {value} ({rule} {bound})"
+    assert refused_by_bound(section, name, beyond(value, kind, rule)), field
+
+
+def test_there_are_bounds_of_every_kind():
+    rules = {p.values[3] for p in bounds()}
+    assert rules == {"gt", "ge", "le"} or rules == {"gt", "ge", "lt", "le"}
