@@ -11,7 +11,7 @@ from seapilot.errors import ConfigError
 from seapilot.runner import simulate
 from seapilot.scenario import load_scenario
 from seapilot.steering import SteeringMachine
-from seapilot.vessel import YawModel
+from seapilot.vessel import YawCoefficients, YawModel
 
 PLANT = YawModel()
 C = PLANT.coefficients
@@ -172,3 +172,53 @@ def test_lqr_and_pid_refuse_gains_that_have_no_finite_design():
         PID(design=C, rudder_limit_rad=0.436, natural_frequency_rad_s=1e300)
     with pytest.raises(ConfigError, match="controllers.lqr.heading_weight"):
         LQR(design=C, rudder_limit_rad=0.436, heading_weight=1e300)
+
+
+HAND = YawCoefficients(a1=-0.3, a2=-2.0, a3=-0.05, a4=1e-8)  # round numbers to work with
+
+
+@pytest.mark.parametrize(("r", "psi", "psi_d", "r_d", "a_d", "expected"), [
+    # k = 0.1, phi = 0.5, h1 = 2, eta = 1.5, so h2 = (0.1 + 0.3) 2 = 0.8;
+    # s = 2 (r - r_d) + 0.8 e; eq. (18) with feed-forward a_d + (h2 / h1) r_d:
+    # delta_c = (-0.1 r + a_d + 0.4 r_d - 0.75 tanh(s / 0.5) + 2 r|r|) / -0.05.
+    (0.01, 0.05, 0.0, 0.0, 0.0, (-0.001 - 0.75 * math.tanh(0.12) + 0.0002) / -0.05),
+    (-0.01, 0.05, 0.0, 0.0, 0.0, (0.001 - 0.75 * math.tanh(0.04) - 0.0002) / -0.05),
+    (0.01, 0.05, 0.03, 0.004, 0.001,
+     (-0.001 + 0.001 + 0.0016 - 0.75 * math.tanh(0.056) + 0.0002) / -0.05),
+])
+def test_smc_law_by_hand(r, psi, psi_d, r_d, a_d, expected):
+    smc = SMC(design=HAND, k=0.1, phi=0.5, h1=2.0, eta=1.5)
+    assert smc.h2 == pytest.approx(0.8, rel=1e-12)
+    one = np.array([1.0])
+    dc, internals = smc.command(r * one, psi * one, 0 * one, np.zeros((0, 1)), psi_d, r_d, a_d)
+    assert dc[0] == pytest.approx(expected, rel=1e-12)
+    s = 2 * (r - r_d) + 0.8 * (psi - psi_d)
+    assert internals["s"][0] == pytest.approx(s, rel=1e-12)
+
+
+def test_asmc_and_ndo_laws_by_hand():
+    one = np.array([1.0])
+    asmc = ASMC(design=HAND, k=0.1, phi=0.5, h1=2.0, alpha=4.0, eta0=3.0, eta_max=10.0)
+    # Gain from the state (eta_hat = 3): s = 0.06, delta_c = (-0.001 - 1.5 tanh(0.12)
+    # + 0.0002) / -0.05; eta_hat' = |s| / alpha = 0.015 below eta_max, 0 at it.
+    state = np.array([[3.0]])
+    dc, _ = asmc.command(0.01 * one, 0.05 * one, 0 * one, state, 0.0, 0.0, 0.0)
+    assert dc[0] == pytest.approx((-0.001 - 1.5 * math.tanh(0.12) + 0.0002) / -0.05, rel=1e-12)
+    rate = asmc.state_derivative(-0.01 * one, -0.05 * one, 0 * one, state, 0.0, 0.0)
+    assert rate[0, 0] == pytest.approx(0.015, rel=1e-12)
+    assert asmc.state_derivative(0.01 * one, 0.05 * one, 0 * one, np.array([[10.0]]), 0.0,
+                                 0.0)[0, 0] == 0.0
+    # NDO, a = 10: d_hat = z + a r / a4 = 2e5 + 10 * 1e-4 / 1e-8 = 3e5 N m; the command
+    # subtracts a4 d_hat = 3e-3; z' = -a z + a (-(a1 + a) r / a4 - a2 r|r| / a4 - a3 delta
+    # / a4) = -2e6 + 10 (-97 000 + 2 + 100 000) = -1 969 980 at delta = 0.02.
+    ndo = SMCNDO(design=HAND, k=0.1, phi=0.5, h1=2.0, eta0=1.5, ndo_gain=10.0)
+    z = np.array([[2e5]])
+    r = 1e-4 * one
+    assert ndo.estimate(r, z)[0] == pytest.approx(3e5, rel=1e-12)
+    dc, internals = ndo.command(r, 0.05 * one, 0 * one, z, 0.0, 0.0, 0.0)
+    s = 2e-4 + 0.04
+    u = -1e-5 - 3e-3 - 0.75 * math.tanh(s / 0.5)
+    assert dc[0] == pytest.approx((u + 2.0 * 1e-8) / -0.05, rel=1e-12)
+    assert internals["d_hat"][0] == pytest.approx(3e5, rel=1e-12)
+    zdot = ndo.state_derivative(r, 0.05 * one, 0.02 * one, z, 0.0, 0.0)
+    assert zdot[0, 0] == pytest.approx(-1969980.0, rel=1e-9)

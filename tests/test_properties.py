@@ -87,7 +87,8 @@ def open_loop(commands_deg, steering, hold, dt=0.1):
 @given(commands=st.lists(st.floats(-120.0, 120.0), min_size=1, max_size=25),
        max_angle=st.floats(2.0, 40.0), max_rate=st.floats(0.5, 30.0),
        dead_band=st.floats(0.0, 2.0),
-       time_constant=st.sampled_from([0.0, 0.05, 0.3, 0.8, 2.0]), hold=st.integers(1, 6))
+       time_constant=st.sampled_from([0.0, 0.005, 0.05, 0.3, 0.8, 2.0]),
+       hold=st.integers(1, 6))
 def test_steering_machine_invariants_under_any_commands(commands, max_angle, max_rate,
                                                         dead_band, time_constant, hold):
     sm = SteeringMachine.from_degrees(max_angle, max_rate, dead_band, time_constant)

@@ -114,3 +114,14 @@ def test_command_beyond_the_limit_acts_exactly_as_the_limit(time_constant):
             np.testing.assert_array_equal(
                 rudder_rate(delta, np.full(101, math.radians(sign * big)), *args),
                 rudder_rate(delta, np.full(101, math.radians(sign * 25.0)), *args))
+
+
+def test_stop_holds_where_the_integration_would_overshoot():
+    # A servo much faster than the step (t_c = 5 ms at dt = 0.1 s): RK4's last stage
+    # overshoots the saturated command, and without the mechanical stop the rudder would
+    # end the step at 25.096 deg.  With it: never beyond 25 deg, and at 25 deg.
+    sm = SteeringMachine.from_degrees(25.0, 15.0, 0.0, 0.005)
+    res = run_schedule([0.1] * 4 + [40.0] * 10, sm, steps_per_command=3)
+    delta = np.degrees(res.rudder_rad[0])
+    assert np.all(np.abs(delta) <= 25.0 * (1 + 1e-12))
+    assert delta.max() == pytest.approx(25.0, abs=1e-9)

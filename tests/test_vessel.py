@@ -4,7 +4,13 @@ import math
 
 import pytest
 
-from seapilot.vessel import NAVAL_VESSEL, knots_to_m_s, yaw_coefficients
+from seapilot.vessel import (
+    NAVAL_VESSEL,
+    hydrodynamic_moment,
+    knots_to_m_s,
+    rudder_moment,
+    yaw_coefficients,
+)
 
 U = knots_to_m_s(15.0)
 
@@ -41,3 +47,11 @@ def test_open_loop_time_constant():
     c = yaw_coefficients(NAVAL_VESSEL, U)
     assert -1.0 / c.a1 == pytest.approx(3.23, abs=0.01)
     assert math.isclose(NAVAL_VESSEL.lift_slope_per_rad, 3.094, rel_tol=1e-3)
+
+
+def test_hydrodynamic_and_rudder_moments_by_hand():
+    # N_|U|r |U| r + N_r|r| r|r| at U = 7 m/s, r = 0.02 rad/s:
+    # -4.71e6 * 7 * 0.02 - 202e6 * 0.02 * 0.02 = -659 400 - 80 800 = -740 200 N m; odd in r.
+    assert hydrodynamic_moment(0.02, 7.0, NAVAL_VESSEL) == pytest.approx(-740200.0, rel=1e-12)
+    assert hydrodynamic_moment(-0.02, -7.0, NAVAL_VESSEL) == pytest.approx(740200.0, rel=1e-12)
+    assert rudder_moment(0.1, -5.779e6) == pytest.approx(-5.779e5, rel=1e-12)
