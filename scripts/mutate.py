@@ -66,14 +66,15 @@ T_WAVES = ("tests/test_waves.py", "tests/test_wave_synthesis.py", "tests/test_pr
            "test_wave_moment_is_linear_in_the_wave_amplitude")
 T_ENGINE = ("tests/test_engine.py", "tests/test_steering.py", "tests/test_controllers.py",
             "tests/test_fastengine.py", "tests/test_hardening.py")
-T_FAST = ("tests/test_fastengine.py",)
+T_FAST = ("tests/test_fastengine.py", "tests/test_controllers.py")
 T_METRICS = ("tests/test_metrics.py", "tests/test_api.py::test_doctests")
 T_CAMPAIGN = ("tests/test_campaign.py::test_multi_chunk_sweep_every_run_equals_simulate",
               "tests/test_campaign.py::test_resume_with_gaps_among_out_of_order_checkpoints",
               "tests/test_campaign.py::test_sweep_point_equals_runner_simulate",
               "tests/test_campaign.py::test_outputs_dataset_csv_summary_and_plots",
               "tests/test_campaign.py::test_bad_sweep_one_line_exit_2_nothing_written",
-              "tests/test_campaign.py::test_checkpoints_of_another_sweep_are_not_resumed")
+              "tests/test_campaign.py::test_checkpoints_of_another_sweep_are_not_resumed",
+              "tests/test_campaign.py::test_unreadable_or_misshapen_checkpoints_are_recomputed")
 T_SCENARIO = ("tests/test_scenario_bounds.py", "tests/test_hardening.py",
               "tests/test_cli.py::test_bad_scenario_one_line_exit_2_no_output",
               "tests/test_beyond.py::test_bad_new_sections_one_line_exit_2")

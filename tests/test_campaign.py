@@ -447,3 +447,16 @@ def test_checkpoints_of_another_sweep_are_not_resumed(tmp_path):
     assert res.resumed_chunks == 0
     assert np.all(res.dataset["rudder_deg"].values > 0)
     assert_runs_equal_runner(res.dataset, sw, seeds=[6], sea_points=[{"heading_deg": 60.0}])
+
+
+def test_unreadable_or_misshapen_checkpoints_are_recomputed(tmp_path):
+    sw = campaign.sweep_from_text(MULTI_CHUNK)
+    out = tmp_path / "out"
+    ckpt = campaign.checkpoint_dir(out, sw)
+    ckpt.mkdir(parents=True)
+    # Chunk 0 holds two seeds: an array for one seed broadcasts but must not be taken.
+    np.save(ckpt / "chunk-000000.npy", np.zeros((3, 1, len(campaign.METRICS))))
+    (ckpt / "chunk-000002.npy").write_bytes(b"\x93NUMPY torn write")
+    res = campaign.run_sweep(sw, out, quiet=True, plots=False)
+    assert res.resumed_chunks == 0
+    assert_runs_equal_runner(res.dataset, sw, sea_points=[{"heading_deg": 135.0}])

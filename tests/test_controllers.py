@@ -130,10 +130,17 @@ def test_asmc_gain_stays_in_bounds_and_grows_while_s_nonzero():
 
 
 def test_asmc_gain_is_clipped_at_upper_bound():
+    from seapilot import fastengine
+
     asmc = ASMC(design=C, alpha=1e-3, eta_max=3.0)
     res = constant_run(asmc, 2e5, duration=60.0)
     assert res.adaptive_gain[0].max() == pytest.approx(3.0)
     assert np.all(res.adaptive_gain[0] <= 3.0)
+    # The compiled engine clips the same way (the last step before the bound overshoots).
+    n = 600
+    fast = fastengine.simulate_batch(PLANT, NO_DEAD_BAND, asmc, np.full((1, 2 * n + 1), 2e5),
+                                     0.1, n)
+    np.testing.assert_allclose(fast.adaptive_gain, res.adaptive_gain, rtol=1e-12, atol=0)
 
 
 def test_heading_error_wraps():

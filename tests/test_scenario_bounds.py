@@ -64,3 +64,19 @@ def test_bound_is_exact(section, name, kind, rule, bound):
 def test_there_are_bounds_of_every_kind():
     rules = {p.values[3] for p in bounds()}
     assert rules == {"gt", "ge", "le"} or rules == {"gt", "ge", "lt", "le"}
+
+
+def numeric_fields():
+    for section, cls in SECTIONS.items():
+        for f in fields(cls):
+            kind = f.type if isinstance(f.type, str) else f.type.__name__
+            if kind in ("float", "int"):
+                yield pytest.param(section, f.name, id=f"{section}.{f.name}")
+
+
+@pytest.mark.parametrize(("section", "name"), list(numeric_fields()))
+def test_booleans_are_not_numbers(section, name):
+    # TOML's true is a Python bool, an int subclass: it must not pass for 1.
+    for value in (True, False):
+        v = verdict(section, name, value)
+        assert v is not None and v[0] == f"{section}.{name}", (section, name, value, v)

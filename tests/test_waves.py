@@ -143,8 +143,12 @@ def _max_late_autocorrelation(x, step):
     return np.max(np.abs(acf[(lags > 60.0) & (lags < 600.0)]))
 
 
-def test_realisation_does_not_repeat_within_the_run():
-    m = RaoWaveMoment(WaveSpectrum(), CHI, U, naval_vessel_yaw_rao())
+@pytest.mark.parametrize("heading_deg", [135.0, 90.0])
+def test_realisation_does_not_repeat_within_the_run(heading_deg):
+    # In beam seas the encounter frequency is the wave frequency: bin centres (evenly
+    # spaced, dw = 0.020 rad/s) would repeat after 2 pi / dw = 312 s; random frequencies
+    # inside the bins do not.
+    m = RaoWaveMoment(WaveSpectrum(), math.radians(heading_deg), U, naval_vessel_yaw_rao())
     x = m.realise(0.5, 2401, generator(1)).elevation_m  # 1200 s
     assert _max_late_autocorrelation(x, 0.5) < 0.5
     # control: equally spaced frequencies (dw = 2 pi / 300 s) repeat after 300 s
@@ -162,3 +166,27 @@ def test_fast_synthesis_equals_direct_sum():
     t = 3.0 + np.arange(5003) * 0.07
     direct = np.real(c @ np.exp(1j * np.outer(w, t)))
     np.testing.assert_allclose(synthesise(w, c, 0.07, 5003, start_s=3.0), direct, atol=1e-10)
+
+
+def test_phases_are_uniform_over_the_circle():
+    # With phases uniform on [0, 2 pi) every sample of the elevation has mean zero over
+    # seeds; phases on [0, pi) would give E zeta(t) = -(2/pi) sum A_n sin(w_n t), metres
+    # near t = 0 (all components in step).  60 seeds: 4 standard errors of the mean,
+    # 4 (Hs / 4) / sqrt(60) = 0.19 m at Hs = 1.5 m, bound every sample of the first 20 s.
+    m = RaoWaveMoment(WaveSpectrum(), CHI, U, naval_vessel_yaw_rao())
+    x = np.array([m.realise(0.5, 41, generator(s)).elevation_m for s in range(60)])
+    assert np.all(np.abs(x.mean(axis=0)) < 4 * (1.5 / 4) / math.sqrt(60))
+
+
+def test_jonswap_density_by_hand():
+    # Hs 2 m, Tp 10 s, gamma 3.3, w0 = 2 pi / 10: S = (1 - 0.287 ln 3.3) (5/16) Hs^2 w0^4
+    # w^-5 exp(-1.25 (w0/w)^4) 3.3^Y, Y = exp(-(w - w0)^2 / (2 sigma^2 w0^2)), sigma 0.07
+    # below the peak (Y = exp(-0.01 / 0.0098) at 0.9 w0), 0.09 above (exp(-0.01 / 0.0162)).
+    w0 = 2 * math.pi / 10
+    spectrum = WaveSpectrum("jonswap", 2.0, 10.0, 3.3)
+    for ratio, y in ((0.9, math.exp(-0.01 / 0.0098)), (1.1, math.exp(-0.01 / 0.0162)),
+                     (1.0, 1.0)):
+        w = ratio * w0
+        want = ((1 - 0.287 * math.log(3.3)) * 5 / 16 * 4.0 * w0**4 * w**-5
+                * math.exp(-1.25 / ratio**4) * 3.3**y)
+        assert float(spectrum.density(np.array([w]))[0]) == pytest.approx(want, rel=1e-12)
