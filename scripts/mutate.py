@@ -116,6 +116,11 @@ MUTANTS = [
            "return error / time_constant", T_STEERING, "no rate limit"),
     Mutant("S5", "steering.py", "return np.minimum(np.maximum(delta, -max_angle), max_angle)",
            "return delta", T_STEERING, "no mechanical stop"),
+    Mutant("S8", "steering.py", "return np.minimum(np.maximum(delta, -max_angle), max_angle)",
+           "return np.maximum(np.minimum(delta, max_angle), -max_angle)", T_STEERING,
+           "stop: the two clips in the other order",
+           equivalent="for max_angle > 0 (validated) min(max(x, -m), m) = max(min(x, m), -m) "
+                      "for every x, NaN included (both propagate it)"),
     Mutant("S6", "steering.py", "return self.time_constant_s if self.time_constant_s > 0 else dt_s",
            "return self.time_constant_s if self.time_constant_s > 0 else 2 * dt_s", T_STEERING,
            "ideal servo closes half the error per step"),
@@ -140,9 +145,8 @@ MUTANTS = [
            "adaptation by s instead of |s|"),
     Mutant("C8", "controllers.py", "return np.abs(s) / alpha * (eta_hat < eta_max)",
            "return np.abs(s) / alpha * (eta_hat <= eta_max)", T_CONTROLLERS,
-           "adaptation stopped at eta_max: < becomes <=",
-           equivalent="at eta_hat = eta_max the extra growth is clipped back to eta_max by "
-                      "project() after the same step, and the command uses the clipped state"),
+           "adaptation stopped at eta_max: < becomes <= (no closed-loop result shows it: "
+           "the step's growth is clipped back; the law's own value at the bound does)"),
     Mutant("C9", "controllers.py", "a * (-(a1 + a) / a4 * r", "a * (-(a1 - a) / a4 * r",
            T_CONTROLLERS, "observer eq. (31): a1 + a becomes a1 - a"),
     Mutant("C10", "controllers.py", "return z + a / a4 * r", "return z - a / a4 * r",
@@ -210,6 +214,9 @@ MUTANTS = [
     # --- metrics ------------------------------------------------------------------------
     Mutant("M1", "metrics.py", "return np.sqrt(np.mean(x * x, axis=axis))",
            "return np.mean(np.abs(x), axis=axis)", T_METRICS, "mean absolute value, not RMS"),
+    Mutant("M10", "metrics.py", "return np.sqrt(np.mean(x * x, axis=axis))",
+           "return np.sqrt(np.mean(x ** 2, axis=axis))", T_METRICS, "x * x written x ** 2",
+           equivalent="numpy evaluates the power 2 as an exact square, x * x"),
     Mutant("M2", "metrics.py", "return np.diff(result.rudder_rad, axis=-1) / result.dt_s",
            "return np.diff(result.rudder_rad, axis=-1) * result.dt_s", T_METRICS,
            "rudder rate multiplied by dt"),
