@@ -27,6 +27,7 @@ import argparse
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -312,16 +313,20 @@ def _env(work: Path) -> dict[str, str]:
 
 
 def _pytest(work: Path, tests: tuple[str, ...]) -> tuple[int, float, str]:
-    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
+    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-rfE", "-p", "no:cacheprovider",
            "-o", "addopts=", *tests]
     start = time.monotonic()
     try:
         proc = subprocess.run(cmd, cwd=work, env=_env(work), capture_output=True, text=True,
                               timeout=TIMEOUT_S)
     except subprocess.TimeoutExpired:
-        return -1, time.monotonic() - start, "timeout"
+        return -1, time.monotonic() - start, "timeout", ""
     lines = [line for line in proc.stdout.strip().splitlines() if line.strip()]
-    return proc.returncode, time.monotonic() - start, lines[-1] if lines else proc.stderr[-200:]
+    # The first failing (or erroring) test: what killed the mutant.
+    failed = next((line.split()[1] for line in lines
+                   if line.startswith(("FAILED ", "ERROR ")) and len(line.split()) > 1), "")
+    last = lines[-1] if lines else proc.stderr[-200:]
+    return proc.returncode, time.monotonic() - start, last, failed
 
 
 def _check(mutant: Mutant, text: str) -> str | None:
@@ -343,7 +348,7 @@ def run(mutants: list[Mutant], baseline: bool = True, log=print) -> list[dict]:
             raise SystemExit("stale mutants (update scripts/mutate.py):\n" + "\n".join(problems))
         if baseline:
             for tests in dict.fromkeys(m.tests for m in mutants):
-                code, seconds, last = _pytest(work, tests)
+                code, seconds, last, _ = _pytest(work, tests)
                 log(f"baseline {' '.join(tests)[:70]}...: {last} ({seconds:.0f} s)")
                 if code != 0:
                     raise SystemExit("the unmutated code fails its own selection; fix that first")
@@ -352,15 +357,15 @@ def run(mutants: list[Mutant], baseline: bool = True, log=print) -> list[dict]:
             path = pkg / m.module
             path.write_text(originals[m.module].replace(m.old, m.new))
             try:
-                code, seconds, last = _pytest(work, m.tests)
+                code, seconds, last, failed = _pytest(work, m.tests)
             finally:
                 path.write_text(originals[m.module])
             status = {0: "survived", -1: "killed (timeout)"}.get(code, "killed")
             if code not in (0, -1, 1):
                 status = f"killed (pytest exit {code})"
             results.append({**asdict(m), "status": status, "seconds": round(seconds, 1),
-                            "last_line": last})
-            log(f"{m.id:5s} {status:18s} {seconds:6.1f} s  {m.what}")
+                            "last_line": last, "killed_by": failed})
+            log(f"{m.id:5s} {status:18s} {seconds:6.1f} s  {m.what}  {failed}")
     return results
 
 
@@ -380,6 +385,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="skip the check that the unmutated code passes each selection")
     parser.add_argument("--json", type=Path, help="write the results to this file")
     args = parser.parse_args(argv)
+    # SIGTERM unwinds like Ctrl-C: the running pytest is killed, the copy removed.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     chosen = MUTANTS
     if args.only:
         unknown = set(args.only) - {m.id for m in MUTANTS}
