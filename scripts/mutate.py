@@ -14,8 +14,8 @@ Usage (from the repository root)::
     python scripts/mutate.py --list            # the mutants, checking each still applies
     python scripts/mutate.py --json out.json   # also write the results as JSON
 
-Not part of CI (a full run compiles the kernels once per kernel mutant; about 20-30
-minutes on two cores).  The copy shares one compiled-kernel cache folder across mutants
+Not part of CI (a full run compiles the kernels once per kernel mutant; about 15-30
+minutes on two shared cores).  The copy shares one compiled-kernel cache folder across mutants
 (``SEAPILOT_CACHE_DIR``, keyed on the kernel sources: see ``seapilot.jitcache``), so only
 mutants of kernel modules recompile.  ``docs/testing.md`` has the mutants, the score and
 every survivor.
