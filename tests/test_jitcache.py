@@ -60,11 +60,10 @@ def test_compiled_engine_follows_an_edit_to_an_inlined_kernel(tmp_path):
     assert text.count(KERNEL_LINE) == 1, "the yaw_acceleration kernel changed; update the test"
     vessel.write_text(text.replace(KERNEL_LINE, EDITED_LINE))
     existing = set(root.glob("kernels-*"))
-    try:
-        after = _run(src, root)
-    finally:
-        for folder in set(root.glob("kernels-*")) - existing:  # kernels of a scratch edit
-            shutil.rmtree(folder, ignore_errors=True)
+    after = _run(src, root)
+    edited = Path(after["cache"])
+    if edited not in existing and edited.parent == root:  # kernels of a scratch edit only
+        shutil.rmtree(edited, ignore_errors=True)
     assert after["cache"] != before["cache"]
     for key in ("yaw_deg", "rudder_deg"):
         # Compiled = interpreted source, before and after the edit (rtol 1e-9: rounding).
