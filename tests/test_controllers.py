@@ -11,7 +11,7 @@ from seapilot.errors import ParameterError
 from seapilot.runner import simulate
 from seapilot.scenario import load_scenario
 from seapilot.steering import SteeringMachine
-from seapilot.vessel import YawModel
+from seapilot.vessel import YawCoefficients, YawModel
 
 PLANT = YawModel()
 C = PLANT.coefficients
@@ -32,16 +32,51 @@ def test_h_from_ac_transpose_h_zero():
     assert smc.h2 == pytest.approx(0.4094, abs=1e-4)
 
 
-@pytest.mark.parametrize(("d_Nm", "h1"), [(1e5, 1.0), (-2.5e5, 1.0), (4e5, 1.0),
-                                         (2e5, 0.5), (-2e5, 2.0)])
-def test_smc_settles_at_analytic_heading_error(d_Nm, h1):
-    # Steady state of eq. (18): r = 0 and a3 delta = -a4 d, so (eta/h1) tanh(s/phi) = a4 d
-    # with s = h2 e: e = phi atanh(h1 a4 d / eta) / h2, h2 = (k - a1) h1.
-    smc = SMC(design=C, k=0.1, phi=1.0, eta=2.0, h1=h1)
+def analytic_smc_offset(smc, d_Nm):
+    """Steady heading error of eq. (18) under a constant moment ``d``.
+
+    At rest ``r = 0`` and ``r_dot = 0``, so the rudder balances the moment,
+    ``a3 delta = -a4 d``, and the rudder sits at its command (no dead band),
+    ``a3 delta = -(eta / h1) tanh(s / phi)``; with ``s = h2 e`` this gives
+    ``e = phi atanh(h1 a4 d / eta) / h2``, ``h2 = (k - a1) h1``.
+    """
+    return smc.phi * math.atanh(smc.h1 * C.a4 * d_Nm / smc.eta) / smc.h2
+
+
+@pytest.mark.parametrize(("d_Nm", "phi", "h1", "eta", "k"), [
+    (1e5, 1.0, 1.0, 2.0, 0.1), (-2.5e5, 1.0, 1.0, 2.0, 0.1), (4e5, 1.0, 1.0, 2.0, 0.1),
+    # phi other than 1 (tanh(s/phi) against tanh(s*phi): a factor phi^2 apart), and h1,
+    # eta and k other than the paper's, each entering the offset differently.
+    (3e5, 0.3, 1.0, 2.0, 0.1), (-3e5, 2.5, 1.0, 2.0, 0.1), (2e5, 0.5, 2.0, 1.5, 0.25),
+    (2e5, 1.0, 0.5, 2.0, 0.1), (-2e5, 1.0, 2.0, 2.0, 0.1),
+])
+def test_smc_settles_at_analytic_heading_error(d_Nm, phi, h1, eta, k):
+    smc = SMC(design=C, k=k, phi=phi, h1=h1, eta=eta)
     res = constant_run(smc, d_Nm)
-    expected = smc.phi * math.atanh(h1 * C.a4 * d_Nm / smc.eta) / smc.h2
-    assert res.yaw_rad[0, -1] == pytest.approx(expected, rel=1e-4)
+    # rel 1e-4: 300 s is ~120 time constants of the slowest mode (h2 / h1 ~ 0.41 1/s).
+    assert res.yaw_rad[0, -1] == pytest.approx(analytic_smc_offset(smc, d_Nm), rel=1e-4)
     assert abs(res.yaw_rate_rad_s[0, -1]) < 1e-9
+
+
+@pytest.mark.parametrize("phi", [0.3, 2.5])
+def test_smc_offset_at_phi_other_than_one_through_both_engines(phi):
+    # The scenario API (validation, the runner) and the compiled engine (sweeps).
+    from dataclasses import replace
+
+    from seapilot import fastengine
+
+    d = 3e5
+    s = load_scenario("liu2019").with_overrides(
+        simulation={"duration_s": 300.0, "seeds": 1},
+        sea={"disturbance": "constant", "moment_Nm": d}, steering={"dead_band_deg": 0.0})
+    s = replace(s, controllers={"smc": {"k": 0.1, "phi": phi, "eta": 2.0}})
+    want = analytic_smc_offset(s.controller("smc"), d)
+    assert simulate(s, "smc").yaw_rad[-1] == pytest.approx(want, rel=1e-4)
+    sim = s.simulation
+    fast = fastengine.simulate_batch(s.plant(), s.steering_machine(), s.controller("smc"),
+                                     np.full((1, 2 * sim.n_steps + 1), d), sim.dt_s,
+                                     sim.n_steps)
+    assert fast.yaw_rad[0, -1] == pytest.approx(want, rel=1e-4)
 
 
 @pytest.mark.parametrize("d_Nm", [1e5, -4e5])
@@ -73,9 +108,15 @@ def test_ndo_estimate_converges_at_rate_a(dt):
 
 
 def test_ndo_gain_unstable_for_rk4_is_rejected():
+    from seapilot.controllers import RK4_REAL_STABILITY
+
     with pytest.raises(ParameterError, match="SMCNDO.ndo_gain"):
         SMCNDO(design=C, ndo_gain=28.0).check_step(0.1)
     SMCNDO(design=C, ndo_gain=27.8).check_step(0.1)
+    # At the limit itself |R(-a dt)| = 1: the observer error would never decay.
+    assert abs(rk4_factor(-RK4_REAL_STABILITY)) == pytest.approx(1.0, abs=1e-12)
+    with pytest.raises(ParameterError, match="ndo_gain"):
+        SMCNDO(design=C, ndo_gain=RK4_REAL_STABILITY).check_step(1.0)
 
 
 def test_asmc_gain_stays_in_bounds_and_grows_while_s_nonzero():
@@ -90,10 +131,17 @@ def test_asmc_gain_stays_in_bounds_and_grows_while_s_nonzero():
 
 
 def test_asmc_gain_is_clipped_at_upper_bound():
+    from seapilot import fastengine
+
     asmc = ASMC(design=C, alpha=1e-3, eta_max=3.0)
     res = constant_run(asmc, 2e5, duration=60.0)
     assert res.adaptive_gain[0].max() == pytest.approx(3.0)
     assert np.all(res.adaptive_gain[0] <= 3.0)
+    # The compiled engine clips the same way (the last step before the bound overshoots).
+    n = 600
+    fast = fastengine.simulate_batch(PLANT, NO_DEAD_BAND, asmc, np.full((1, 2 * n + 1), 2e5),
+                                     0.1, n)
+    np.testing.assert_allclose(fast.adaptive_gain, res.adaptive_gain, rtol=1e-12, atol=0)
 
 
 def test_heading_error_wraps():
@@ -132,3 +180,53 @@ def test_lqr_and_pid_refuse_gains_that_have_no_finite_design():
         PID(design=C, rudder_limit_rad=0.436, natural_frequency_rad_s=1e300)
     with pytest.raises(ParameterError, match="LQR.heading_weight"):
         LQR(design=C, rudder_limit_rad=0.436, heading_weight=1e300)
+
+
+HAND = YawCoefficients(a1=-0.3, a2=-2.0, a3=-0.05, a4=1e-8)  # round numbers to work with
+
+
+@pytest.mark.parametrize(("r", "psi", "psi_d", "r_d", "a_d", "expected"), [
+    # k = 0.1, phi = 0.5, h1 = 2, eta = 1.5, so h2 = (0.1 + 0.3) 2 = 0.8;
+    # s = 2 (r - r_d) + 0.8 e; eq. (18) with feed-forward a_d + (h2 / h1) r_d:
+    # delta_c = (-0.1 r + a_d + 0.4 r_d - 0.75 tanh(s / 0.5) + 2 r|r|) / -0.05.
+    (0.01, 0.05, 0.0, 0.0, 0.0, (-0.001 - 0.75 * math.tanh(0.12) + 0.0002) / -0.05),
+    (-0.01, 0.05, 0.0, 0.0, 0.0, (0.001 - 0.75 * math.tanh(0.04) - 0.0002) / -0.05),
+    (0.01, 0.05, 0.03, 0.004, 0.001,
+     (-0.001 + 0.001 + 0.0016 - 0.75 * math.tanh(0.056) + 0.0002) / -0.05),
+])
+def test_smc_law_by_hand(r, psi, psi_d, r_d, a_d, expected):
+    smc = SMC(design=HAND, k=0.1, phi=0.5, h1=2.0, eta=1.5)
+    assert smc.h2 == pytest.approx(0.8, rel=1e-12)
+    one = np.array([1.0])
+    dc, internals = smc.command(r * one, psi * one, 0 * one, np.zeros((0, 1)), psi_d, r_d, a_d)
+    assert dc[0] == pytest.approx(expected, rel=1e-12)
+    s = 2 * (r - r_d) + 0.8 * (psi - psi_d)
+    assert internals["s"][0] == pytest.approx(s, rel=1e-12)
+
+
+def test_asmc_and_ndo_laws_by_hand():
+    one = np.array([1.0])
+    asmc = ASMC(design=HAND, k=0.1, phi=0.5, h1=2.0, alpha=4.0, eta0=3.0, eta_max=10.0)
+    # Gain from the state (eta_hat = 3): s = 0.06, delta_c = (-0.001 - 1.5 tanh(0.12)
+    # + 0.0002) / -0.05; eta_hat' = |s| / alpha = 0.015 below eta_max, 0 at it.
+    state = np.array([[3.0]])
+    dc, _ = asmc.command(0.01 * one, 0.05 * one, 0 * one, state, 0.0, 0.0, 0.0)
+    assert dc[0] == pytest.approx((-0.001 - 1.5 * math.tanh(0.12) + 0.0002) / -0.05, rel=1e-12)
+    rate = asmc.state_derivative(-0.01 * one, -0.05 * one, 0 * one, state, 0.0, 0.0)
+    assert rate[0, 0] == pytest.approx(0.015, rel=1e-12)
+    assert asmc.state_derivative(0.01 * one, 0.05 * one, 0 * one, np.array([[10.0]]), 0.0,
+                                 0.0)[0, 0] == 0.0
+    # NDO, a = 10: d_hat = z + a r / a4 = 2e5 + 10 * 1e-4 / 1e-8 = 3e5 N m; the command
+    # subtracts a4 d_hat = 3e-3; z' = -a z + a (-(a1 + a) r / a4 - a2 r|r| / a4 - a3 delta
+    # / a4) = -2e6 + 10 (-97 000 + 2 + 100 000) = -1 969 980 at delta = 0.02.
+    ndo = SMCNDO(design=HAND, k=0.1, phi=0.5, h1=2.0, eta0=1.5, ndo_gain=10.0)
+    z = np.array([[2e5]])
+    r = 1e-4 * one
+    assert ndo.estimate(r, z)[0] == pytest.approx(3e5, rel=1e-12)
+    dc, internals = ndo.command(r, 0.05 * one, 0 * one, z, 0.0, 0.0, 0.0)
+    s = 2e-4 + 0.04
+    u = -1e-5 - 3e-3 - 0.75 * math.tanh(s / 0.5)
+    assert dc[0] == pytest.approx((u + 2.0 * 1e-8) / -0.05, rel=1e-12)
+    assert internals["d_hat"][0] == pytest.approx(3e5, rel=1e-12)
+    zdot = ndo.state_derivative(r, 0.05 * one, 0.02 * one, z, 0.0, 0.0)
+    assert zdot[0, 0] == pytest.approx(-1969980.0, rel=1e-9)

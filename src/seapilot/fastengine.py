@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
 from . import angles as an
@@ -37,16 +36,19 @@ from . import fourdof as fd
 from . import sensors as se
 from . import steering as st
 from . import vessel as ve
+from .jitcache import inline_jit, kernel_jit
 from .metrics import TABLE2_ROWS
 from .results import SENSING_SIGNALS, SIGNALS, TRACK_SIGNALS
 
 __all__ = ["LANES", "CATALOGUE", "is_compiled", "integrate"]
 
-# One implementation of each equation: the library's own kernels, compiled.
-# nogil: chunks of runs may be integrated on several threads (runner's ``workers``).
-_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+# One implementation of each equation: the library's own kernels, compiled.  Cached on
+# disk under a hash of every kernel module's source (a plain numba cache would go stale on
+# an edit to a module whose kernels are inlined here).  nogil: chunks of runs may be
+# integrated on several threads (runner's ``threads``).
+_jit = kernel_jit(nogil=True, error_model="numpy")
 # Inlined into the loop at numba-IR level: a call per stage would cost more than its body.
-_inline = numba.njit(cache=True, inline="always", error_model="numpy")
+_inline = inline_jit(error_model="numpy")
 yaw_acceleration = _inline(ve.yaw_acceleration)
 fourdof_accelerations = _inline(fd.fourdof_accelerations)
 fd_generalised_forces = _inline(fd.generalised_forces)
