@@ -63,7 +63,7 @@ def test_smc_offset_at_phi_other_than_one_through_both_engines(phi):
     # The scenario API (validation, the runner) and the compiled engine (sweeps).
     from dataclasses import replace
 
-    from seapilot import fastengine
+    from seapilot import engine
 
     d = 3e5
     s = load_scenario("liu2019").with_overrides(
@@ -73,9 +73,9 @@ def test_smc_offset_at_phi_other_than_one_through_both_engines(phi):
     want = analytic_smc_offset(s.controller("smc"), d)
     assert simulate(s, "smc").yaw_rad[-1] == pytest.approx(want, rel=1e-4)
     sim = s.simulation
-    fast = fastengine.simulate_batch(s.plant(), s.steering_machine(), s.controller("smc"),
-                                     np.full((1, 2 * sim.n_steps + 1), d), sim.dt_s,
-                                     sim.n_steps)
+    fast = engine.simulate_batch(s.plant(), s.steering_machine(), s.controller("smc"),
+                                 np.full((1, 2 * sim.n_steps + 1), d), sim.dt_s,
+                                 sim.n_steps, path="compiled")
     assert fast.yaw_rad[0, -1] == pytest.approx(want, rel=1e-4)
 
 
@@ -131,7 +131,7 @@ def test_asmc_gain_stays_in_bounds_and_grows_while_s_nonzero():
 
 
 def test_asmc_gain_is_clipped_at_upper_bound():
-    from seapilot import fastengine
+    from seapilot import engine
 
     asmc = ASMC(design=C, alpha=1e-3, eta_max=3.0)
     res = constant_run(asmc, 2e5, duration=60.0)
@@ -139,8 +139,8 @@ def test_asmc_gain_is_clipped_at_upper_bound():
     assert np.all(res.adaptive_gain[0] <= 3.0)
     # The compiled engine clips the same way (the last step before the bound overshoots).
     n = 600
-    fast = fastengine.simulate_batch(PLANT, NO_DEAD_BAND, asmc, np.full((1, 2 * n + 1), 2e5),
-                                     0.1, n)
+    fast = engine.simulate_batch(PLANT, NO_DEAD_BAND, asmc, np.full((1, 2 * n + 1), 2e5),
+                                 0.1, n, path="compiled")
     np.testing.assert_allclose(fast.adaptive_gain, res.adaptive_gain, rtol=1e-12, atol=0)
 
 
@@ -201,7 +201,7 @@ def test_smc_law_by_hand(r, psi, psi_d, r_d, a_d, expected):
     dc, internals = smc.command(r * one, psi * one, 0 * one, np.zeros((0, 1)), psi_d, r_d, a_d)
     assert dc[0] == pytest.approx(expected, rel=1e-12)
     s = 2 * (r - r_d) + 0.8 * (psi - psi_d)
-    assert internals["s"][0] == pytest.approx(s, rel=1e-12)
+    assert internals["sliding_variable"][0] == pytest.approx(s, rel=1e-12)
 
 
 def test_asmc_and_ndo_laws_by_hand():
@@ -227,6 +227,6 @@ def test_asmc_and_ndo_laws_by_hand():
     s = 2e-4 + 0.04
     u = -1e-5 - 3e-3 - 0.75 * math.tanh(s / 0.5)
     assert dc[0] == pytest.approx((u + 2.0 * 1e-8) / -0.05, rel=1e-12)
-    assert internals["d_hat"][0] == pytest.approx(3e5, rel=1e-12)
+    assert internals["disturbance_estimate_Nm"][0] == pytest.approx(3e5, rel=1e-12)
     zdot = ndo.state_derivative(r, 0.05 * one, 0.02 * one, z, 0.0, 0.0)
     assert zdot[0, 0] == pytest.approx(-1969980.0, rel=1e-9)

@@ -32,8 +32,10 @@ n = 300
 t = np.arange(2 * n + 1) * 0.05
 moments = 3e5 * np.sin(0.6 * t)[None, :]
 plant, steering, con = s.plant(), s.steering_machine(), s.controller("smc")
-fast = fastengine.simulate_metrics(plant, steering, con, moments, 0.1, n)
-ref = table2_metrics(engine.simulate_batch(plant, steering, con, moments, 0.1, n))
+fast = engine.simulate_batch(plant, steering, con, moments, 0.1, n, path="compiled",
+                             record="none").metrics
+ref = table2_metrics(engine.simulate_batch(plant, steering, con, moments, 0.1, n,
+                                           path="reference"))
 print(json.dumps({"cache": str(jitcache.cache_dir()),
                   "fast": {k: float(fast[k][0]) for k in ("yaw_deg", "rudder_deg")},
                   "ref": {k: float(ref[k][0]) for k in ("yaw_deg", "rudder_deg")}}))

@@ -37,6 +37,9 @@ import warnings
 from functools import cache
 from pathlib import Path
 
+__all__ = ["KERNEL_MODULES", "ENV_VAR", "source_hash", "cache_root", "cache_dir", "clear_cache",
+           "kernel_jit", "inline_jit", "main"]
+
 KERNEL_MODULES = ("angles", "vessel", "fourdof", "steering", "controllers", "baselines", "sensors",
                   "waves", "fastengine", "jitcache")
 """Modules of :mod:`seapilot` whose source keys the cache: every module that defines a
