@@ -7,8 +7,8 @@
     ``--repeats`` repetitions, numba compilation excluded (warmed up first and reported).
 (a4) The same for the 4-DOF plant (surge, sway, roll, yaw) with sway, roll and yaw wave
     forces from the RAOs, ``--runs-4dof`` runs (default 200).
-(a2) (a) on both cores: ``runner.simulate_scenario(threads=2)``, against the same on one
-    thread, both unpinned, in the same run (skipped on a one-core machine).
+(a2) (a) on both cores: ``runner.simulate_scenario(workers=2)``, against the same with one
+    worker, both unpinned, in the same run (skipped on a one-core machine).
 (b) The baseline: the same closed loop (same waves, ZOH command, steering machine, NDO,
     RK4 stages, rudder stop) written as a straightforward scalar program in plain Python
     floats, wave synthesis included like (a): the moment is the sum of the same regular
@@ -222,18 +222,20 @@ def main() -> None:
           f"wall (CPU {c4:.3f} s), waves ~{100 * w4_waves / w4:.0f} % of it: "
           f"{args.runs_4dof * steps / w4:.4g} run-steps/s")
 
-    # Both cores: chunks of seeds on two threads, against one thread, same run.
+    # Both cores: chunks of seeds in two processes, against one, same run.
     if len(all_cpus) >= 2:
         os.sched_setaffinity(0, set(all_cpus))
         os.environ["NUMBA_NUM_THREADS"] = str(len(all_cpus))
+        # Enough runs that the pool's start-up (~0.1 s) is small beside the work.
+        n_two = max(args.runs, 4000)
         one = replace(scenario, controllers={"smc_ndo": {}}).with_overrides(
-            simulation={"seeds": args.runs})
+            simulation={"seeds": n_two})
         simulate_scenario(one.with_overrides(simulation={"seeds": 2, "duration_s": 1.0}))
         w1, _ = best_of(args.repeats, lambda: simulate_scenario(one, record="none"))
         w2, _ = best_of(args.repeats, lambda: simulate_scenario(one, record="none",
-                                                               threads=2))
-        print(f"(a2) simulate_scenario, {args.runs} runs: 1 thread {w1:.3f} s, 2 threads "
-              f"{w2:.3f} s: {w1 / w2:.2f}x ({args.runs * steps / w2:.4g} run-steps/s on "
+                                                               workers=2))
+        print(f"(a2) simulate_scenario, {n_two} runs: 1 worker {w1:.3f} s, 2 workers "
+              f"{w2:.3f} s: {w1 / w2:.2f}x ({n_two * steps / w2:.4g} run-steps/s on "
               f"{len(all_cpus)} CPUs)")
         os.sched_setaffinity(0, {cpu})
 

@@ -129,3 +129,17 @@ def test_a_failing_run_is_named_or_left_nan(path):
     got = engine.simulate_batch(*args, seeds=SEEDS, path=path, on_divergence="nan")
     assert np.isnan(got.metrics["yaw_deg"][1])
     assert np.isfinite(got.metrics["yaw_deg"][[0, 2]]).all()
+
+
+def test_workers_give_the_same_bits_as_one_process():
+    from seapilot.runner import simulate_scenario
+
+    s = _scenario("yaw1dof", True).with_overrides(simulation={"seeds": 7})
+    one = simulate_scenario(s, ["smc_ndo", "pid"], record=[0, 5], chunk_seeds=3)
+    two = simulate_scenario(s, ["smc_ndo", "pid"], record=[0, 5], chunk_seeds=3, workers=2)
+    for name in one:
+        assert one[name].recorded == two[name].recorded == (0, 5)
+        for key, value in one[name].metrics.items():
+            assert np.array_equal(value, two[name].metrics[key], equal_nan=True), key
+        for key, value in one[name].signals.items():
+            assert np.array_equal(value, two[name].signals[key], equal_nan=True), key

@@ -113,8 +113,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="plant model: yaw1dof (default, the paper's) or fourdof")
     rep.add_argument("--no-report", action="store_true",
                      help="skip report.html (default: write it)")
-    rep.add_argument("--threads", type=_positive_int("--threads"), default=1,
-                     help="threads integrating chunks of seeds at once (default 1; 2 uses "
+    rep.add_argument("--workers", type=_positive_int("--workers"), default=1,
+                     help="processes integrating chunks of seeds at once (default 1; 2 uses "
                           "both cores of a 2-core machine; results do not change)")
 
     run = sub.add_parser("run", help="run a scenario file (all its controllers and seeds)")
@@ -130,9 +130,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="skip the PNG figures (default: write them)")
     run.add_argument("--no-report", action="store_true",
                      help="skip report.html (default: write it)")
-    run.add_argument("--threads", type=_positive_int("--threads"), default=1,
-                     help="threads integrating chunks of seeds at once (default 1; results "
-                          "do not change)")
+    run.add_argument("--workers", type=_positive_int("--workers"), default=1,
+                     help="processes integrating chunks of seeds at once (default 1; 2 uses "
+                          "both cores of a 2-core machine; results do not change)")
 
     rpt = sub.add_parser("report", help="write DIR/report.html from an output folder")
     rpt.add_argument("dir", metavar="DIR", help="output folder of a seapilot command (one "
@@ -187,7 +187,7 @@ def _cmd_reproduce(args) -> int:
     out = args.out if args.out is not None else default_reproduce_dir(reading, args.plant)
     with _options_named():
         rep = reproduce(reading, out, args.seeds, args.duration, not args.no_figures,
-                        not args.no_report, plant=args.plant, threads=args.threads)
+                        not args.no_report, plant=args.plant, workers=args.workers)
     print(rep.report)
     print(f"\nwrote {len(rep.files)} files to {rep.out_dir} in "
           f"{time.perf_counter() - start:.1f} s")
@@ -210,7 +210,7 @@ def _cmd_run(args) -> int:
     out = Path(args.out) if args.out else Path("results") / f"run_{scenario.name}"
     start = time.perf_counter()
     summary, files = run_scenario_files(scenario, out, figures=not args.no_figures,
-                                        report=not args.no_report, threads=args.threads)
+                                        report=not args.no_report, workers=args.workers)
     print(summary)
     print(f"\nwrote {len(files)} files to {out} in {time.perf_counter() - start:.1f} s")
     return 0

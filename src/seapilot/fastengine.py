@@ -45,7 +45,7 @@ __all__ = ["LANES", "CATALOGUE", "is_compiled", "integrate"]
 # One implementation of each equation: the library's own kernels, compiled.  Cached on
 # disk under a hash of every kernel module's source (a plain numba cache would go stale on
 # an edit to a module whose kernels are inlined here).  nogil: chunks of runs may be
-# integrated on several threads (runner's ``threads``).
+# integrated on several threads by a caller of simulate_batch.
 _jit = kernel_jit(nogil=True, error_model="numpy")
 # Inlined into the loop at numba-IR level: a call per stage would cost more than its body.
 _inline = inline_jit(error_model="numpy")

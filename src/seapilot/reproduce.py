@@ -245,7 +245,7 @@ class Reproduction:
 def reproduce(reading: str = "rao", out_dir: str | Path | None = DEFAULT_OUT,
               seeds: int | None = None, duration_s: float | None = None,
               figures: bool = True, report: bool = True,
-              plant: str | None = None, threads: int = 1) -> Reproduction:
+              plant: str | None = None, workers: int = 1) -> Reproduction:
     """Reproduce Table 2 and Figures 3-8 of the paper.
 
     Parameters
@@ -270,8 +270,8 @@ def reproduce(reading: str = "rao", out_dir: str | Path | None = DEFAULT_OUT,
         4-DOF ship in the same seeded waves, with sway and roll excitation added; the
         table gains the rows ``roll_deg`` and ``speed_loss_kn`` and a roll figure is
         written.
-    threads : int
-        Threads integrating chunks of seeds at once (results do not depend on it).
+    workers : int
+        Processes integrating chunks of seeds at once (results do not depend on it).
 
     Returns
     -------
@@ -311,7 +311,7 @@ def reproduce(reading: str = "rao", out_dir: str | Path | None = DEFAULT_OUT,
 
     def compute(stage: Path | None):
         start = time.perf_counter()
-        results = simulate_scenario(scenario, threads=threads)
+        results = simulate_scenario(scenario, workers=workers)
         table = table2_from_results(results)
         files = []
         if stage is not None:

@@ -28,7 +28,7 @@ def metrics_csv(results) -> str:
 
 
 def run_scenario_files(scenario: Scenario, out_dir, figures: bool = True,
-                       report: bool = True, threads: int = 1) -> tuple[str, list[str]]:
+                       report: bool = True, workers: int = 1) -> tuple[str, list[str]]:
     """Run a scenario and write its results into ``out_dir`` atomically.
 
     Files: ``metrics.csv`` (per run), ``summary.csv`` (mean, std, 95 % interval over
@@ -49,7 +49,7 @@ def run_scenario_files(scenario: Scenario, out_dir, figures: bool = True,
     from .scenario import scenario_to_toml
 
     with staged_output(out_dir) as stage:
-        results = simulate_scenario(scenario, threads=threads)
+        results = simulate_scenario(scenario, workers=workers)
         table = table2_from_results(results)
         sim = scenario.simulation
         outputs = {

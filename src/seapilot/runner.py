@@ -118,7 +118,7 @@ def simulate_scenario(
     record="auto",
     track: bool = False,
     chunk_seeds: int = CHUNK_SEEDS,
-    threads: int = 1,
+    workers: int = 1,
 ) -> dict[str, BatchResult]:
     """Simulate every controller of a scenario over its seeds.
 
@@ -138,10 +138,9 @@ def simulate_scenario(
         Also integrate and record the track (``north_m``, ``east_m``).
     chunk_seeds : int
         Seeds integrated together (memory, not results).
-    threads : int
-        Threads that realise and integrate chunks at the same time (the compiled loops
-        and the wave synthesis release the interpreter lock, so 2 uses both cores of a
-        2-core machine).  Results do not depend on it.
+    workers : int
+        Processes that realise and integrate chunks of seeds at the same time (2 uses
+        both cores of a 2-core machine).  Results do not depend on it.
 
     Returns
     -------
@@ -167,33 +166,25 @@ def simulate_scenario(
     seeds = tuple(int(s) for s in seeds) if seeds is not None else scenario.simulation.seed_list
     sim = scenario.simulation
     keep = recorded_runs(record, len(seeds), sim.n_steps)
-    plant, steering = scenario.plant(), scenario.steering_machine()
-    reference, observer = scenario.reference_signal(), scenario.observer()
-    sensor_model = scenario.sensor_model()
-    built = {name: scenario.controller(name) for name in names}
-    if not threads >= 1:
-        raise ConfigError("threads", f"must be >= 1, got {threads}")
-
-    def run_chunk(start: int) -> dict[str, BatchResult]:
-        chunk = seeds[start:start + chunk_seeds]
-        local = keep[(keep >= start) & (keep < start + len(chunk))] - start
-        moments, elevations = realise_disturbance(scenario, chunk, elevation=bool(local.size))
-        sensors = sensor_model.realise(chunk, sim.n_steps) if sensor_model is not None else None
-        return {name: simulate_batch(
-            plant, steering, built[name], moments, sim.dt_s, sim.n_steps,
-            elevations_m=elevations, seeds=chunk, controller_sampling=sim.controller_sampling,
-            reference=reference, sensors=sensors, observer=observer, record=local,
-            track=track) for name in names}
-
+    if not workers >= 1:
+        raise ConfigError("workers", f"must be >= 1, got {workers}")
     starts = range(0, len(seeds), chunk_seeds)
-    if threads == 1 or len(starts) == 1:
-        done = [run_chunk(start) for start in starts]
+    jobs = [(scenario, names, seeds[start:start + chunk_seeds],
+             keep[(keep >= start) & (keep < start + chunk_seeds)] - start, track)
+            for start in starts]
+    if workers == 1 or len(jobs) == 1:
+        done = [_run_chunk(job) for job in jobs]
     else:
-        from concurrent.futures import ThreadPoolExecutor
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
 
-        # map keeps the order of the chunks: the result is the same as with one worker.
-        with ThreadPoolExecutor(max_workers=threads) as pool:
-            done = list(pool.map(run_chunk, starts))
+        # Processes, not threads: the wave synthesis holds the interpreter lock between
+        # its matrix products.  map keeps the order of the chunks, and every chunk is a
+        # function of its seeds alone, so the result is the same bits with any workers.
+        method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+        with ProcessPoolExecutor(max_workers=workers,
+                                 mp_context=multiprocessing.get_context(method)) as pool:
+            done = list(pool.map(_run_chunk, jobs))
     parts = {name: [d[name] for d in done] for name in names}
     out = {}
     for name in names:
@@ -201,6 +192,22 @@ def simulate_scenario(
         batch.meta["scenario"] = scenario.name
         out[name] = batch
     return out
+
+
+def _run_chunk(job) -> dict[str, BatchResult]:
+    """Realise and integrate one chunk of seeds for every controller (a worker's task)."""
+    scenario, names, chunk, local, track = job
+    sim = scenario.simulation
+    moments, elevations = realise_disturbance(scenario, chunk, elevation=bool(local.size))
+    sensor_model = scenario.sensor_model()
+    sensors = sensor_model.realise(chunk, sim.n_steps) if sensor_model is not None else None
+    plant, steering = scenario.plant(), scenario.steering_machine()
+    reference, observer = scenario.reference_signal(), scenario.observer()
+    return {name: simulate_batch(
+        plant, steering, scenario.controller(name), moments, sim.dt_s, sim.n_steps,
+        elevations_m=elevations, seeds=chunk, controller_sampling=sim.controller_sampling,
+        reference=reference, sensors=sensors, observer=observer, record=local,
+        track=track) for name in names}
 
 
 def _concatenate(parts: list[BatchResult], seeds, keep) -> BatchResult:
