@@ -135,8 +135,8 @@ def test_workers_give_the_same_bits_as_one_process():
     from seapilot.runner import simulate_scenario
 
     s = _scenario("yaw1dof", True).with_overrides(simulation={"seeds": 7})
-    one = simulate_scenario(s, ["smc_ndo", "pid"], record=[0, 5], chunk_seeds=3)
-    two = simulate_scenario(s, ["smc_ndo", "pid"], record=[0, 5], chunk_seeds=3, workers=2)
+    one = simulate_scenario(s, ["smc_ndo", "asmc"], record=[0, 5], chunk_seeds=3)
+    two = simulate_scenario(s, ["smc_ndo", "asmc"], record=[0, 5], chunk_seeds=3, workers=2)
     for name in one:
         assert one[name].recorded == two[name].recorded == (0, 5)
         for key, value in one[name].metrics.items():
