@@ -120,6 +120,20 @@ def is_compiled(component) -> bool:
 # ---------------------------------------------------------------------------------------
 
 @_inline
+def _record(rec, slot, k, psi, r, delta, dc, d_yaw, psi_d, s, gain, d_hat):
+    """The signals every run records, at step ``k``, in the rows of :data:`CATALOGUE`."""
+    rec[slot, 0, k] = psi
+    rec[slot, 1, k] = r
+    rec[slot, 2, k] = delta
+    rec[slot, 3, k] = dc
+    rec[slot, 4, k] = d_yaw
+    rec[slot, 5, k] = psi_d
+    rec[slot, 6, k] = s
+    rec[slot, 7, k] = gain
+    rec[slot, 8, k] = d_hat
+
+
+@_inline
 def _sm_command(kind, r, e, c, r_d, a_d, q):
     """Sliding-mode command, sliding variable and NDO estimate for heading error ``e``."""
     s = sliding_variable(r - r_d, e, q[H1], q[H2])
@@ -236,17 +250,8 @@ def _lane_block(kind, q, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, pe
                 sums[5, j] += d_hat * d_hat
             slot = slots[runs[j]]
             if slot >= 0:
-                rec[slot, 0, k] = psi
-                rec[slot, 1, k] = r
-                rec[slot, 2, k] = delta
-                rec[slot, 3, k] = dcj
-                rec[slot, 4, k] = d0
-                rec[slot, 5, k] = psi_d
-                rec[slot, 6, k] = s
-                if kind == ASMC:
-                    rec[slot, 7, k] = c
-                elif kind == SMCNDO:
-                    rec[slot, 8, k] = d_hat
+                _record(rec, slot, k, psi, r, delta, dcj, d0, psi_d, s,
+                        c if kind == ASMC else math.nan, d_hat)
             if k < n_steps:
                 d0_[j] = d0
                 dm_[j] = exc[rows[j], yaw, 2 * k + 1]
@@ -487,15 +492,7 @@ def _general(pkinds, pp, ff, mm, pidx, ckinds, cp, cidx, sp, sidx, rows, exc, se
                 acc[j, 6] += y[4] * y[4]
                 acc[j, 7] += u0 - y[0]
             if slot >= 0:
-                rec[slot, 0, k] = psi
-                rec[slot, 1, k] = r
-                rec[slot, 2, k] = delta
-                rec[slot, 3, k] = dc
-                rec[slot, 4, k] = d_yaw
-                rec[slot, 5, k] = psi_d
-                rec[slot, 6, k] = sv
-                rec[slot, 7, k] = gain
-                rec[slot, 8, k] = d_hat
+                _record(rec, slot, k, psi, r, delta, dc, d_yaw, psi_d, sv, gain, d_hat)
                 if pkind == FOURDOF:
                     rec[slot, 9, k] = y[0]
                     rec[slot, 10, k] = y[1]
