@@ -163,9 +163,7 @@ MUTANTS = [
     Mutant("C14", "controllers.py", '"phi": Range(SMALLEST_SCALE, GAIN_LIMIT, unit="rad/s",',
            '"phi": Range(-GAIN_LIMIT, GAIN_LIMIT, unit="rad/s",',
            T_CONTROLLERS + ("tests/test_outputs_and_validation.py::"
-                            "test_every_gain_has_a_documented_range",
-                            "tests/test_docs.py::"
-                            "test_documented_gain_range_is_the_one_the_code_checks"),
+                            "test_every_gain_has_a_documented_range",),
            "boundary layer phi not validated"),
     # --- waves --------------------------------------------------------------------------
     Mutant("W1", "waves.py", "return w - w**2 * speed_m_s * math.cos(heading_rad) / GRAVITY_M_S2",
