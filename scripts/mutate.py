@@ -65,8 +65,10 @@ T_CONTROLLERS = ("tests/test_controllers.py", "tests/test_properties.py", "tests
                  "::test_every_controller_completes_a_course_change")
 T_WAVES = ("tests/test_waves.py", "tests/test_wave_synthesis.py", "tests/test_properties.py::"
            "test_wave_moment_is_linear_in_the_wave_amplitude")
-T_ENGINE = ("tests/test_engine.py", "tests/test_steering.py", "tests/test_controllers.py",
-            "tests/test_fastengine.py", "tests/test_hardening.py")
+# The numpy path runs only where a test asks for it (path="reference") or for a user's
+# component: the compiled-against-numpy matrix of test_core.py is what watches it.
+T_ENGINE = ("tests/test_core.py", "tests/test_engine.py", "tests/test_steering.py",
+            "tests/test_controllers.py", "tests/test_fastengine.py", "tests/test_hardening.py")
 T_FAST = ("tests/test_fastengine.py", "tests/test_controllers.py")
 T_CORE = ("tests/test_core.py", "tests/test_fourdof.py", "tests/test_beyond.py")
 T_METRICS = ("tests/test_metrics.py", "tests/test_api.py::test_doctests")

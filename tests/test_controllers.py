@@ -18,10 +18,11 @@ C = PLANT.coefficients
 NO_DEAD_BAND = SteeringMachine.from_degrees(25.0, 15.0, 0.0, 0.8)
 
 
-def constant_run(controller, d_Nm, duration=300.0, dt=0.1, steering=NO_DEAD_BAND):
+def constant_run(controller, d_Nm, duration=300.0, dt=0.1, steering=NO_DEAD_BAND,
+                 path="auto"):
     n = int(round(duration / dt))
     d = np.full((1, 2 * n + 1), d_Nm)
-    return simulate_batch(PLANT, steering, controller, d, dt, n)
+    return simulate_batch(PLANT, steering, controller, d, dt, n, path=path)
 
 
 def test_h_from_ac_transpose_h_zero():
@@ -134,7 +135,8 @@ def test_asmc_gain_is_clipped_at_upper_bound():
     from seapilot import engine
 
     asmc = ASMC(design=C, alpha=1e-3, eta_max=3.0)
-    res = constant_run(asmc, 2e5, duration=60.0)
+    # The numpy path (the controller's own project()) against the compiled one below.
+    res = constant_run(asmc, 2e5, duration=60.0, path="reference")
     assert res.adaptive_gain[0].max() == pytest.approx(3.0)
     assert np.all(res.adaptive_gain[0] <= 3.0)
     # The compiled engine clips the same way (the last step before the bound overshoots).
