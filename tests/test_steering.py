@@ -15,12 +15,12 @@ from seapilot.vessel import YawModel
 DT = 0.1
 
 
-def run_schedule(commands_deg, steering, dt=DT, steps_per_command=3):
+def run_schedule(commands_deg, steering, dt=DT, steps_per_command=3, path="auto"):
     times = tuple(i * steps_per_command * dt for i in range(len(commands_deg)))
     ctl = OpenLoop(times, tuple(math.radians(c) for c in commands_deg))
     n = len(commands_deg) * steps_per_command
     zeros = np.zeros((1, 2 * n + 1))
-    return simulate_batch(YawModel(), steering, ctl, zeros, dt, n)
+    return simulate_batch(YawModel(), steering, ctl, zeros, dt, n, path=path)
 
 
 @settings(max_examples=60, deadline=None)
@@ -116,12 +116,13 @@ def test_command_beyond_the_limit_acts_exactly_as_the_limit(time_constant):
                 rudder_rate(delta, np.full(101, math.radians(sign * 25.0)), *args))
 
 
-def test_stop_holds_where_the_integration_would_overshoot():
+@pytest.mark.parametrize("path", ["compiled", "reference"])
+def test_stop_holds_where_the_integration_would_overshoot(path):
     # A servo much faster than the step (t_c = 5 ms at dt = 0.1 s): RK4's last stage
     # overshoots the saturated command, and without the mechanical stop the rudder would
     # end the step at 25.096 deg.  With it: never beyond 25 deg, and at 25 deg.
     sm = SteeringMachine.from_degrees(25.0, 15.0, 0.0, 0.005)
-    res = run_schedule([0.1] * 4 + [40.0] * 10, sm, steps_per_command=3)
+    res = run_schedule([0.1] * 4 + [40.0] * 10, sm, steps_per_command=3, path=path)
     delta = np.degrees(res.rudder_rad[0])
     assert np.all(np.abs(delta) <= 25.0 * (1 + 1e-12))
     assert delta.max() == pytest.approx(25.0, abs=1e-9)
