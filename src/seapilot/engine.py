@@ -28,7 +28,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from . import fastengine
-from .errors import SimulationError
+from .errors import ConfigError, SimulationError
 from .metrics import TABLE2_ROWS, metrics_from_signals
 from .results import (
     SENSING_SIGNALS,
@@ -37,9 +37,11 @@ from .results import (
     BatchResult,
     Reference,
     SimulationResult,
+    recorded_signal_names,
 )
 
-__all__ = ["MAX_YAW_RATE_RAD_S", "PurePythonWarning", "engine_path", "simulate_batch",
+__all__ = ["MAX_YAW_RATE_RAD_S", "PurePythonWarning", "engine_path", "record_indices",
+           "simulate_batch",
            "Reference", "BatchResult", "SimulationResult", "SIGNALS", "SENSING_SIGNALS",
            "TRACK_SIGNALS"]
 
@@ -83,20 +85,34 @@ def _per_run(value, n_runs: int, name: str) -> list:
     return [value] * n_runs
 
 
-def _record_indices(record, n_runs: int) -> np.ndarray:
+def record_indices(record, n_runs: int) -> np.ndarray:
+    """Indices of the runs whose series ``record`` keeps (see :func:`simulate_batch`).
+
+    Raises
+    ------
+    ConfigError
+        Naming ``record`` and what is allowed.
+
+    Examples
+    --------
+    >>> record_indices(2, 5).tolist(), record_indices([4, 1], 5).tolist()
+    ([0, 1], [1, 4])
+    """
     if isinstance(record, str):
         if record == "all":
             return np.arange(n_runs)
         if record == "none":
             return np.arange(0)
-        raise ValueError(f"record must be 'all', 'none', a count or run indices, got {record!r}")
+        raise ConfigError("record", f"must be 'all', 'none', a count or run indices, "
+                                    f"got {record!r}")
     if isinstance(record, int | np.integer):
         if record < 0:
-            raise ValueError(f"record: a count must be >= 0, got {record}")
+            raise ConfigError("record", f"a count must be >= 0, got {record}")
         return np.arange(min(int(record), n_runs))
     idx = np.unique(np.asarray(record, dtype=np.int64))
     if idx.size and (idx[0] < 0 or idx[-1] >= n_runs):
-        raise ValueError(f"record: run indices must lie in [0, {n_runs}), got {idx.tolist()}")
+        raise ConfigError("record", f"run indices must lie in [0, {n_runs}), "
+                                    f"got {idx.tolist()}")
     return idx
 
 
@@ -243,7 +259,7 @@ def simulate_batch(
         reference = Reference.constant(0.0, n_steps)
     for con in {id(c): c for c in controllers}.values():
         con.check_step(dt_s)
-    keep = _record_indices(record, n_runs)
+    keep = record_indices(record, n_runs)
     if initial_state is not None:
         initial_state = np.asarray(initial_state, dtype=float).reshape(-1)
         for p in {id(p): p for p in plants}.values():
@@ -328,10 +344,8 @@ def _integrate_reference(plants, steerings, controllers, table, rows, dt_s, n_st
         for j, i in enumerate(members):
             if i in keep_set:
                 pieces[i] = {k: v[j] for k, v in signals.items()}
-    names = [k for k in (pieces[keep[0]] if keep.size else {})]
-    out = {name: np.stack([pieces[i][name] for i in keep]) for name in names}
-    if not keep.size:
-        out = {}
+    out = ({name: np.stack([pieces[i][name] for i in keep]) for name in pieces[keep[0]]}
+           if keep.size else {})
     return metrics, status, out
 
 
@@ -374,14 +388,7 @@ def _reference_loop(plant, steering, controller, table, dt_s, n_steps, reference
             out.append(np.stack([u * cos - v * sin, u * sin + v * cos]))
         return np.concatenate(out)
 
-    names = [s.name for s in SIGNALS if s.name != "wave_elevation_m"]
-    names += [s.name for s in (*controller.signals, *plant.signals)]
-    if sensing:
-        names += [s.name for s in SENSING_SIGNALS]
-    if observer is not None:
-        names += [s.name for s in observer.signals]
-    if track:
-        names += [s.name for s in TRACK_SIGNALS]
+    names = recorded_signal_names([plant], [controller], sensing, observer, track)
     rec = {name: np.full((n_steps + 1, n_runs), np.nan) for name in names}
     step = np.zeros(n_runs, np.int64)
     state = np.zeros(n_runs, np.int64)

@@ -37,8 +37,7 @@ from . import sensors as se
 from . import steering as st
 from . import vessel as ve
 from .jitcache import inline_jit, kernel_jit
-from .metrics import TABLE2_ROWS
-from .results import SENSING_SIGNALS, SIGNALS, TRACK_SIGNALS
+from .results import recorded_signal_names
 
 __all__ = ["LANES", "CATALOGUE", "is_compiled", "integrate"]
 
@@ -51,9 +50,6 @@ _jit = kernel_jit(nogil=True, error_model="numpy")
 _inline = inline_jit(error_model="numpy")
 yaw_acceleration = _inline(ve.yaw_acceleration)
 fourdof_accelerations = _inline(fd.fourdof_accelerations)
-fd_generalised_forces = _inline(fd.generalised_forces)
-fd_hull_regressors = _inline(fd.hull_regressors)
-fd_rudder_lift_drag = _inline(fd.rudder_lift_drag)
 rudder_rate = _inline(st.rudder_rate)
 rudder_stop = _inline(st.rudder_stop)
 heading_error = _inline(an.heading_error)
@@ -64,7 +60,6 @@ ndo_state_rate = _inline(ctl.ndo_state_rate)
 ndo_estimate = _inline(ctl.ndo_estimate)
 schedule_index = _inline(ctl.schedule_index)
 zigzag_side = _inline(ctl.zigzag_side)
-nomoto_feedforward = _inline(bl.nomoto_feedforward)
 integral_autopilot_command = _inline(bl.integral_autopilot_command)
 integral_state_rate = _inline(bl.integral_state_rate)
 wave_filter_correct = _inline(se.wave_filter_correct)
@@ -160,13 +155,7 @@ def _lane_rhs(kind, per_stage, r, psi, delta, c, d, delta_c, rate, psi_d, r_d, a
     else:
         ddelta = rudder_rate(delta, delta_c, q[MAX_ANGLE], q[MAX_RATE], q[DEAD_BAND], q[T_C])
     dr = yaw_acceleration(r, delta, d, q[PA1], q[PA2], q[PA3], q[PA4])
-    dc = 0.0
-    if kind == ASMC:
-        s = sliding_variable(r - r_d, heading_error(psi, psi_d), q[H1], q[H2])
-        dc = adaptive_gain_rate(s, c, q[ALPHA], q[ETA_MAX])
-    elif kind == SMCNDO:
-        dc = ndo_state_rate(c, r, delta, q[NDO_GAIN], q[DA1], q[DA2], q[DA3], q[DA4])
-    return dr, r, ddelta, dc
+    return dr, r, ddelta, _control_rate(kind, q, r, psi, delta, c, psi_d, r_d)
 
 
 @_inline
@@ -314,18 +303,8 @@ def _control(ckind, q, r, psi, delta, c, psi_d, r_d, a_d):
     """Command, sliding variable, adaptive gain and NDO estimate of any built-in."""
     e = heading_error(psi, psi_d)
     if ckind <= SMCNDO:
-        s = sliding_variable(r - r_d, e, q[H1], q[H2])
-        gain = q[GAIN]
-        d_hat = math.nan
-        d_bar = 0.0
-        if ckind == ASMC:
-            gain = c
-        elif ckind == SMCNDO:
-            d_hat = ndo_estimate(c, r, q[NDO_GAIN], q[DA4])
-            d_bar = q[DA4] * d_hat
-        dc = sliding_mode_command(r, r_d, a_d, s, d_bar, gain, q[K], q[PHI], q[H1], q[H2],
-                                  q[DA2], q[DA3])
-        return dc, s, gain, d_hat
+        dc, s, d_hat = _sm_command(ckind, r, e, c, r_d, a_d, q)
+        return dc, s, c if ckind == ASMC else q[GAIN], d_hat
     if ckind == INTEGRAL:
         dc = integral_autopilot_command(e, r, r_d, a_d, c, q[KP], q[KD], q[KI], q[NOMOTO_K],
                                         q[NOMOTO_T])
@@ -721,7 +700,6 @@ def _metrics(acc, pkinds, ckinds, n_steps: int) -> dict[str, np.ndarray]:
         "wave_moment_Nm": np.sqrt(acc[:, 4] / n),
         "ndo_estimate_Nm": np.where(ckinds == SMCNDO, np.sqrt(acc[:, 5] / n), np.nan),
     }
-    assert tuple(out) == tuple(key for key, _, _ in TABLE2_ROWS)
     if (pkinds == FOURDOF).any():
         four = pkinds == FOURDOF
         out["roll_deg"] = np.where(four, np.degrees(np.sqrt(acc[:, 6] / n)), np.nan)
@@ -732,13 +710,6 @@ def _metrics(acc, pkinds, ckinds, n_steps: int) -> dict[str, np.ndarray]:
 def _signals(rec, plants, controllers, keep, sensors, observer, track) -> dict[str, np.ndarray]:
     if not keep.size:
         return {}
-    names = [s.name for s in SIGNALS if s.name != "wave_elevation_m"]
-    declared = {s.name for i in keep for s in (*controllers[i].signals, *plants[i].signals)}
-    names += [n for n in CATALOGUE if n in declared]
-    if sensors is not None or observer is not None:
-        names += [s.name for s in SENSING_SIGNALS]
-    if observer is not None:
-        names += [s.name for s in observer.signals]
-    if track:
-        names += [s.name for s in TRACK_SIGNALS]
+    names = recorded_signal_names([plants[i] for i in keep], [controllers[i] for i in keep],
+                                  sensors is not None or observer is not None, observer, track)
     return {name: np.ascontiguousarray(rec[:, CATALOGUE.index(name), :]) for name in names}

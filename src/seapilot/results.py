@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["SIGNALS", "SENSING_SIGNALS", "TRACK_SIGNALS", "Reference", "BatchResult",
-           "SimulationResult"]
+__all__ = ["SIGNALS", "SENSING_SIGNALS", "TRACK_SIGNALS", "recorded_signal_names", "Reference",
+           "BatchResult", "SimulationResult"]
 
 from .protocols import Signal
 
@@ -40,6 +40,23 @@ TRACK_SIGNALS = (
     Signal("east_m", "m", "position across the initial course (starboard positive)"),
 )
 """Signals recorded when the track is integrated (``track=True``)."""
+
+
+def recorded_signal_names(plants, controllers, sensing: bool, observer,
+                          track: bool) -> list[str]:
+    """Names of the series a batch records, each once: every run's signals (the wave
+    elevation is the caller's), then what the components declare, the sensing signals,
+    the estimator's and the track's."""
+    names = [s.name for s in SIGNALS if s.name != "wave_elevation_m"]
+    for component in (*controllers, *plants):
+        names += [s.name for s in component.signals if s.name not in names]
+    if sensing:
+        names += [s.name for s in SENSING_SIGNALS]
+    if observer is not None:
+        names += [s.name for s in observer.signals]
+    if track:
+        names += [s.name for s in TRACK_SIGNALS]
+    return names
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .engine import simulate_batch
+from .engine import record_indices, simulate_batch
 from .errors import ConfigError
 from .results import BatchResult, SimulationResult
 from .scenario import Scenario, load_scenario
@@ -71,7 +71,7 @@ def realise_disturbance(scenario: Scenario, seeds,
     n_samples = 2 * sim.n_steps + 1
     disturbance = scenario.disturbance()
     rngs = [generator(seed, "waves") for seed in seeds]
-    if getattr(disturbance, "n_excitation", 1) == 1:
+    if disturbance.n_excitation == 1:
         return realise_batch(disturbance, 0.5 * sim.dt_s, n_samples, rngs, elevation)
     moments = np.empty((len(seeds), disturbance.n_excitation, n_samples))
     elevations = np.full((len(seeds), n_samples), np.nan) if elevation else None
@@ -91,23 +91,9 @@ def recorded_runs(record, n_seeds: int, n_steps: int) -> np.ndarray:
     >>> recorded_runs("auto", 40, 6000).size, recorded_runs("auto", 10_000, 6000).size
     (40, 83)
     """
-    if isinstance(record, str):
-        if record == "auto":
-            return np.arange(min(n_seeds, max(1, RECORD_BUDGET_SAMPLES // (n_steps + 1))))
-        if record == "all":
-            return np.arange(n_seeds)
-        if record == "none":
-            return np.arange(0)
-        raise ConfigError("record", f"must be 'auto', 'all', 'none', a count or run indices, "
-                                    f"got {record!r}")
-    if isinstance(record, int | np.integer):
-        if record < 0:
-            raise ConfigError("record", f"a count must be >= 0, got {record}")
-        return np.arange(min(int(record), n_seeds))
-    idx = np.unique(np.asarray(record, dtype=np.int64))
-    if idx.size and (idx[0] < 0 or idx[-1] >= n_seeds):
-        raise ConfigError("record", f"run indices must lie in [0, {n_seeds}), got {idx.tolist()}")
-    return idx
+    if isinstance(record, str) and record == "auto":
+        return np.arange(min(n_seeds, max(1, RECORD_BUDGET_SAMPLES // (n_steps + 1))))
+    return record_indices(record, n_seeds)
 
 
 def simulate_scenario(
