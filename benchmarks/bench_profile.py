@@ -23,9 +23,9 @@ import pstats  # noqa: E402
 import time  # noqa: E402
 from functools import partial  # noqa: E402
 
-from seapilot import engine  # noqa: E402
-from seapilot.runner import realise_disturbance  # noqa: E402
-from seapilot.scenario import load_scenario  # noqa: E402
+from seapilot.io.scenario import load_scenario  # noqa: E402
+from seapilot.sim import engine  # noqa: E402
+from seapilot.studies.runner import realise_disturbance  # noqa: E402
 
 
 def best_cpu(fn, repeats: int = 3) -> float:

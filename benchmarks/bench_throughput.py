@@ -39,15 +39,15 @@ from dataclasses import replace  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from seapilot import engine  # noqa: E402
-from seapilot.runner import realise_disturbance, simulate_scenario  # noqa: E402
-from seapilot.scenario import load_scenario  # noqa: E402
-from seapilot.seeding import generator  # noqa: E402
-from seapilot.waves import (  # noqa: E402
+from seapilot.io.scenario import load_scenario  # noqa: E402
+from seapilot.sea.waves import (  # noqa: E402
     encounter_frequency,
     realise_batch,
     wave_components,
 )
+from seapilot.seeding import generator  # noqa: E402
+from seapilot.sim import engine  # noqa: E402
+from seapilot.studies.runner import realise_disturbance, simulate_scenario  # noqa: E402
 
 
 def batch(scenario, seeds):

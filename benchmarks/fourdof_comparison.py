@@ -1,6 +1,6 @@
 """The paper's comparison on the 1-DOF and the 4-DOF plant, side by side, with timings.
 
-Runs ``seapilot.reproduce.reproduce`` (the rao reading, all three controllers, the same
+Runs ``seapilot.studies.reproduce.reproduce`` (the rao reading, all three controllers, the same
 seeded waves) once per plant and prints one CSV row per metric and controller; with
 ``--out PATH`` it also writes them to PATH (an existing file only with ``--overwrite``).
 Regenerate the table in the docs with::
@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from seapilot.outputs import write_text_atomic
-from seapilot.reproduce import NAMES, reproduce
+from seapilot.io.outputs import write_text_atomic
+from seapilot.studies.reproduce import NAMES, reproduce
 
 
 def main(argv=None) -> int:

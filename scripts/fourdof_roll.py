@@ -28,15 +28,15 @@ import sys
 import numpy as np
 from scipy.signal import welch
 
-from seapilot.controllers import OpenLoop
-from seapilot.engine import simulate_batch
+from seapilot.control.controllers import OpenLoop
 from seapilot.errors import ConfigError
-from seapilot.metrics import roll_rmse_deg, rudder_psd, speed_loss_kn, yaw_rate_rmse_deg_s
-from seapilot.reproduce import COLUMNS
-from seapilot.runner import realise_disturbance, simulate_scenario
-from seapilot.scenario import load_scenario
+from seapilot.io.scenario import load_scenario
+from seapilot.sea.waves import GRAVITY_M_S2, encounter_frequency
 from seapilot.seeding import generator
-from seapilot.waves import GRAVITY_M_S2, encounter_frequency
+from seapilot.sim.engine import simulate_batch
+from seapilot.sim.metrics import roll_rmse_deg, rudder_psd, speed_loss_kn, yaw_rate_rmse_deg_s
+from seapilot.studies.reproduce import COLUMNS
+from seapilot.studies.runner import realise_disturbance, simulate_scenario
 
 
 def roll_mode(plant) -> tuple[float, float]:

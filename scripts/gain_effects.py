@@ -13,9 +13,9 @@ from __future__ import annotations
 import argparse
 import sys
 
-from seapilot.reproduce import table2_from_results
-from seapilot.runner import simulate_scenario
-from seapilot.scenario import scenario_from_dict
+from seapilot.io.scenario import scenario_from_dict
+from seapilot.studies.reproduce import table2_from_results
+from seapilot.studies.runner import simulate_scenario
 
 CASES = (
     ("smc", "eta", (1.0, 2.0, 4.0)),

@@ -16,11 +16,11 @@ import sys
 
 import numpy as np
 
-from seapilot.controllers import CONTROLLERS, heading_error
+from seapilot.control.controllers import CONTROLLERS, heading_error
 from seapilot.errors import ConfigError
-from seapilot.metrics import rudder_rate_rmse_deg_s, rudder_rmse_deg, yaw_rmse_deg
-from seapilot.runner import simulate_scenario
-from seapilot.scenario import load_scenario
+from seapilot.io.scenario import load_scenario
+from seapilot.sim.metrics import rudder_rate_rmse_deg_s, rudder_rmse_deg, yaw_rmse_deg
+from seapilot.studies.runner import simulate_scenario
 
 
 def cases(heading_noise_deg: float, rate_noise_deg_s: float) -> dict[str, dict]:

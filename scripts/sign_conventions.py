@@ -5,9 +5,9 @@ The figure of ``docs/first-scenario.md`` (conventions in ``docs/model.md`` secti
     python scripts/sign_conventions.py --out docs/fig_sign_conventions.png
 
 Everything drawn is read off the code, not typed in: the turn direction of a positive
-rudder is the sign of ``a3`` (``seapilot.vessel.YawModel``), and the wave arrows use the
+rudder is the sign of ``a3`` (``seapilot.models.vessel.YawModel``), and the wave arrows use the
 propagation direction ``(cos chi, sin chi)`` in ship axes (x forward, y starboard) of the
-incident-wave pressure in ``seapilot.froudekrylov``.
+incident-wave pressure in ``seapilot.sea.froudekrylov``.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import FancyArrowPatch, Polygon
 
-from seapilot.vessel import YawModel
+from seapilot.models.vessel import YawModel
 
 # Hull outline in ship axes (x forward, y starboard), metres of a 51.5 m, 8.6 m ship.
 _HULL_X = np.array([25.75, 20.0, 8.0, -22.0, -25.75, -25.75, -22.0, 8.0, 20.0])

@@ -24,9 +24,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from seapilot.reproduce import table2_from_results
-from seapilot.runner import simulate_scenario
-from seapilot.scenario import READINGS, load_scenario
+from seapilot.io.scenario import READINGS, load_scenario
+from seapilot.studies.reproduce import table2_from_results
+from seapilot.studies.runner import simulate_scenario
 
 DEG = math.pi / 180.0
 

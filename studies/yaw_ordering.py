@@ -17,9 +17,9 @@ import argparse
 import sys
 
 from seapilot.errors import ConfigError
-from seapilot.metrics import paired_difference
-from seapilot.reproduce import reproduce
-from seapilot.scenario import READINGS
+from seapilot.io.scenario import READINGS
+from seapilot.sim.metrics import paired_difference
+from seapilot.studies.reproduce import reproduce
 
 PAIRS = (("ASMC", "SMCNDO"), ("SMC", "ASMC"), ("SMC", "SMCNDO"))
 """(a, b) pairs reported as a - b: the three steps of the paper's ordering."""
@@ -34,7 +34,7 @@ def ordering(reading: str = "rao", seeds: int | None = None,
     reading : {"rao", "wave-shaped"}
         Reading of the wave moment.
     seeds, duration_s : optional
-        As for :func:`seapilot.reproduce.reproduce` (default the scenario's, 40 x 600 s).
+        As for :func:`seapilot.studies.reproduce.reproduce` (default the scenario's, 40 x 600 s).
     metric : str
         A Table 2 metric key.
 

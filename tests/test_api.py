@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 import seapilot
-from seapilot.scenariodoc import scenario_reference
+from seapilot.io.scenariodoc import scenario_reference
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
@@ -108,7 +108,9 @@ def test_the_checker_catches_an_undocumented_parameter():
     assert set(parameters(f)) - documented_names(inspect.getdoc(f), "Parameters") == {"b"}
 
 
-MODULES = sorted(m.name for m in pkgutil.iter_modules(seapilot.__path__))
+MODULES = sorted(m.name.removeprefix("seapilot.")
+                 for m in pkgutil.walk_packages(seapilot.__path__, "seapilot.")
+                 if not m.name.endswith("__main__"))
 
 
 @pytest.mark.parametrize("module", ["__init__", *MODULES])
@@ -120,7 +122,7 @@ def test_doctests(module):
 
 def test_import_is_lazy_and_fast():
     code = ("import sys, seapilot; assert 'numpy' not in sys.modules, 'numpy imported'; "
-            "seapilot.load_scenario; assert 'seapilot.scenario' in sys.modules")
+            "seapilot.load_scenario; assert 'seapilot.io.scenario' in sys.modules")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     with pytest.raises(AttributeError):
@@ -129,15 +131,15 @@ def test_import_is_lazy_and_fast():
 
 def test_scenario_reference_is_up_to_date():
     assert (DOCS / "scenarios.md").read_text() == scenario_reference(), (
-        "docs/scenarios.md is stale: python -m seapilot.scenariodoc --out docs/scenarios.md "
+        "docs/scenarios.md is stale: python -m seapilot.cli.scenariodoc --out docs/scenarios.md "
         "--overwrite")
 
 
 def test_scenario_reference_covers_the_schema():
     from dataclasses import fields
 
-    from seapilot.controllers import CONTROLLERS
-    from seapilot.scenario import SECTIONS, controller_fields
+    from seapilot.control.controllers import CONTROLLERS
+    from seapilot.io.scenario import SECTIONS, controller_fields
 
     text = scenario_reference()
     for section, cls in SECTIONS.items():

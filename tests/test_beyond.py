@@ -6,18 +6,18 @@ from dataclasses import dataclass, replace
 import numpy as np
 import pytest
 
-from seapilot.baselines import LQR, PID, nomoto_from_coefficients
 from seapilot.cli import main
-from seapilot.controllers import heading_error
-from seapilot.coursechange import course_change_metrics
-from seapilot.engine import simulate_batch
-from seapilot.manoeuvres import nomoto_step_fit
-from seapilot.reference import ReferenceModel
-from seapilot.runner import realise_disturbance, simulate_scenario
-from seapilot.scenario import load_scenario, scenario_to_toml
-from seapilot.sensors import SensorErrors, SensorModel
-from seapilot.tuning import tune
-from seapilot.vessel import YawModel
+from seapilot.control.baselines import LQR, PID, nomoto_from_coefficients
+from seapilot.control.controllers import heading_error
+from seapilot.control.reference import ReferenceModel
+from seapilot.control.sensors import SensorErrors, SensorModel
+from seapilot.io.scenario import load_scenario, scenario_to_toml
+from seapilot.models.vessel import YawModel
+from seapilot.sim.engine import simulate_batch
+from seapilot.studies.coursechange import course_change_metrics
+from seapilot.studies.manoeuvres import nomoto_step_fit
+from seapilot.studies.runner import realise_disturbance, simulate_scenario
+from seapilot.studies.tuning import tune
 
 DESIGN = YawModel().coefficients
 ALL = ("smc_ndo", "asmc", "smc", "pid", "lqr")
@@ -189,7 +189,7 @@ def test_wave_filter_lowers_rudder_rate_of_a_noisy_smc():
         sensors={"heading_noise_deg": 0.2, "yaw_rate_noise_deg_s": 0.1})
     base = replace(base, controllers={"smc": {}})
     filtered = base.with_overrides(sensors={"observer": "wave_filter"})
-    from seapilot.metrics import rudder_rate_rmse_deg_s
+    from seapilot.sim.metrics import rudder_rate_rmse_deg_s
 
     noisy = np.mean(rudder_rate_rmse_deg_s(simulate_scenario(base)["smc"]))
     calm = np.mean(rudder_rate_rmse_deg_s(simulate_scenario(filtered)["smc"]))

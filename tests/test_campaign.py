@@ -15,12 +15,12 @@ import pandas as pd
 import pytest
 import xarray as xr
 
-from seapilot import campaign, runner
 from seapilot.cli import main
-from seapilot.metrics import summarise, table2_metrics
-from seapilot.scenario import load_scenario, scenario_to_toml
+from seapilot.io.scenario import load_scenario, scenario_to_toml
+from seapilot.sea.waves import realise_batch
 from seapilot.seeding import generator
-from seapilot.waves import realise_batch
+from seapilot.sim.metrics import summarise, table2_metrics
+from seapilot.studies import campaign, runner
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 
@@ -230,7 +230,7 @@ def _env():
 _PAUSING = """
 import signal, sys, time
 signal.signal(signal.SIGINT, signal.default_int_handler)
-from seapilot import campaign
+from seapilot.studies import campaign
 from seapilot.cli import main
 after, compute, calls = int(sys.argv[1]), campaign.run_chunk, []
 def run_chunk(chunk):
@@ -404,7 +404,7 @@ def test_ctrl_c_inside_compiled_code_is_still_an_interrupt(tmp_path, monkeypatch
 
 
 def test_ctrl_c_inside_compiled_code_in_other_commands(monkeypatch, capsys):
-    from seapilot import cli
+    from seapilot.cli import commands as cli
 
     monkeypatch.setattr(cli, "_cmd_reproduce", lambda args: _interrupt_inside_compiled_code())
     status, _, err = run_cli(["reproduce"], capsys)
@@ -427,7 +427,7 @@ def _runner_metrics(scenario, name, seeds):
 
 
 def test_sweeps_follow_the_runner_for_references_sensors_other_controllers(tmp_path):
-    from seapilot.scenario import scenario_to_toml
+    from seapilot.io.scenario import scenario_to_toml
 
     # Course changing (a reference on the compiled path), sensor noise with a wave filter
     # and PID (both through the reference engine): each sweep equals runner.simulate.

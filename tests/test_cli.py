@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from seapilot.cli import main
-from seapilot.scenario import PACKAGED, load_scenario, scenario_to_toml
+from seapilot.io.scenario import PACKAGED, load_scenario, scenario_to_toml
 
 GOOD = load_scenario("liu2019").with_overrides(simulation={"duration_s": 20.0, "seeds": 2})
 
@@ -153,7 +153,7 @@ def test_failed_run_leaves_existing_output_untouched(tmp_path, capsys, monkeypat
     out_dir = tmp_path / "out"
     out_dir.mkdir()
     (out_dir / "table2.csv").write_text("old results\n")
-    import seapilot.reproduce as rep
+    import seapilot.studies.reproduce as rep
 
     def boom(*a, **k):
         raise KeyboardInterrupt

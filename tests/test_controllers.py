@@ -5,13 +5,13 @@ import math
 import numpy as np
 import pytest
 
-from seapilot.controllers import ASMC, SMC, SMCNDO, heading_error
-from seapilot.engine import simulate_batch
+from seapilot.control.controllers import ASMC, SMC, SMCNDO, heading_error
 from seapilot.errors import ParameterError
-from seapilot.runner import simulate
-from seapilot.scenario import load_scenario
-from seapilot.steering import SteeringMachine
-from seapilot.vessel import YawCoefficients, YawModel
+from seapilot.io.scenario import load_scenario
+from seapilot.models.steering import SteeringMachine
+from seapilot.models.vessel import YawCoefficients, YawModel
+from seapilot.sim.engine import simulate_batch
+from seapilot.studies.runner import simulate
 
 PLANT = YawModel()
 C = PLANT.coefficients
@@ -64,7 +64,7 @@ def test_smc_offset_at_phi_other_than_one_through_both_engines(phi):
     # The scenario API (validation, the runner) and the compiled engine (sweeps).
     from dataclasses import replace
 
-    from seapilot import engine
+    from seapilot.sim import engine
 
     d = 3e5
     s = load_scenario("liu2019").with_overrides(
@@ -109,7 +109,7 @@ def test_ndo_estimate_converges_at_rate_a(dt):
 
 
 def test_ndo_gain_unstable_for_rk4_is_rejected():
-    from seapilot.controllers import RK4_REAL_STABILITY
+    from seapilot.control.controllers import RK4_REAL_STABILITY
 
     with pytest.raises(ParameterError, match="SMCNDO.ndo_gain"):
         SMCNDO(design=C, ndo_gain=28.0).check_step(0.1)
@@ -132,8 +132,7 @@ def test_asmc_gain_stays_in_bounds_and_grows_while_s_nonzero():
 
 
 def test_asmc_gain_is_clipped_at_upper_bound():
-    from seapilot import engine
-
+    from seapilot.sim import engine
     asmc = ASMC(design=C, alpha=1e-3, eta_max=3.0)
     # The numpy path (the controller's own project()) against the compiled one below.
     res = constant_run(asmc, 2e5, duration=60.0, path="reference")
@@ -176,7 +175,7 @@ def test_gains_that_overflow_the_control_law_are_refused(cls, kwargs, field):
 
 
 def test_lqr_and_pid_refuse_gains_that_have_no_finite_design():
-    from seapilot.baselines import LQR, PID
+    from seapilot.control.baselines import LQR, PID
 
     with pytest.raises(ParameterError, match="PID.natural_frequency_rad_s"):
         PID(design=C, rudder_limit_rad=0.436, natural_frequency_rad_s=1e300)

@@ -6,12 +6,12 @@ import warnings
 import numpy as np
 import pytest
 
-from seapilot import engine
-from seapilot.controllers import OpenLoop
+from seapilot.control.controllers import OpenLoop
+from seapilot.control.sensors import SensorModel
 from seapilot.errors import SimulationError
-from seapilot.runner import realise_disturbance
-from seapilot.scenario import load_scenario
-from seapilot.sensors import SensorModel
+from seapilot.io.scenario import load_scenario
+from seapilot.sim import engine
+from seapilot.studies.runner import realise_disturbance
 
 SEEDS = (0, 1, 2)
 CONTROLLERS = ("smc", "asmc", "smc_ndo", "pid", "lqr", "open_loop")
@@ -132,7 +132,7 @@ def test_a_failing_run_is_named_or_left_nan(path):
 
 
 def test_workers_give_the_same_bits_as_one_process():
-    from seapilot.runner import simulate_scenario
+    from seapilot.studies.runner import simulate_scenario
 
     s = _scenario("yaw1dof", True).with_overrides(simulation={"seeds": 7})
     one = simulate_scenario(s, ["smc_ndo", "asmc"], record=[0, 5], chunk_seeds=3)

@@ -411,7 +411,7 @@ def test_a_failing_command_fails_its_block(tmp_path):
 
 def _accepts(controller: str, gain: str, value: float, dt_s: float = 0.1) -> bool:
     from seapilot.errors import ConfigError
-    from seapilot.scenario import scenario_from_dict
+    from seapilot.io.scenario import scenario_from_dict
 
     try:
         scenario_from_dict({"simulation": {"seeds": 1, "duration_s": 1.0, "dt_s": dt_s},
@@ -423,8 +423,8 @@ def _accepts(controller: str, gain: str, value: float, dt_s: float = 0.1) -> boo
 
 def _probes(controller: str, gain: str, allowed: str):
     """Values just inside and just outside the documented range: (inside, outside)."""
-    from seapilot.scenario import controller_fields
-    from seapilot.vessel import YawModel
+    from seapilot.io.scenario import controller_fields
+    from seapilot.models.vessel import YawModel
 
     a1 = YawModel().coefficients.a1
     defaults = controller_fields(controller)
@@ -458,9 +458,9 @@ def _probes(controller: str, gain: str, allowed: str):
 
 
 def test_every_gain_is_documented_with_unit_range_and_meaning():
-    from seapilot.controllers import CONTROLLERS
-    from seapilot.scenario import controller_fields
-    from seapilot.scenariodoc import GAIN_DOCS
+    from seapilot.control.controllers import CONTROLLERS
+    from seapilot.io.scenario import controller_fields
+    from seapilot.io.scenariodoc import GAIN_DOCS
 
     assert set(GAIN_DOCS) == set(CONTROLLERS)
     for name in CONTROLLERS:
@@ -470,10 +470,10 @@ def test_every_gain_is_documented_with_unit_range_and_meaning():
 
 
 @pytest.mark.parametrize("controller, gain", [
-    (c, g) for c, gains in __import__("seapilot.scenariodoc", fromlist=["GAIN_DOCS"])
+    (c, g) for c, gains in __import__("seapilot.io.scenariodoc", fromlist=["GAIN_DOCS"])
     .GAIN_DOCS.items() for g in gains])
 def test_documented_gain_range_is_the_one_the_code_checks(controller, gain):
-    from seapilot.scenariodoc import GAIN_DOCS
+    from seapilot.io.scenariodoc import GAIN_DOCS
 
     allowed = GAIN_DOCS[controller][gain][1]
     inside, outside = _probes(controller, gain, allowed)
@@ -485,8 +485,8 @@ def test_documented_gain_range_is_the_one_the_code_checks(controller, gain):
 
 
 def test_first_scenario_gain_table_matches_the_generated_one():
-    from seapilot.scenario import controller_fields
-    from seapilot.scenariodoc import GAIN_DOCS
+    from seapilot.io.scenario import controller_fields
+    from seapilot.io.scenariodoc import GAIN_DOCS
 
     text = (ROOT / "docs" / "first-scenario.md").read_text(encoding="utf-8")
     header = "| controller | gain | default | unit | allowed |"
@@ -503,7 +503,7 @@ def test_template_holds_every_section_and_scenarios_show_prints_it(tmp_path, cap
     import tomllib
 
     from seapilot.cli import main
-    from seapilot.scenario import OPTIONAL_SECTIONS, SECTIONS, load_scenario
+    from seapilot.io.scenario import OPTIONAL_SECTIONS, SECTIONS, load_scenario
 
     assert main(["scenarios", "--show", "template"]) == 0
     text = capsys.readouterr().out

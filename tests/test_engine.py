@@ -6,13 +6,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from seapilot import runner
-from seapilot.controllers import OpenLoop
-from seapilot.engine import simulate_batch
-from seapilot.scenario import load_scenario
-from seapilot.steering import SteeringMachine
-from seapilot.vessel import NAVAL_VESSEL, YawModel
-from seapilot.waves import SinusoidalMoment
+from seapilot.control.controllers import OpenLoop
+from seapilot.io.scenario import load_scenario
+from seapilot.models.steering import SteeringMachine
+from seapilot.models.vessel import NAVAL_VESSEL, YawModel
+from seapilot.sea.waves import SinusoidalMoment
+from seapilot.sim.engine import simulate_batch
+from seapilot.studies import runner
 
 AMPLITUDE, W = 5e5, 0.7
 

@@ -6,14 +6,15 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from seapilot import engine
-from seapilot.controllers import ASMC, SMC, SMCNDO, OpenLoop
+from seapilot.control.controllers import ASMC, SMC, SMCNDO, OpenLoop
 from seapilot.errors import SimulationError
-from seapilot.metrics import table2_metrics
-from seapilot.runner import realise_disturbance
-from seapilot.scenario import load_scenario
-from seapilot.steering import SteeringMachine
-from seapilot.vessel import NAVAL_VESSEL, YawModel, knots_to_m_s
+from seapilot.io.scenario import load_scenario
+from seapilot.models.steering import SteeringMachine
+from seapilot.models.vessel import NAVAL_VESSEL, YawModel
+from seapilot.sim import engine
+from seapilot.sim.metrics import table2_metrics
+from seapilot.studies.runner import realise_disturbance
+from seapilot.units import knots_to_m_s
 
 RTOL = 1e-12
 

@@ -12,16 +12,16 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from seapilot.controllers import heading_error
-from seapilot.plotting import (
+from seapilot.control.controllers import heading_error
+from seapilot.io.plotting import (
     controller_label,
     figure_course_change,
     figure_wave_disturbance,
     figure_yaw,
     scenario_caption,
 )
-from seapilot.runner import simulate_scenario
-from seapilot.scenario import load_scenario
+from seapilot.io.scenario import load_scenario
+from seapilot.studies.runner import simulate_scenario
 
 
 @pytest.fixture(scope="module")
@@ -91,7 +91,7 @@ def test_course_change_has_a_tracking_error_panel_per_controller_group(course_ch
 def test_polar_plots_are_bow_up_with_physical_names(tmp_path):
     import matplotlib.image
 
-    from seapilot.campaign import assemble, run_chunk, save_polar_plots, sweep_from_text
+    from seapilot.studies.campaign import assemble, run_chunk, save_polar_plots, sweep_from_text
 
     sweep = sweep_from_text('[sweep]\nbase = "liu2019"\nduration_s = 5\n[axes]\n'
                             'heading_deg = [0, 90, 180, 270]\nhs_m = [1.5]\nseeds = 2\n')
@@ -124,8 +124,8 @@ def test_polar_plots_are_bow_up_with_physical_names(tmp_path):
 
 
 def test_turning_circle_marks_advance_transfer_and_tactical_diameter():
-    from seapilot.fourdof import FourDofModel
-    from seapilot.manoeuvres import _draw_turning_circle, turning_circle
+    from seapilot.models.fourdof import FourDofModel
+    from seapilot.studies.manoeuvres import _draw_turning_circle, turning_circle
 
     model = FourDofModel()
     circle = turning_circle(model, 25.0, duration_s=120.0)

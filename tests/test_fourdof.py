@@ -10,25 +10,26 @@ from importlib import resources
 import numpy as np
 import pytest
 
-from seapilot.controllers import SMCNDO
-from seapilot.engine import simulate_batch
+from seapilot.control.controllers import SMCNDO
 from seapilot.errors import ConfigError
-from seapilot.fourdof import (
+from seapilot.models.fourdof import (
     FourDofCoefficients,
     FourDofModel,
     FourDofWaveForces,
     naval_vessel_force_rao,
 )
-from seapilot.manoeuvres import (
+from seapilot.models.steering import SteeringMachine
+from seapilot.models.vessel import NAVAL_VESSEL, YawModel, yaw_coefficients
+from seapilot.sea.waves import RaoWaveMoment, WaveSpectrum, naval_vessel_yaw_rao
+from seapilot.seeding import generator
+from seapilot.sim.engine import simulate_batch
+from seapilot.studies.manoeuvres import (
     simulate_open_loop,
     turning_circle,
     write_manoeuvre_report,
     zigzag,
 )
-from seapilot.seeding import generator
-from seapilot.steering import SteeringMachine
-from seapilot.vessel import NAVAL_VESSEL, YawModel, knots_to_m_s, yaw_coefficients
-from seapilot.waves import RaoWaveMoment, WaveSpectrum, naval_vessel_yaw_rao
+from seapilot.units import knots_to_m_s
 
 MODEL = FourDofModel()
 U0 = knots_to_m_s(15.0)

@@ -7,9 +7,9 @@ import pytest
 from numpy.polynomial.legendre import leggauss
 
 from seapilot.errors import ConfigError, ParameterError
-from seapilot.froudekrylov import FroudeKrylovRao, box_yaw_moment_rao
-from seapilot.vessel import NAVAL_VESSEL
-from seapilot.waves import naval_vessel_yaw_rao
+from seapilot.models.vessel import NAVAL_VESSEL
+from seapilot.sea.froudekrylov import FroudeKrylovRao, box_yaw_moment_rao
+from seapilot.sea.waves import naval_vessel_yaw_rao
 
 RHO, G = 1025.0, 9.81
 L, B, T = 51.5, 8.6, 2.3
@@ -79,8 +79,8 @@ def test_bad_box_is_rejected():
 
 # -- a vessel of the user's own, through the scenario ---------------------------------
 
-from seapilot.runner import realise_disturbance  # noqa: E402
-from seapilot.scenario import load_scenario, scenario_from_dict, scenario_to_toml  # noqa: E402
+from seapilot.io.scenario import load_scenario, scenario_from_dict, scenario_to_toml  # noqa: E402
+from seapilot.studies.runner import realise_disturbance  # noqa: E402
 
 OWN = {"particulars": {"lpp_m": 80.0, "beam_m": 12.0, "draft_m": 4.0,
                        "displacement_m3": 2000.0, "izz_kg_m2": 5e8, "n_rdot_kg_m2": -4e8,

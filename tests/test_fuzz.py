@@ -21,10 +21,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from seapilot.cli import main
-from seapilot.controllers import CONTROLLERS, GAIN_RANGES
+from seapilot.control.controllers import CONTROLLERS, GAIN_RANGES
 from seapilot.errors import ConfigError
-from seapilot.scenario import SECTIONS as SCHEMA
-from seapilot.scenario import controller_fields, load_scenario
+from seapilot.io.scenario import SECTIONS as SCHEMA
+from seapilot.io.scenario import controller_fields, load_scenario
 
 # A longer campaign: SEAPILOT_FUZZ_EXAMPLES=2000 python -m pytest tests/test_fuzz.py
 EXAMPLES = int(os.environ.get("SEAPILOT_FUZZ_EXAMPLES", "0")) or None

@@ -5,11 +5,11 @@ import functools
 import numpy as np
 import pytest
 
-import seapilot.engine as engine
-import seapilot.runner as runner
+import seapilot.sim.engine as engine
+import seapilot.studies.runner as runner
 from seapilot.cli import main
 from seapilot.errors import ConfigError, SimulationError
-from seapilot.scenario import load_scenario, scenario_to_toml
+from seapilot.io.scenario import load_scenario, scenario_to_toml
 
 SCENARIO = load_scenario("liu2019").with_overrides(simulation={"duration_s": 10.0, "seeds": 2})
 
@@ -58,8 +58,8 @@ def test_simulation_error_is_exit_2_one_line_nothing_written(tmp_path, capsys, m
 @pytest.mark.parametrize("where", ["figures", "report"])
 def test_interrupted_run_leaves_existing_output_untouched(tmp_path, capsys, monkeypatch,
                                                           where):
-    import seapilot.plotting as plotting
-    import seapilot.report as report
+    import seapilot.io.plotting as plotting
+    import seapilot.io.report as report
 
     def boom(*args, **kwargs):
         raise KeyboardInterrupt
@@ -78,7 +78,7 @@ def test_interrupted_run_leaves_existing_output_untouched(tmp_path, capsys, monk
 
 
 def test_failed_report_in_reproduce_writes_nothing(tmp_path, capsys, monkeypatch):
-    import seapilot.reproduce as rep
+    import seapilot.studies.reproduce as rep
 
     def fail(*args, **kwargs):
         raise ConfigError("DIR", "simulated failure")

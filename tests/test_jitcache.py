@@ -10,7 +10,10 @@ from pathlib import Path
 import pytest
 
 import seapilot
-from seapilot import fastengine, jitcache, waves
+from seapilot import jitcache
+from seapilot.cli import cache as cache_cli
+from seapilot.sea import waves
+from seapilot.sim import fastengine
 
 PACKAGE = Path(seapilot.__file__).resolve().parent
 
@@ -23,9 +26,10 @@ EDITED_LINE = "return a1 * r + a2 * r * np.abs(r) + 0.5 * a3 * delta + a4 * d"
 SCRIPT = """
 import json
 import numpy as np
-from seapilot import engine, fastengine, jitcache
-from seapilot.metrics import table2_metrics
-from seapilot.scenario import load_scenario
+from seapilot import jitcache
+from seapilot.sim import engine, fastengine
+from seapilot.sim.metrics import table2_metrics
+from seapilot.io.scenario import load_scenario
 
 s = load_scenario("liu2019")
 n = 300
@@ -57,7 +61,7 @@ def test_compiled_engine_follows_an_edit_to_an_inlined_kernel(tmp_path):
     # (test_fastengine), so only the edited ones are compiled here.
     root = jitcache.cache_root() or tmp_path / "cache"
     before = _run(src, root)
-    vessel = src / "seapilot" / "vessel.py"
+    vessel = src / "seapilot" / "models" / "vessel.py"
     text = vessel.read_text()
     assert text.count(KERNEL_LINE) == 1, "the yaw_acceleration kernel changed; update the test"
     vessel.write_text(text.replace(KERNEL_LINE, EDITED_LINE))
@@ -83,7 +87,7 @@ def test_every_compiled_function_of_the_engines_is_cached_by_source_hash():
     assert len(compiled) > 5
     for dispatcher in compiled:
         name = dispatcher.py_func.__qualname__
-        assert dispatcher.py_func.__module__.rpartition(".")[2] in jitcache.KERNEL_MODULES, name
+        assert dispatcher.py_func.__module__.partition(".")[2] in jitcache.KERNEL_MODULES, name
         if jitcache.cache_root() is not None:
             assert type(dispatcher._cache).__name__ == "KernelCache", name
 
@@ -101,10 +105,10 @@ def test_cache_location_clear_and_off(tmp_path, monkeypatch, capsys):
     assert jitcache.cache_dir() == tmp_path / f"kernels-{jitcache.source_hash()}"
     (tmp_path / "kernels-0123456789abcdef").mkdir()
     (tmp_path / "kernels-0123456789abcdef" / "x.nbi").write_bytes(b"12345")
-    assert jitcache.main([]) == 0
+    assert cache_cli.main([]) == 0
     assert str(tmp_path) in capsys.readouterr().out
-    assert jitcache.main(["--clear"]) == 0
+    assert cache_cli.main(["--clear"]) == 0
     assert not (tmp_path / "kernels-0123456789abcdef").exists()
     monkeypatch.setenv("SEAPILOT_CACHE_DIR", "off")
     assert jitcache.cache_root() is None and jitcache.cache_dir() is None
-    assert jitcache.main(["--bogus"]) == 2
+    assert cache_cli.main(["--bogus"]) == 2

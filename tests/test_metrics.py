@@ -10,8 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from seapilot.engine import BatchResult, SimulationResult
-from seapilot.metrics import (
+from seapilot.sim.engine import BatchResult, SimulationResult
+from seapilot.sim.metrics import (
     rms,
     roll_rmse_deg,
     rudder_rate,
@@ -21,7 +21,7 @@ from seapilot.metrics import (
     table2_metrics,
     yaw_rmse_deg,
 )
-from seapilot.vessel import KNOT_M_S
+from seapilot.units import KNOT_M_S
 
 REL = 1e-12
 

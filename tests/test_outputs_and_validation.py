@@ -20,14 +20,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from seapilot import scenariodoc
 from seapilot.bounds import Range
-from seapilot.cli import build_parser, main
-from seapilot.controllers import CONTROLLERS, GAIN_RANGES, SMC
+from seapilot.cli import build_parser, main, scenariodoc
+from seapilot.control.controllers import CONTROLLERS, GAIN_RANGES, SMC
+from seapilot.control.reference import ReferenceModel
+from seapilot.control.sensors import SensorModel, WaveFilter
 from seapilot.errors import ConfigError, ParameterError
-from seapilot.reference import ReferenceModel
-from seapilot.runner import simulate_scenario
-from seapilot.scenario import (
+from seapilot.io.scenario import (
     ParticularsConfig,
     Scenario,
     SensorsConfig,
@@ -37,9 +36,9 @@ from seapilot.scenario import (
     scenario_from_dict,
     scenario_to_toml,
 )
-from seapilot.sensors import SensorModel, WaveFilter
-from seapilot.steering import SteeringMachine
-from seapilot.vessel import VesselParticulars, YawModel
+from seapilot.models.steering import SteeringMachine
+from seapilot.models.vessel import VesselParticulars, YawModel
+from seapilot.studies.runner import simulate_scenario
 
 SRC = str(Path(__file__).resolve().parents[1] / "src")
 TINY = ["--seeds", "1", "--duration", "2"]
@@ -117,9 +116,9 @@ def test_report_refuses_a_folder_without_results(tmp_path, inproc):
 
 
 def test_scenariodoc_has_a_parser_and_writes_only_where_asked(tmp_path):
-    proc = cli(["--help"], tmp_path, module="seapilot.scenariodoc")
+    proc = cli(["--help"], tmp_path, module="seapilot.cli.scenariodoc")
     assert proc.returncode == 0 and "--out PATH" in proc.stdout
-    proc = cli([], tmp_path, module="seapilot.scenariodoc")
+    proc = cli([], tmp_path, module="seapilot.cli.scenariodoc")
     assert proc.returncode == 0 and proc.stdout.startswith("# Scenario file reference")
     assert list(tmp_path.iterdir()) == []  # nothing written relative to the cwd
     target = tmp_path / "ref.md"

@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import stats
 
-from seapilot.metrics import paired_difference, summarise
+from seapilot.sim.metrics import paired_difference, summarise
 
 values = st.lists(st.floats(-10.0, 10.0, allow_nan=False), min_size=2, max_size=30)
 

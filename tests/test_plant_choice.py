@@ -8,12 +8,12 @@ import pytest
 
 from seapilot.cli import main
 from seapilot.errors import ConfigError
-from seapilot.fourdof import FourDofModel, FourDofWaveForces
-from seapilot.metrics import TABLE2_ROWS, table2_metrics
-from seapilot.runner import realise_disturbance, simulate_scenario
-from seapilot.scenario import load_scenario, scenario_to_toml
+from seapilot.io.scenario import load_scenario, scenario_to_toml
+from seapilot.models.fourdof import FourDofModel, FourDofWaveForces
+from seapilot.models.vessel import YawModel
 from seapilot.seeding import generator
-from seapilot.vessel import YawModel
+from seapilot.sim.metrics import TABLE2_ROWS, table2_metrics
+from seapilot.studies.runner import realise_disturbance, simulate_scenario
 
 SHORT = load_scenario("liu2019").with_overrides(simulation={"duration_s": 30.0, "seeds": 2})
 FOUR = SHORT.with_overrides(vessel={"plant": "fourdof"})

@@ -14,12 +14,12 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from seapilot import engine
-from seapilot.controllers import OpenLoop
-from seapilot.runner import realise_disturbance, simulate_scenario
-from seapilot.scenario import load_scenario
-from seapilot.steering import SteeringMachine
-from seapilot.vessel import YawModel
+from seapilot.control.controllers import OpenLoop
+from seapilot.io.scenario import load_scenario
+from seapilot.models.steering import SteeringMachine
+from seapilot.models.vessel import YawModel
+from seapilot.sim import engine
+from seapilot.studies.runner import realise_disturbance, simulate_scenario
 
 BASE = load_scenario("liu2019").with_overrides(simulation={"duration_s": 20.0, "seeds": 1})
 # CI replays a fixed set of examples (as tests/test_fuzz.py); local runs explore anew.

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from seapilot.cli import main
-from seapilot.report import build_report, format_cell, write_report
+from seapilot.io.report import build_report, format_cell, write_report
 
 
 @pytest.fixture(scope="module")
@@ -112,7 +112,7 @@ def test_report_command_and_errors(tmp_path, capsys):
 def test_interrupted_report_leaves_old_report(tmp_path, monkeypatch):
     (tmp_path / "t.csv").write_text("a\n1\n")
     (tmp_path / "report.html").write_text("old")
-    import seapilot.outputs as outputs
+    import seapilot.io.outputs as outputs
 
     def boom(*args):
         raise KeyboardInterrupt

@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from seapilot.reproduce import reproduce
+from seapilot.studies.reproduce import reproduce
 
 
 @pytest.fixture(scope="module", params=["rao", "wave_shaped"])

@@ -13,7 +13,7 @@ from dataclasses import fields
 import pytest
 
 from seapilot.errors import ConfigError
-from seapilot.scenario import SECTIONS, load_scenario
+from seapilot.io.scenario import SECTIONS, load_scenario
 
 BASE = load_scenario("liu2019").with_overrides(simulation={"seeds": 1, "duration_s": 10.0})
 

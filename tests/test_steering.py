@@ -7,10 +7,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from seapilot.controllers import OpenLoop
-from seapilot.engine import simulate_batch
-from seapilot.steering import SteeringMachine, rudder_rate
-from seapilot.vessel import YawModel
+from seapilot.control.controllers import OpenLoop
+from seapilot.models.steering import SteeringMachine, rudder_rate
+from seapilot.models.vessel import YawModel
+from seapilot.sim.engine import simulate_batch
 
 DT = 0.1
 

@@ -7,15 +7,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from seapilot.conformance import ConformanceError, check_component
-from seapilot.controllers import OpenLoop, ZigZag
-from seapilot.fourdof import FourDofModel
+from seapilot.control.controllers import OpenLoop, ZigZag
+from seapilot.control.reference import Reference
+from seapilot.control.sensors import SensorModel
+from seapilot.io.scenario import load_scenario
+from seapilot.models.fourdof import FourDofModel
+from seapilot.models.vessel import YawModel
 from seapilot.protocols import Signal
-from seapilot.results import Reference
-from seapilot.scenario import load_scenario
-from seapilot.sensors import SensorModel
-from seapilot.vessel import YawModel
-from seapilot.waves import ConstantMoment, NoDisturbance, SinusoidalMoment
+from seapilot.sea.waves import ConstantMoment, NoDisturbance, SinusoidalMoment
+from seapilot.sim.conformance import ConformanceError, check_component
 
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "seapilot"
 SCENARIO = load_scenario("liu2019")
@@ -100,7 +100,7 @@ def test_a_user_controller_that_conforms_runs_on_the_numpy_path():
     report = check_component(Proportional(), "controller")
     assert report.ok and not report.compiled
     s = SCENARIO.with_overrides(simulation={"duration_s": 20.0, "seeds": 1})
-    from seapilot.engine import PurePythonWarning, simulate_batch
+    from seapilot.sim.engine import PurePythonWarning, simulate_batch
 
     with pytest.warns(PurePythonWarning):
         b = simulate_batch(s.plant(), s.steering_machine(), Proportional(),
@@ -108,33 +108,57 @@ def test_a_user_controller_that_conforms_runs_on_the_numpy_path():
     assert math.isfinite(b.metrics["yaw_deg"][0]) and "sliding_variable" not in b.signals
 
 
+LAYERS = ("", "sea", "models", "control", "sim", "io", "studies", "cli")
+"""The subpackages in data-flow order ("" is the top-level vocabulary: errors, bounds, units,
+angles, protocols, seeding, jitcache).  A module may import only from its own layer or a
+lower one; README's layout table gives the reasons."""
+
+
+def _module_name(path: Path) -> str:
+    parts = list(path.relative_to(PACKAGE.parent).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+MODULES = {_module_name(p): p for p in PACKAGE.rglob("*.py")}
+
+
 def _imports(path: Path):
-    """(module imported, names) for every import of a seapilot module, at any depth."""
+    """(module imported, names) for every import of a seapilot module, at any depth.
+
+    Relative imports are resolved; ``from .x import y`` where ``x.y`` is a module yields
+    ``x.y``."""
+    me = _module_name(path)
+    package = me if path.name == "__init__.py" else me.rpartition(".")[0]
     for node in ast.walk(ast.parse(path.read_text())):
         if isinstance(node, ast.ImportFrom):
-            if node.level == 1:
-                module = node.module.split(".")[0] if node.module else None
-                if module is None:
-                    for alias in node.names:
-                        yield alias.name, []
-                    continue
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - (node.level - 1)]
+                target = ".".join(base + ([node.module] if node.module else []))
             elif node.module and node.module.split(".")[0] == "seapilot":
-                parts = node.module.split(".")
-                module = parts[1] if len(parts) > 1 else "__init__"
+                target = node.module
             else:
                 continue
-            yield module, [a.name for a in node.names]
+            names = [a.name for a in node.names]
+            submodules = [f"{target}.{n}" for n in names if f"{target}.{n}" in MODULES]
+            for sub in submodules:
+                yield sub, []
+            if len(submodules) < len(names):
+                yield target, [n for n in names if f"{target}.{n}" not in MODULES]
         elif isinstance(node, ast.Import):
             for alias in node.names:
-                parts = alias.name.split(".")
-                if parts[0] == "seapilot" and len(parts) > 1:
-                    yield parts[1], []
+                if alias.name.split(".")[0] == "seapilot":
+                    yield alias.name, []
+
+
+def _layer(module: str) -> str:
+    parts = module.split(".")
+    return parts[1] if len(parts) > 2 or (len(parts) == 2 and parts[1] in LAYERS) else ""
 
 
 def test_no_import_cycles_even_through_imports_inside_functions():
-    modules = {p.stem for p in PACKAGE.glob("*.py")} - {"__init__"}
-    graph = {m: {d for d, _ in _imports(PACKAGE / f"{m}.py") if d in modules and d != m}
-             for m in modules}
+    graph = {m: {d for d, _ in _imports(p) if d in MODULES and d != m
+                 and not m.startswith(d + ".")}  # a module's own package __init__
+             for m, p in MODULES.items() if m != "seapilot"}  # the lazy top-level API
     state: dict[str, int] = {}
 
     def visit(m, path):
@@ -144,24 +168,51 @@ def test_no_import_cycles_even_through_imports_inside_functions():
         if state.get(m) == 2:
             return
         state[m] = 1
-        for d in sorted(graph[m]):
+        for d in sorted(graph.get(m, ())):
             visit(d, [*path, m])
         state[m] = 2
 
-    for m in sorted(modules):
+    for m in sorted(graph):
         visit(m, [])
 
 
+def test_subpackages_import_only_downstream_of_the_data_flow():
+    assert {p.parent.name for p in PACKAGE.glob("*/__init__.py")} == set(LAYERS) - {""}
+    offenders = [f"{m} -> {d}" for m, p in MODULES.items() if m != "seapilot"
+                 for d, _ in _imports(p) if d != "seapilot"
+                 and LAYERS.index(_layer(d)) > LAYERS.index(_layer(m))]
+    assert not offenders, offenders
+
+
+def _imports_stdlib(path: Path, name: str) -> bool:
+    return any(isinstance(n, ast.Import) and any(a.name == name for a in n.names)
+               or isinstance(n, ast.ImportFrom) and n.module == name
+               for n in ast.walk(ast.parse(path.read_text())))
+
+
+def test_command_line_code_lives_in_cli():
+    offenders = [m for m, p in MODULES.items() if _layer(m) != "cli"
+                 and (_imports_stdlib(p, "argparse") or "__main__" in p.read_text())]
+    assert not offenders, offenders
+
+
 def test_no_private_name_is_imported_across_modules():
-    offenders = [f"{p.name}: {module}.{name}" for p in PACKAGE.glob("*.py")
+    offenders = [f"{m}: {module}.{name}" for m, p in MODULES.items()
                  for module, names in _imports(p) for name in names
                  if name.startswith("_") and not name.startswith("__")]
     assert not offenders, offenders
 
 
+def _assigned_names(path: Path) -> set[str]:
+    names = set()
+    for node in ast.parse(path.read_text()).body:
+        targets = node.targets if isinstance(node, ast.Assign) else (
+            [node.target] if isinstance(node, ast.AnnAssign) else [])
+        names |= {t.id for t in targets if isinstance(t, ast.Name)}
+    return names
+
+
 def test_every_module_declares_all():
-    missing = [p.name for p in PACKAGE.glob("*.py")
-               if "__all__" not in {t.id for n in ast.parse(p.read_text()).body
-                                    if isinstance(n, ast.Assign) for t in n.targets
-                                    if isinstance(t, ast.Name)}]
+    missing = [m for m, p in MODULES.items()
+               if p.name != "__main__.py" and "__all__" not in _assigned_names(p)]
     assert not missing, missing

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from seapilot.vessel import (
+from seapilot.models.vessel import (
     NAVAL_VESSEL,
     hydrodynamic_moment,
     knots_to_m_s,

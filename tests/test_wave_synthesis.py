@@ -5,14 +5,14 @@ import math
 import numpy as np
 import pytest
 
-from seapilot.scenario import load_scenario
-from seapilot.seeding import generator
-from seapilot.waves import (
+from seapilot.io.scenario import load_scenario
+from seapilot.sea.waves import (
     ConstantMoment,
     naval_vessel_yaw_rao,
     realise_batch,
     synthesise,
 )
+from seapilot.seeding import generator
 
 
 @pytest.mark.parametrize("n_samples, start", [(12001, 0.0), (5003, 3.0), (7, 1.0), (1, 0.0)])
@@ -69,7 +69,7 @@ def test_rao_at_one_speed_and_heading_equals_full_interpolation():
 
 
 def test_batch_realisation_with_a_froude_krylov_moment():
-    from seapilot.froudekrylov import FroudeKrylovRao
+    from seapilot.sea.froudekrylov import FroudeKrylovRao
 
     d = load_scenario("liu2019").with_overrides(sea={"moment": "froude_krylov"}).disturbance()
     assert isinstance(d.rao, FroudeKrylovRao)  # an RAO without RaoTable.at

@@ -10,10 +10,9 @@ import pytest
 from scipy.integrate import quad
 
 from seapilot.errors import ConfigError, ParameterError
-from seapilot.fourdof import naval_vessel_force_rao
-from seapilot.scenario import Scenario, SeaConfig
-from seapilot.seeding import generator
-from seapilot.waves import (
+from seapilot.io.scenario import Scenario, SeaConfig
+from seapilot.models.fourdof import naval_vessel_force_rao
+from seapilot.sea.waves import (
     RaoWaveMoment,
     WaveShapedMoment,
     WaveSpectrum,
@@ -22,6 +21,7 @@ from seapilot.waves import (
     naval_vessel_yaw_rao,
     synthesise,
 )
+from seapilot.seeding import generator
 
 U = 7.71667
 CHI = math.radians(135.0)

@@ -24,30 +24,30 @@ __version__ = "0.1.0"
 
 _EXPORTS = {
     # scenarios
-    "Scenario": "scenario",
-    "load_scenario": "scenario",
-    "scenario_from_dict": "scenario",
-    "scenario_to_toml": "scenario",
-    "scenario_reference": "scenariodoc",
+    "Scenario": "io.scenario",
+    "load_scenario": "io.scenario",
+    "scenario_from_dict": "io.scenario",
+    "scenario_to_toml": "io.scenario",
+    "scenario_reference": "io.scenariodoc",
     # simulation
-    "simulate": "runner",
-    "simulate_scenario": "runner",
-    "simulate_batch": "engine",
-    "BatchResult": "results",
-    "SimulationResult": "results",
+    "simulate": "studies.runner",
+    "simulate_scenario": "studies.runner",
+    "simulate_batch": "sim.engine",
+    "BatchResult": "sim.results",
+    "SimulationResult": "sim.results",
     # metrics and figures
-    "table2_metrics": "metrics",
-    "summarise": "metrics",
-    "rudder_psd": "metrics",
-    "save_paper_figures": "plotting",
+    "table2_metrics": "sim.metrics",
+    "summarise": "sim.metrics",
+    "rudder_psd": "sim.metrics",
+    "save_paper_figures": "io.plotting",
     # reproduction and reports
-    # named apart from the submodule seapilot.reproduce, which `import` would shadow
-    "reproduce_paper": "reproduce",
-    "Reproduction": "reproduce",
-    "build_report": "report",
-    "write_report": "report",
+    # named apart from the submodule seapilot.studies.reproduce, which `import` would shadow
+    "reproduce_paper": "studies.reproduce",
+    "Reproduction": "studies.reproduce",
+    "build_report": "io.report",
+    "write_report": "io.report",
     # components
-    "check_component": "conformance",
+    "check_component": "sim.conformance",
     # errors
     "ConfigError": "errors",
     "SimulationError": "errors",
@@ -65,18 +65,18 @@ __all__ = [  # noqa: RUF022 - grouped as _EXPORTS, not sorted
 ]
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
-    from .conformance import check_component
-    from .engine import simulate_batch
     from .errors import ConfigError, SimulationError
-    from .metrics import rudder_psd, summarise, table2_metrics
-    from .plotting import save_paper_figures
-    from .report import build_report, write_report
-    from .reproduce import Reproduction
-    from .reproduce import reproduce as reproduce_paper
-    from .results import BatchResult, SimulationResult
-    from .runner import simulate, simulate_scenario
-    from .scenario import Scenario, load_scenario, scenario_from_dict, scenario_to_toml
-    from .scenariodoc import scenario_reference
+    from .io.plotting import save_paper_figures
+    from .io.report import build_report, write_report
+    from .io.scenario import Scenario, load_scenario, scenario_from_dict, scenario_to_toml
+    from .io.scenariodoc import scenario_reference
+    from .sim.conformance import check_component
+    from .sim.engine import simulate_batch
+    from .sim.metrics import rudder_psd, summarise, table2_metrics
+    from .sim.results import BatchResult, SimulationResult
+    from .studies.reproduce import Reproduction
+    from .studies.reproduce import reproduce as reproduce_paper
+    from .studies.runner import simulate, simulate_scenario
 
 
 def __getattr__(name: str):

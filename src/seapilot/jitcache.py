@@ -1,9 +1,10 @@
 """Compiled kernels with an on-disk cache that cannot go stale.
 
 numba's own cache (``cache=True``) keys a compiled function on the one source file that
-defines it.  The compiled engine (:mod:`seapilot.fastengine`) inlines the kernels of
-:mod:`seapilot.vessel`, :mod:`seapilot.steering` and :mod:`seapilot.controllers`, so after
-an edit to one of those numba still finds the cache of ``fastengine.py`` fresh and the
+defines it.  The compiled engine (:mod:`seapilot.sim.fastengine`) inlines the kernels of
+:mod:`seapilot.models.vessel`, :mod:`seapilot.models.steering` and
+:mod:`seapilot.control.controllers`, so after an edit to one of those numba still finds the cache of
+``fastengine.py`` fresh and the
 next process runs the old equations, silently.
 
 The decorators here compile with numba as usual but store the machine code under a key
@@ -18,8 +19,8 @@ module, and of the Python, numba and NumPy versions.  The cache is content-addre
 Any edit to a kernel module gives another folder, so compiled code is only ever loaded for
 the very sources it was compiled from; going back to earlier sources (a branch switch, a
 reverted edit) finds their folder again.  Copies of the package with the same kernel
-sources share one folder.  ``python -m seapilot.jitcache`` prints where the cache is and
-its size; ``python -m seapilot.jitcache --clear`` (or :func:`clear_cache`) removes it;
+sources share one folder.  ``python -m seapilot.cli.cache`` prints where the cache is and
+its size; ``python -m seapilot.cli.cache --clear`` (or :func:`clear_cache`) removes it;
 ``SEAPILOT_CACHE_DIR=off`` compiles in memory only.
 
 A kernel may only be compiled from a module in :data:`KERNEL_MODULES` (the decorators
@@ -38,10 +39,11 @@ from functools import cache
 from pathlib import Path
 
 __all__ = ["KERNEL_MODULES", "ENV_VAR", "source_hash", "cache_root", "cache_dir", "clear_cache",
-           "kernel_jit", "inline_jit", "main"]
+           "kernel_jit", "inline_jit"]
 
-KERNEL_MODULES = ("angles", "vessel", "fourdof", "steering", "controllers", "baselines", "sensors",
-                  "waves", "fastengine", "jitcache")
+KERNEL_MODULES = ("angles", "models.vessel", "models.fourdof", "models.steering",
+                  "control.controllers", "control.baselines", "control.sensors", "sea.waves",
+                  "sim.fastengine", "jitcache")
 """Modules of :mod:`seapilot` whose source keys the cache: every module that defines a
 compiled function or a kernel that one inlines."""
 
@@ -71,7 +73,7 @@ def source_hash() -> str:
     digest.update(versions.encode())
     for name in KERNEL_MODULES:
         digest.update(f"\0{name}\0".encode())
-        digest.update((_PACKAGE_DIR / f"{name}.py").read_bytes())
+        digest.update((_PACKAGE_DIR / f"{name.replace('.', '/')}.py").read_bytes())
     return digest.hexdigest()[:16]
 
 
@@ -189,8 +191,8 @@ _KERNEL_CACHE = None
 
 def _check_module(func) -> None:
     module = getattr(func, "__module__", "") or ""
-    package, _, name = module.rpartition(".")
-    if package != __package__ or name not in KERNEL_MODULES:
+    package, _, name = module.partition(".")
+    if package != __package__.partition(".")[0] or name not in KERNEL_MODULES:
         raise ValueError(f"jitcache: {func.__qualname__} is defined in {module!r}; compiled "
                          f"kernels must come from seapilot modules listed in KERNEL_MODULES "
                          f"({', '.join(KERNEL_MODULES)}), whose sources key the cache")
@@ -212,7 +214,7 @@ def kernel_jit(**options):
 
     Examples
     --------
-    >>> from seapilot import vessel
+    >>> from seapilot.models import vessel
     >>> f = kernel_jit(error_model="numpy")(vessel.yaw_acceleration)
     >>> float(f(0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 2.0))
     2.0
@@ -256,33 +258,3 @@ def inline_jit(**options):
         A decorator.
     """
     return kernel_jit(inline="always", **options)
-
-
-def _folder_size(folder: Path) -> int:
-    return sum(p.stat().st_size for p in folder.rglob("*") if p.is_file())
-
-
-def main(argv: list[str] | None = None) -> int:
-    """``python -m seapilot.jitcache [--clear]``: where the cache is, or remove it."""
-    args = sys.argv[1:] if argv is None else argv
-    if args not in ([], ["--clear"]):
-        print("usage: python -m seapilot.jitcache [--clear]", file=sys.stderr)
-        return 2
-    if args == ["--clear"]:
-        removed = clear_cache()
-        print(f"removed {len(removed)} cache folder(s)")
-        return 0
-    root = cache_root()
-    if root is None:
-        print(f"disk cache off ({ENV_VAR}=off)")
-        return 0
-    print(f"cache root:      {root}")
-    print(f"current sources: {cache_dir()}")
-    folders = sorted(root.glob("kernels-*")) if root.is_dir() else []
-    total = sum(_folder_size(f) for f in folders)
-    print(f"{len(folders)} folder(s), {total / 1e6:.1f} MB")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

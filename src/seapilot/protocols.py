@@ -4,7 +4,7 @@ A simulation is a plant steered by a rudder through a steering machine, commande
 controller that sees the ship through sensors (and, optionally, an estimator such as a
 wave filter), disturbed by the sea and asked to follow a reference.  Each of those is a
 component with plain parameters and explicit state; the engine
-(:func:`seapilot.engine.simulate`) owns every state array and asks the components for
+(:func:`seapilot.sim.engine.simulate`) owns every state array and asks the components for
 derivatives and commands through the methods declared here, nothing else.
 
 Every component declares
@@ -16,15 +16,15 @@ Every component declares
   variable, the SMC+NDO also its disturbance estimate; a PID nothing);
 * ``parameters()``: its parameters by name, in its own SI units.
 
-The built-in components are also compiled (:mod:`seapilot.fastengine`); a component of
+The built-in components are also compiled (:mod:`seapilot.sim.fastengine`); a component of
 your own that follows these protocols runs on the engine's numpy path, slower but the
-same loop.  :func:`seapilot.conformance.check_component` tells whether a component
+same loop.  :func:`seapilot.sim.conformance.check_component` tells whether a component
 conforms, the way Gymnasium's ``check_env`` does for environments: run it on your own
 component before simulating it.
 
 Examples
 --------
->>> from seapilot.scenario import load_scenario
+>>> from seapilot.io.scenario import load_scenario
 >>> s = load_scenario("liu2019")
 >>> isinstance(s.controller("smc"), Controller)
 True
@@ -200,7 +200,7 @@ class Disturbance(Protocol):
     n_excitation: int
 
     def realise(self, step_s: float, n_samples: int, rng: np.random.Generator):
-        """A :class:`~seapilot.waves.DisturbanceSeries` (``moment_Nm``, ``elevation_m``)."""
+        """A :class:`~seapilot.sea.waves.DisturbanceSeries` (``moment_Nm``, ``elevation_m``)."""
 
 
 @runtime_checkable

@@ -1,0 +1,7 @@
+"""``python -m seapilot.cli``: the ``seapilot`` command."""
+
+import sys
+
+from .commands import main
+
+sys.exit(main())

@@ -1,0 +1,41 @@
+"""The ``seapilot sweep`` command: load, run or resume, report."""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from ..errors import ConfigError, caused_by_interrupt
+from ..studies.campaign import checkpoint_dir, load_sweep, run_sweep
+
+__all__ = ["run_sweep_command"]
+
+
+def run_sweep_command(args) -> int:
+    """Handler of ``seapilot sweep``; returns the exit status."""
+    sweep = load_sweep(args.sweep)
+    out = Path(args.out) if args.out else Path("results") / sweep.name
+    if out.exists() and not out.is_dir():
+        raise ConfigError("--out", f"{str(out)!r} exists and is not a folder")
+
+    def log(message: str) -> None:
+        print(f"seapilot: {message}", file=sys.stderr)
+
+    shape = " x ".join(f"{len(v)} {n}" for n, v in sweep.axes) + f" x {len(sweep.seeds)} seeds"
+    print(f"sweep {sweep.name}: {shape} = {sweep.n_runs} runs of "
+          f"{sweep.base.simulation.duration_s:g} s")
+    start = time.perf_counter()
+    try:
+        result = run_sweep(sweep, out, workers=args.workers, scheduler=args.scheduler, log=log)
+    except (KeyboardInterrupt, SystemError) as exc:
+        if not caused_by_interrupt(exc):
+            raise
+        print(f"seapilot: interrupted; completed chunks are kept in "
+              f"{checkpoint_dir(out, sweep)}; run the same command again to resume",
+              file=sys.stderr)
+        return 130
+    wall = time.perf_counter() - start
+    print(f"wrote {len(result.files)} files to {out} in {wall:.1f} s "
+          f"({result.resumed_chunks} of {result.n_chunks} chunks resumed)")
+    return 0

@@ -1,0 +1,1013 @@
+"""Scenarios: validated TOML descriptions of a simulation campaign.
+
+A scenario names the vessel, the sea, the steering machine, the controllers and their
+gains, the step, duration and seeds, with units in the key names and nothing executable.
+It is validated field by field on load: a wrong value raises
+:class:`~seapilot.errors.ConfigError` naming the dotted field and what is allowed.
+
+The paper's scenario ships with the package as ``liu2019`` (the ``rao`` reading of the
+wave moment) and ``liu2019_wave_shaped``; see ``docs/scenarios.md`` for the full reference,
+generated from :data:`SCHEMA`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import tomllib
+import warnings
+from collections.abc import Iterator
+from dataclasses import dataclass, field, fields, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from ..control.controllers import CONTROLLERS, PAPER_CONTROLLERS
+from ..errors import ConfigError, ParameterError, SpellingWarning
+from ..models.fourdof import NAVAL_VESSEL_4DOF, FourDofModel, FourDofWaveForces
+from ..models.steering import SteeringMachine
+from ..models.vessel import NAVAL_VESSEL, VesselParticulars, YawModel
+from ..sea.froudekrylov import FroudeKrylovRao
+from ..sea.waves import (
+    ConstantMoment,
+    NoDisturbance,
+    RaoWaveMoment,
+    SinusoidalMoment,
+    WaveShapedMoment,
+    WaveSpectrum,
+    naval_vessel_yaw_rao,
+)
+from ..units import knots_to_m_s
+
+__all__ = ["PACKAGED", "READINGS", "PLANTS", "SimulationConfig", "VesselConfig", "SeaConfig",
+           "SteeringConfig", "ReferenceConfig", "SensorsConfig", "ParticularsConfig", "SECTIONS",
+           "OPTIONAL_SECTIONS", "CONTROLLER_CONTEXT", "controller_fields", "Scenario",
+           "scenario_from_dict", "read_packaged_or_file", "load_scenario", "scenario_to_toml"]
+
+PACKAGED = {"liu2019": "liu2019.toml", "liu2019_wave_shaped": "liu2019_wave_shaped.toml",
+            "course_change": "course_change.toml", "template": "template.toml"}
+"""Scenario names shipped with the package and their files."""
+
+READINGS = {"rao": "liu2019", "wave_shaped": "liu2019_wave_shaped"}
+"""Readings of the paper's wave moment and the packaged scenario of each (one spelling:
+``wave_shaped``, as ``sea.moment``; ``wave-shaped`` is accepted with a notice)."""
+
+
+def canonical_name(value: str, names, field: str, aliases: dict[str, str] | None = None) -> str:
+    """The one spelling of ``value`` among ``names``, accepting the other spellings.
+
+    A name is spelled in snake case (``wave_shaped``, ``smc_ndo``) in the CLI, TOML, CSV
+    and NetCDF.  ``wave-shaped``, ``SMCNDO``, ``smc-ndo`` and ``SMC+NDO`` (any case, ``-``
+    for ``_``, or an entry of ``aliases``) are accepted with a
+    :class:`~seapilot.errors.SpellingWarning`; anything else is returned unchanged for the
+    caller to reject.
+
+    Parameters
+    ----------
+    value : str
+        The name as given.
+    names : iterable of str
+        The names in their one spelling.
+    field : str
+        Option or key, for the notice.
+    aliases : dict, optional
+        Further spellings (lower case) and the name each stands for.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as w:
+    ...     warnings.simplefilter("always")
+    ...     name = canonical_name("wave-shaped", READINGS, "--reading")
+    >>> name, str(w[0].message)
+    ('wave_shaped', "--reading: 'wave-shaped' is spelled 'wave_shaped'; accepted")
+    """
+    names = tuple(names)
+    if not isinstance(value, str) or value in names:
+        return value
+    key = value.strip().lower()
+    table = {n.lower().replace("-", "_"): n for n in names}
+    table.update({n.replace("_", ""): n for n in names})
+    table.update(aliases or {})
+    found = table.get(key.replace("-", "_")) or table.get(key.replace("-", "").replace("+", ""))
+    if found is None:
+        return value
+    warnings.warn(f"{field}: {value!r} is spelled {found!r}; accepted", SpellingWarning,
+                  stacklevel=2)
+    return found
+
+
+def canonical_controller(name: str, field: str = "controller") -> str:
+    """The controller name (``smc_ndo``) for any of its spellings (``SMCNDO``, ``SMC+NDO``)."""
+    return canonical_name(name, CONTROLLERS, field,
+                          {cls.label.lower().replace("+", ""): n for n, cls in CONTROLLERS.items()})
+
+PLANTS = ("yaw1dof", "fourdof")
+"""Plant models: the paper's 1-DOF yaw model, the 4-DOF surge-sway-roll-yaw model."""
+
+
+
+def _opt(doc: str, **rules: Any):
+    return {"doc": doc, **rules}
+
+
+@dataclass(frozen=True)
+class SimulationConfig:
+    """``[simulation]``: step, duration and seeds."""
+
+    dt_s: float = field(default=0.1, metadata=_opt("RK4 step, s", ge=0.001, le=1.0))
+    duration_s: float = field(default=600.0, metadata=_opt("Simulated time, s", gt=0.0,
+                                                          le=86400.0))
+    seeds: int = field(default=40, metadata=_opt("Number of wave seeds", ge=1, le=100000))
+    first_seed: int = field(default=0, metadata=_opt("First seed; runs use first_seed, "
+                                                     "first_seed+1, ...", ge=0))
+    controller_sampling: str = field(default="step", metadata=_opt(
+        "step: command computed once per step and held (digital autopilot); stage: "
+        "recomputed at every RK4 stage", choices=("step", "stage")))
+
+    @property
+    def n_steps(self) -> int:
+        """Number of RK4 steps."""
+        return int(round(self.duration_s / self.dt_s))
+
+    @property
+    def seed_list(self) -> tuple[int, ...]:
+        """The seeds of the runs."""
+        return tuple(range(self.first_seed, self.first_seed + self.seeds))
+
+
+@dataclass(frozen=True)
+class VesselConfig:
+    """``[vessel]``: which vessel, at which speed, on which plant model."""
+
+    preset: str = field(default="naval_vessel", metadata=_opt("Vessel particulars",
+                                                               choices=("naval_vessel",)))
+    # Below 1 kn the rudder (whose moment scales with U^2) has no authority and the
+    # speed-scaled manoeuvring coefficients no meaning; the model then divides by ~0.
+    speed_kn: float = field(default=15.0, metadata=_opt("Forward speed, kn", ge=1.0, le=40.0))
+    plant: str = field(default="yaw1dof", metadata=_opt(
+        "Plant model: yaw1dof (the paper's eq. 6) or fourdof (surge-sway-roll-yaw, "
+        "docs/fourdof.md); controllers are designed on the 1-DOF coefficients either way",
+        choices=PLANTS))
+
+    @property
+    def speed_m_s(self) -> float:
+        """Speed in m/s."""
+        return knots_to_m_s(self.speed_kn)
+
+
+@dataclass(frozen=True)
+class SeaConfig:
+    """``[sea]``: the disturbance acting on the vessel."""
+
+    disturbance: str = field(default="irregular", metadata=_opt(
+        "Kind of yaw-moment disturbance",
+        choices=("irregular", "constant", "sinusoidal", "none")))
+    moment: str = field(default="rao", metadata=_opt(
+        "Irregular wave moment: rao (the naval vessel's strip-theory RAO at encounter "
+        "frequency), wave_shaped (the wave spectrum's shape scaled to rms_moment_Nm), or "
+        "froude_krylov (incident-wave pressure on the particulars' box, scaled by C_b: for "
+        "any hull)", choices=("rao", "wave_shaped", "froude_krylov")))
+    spectrum: str = field(default="ittc_t1", metadata=_opt(
+        "Wave spectrum", choices=WaveSpectrum.KINDS))
+    # Lower bounds: a centimetre and a second; below them the spectra underflow to zero
+    # (and period_s**4 to a division by zero) and no ship yaws to such seas.
+    hs_m: float = field(default=1.5, metadata=_opt("Significant wave height, m", ge=0.01,
+                                                  le=20.0))
+    period_s: float = field(default=7.5, metadata=_opt(
+        "Spectrum period, s (T1, T0, Tz or peak period, as the spectrum names)", ge=1.0,
+        le=30.0))
+    gamma: float = field(default=3.3, metadata=_opt("JONSWAP peak enhancement", ge=1.0,
+                                                   le=10.0))
+    heading_deg: float = field(default=135.0, metadata=_opt(
+        "Wave heading relative to the ship, deg (0 following, 90 beam, 180 head seas)",
+        ge=-360.0, le=360.0))
+    n_components: int = field(default=200, metadata=_opt("Regular wave components", ge=10,
+                                                        le=5000))
+    rms_moment_Nm: float = field(default=713313.61, metadata=_opt(
+        "RMS moment of the wave_shaped reading, N m", gt=0.0, le=1e8))
+    moment_Nm: float = field(default=0.0, metadata=_opt(
+        "Moment of the constant disturbance, or amplitude of the sinusoidal one, N m",
+        ge=-1e8, le=1e8))
+    frequency_rad_s: float = field(default=0.5, metadata=_opt(
+        "Frequency of the sinusoidal disturbance, rad/s", gt=0.0))
+
+
+@dataclass(frozen=True)
+class SteeringConfig:
+    """``[steering]``: the steering machine."""
+
+    max_angle_deg: float = field(default=25.0, metadata=_opt("Rudder angle limit, deg", gt=0.0,
+                                                            le=90.0))
+    max_rate_deg_s: float = field(default=15.0, metadata=_opt("Rudder rate limit, deg/s",
+                                                             gt=0.0, le=100.0))
+    dead_band_deg: float = field(default=0.5, metadata=_opt("Dead band on the angle error, deg",
+                                                           ge=0.0, le=10.0))
+    time_constant_s: float = field(default=0.8, metadata=_opt(
+        "Servo time constant, s (0: ideal servo, rate held over each step)", ge=0.0, le=20.0))
+
+
+@dataclass(frozen=True)
+class ReferenceConfig:
+    """``[reference]``: heading orders and the reference model (default: course keeping)."""
+
+    heading_changes_deg: tuple[float, ...] = field(default=(), metadata=_opt(
+        "Heading changes, deg, each relative to the previous order (empty: course keeping)",
+        list_of=float))
+    change_times_s: tuple[float, ...] = field(default=(), metadata=_opt(
+        "When each change is ordered, s (increasing, within the duration)", list_of=float))
+    initial_heading_deg: float = field(default=0.0, metadata=_opt(
+        "Heading order at t = 0, deg (the ship starts on it)", ge=-360.0, le=360.0))
+    max_rate_deg_s: float = field(default=2.0, metadata=_opt(
+        "Limit of the desired turning rate r_d, deg/s", gt=0.0, le=20.0))
+    max_accel_deg_s2: float = field(default=0.5, metadata=_opt(
+        "Limit of the desired yaw acceleration a_d, deg/s^2", gt=0.0, le=10.0))
+    natural_frequency_rad_s: float = field(default=0.15, metadata=_opt(
+        "Natural frequency of the third-order reference model, rad/s", gt=0.0, le=5.0))
+    damping: float = field(default=1.0, metadata=_opt(
+        "Damping ratio of the reference model (>= 1: no overshoot of psi_d)", gt=0.0,
+        le=5.0))
+
+    @property
+    def is_course_keeping(self) -> bool:
+        """True when no change is ordered and the order is 0."""
+        return not self.heading_changes_deg and self.initial_heading_deg == 0.0
+
+
+@dataclass(frozen=True)
+class SensorsConfig:
+    """``[sensors]``: compass and gyro errors and the wave filter (default: perfect)."""
+
+    heading_noise_deg: float = field(default=0.0, metadata=_opt(
+        "Standard deviation of the compass noise per sample, deg", ge=0.0, le=10.0))
+    heading_bias_deg: float = field(default=0.0, metadata=_opt("Compass bias, deg", ge=-10.0,
+                                                              le=10.0))
+    yaw_rate_noise_deg_s: float = field(default=0.0, metadata=_opt(
+        "Standard deviation of the rate-gyro noise per sample, deg/s", ge=0.0, le=10.0))
+    yaw_rate_bias_deg_s: float = field(default=0.0, metadata=_opt("Rate-gyro bias, deg/s",
+                                                                 ge=-5.0, le=5.0))
+    observer: str = field(default="none", metadata=_opt(
+        "State observer between sensors and controller", choices=("none", "wave_filter")))
+    wave_frequency_rad_s: float = field(default=0.0, metadata=_opt(
+        "Wave filter's dominant wave frequency, rad/s (0: encounter frequency of the "
+        "spectral peak, or the sinusoidal disturbance's frequency)", ge=0.0, le=10.0))
+    wave_damping: float = field(default=0.1, metadata=_opt(
+        "Relative damping lambda of the wave filter's wave model", gt=0.0, le=1.0))
+    wave_heading_deg: float = field(default=0.5, metadata=_opt(
+        "Expected standard deviation of the wave-frequency heading, deg", gt=0.0, le=20.0))
+    rate_noise_rad_s2: float = field(default=1e-3, metadata=_opt(
+        "Wave filter's low-frequency yaw-acceleration noise intensity, rad/s^2/sqrt(Hz)",
+        gt=0.0, le=1.0))
+    bias_noise_rad_s: float = field(default=1e-4, metadata=_opt(
+        "Wave filter's rudder-bias random-walk intensity, rad/sqrt(s)", gt=0.0, le=1.0))
+    filter_heading_sigma_deg: float = field(default=0.1, metadata=_opt(
+        "Least compass noise the wave filter assumes, deg (it assumes the larger of this "
+        "and heading_noise_deg)", gt=0.0, le=10.0))
+    filter_yaw_rate_sigma_deg_s: float = field(default=0.05, metadata=_opt(
+        "Least gyro noise the wave filter assumes, deg/s", gt=0.0, le=10.0))
+
+    @property
+    def is_perfect(self) -> bool:
+        """True for the paper's perfect sensors without an observer."""
+        return self == SensorsConfig()
+
+
+_NV = NAVAL_VESSEL
+
+
+@dataclass(frozen=True)
+class ParticularsConfig:
+    """``[particulars]``: the vessel's particulars (default: the paper's naval vessel).
+
+    Changing the hull (length, beam, draft, displacement) needs a wave moment that follows
+    it: ``sea.moment = "froude_krylov"`` or ``"wave_shaped"`` (the shipped RAO belongs to
+    the naval vessel).  The eq. (6) coefficients are derived from these for any speed.
+    """
+
+    lpp_m: float = field(default=_NV.lpp_m, metadata=_opt("Length between perpendiculars, m",
+                                                          gt=1.0, le=500.0))
+    beam_m: float = field(default=_NV.beam_m, metadata=_opt("Beam, m", gt=0.1, le=100.0))
+    draft_m: float = field(default=_NV.draft_m, metadata=_opt("Draft, m", gt=0.05, le=40.0))
+    displacement_m3: float = field(default=_NV.displacement_m3, metadata=_opt(
+        "Displaced volume, m^3", ge=0.1, le=1e6))
+    rho_kg_m3: float = field(default=_NV.rho_kg_m3, metadata=_opt("Water density, kg/m^3",
+                                                                 ge=990.0, le=1050.0))
+    izz_kg_m2: float = field(default=_NV.izz_kg_m2, metadata=_opt(
+        "Rigid-body yaw inertia, kg m^2", ge=1e3, le=1e13))
+    xg_m: float = field(default=_NV.xg_m, metadata=_opt(
+        "Longitudinal centre of gravity, m (positive forward of the origin)", ge=-100.0,
+        le=100.0))
+    n_rdot_kg_m2: float = field(default=_NV.n_rdot_kg_m2, metadata=_opt(
+        "Added yaw inertia N_rdot, kg m^2 (<= 0)", ge=-1e13, le=0.0))
+    n_ur_kg_m2_s: float = field(default=_NV.n_ur_kg_m2_s, metadata=_opt(
+        "Linear yaw damping N_|U|r, kg m^2/s (< 0)", ge=-1e12, lt=0.0))
+    n_rr_kg_m2: float = field(default=_NV.n_rr_kg_m2, metadata=_opt(
+        "Quadratic yaw damping N_r|r|, kg m^2 (<= 0)", ge=-1e14, le=0.0))
+    rudder_lever_m: float = field(default=_NV.rudder_lever_m, metadata=_opt(
+        "Centre of gravity to rudder stock, m", ge=0.1, le=300.0))
+    rudder_area_m2: float = field(default=_NV.rudder_area_m2, metadata=_opt(
+        "Area of one rudder, m^2", ge=0.01, le=500.0))
+    rudder_count: int = field(default=_NV.rudder_count, metadata=_opt("Number of rudders",
+                                                                      ge=1, le=8))
+    lift_slope_per_deg: float = field(default=_NV.lift_slope_per_deg, metadata=_opt(
+        "Rudder lift slope dC_L/d delta, per degree", ge=0.001, le=0.2))
+
+    HULL = ("lpp_m", "beam_m", "draft_m", "displacement_m3")
+
+    def vessel(self) -> VesselParticulars:
+        """The particulars as a :class:`~seapilot.models.vessel.VesselParticulars`."""
+        return VesselParticulars(**{f.name: getattr(self, f.name) for f in fields(self)})
+
+    def hull_changed(self) -> bool:
+        """True when the hull differs from the naval vessel's (its RAO then does not apply)."""
+        return any(getattr(self, name) != getattr(_NV, name) for name in self.HULL)
+
+
+SECTIONS = {
+    "simulation": SimulationConfig,
+    "vessel": VesselConfig,
+    "particulars": ParticularsConfig,
+    "sea": SeaConfig,
+    "steering": SteeringConfig,
+    "reference": ReferenceConfig,
+    "sensors": SensorsConfig,
+}
+
+OPTIONAL_SECTIONS = ("particulars", "reference", "sensors")
+"""Sections written to TOML only when they differ from their defaults (course keeping and
+perfect sensors), so that the paper's scenarios read and write as before."""
+
+CONTROLLER_CONTEXT = ("design", "rudder_limit_rad")
+"""Controller fields the scenario fills in (design model, steering limit), not gains."""
+
+
+def controller_fields(name: str) -> dict[str, Any]:
+    """Gain names of a controller and their defaults (everything but the design model)."""
+    cls = CONTROLLERS[name]
+    return {f.name: f.default for f in fields(cls)
+            if f.init and f.name not in CONTROLLER_CONTEXT}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario.
+
+    Attributes
+    ----------
+    name : str
+        Scenario name.
+    description : str
+        Free text.
+    simulation, vessel, sea, steering : dataclasses
+        The validated sections.
+    particulars : ParticularsConfig
+        The vessel's particulars (default: the naval vessel of the paper).
+    reference : ReferenceConfig
+        Desired-heading changes for course changing (default: course keeping).
+    sensors : SensorsConfig
+        Compass and gyro errors and the optional wave filter (default: perfect sensors).
+    controllers : dict of str to dict
+        Controllers to run, in order, with their gains (``{"smc": {"eta": 2.0}, ...}``).
+    source : str
+        Where the scenario was read from.
+
+    Examples
+    --------
+    >>> s = Scenario(sea=SeaConfig(hs_m=2.5))  # built in code, defaults elsewhere
+    >>> s.sea.hs_m, s.vessel.speed_kn, s.controller("smc").eta
+    (2.5, 15.0, 2.0)
+    """
+
+    name: str = "scenario"
+    description: str = ""
+    simulation: SimulationConfig = SimulationConfig()
+    vessel: VesselConfig = VesselConfig()
+    sea: SeaConfig = SeaConfig()
+    steering: SteeringConfig = SteeringConfig()
+    particulars: ParticularsConfig = ParticularsConfig()
+    reference: ReferenceConfig = ReferenceConfig()
+    sensors: SensorsConfig = SensorsConfig()
+    controllers: dict = field(default_factory=lambda: {n: {} for n in PAPER_CONTROLLERS})
+    source: str = "<built>"
+
+    # -- building the components ----------------------------------------------------
+    def plant(self) -> YawModel | FourDofModel:
+        """The plant (``vessel.plant``) at the scenario's speed."""
+        if self.vessel.plant == "fourdof":
+            if self.particulars != ParticularsConfig():
+                # The 4-DOF coefficients (sway, roll) are the naval vessel's alone.
+                raise ConfigError("particulars", "must be the naval vessel's with "
+                                                 "vessel.plant = fourdof")
+            with _as_config_error({"speed_m_s": "vessel.speed_kn"}):
+                return FourDofModel(NAVAL_VESSEL, NAVAL_VESSEL_4DOF, self.vessel.speed_m_s)
+        with _as_config_error({}, default_section="particulars"):
+            return YawModel(self.particulars.vessel(), self.vessel.speed_m_s)
+
+    def steering_machine(self) -> SteeringMachine:
+        """The steering machine."""
+        s = self.steering
+        with _as_config_error(_STEERING_KEYS):
+            return SteeringMachine.from_degrees(s.max_angle_deg, s.max_rate_deg_s,
+                                                s.dead_band_deg, s.time_constant_s)
+
+    def disturbance(self):
+        """The disturbance of the scenario's sea (see :meth:`_disturbance`)."""
+        with _as_config_error({"kind": "sea.spectrum"}, default_section="sea"):
+            return self._disturbance()
+
+    def _disturbance(self):
+        """The disturbance of the scenario's sea.
+
+        A yaw moment; for the 4-DOF plant in irregular waves the sway force, roll moment and
+        yaw moment of :class:`~seapilot.models.fourdof.FourDofWaveForces`, drawn from the same
+        seeded waves as the 1-DOF yaw moment.  Constant and sinusoidal moments act in yaw
+        only on either plant.
+        """
+        sea = self.sea
+        fourdof = self.vessel.plant == "fourdof"
+        if fourdof and sea.disturbance == "irregular" and sea.moment != "rao":
+            # A wave-shaped moment has no sway or roll counterpart; waves without roll
+            # excitation on a rolling ship would be a silently different sea.
+            raise ConfigError("sea.moment", f"must be rao with vessel.plant = fourdof (sway, "
+                                            f"roll and yaw from the RAOs), got {sea.moment!r}")
+        if sea.disturbance == "none":
+            return NoDisturbance()
+        if sea.disturbance == "constant":
+            return ConstantMoment(sea.moment_Nm)
+        if sea.disturbance == "sinusoidal":
+            return SinusoidalMoment(sea.moment_Nm, sea.frequency_rad_s)
+        spectrum = WaveSpectrum(sea.spectrum, sea.hs_m, sea.period_s, sea.gamma)
+        heading = math.radians(sea.heading_deg)
+        if fourdof:
+            return FourDofWaveForces(spectrum, heading, self.vessel.speed_m_s, sea.n_components)
+        if sea.moment == "rao":
+            if self.particulars.hull_changed():
+                raise ConfigError("sea.moment", "rao is the naval vessel's hull; with other "
+                                                "particulars use froude_krylov or wave_shaped")
+            return RaoWaveMoment(spectrum, heading, self.vessel.speed_m_s, naval_vessel_yaw_rao(),
+                                 sea.n_components)
+        if sea.moment == "froude_krylov":
+            with _as_config_error({"length_m": "particulars.lpp_m",
+                                   "block_coefficient": "particulars.displacement_m3"},
+                                  default_section="particulars"):
+                rao = FroudeKrylovRao.for_vessel(self.particulars.vessel())
+            return RaoWaveMoment(spectrum, heading, self.vessel.speed_m_s, rao, sea.n_components)
+        return WaveShapedMoment(spectrum, heading, self.vessel.speed_m_s, sea.rms_moment_Nm,
+                                sea.n_components)
+
+    def controller(self, name: str):
+        """Controller ``name`` with the scenario's gains, designed on the plant's coefficients.
+
+        Parameters
+        ----------
+        name : str
+            ``"smc_ndo"``, ``"asmc"`` or ``"smc"``.
+        """
+        if name not in CONTROLLERS:
+            raise ConfigError("controller",
+                              f"must be one of {', '.join(CONTROLLERS)}, got {name!r}")
+        gains = self.controllers.get(name, {})
+        cls = CONTROLLERS[name]
+        context = {"design": self.plant().coefficients}
+        if "rudder_limit_rad" in {f.name for f in fields(cls)}:
+            # A saturated command leaves the servo within its dead band of the stop.
+            st = self.steering
+            context["rudder_limit_rad"] = math.radians(max(st.max_angle_deg - st.dead_band_deg,
+                                                           0.5 * st.max_angle_deg))
+        with _as_config_error({"rudder_limit_rad": "steering.max_angle_deg"},
+                              default_section=f"controllers.{name}"):
+            ctl = cls(**context, **gains)
+            if hasattr(ctl, "check_step"):
+                ctl.check_step(self.simulation.dt_s)
+        return ctl
+
+    def reference_signal(self):
+        """The desired heading as an :class:`~seapilot.sim.engine.Reference` (None: course
+        keeping at 0, the engine's default)."""
+        ref = self.reference
+        if ref.is_course_keeping:
+            return None
+        model = self.reference_model()
+        return model.generate([math.radians(c) for c in ref.heading_changes_deg],
+                              ref.change_times_s, self.simulation.dt_s,
+                              self.simulation.n_steps, math.radians(ref.initial_heading_deg))
+
+    def reference_model(self):
+        """The :class:`~seapilot.control.reference.ReferenceModel` of ``[reference]``."""
+        from ..control.reference import ReferenceModel
+
+        ref = self.reference
+        with _as_config_error(_REFERENCE_KEYS):
+            return ReferenceModel(ref.natural_frequency_rad_s, ref.damping,
+                                  math.radians(ref.max_rate_deg_s),
+                                  math.radians(ref.max_accel_deg_s2))
+
+    def sensor_model(self):
+        """The :class:`~seapilot.control.sensors.SensorModel` (None for perfect sensors)."""
+        from ..control.sensors import SensorModel
+
+        s = self.sensors
+        with _as_config_error(_SENSOR_KEYS):
+            model = SensorModel(math.radians(s.heading_noise_deg),
+                                math.radians(s.heading_bias_deg),
+                                math.radians(s.yaw_rate_noise_deg_s),
+                                math.radians(s.yaw_rate_bias_deg_s))
+        return None if model.is_perfect else model
+
+    def wave_filter_frequency_rad_s(self) -> float:
+        """The wave filter's ``w0``: given, or from the sea (encounter peak frequency)."""
+        if self.sensors.wave_frequency_rad_s > 0:
+            return self.sensors.wave_frequency_rad_s
+        sea = self.sea
+        if sea.disturbance == "sinusoidal":
+            return sea.frequency_rad_s
+        if sea.disturbance == "irregular":
+            from ..sea.waves import encounter_frequency
+
+            with _as_config_error({"kind": "sea.spectrum"}, default_section="sea"):
+                spectrum = WaveSpectrum(sea.spectrum, sea.hs_m, sea.period_s, sea.gamma)
+            w0 = spectrum.peak_frequency_rad_s
+            we = abs(float(encounter_frequency(w0, self.vessel.speed_m_s,
+                                               math.radians(sea.heading_deg))))
+            if we < 0.05:
+                raise ConfigError("sensors.wave_frequency_rad_s",
+                                  f"must be given (> 0): the encounter frequency of the "
+                                  f"spectral peak is {we:.3f} rad/s, too low for a wave filter")
+            return we
+        raise ConfigError("sensors.wave_frequency_rad_s",
+                          f"must be > 0 for a sea without waves ({sea.disturbance!r})")
+
+    def observer(self):
+        """The state observer (:class:`~seapilot.control.sensors.WaveFilter`), or None."""
+        s = self.sensors
+        if s.observer == "none":
+            return None
+        from ..control.sensors import WaveFilter
+
+        with _as_config_error(_WAVE_FILTER_KEYS):
+            return WaveFilter(self.plant().coefficients, self.wave_filter_frequency_rad_s(),
+                              s.wave_damping, math.radians(s.wave_heading_deg),
+                              s.rate_noise_rad_s2, s.bias_noise_rad_s,
+                              math.radians(max(s.heading_noise_deg, s.filter_heading_sigma_deg)),
+                              math.radians(max(s.yaw_rate_noise_deg_s,
+                                               s.filter_yaw_rate_sigma_deg_s)),
+                              self.simulation.dt_s)
+
+    def with_overrides(self, **sections: dict[str, Any]) -> Scenario:
+        """A copy with fields of some sections replaced, validated like the file.
+
+        This is the Python way to change any value of a scenario, gains included.
+
+        Parameters
+        ----------
+        **sections : dict
+            Per section name (``simulation``, ``vessel``, ``particulars``, ``sea``,
+            ``steering``, ``reference``, ``sensors``), the fields to replace; and
+            ``controllers``: per controller name, the gains to replace (a controller not
+            yet in the scenario is added with its defaults for the other gains).
+
+        Raises
+        ------
+        ConfigError
+            Naming the dotted key (``controllers.asmc.alpha``) for an unknown section, key,
+            controller or gain, a value of the wrong type or out of range.
+
+        Examples
+        --------
+        >>> s = load_scenario("liu2019").with_overrides(simulation={"seeds": 3},
+        ...                                             controllers={"asmc": {"alpha": 3.5}})
+        >>> s.simulation.seeds, s.controllers["asmc"]["alpha"], s.controller("asmc").alpha
+        (3, 3.5, 3.5)
+        >>> s.with_overrides(controllers={"asmc": {"alpha": -1.0}})
+        Traceback (most recent call last):
+        ...
+        seapilot.errors.ConfigError: controllers.asmc.alpha: must be >= 1e-06 ... got -1.0
+        """
+        changes: dict[str, Any] = {}
+        for section, values in sections.items():
+            if section == "controllers":
+                if not isinstance(values, dict):
+                    raise ConfigError("controllers", f"must be a dict of controller name to "
+                                                     f"gains, got {values!r}")
+                merged_ctl = {name: dict(gains) for name, gains in self.controllers.items()}
+                for name, gains in values.items():
+                    key = canonical_controller(name, f"controllers.{name}") \
+                        if isinstance(name, str) else name
+                    if not isinstance(gains, dict):
+                        raise ConfigError(f"controllers.{name}",
+                                          f"must be a dict of gains, got {gains!r}")
+                    merged_ctl[key] = {**merged_ctl.get(key, {}), **gains}
+                changes["controllers"] = _build_controllers(merged_ctl)
+                continue
+            if section not in SECTIONS:
+                raise ConfigError(str(section), "unknown section; allowed: "
+                                                f"{', '.join([*SECTIONS, 'controllers'])}")
+            if not isinstance(values, dict):
+                raise ConfigError(section, f"must be a dict of fields, got {values!r}")
+            current = getattr(self, section)
+            merged = {f.name: getattr(current, f.name) for f in fields(current)}
+            merged.update(values)
+            changes[section] = _build_section(section, merged)
+        out = replace(self, **changes)
+        out.validate()
+        return out
+
+    def validate(self) -> None:
+        """Cross-field checks, and build every component once so its checks run."""
+        sim = self.simulation
+        if sim.n_steps < 1:
+            raise ConfigError("simulation.duration_s", f"must be at least one step "
+                                                       f"(dt_s = {sim.dt_s}), got {sim.duration_s}")
+        self.plant()
+        self.steering_machine()
+        self.disturbance()
+        for name in self.controllers:
+            self.controller(name)
+        self.reference_model()
+        self.sensor_model()
+        ref = self.reference
+        if len(ref.heading_changes_deg) != len(ref.change_times_s):
+            raise ConfigError("reference.change_times_s",
+                              f"must have one time per heading change "
+                              f"({len(ref.heading_changes_deg)}), got {len(ref.change_times_s)}")
+        times = ref.change_times_s
+        if any(b <= a for a, b in zip(times, times[1:], strict=False)):
+            raise ConfigError("reference.change_times_s", f"must be increasing, got {list(times)}")
+        if times and not (times[0] >= 0 and times[-1] < self.simulation.duration_s):
+            raise ConfigError("reference.change_times_s",
+                              f"must lie in [0, duration_s = {self.simulation.duration_s:g}), "
+                              f"got {list(times)}")
+        if any(abs(c) > 360.0 for c in ref.heading_changes_deg):
+            raise ConfigError("reference.heading_changes_deg",
+                              f"each change must lie in [-360, 360] deg, "
+                              f"got {list(ref.heading_changes_deg)}")
+        if not self.sensors.is_perfect and self.simulation.controller_sampling != "step":
+            raise ConfigError("simulation.controller_sampling",
+                              "must be 'step' when [sensors] adds noise, bias or an observer")
+        self.observer()
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain dictionary in the file layout (for writing and reports)."""
+        out: dict[str, Any] = {"name": self.name, "description": self.description}
+        for section in SECTIONS:
+            value = getattr(self, section)
+            out[section] = {f.name: getattr(value, f.name) for f in fields(value)}
+        out["controllers"] = {name: dict(gains) for name, gains in self.controllers.items()}
+        return out
+
+
+_STEERING_KEYS = {"max_angle_rad": "steering.max_angle_deg",
+                  "max_rate_rad_s": "steering.max_rate_deg_s",
+                  "dead_band_rad": "steering.dead_band_deg",
+                  "time_constant_s": "steering.time_constant_s"}
+_REFERENCE_KEYS = {"natural_frequency_rad_s": "reference.natural_frequency_rad_s",
+                   "damping": "reference.damping",
+                   "max_rate_rad_s": "reference.max_rate_deg_s",
+                   "max_accel_rad_s2": "reference.max_accel_deg_s2"}
+_SENSOR_KEYS = {"heading_noise_rad": "sensors.heading_noise_deg",
+                "heading_bias_rad": "sensors.heading_bias_deg",
+                "yaw_rate_noise_rad_s": "sensors.yaw_rate_noise_deg_s",
+                "yaw_rate_bias_rad_s": "sensors.yaw_rate_bias_deg_s"}
+_WAVE_FILTER_KEYS = {"wave_frequency_rad_s": "sensors.wave_frequency_rad_s",
+                     "wave_damping": "sensors.wave_damping",
+                     "wave_heading_rad": "sensors.wave_heading_deg",
+                     "rate_noise_rad_s2": "sensors.rate_noise_rad_s2",
+                     "bias_noise_rad_s": "sensors.bias_noise_rad_s",
+                     "heading_sigma_rad": "sensors.filter_heading_sigma_deg",
+                     "yaw_rate_sigma_rad_s": "sensors.filter_yaw_rate_sigma_deg_s",
+                     "dt_s": "simulation.dt_s"}
+"""Component parameter -> the scenario key it comes from (units may differ)."""
+
+
+def _schema_range(key: str) -> str | None:
+    """The allowed range of a scenario key from the schema, ``"> 0, <= 90"``, or None."""
+    section, _, name = key.partition(".")
+    cls = SECTIONS.get(section)
+    if cls is None:
+        return None
+    for f in fields(cls):
+        if f.name == name:
+            rules = [(r, t) for r, t in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<="))
+                     if r in f.metadata]
+            return ", ".join(f"{t} {f.metadata[r]:g}" for r, t in rules) or None
+    return None
+
+
+@contextlib.contextmanager
+def _as_config_error(keys: dict[str, str], default_section: str | None = None) -> Iterator[None]:
+    """Turn a component's :class:`ParameterError` into a :class:`ConfigError` on its key.
+
+    ``keys`` maps the component's parameter names to scenario keys; a parameter not in it
+    is ``default_section.<parameter>``.  When the key's unit differs from the
+    component's (degrees in the file, radians in the component), the message names both
+    and gives the file key's allowed range.
+    """
+    try:
+        yield
+    except ParameterError as exc:
+        key = keys.get(exc.parameter)
+        if key is None:
+            if default_section is None:
+                raise
+            key = f"{default_section}.{exc.parameter}"
+        if key.rpartition(".")[2] == exc.parameter:
+            message = exc.message
+        else:
+            allowed = _schema_range(key)
+            message = f"{exc.owner}.{exc.parameter} {exc.message}" + (
+                f"; allowed here: {allowed}" if allowed else "")
+        raise ConfigError(key, message) from None
+
+
+def _where(source: str) -> str:
+    """`` (in FILE)`` for a scenario read from a file, `` (packaged scenario N)``, or ``""``."""
+    if source.startswith("packaged:"):
+        return f" (packaged scenario {source.partition(':')[2]})"
+    if source.startswith("<"):
+        return ""
+    return f" (in {source})"
+
+
+def _check_value(path: str, value: Any, kind: type, rules: dict[str, Any]) -> Any:
+    if "list_of" in rules:
+        if not isinstance(value, list | tuple):
+            raise ConfigError(path, f"must be a list of numbers, got {value!r}")
+        item_rules = {k: v for k, v in rules.items() if k != "list_of"}
+        return tuple(_check_value(f"{path}[{i}]", v, rules["list_of"], item_rules)
+                     for i, v in enumerate(value))
+    if kind is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ConfigError(path, f"must be a number, got {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ConfigError(path, f"must be finite, got {value!r}")
+    elif kind is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(path, f"must be an integer, got {value!r}")
+    elif kind is str:
+        if not isinstance(value, str):
+            raise ConfigError(path, f"must be a string, got {value!r}")
+    if "choices" in rules and value not in rules["choices"]:
+        value = canonical_name(value, rules["choices"], path)
+    if "choices" in rules and value not in rules["choices"]:
+        raise ConfigError(path, f"must be one of {', '.join(map(str, rules['choices']))}, "
+                                f"got {value!r}")
+    checks = (("gt", lambda v, b: v > b, ">"), ("ge", lambda v, b: v >= b, ">="),
+              ("lt", lambda v, b: v < b, "<"), ("le", lambda v, b: v <= b, "<="))
+    if any(rule in rules and not test(value, rules[rule]) for rule, test, _ in checks):
+        # The whole allowed range, not only the bound crossed: the user picks a new value.
+        allowed = " and ".join(f"{text} {rules[rule]:g}" for rule, _, text in checks
+                               if rule in rules)
+        raise ConfigError(path, f"must be {allowed}, got {value!r}")
+    return value
+
+
+_TYPES = {"float": float, "int": int, "str": str, "tuple[float, ...]": tuple}
+
+
+def _build_section(section: str, data: Any):
+    cls = SECTIONS[section]
+    if not isinstance(data, dict):
+        raise ConfigError(section, f"must be a table, got {data!r}")
+    known = {f.name: f for f in fields(cls)}
+    for key in data:
+        if key not in known:
+            raise ConfigError(f"{section}.{key}",
+                              f"unknown key; allowed: {', '.join(sorted(known))}")
+    values = {}
+    for name, f in known.items():
+        if name in data:
+            kind = _TYPES[f.type] if isinstance(f.type, str) else f.type
+            values[name] = _check_value(f"{section}.{name}", data[name], kind, dict(f.metadata))
+    return cls(**values)
+
+
+def _build_controllers(data: Any) -> dict[str, dict[str, float]]:
+    if not isinstance(data, dict) or not data:
+        raise ConfigError("controllers", "must be a table with at least one of "
+                                         f"{', '.join(CONTROLLERS)}")
+    out = {}
+    for given, gains in data.items():
+        name = canonical_controller(given, f"controllers.{given}")
+        if name in out:
+            raise ConfigError(f"controllers.{given}", f"is {name!r}, given twice")
+        if name not in CONTROLLERS:
+            raise ConfigError(f"controllers.{name}",
+                              f"unknown controller; allowed: {', '.join(CONTROLLERS)}")
+        if not isinstance(gains, dict):
+            raise ConfigError(f"controllers.{name}", f"must be a table of gains, got {gains!r}")
+        allowed = controller_fields(name)
+        for key, value in gains.items():
+            if key not in allowed:
+                raise ConfigError(f"controllers.{name}.{key}",
+                                  f"unknown gain; allowed: {', '.join(sorted(allowed))}")
+            _check_value(f"controllers.{name}.{key}", value, float, {})
+        out[name] = {key: float(value) for key, value in gains.items()}
+    return out
+
+
+def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario:
+    """Validate a scenario given as a dictionary in the file layout.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed TOML document (``{"sea": {"hs_m": 2.0}, ...}``).
+    source : str
+        Where it came from, kept in :attr:`Scenario.source`.
+
+    Returns
+    -------
+    Scenario
+
+    Examples
+    --------
+    >>> s = scenario_from_dict({"sea": {"hs_m": 2.0}, "controllers": {"smc": {"eta": 3}}})
+    >>> s.sea.hs_m, s.controllers
+    (2.0, {'smc': {'eta': 3.0}})
+    """
+    try:
+        return _scenario_from_dict(data, source)
+    except ConfigError as exc:
+        if not _where(source) or exc.message.endswith(_where(source)):
+            raise
+        raise ConfigError(exc.field, exc.message + _where(source)) from None
+
+
+def _scenario_from_dict(data: dict[str, Any], source: str) -> Scenario:
+    if not isinstance(data, dict):
+        raise ConfigError("scenario", f"must be a table, got {data!r}")
+    allowed = {"name", "description", "controllers", *SECTIONS}
+    for key in data:
+        if key not in allowed:
+            raise ConfigError(key, f"unknown key; allowed: {', '.join(sorted(allowed))}")
+    kwargs: dict[str, Any] = {}
+    for key in ("name", "description"):
+        if key in data:
+            kwargs[key] = _check_value(key, data[key], str, {})
+    for section in SECTIONS:
+        kwargs[section] = _build_section(section, data.get(section, {}))
+    kwargs["controllers"] = _build_controllers(data.get("controllers",
+                                                        {n: {} for n in PAPER_CONTROLLERS}))
+    scenario = Scenario(source=source, **kwargs)
+    scenario.validate()
+    return scenario
+
+
+def read_packaged_or_file(key: str, packaged: dict[str, str], folder: str,
+                          what: str) -> tuple[str, Path | None]:
+    """Text of a packaged file (by name) or of a file on disk, and the path if on disk.
+
+    Parameters
+    ----------
+    key : str
+        Packaged name or path.
+    packaged : dict of str to str
+        Packaged names and their file names in the package folder ``folder``.
+    folder : str
+        Package data folder (``"scenarios"``, ``"sweeps"``).
+    what : str
+        Kind of file, for the error field and message (``"scenario"``, ``"sweep"``).
+
+    Examples
+    --------
+    >>> text, path = read_packaged_or_file("liu2019", PACKAGED, "scenarios", "scenario")
+    >>> path is None and "[sea]" in text
+    True
+    """
+    if key in packaged:
+        return resources.files("seapilot").joinpath(folder, packaged[key]).read_text(
+            encoding="utf-8"), None
+    path = Path(key)
+    if not path.is_file():
+        raise ConfigError(what, f"no such file or packaged {what}: {key!r} "
+                                f"(packaged: {', '.join(packaged)})")
+    try:
+        return path.read_text(encoding="utf-8"), path
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(what, f"cannot read {key!r}: {exc}") from None
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """Load and validate a scenario: a packaged name (``"liu2019"``) or a TOML file path.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A name from :data:`PACKAGED` or the path of a scenario TOML file.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    ConfigError
+        If the file is missing, unreadable, malformed or has an invalid field.
+
+    Examples
+    --------
+    >>> s = load_scenario("liu2019")
+    >>> s.sea.hs_m, s.sea.heading_deg, list(s.controllers)
+    (1.5, 135.0, ['smc_ndo', 'asmc', 'smc'])
+    """
+    key = str(name_or_path)
+    text, path = read_packaged_or_file(key, PACKAGED, "scenarios", "scenario")
+    source = f"packaged:{key}" if path is None else str(path)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError("scenario", f"malformed TOML in {key!r}: {exc}") from None
+    return scenario_from_dict(data, source=source)
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, int | float):
+        return repr(value)
+    text = str(value).replace("\\", "\\\\").replace('"', '\\"')
+    return f'"{text}"'
+
+
+def applies(scenario: Scenario, section: str, key: str) -> bool:
+    """Whether ``section.key`` acts on the runs of ``scenario`` (else it is not written).
+
+    A sea without waves has no spectrum; a constant moment no frequency; an ITTC spectrum
+    no ``gamma``; only the ``wave_shaped`` moment has an RMS; the wave-filter keys act only
+    with ``observer = "wave_filter"``.
+
+    Examples
+    --------
+    >>> s = load_scenario("liu2019")
+    >>> applies(s, "sea", "hs_m"), applies(s, "sea", "gamma"), applies(s, "sea", "moment_Nm")
+    (True, False, False)
+    """
+    if section == "sea":
+        sea = scenario.sea
+        if key == "disturbance":
+            return True
+        if sea.disturbance == "irregular":
+            if key == "gamma":
+                return sea.spectrum == "jonswap"
+            if key == "rms_moment_Nm":
+                return sea.moment == "wave_shaped"
+            return key not in ("moment_Nm", "frequency_rad_s")
+        if sea.disturbance == "constant":
+            return key == "moment_Nm"
+        if sea.disturbance == "sinusoidal":
+            return key in ("moment_Nm", "frequency_rad_s")
+        return False
+    if section == "sensors":
+        filter_keys = {f.name for f in fields(SensorsConfig)} - {
+            "heading_noise_deg", "heading_bias_deg", "yaw_rate_noise_deg_s",
+            "yaw_rate_bias_deg_s", "observer"}
+        return key not in filter_keys or scenario.sensors.observer != "none"
+    return True
+
+
+def scenario_to_toml(scenario: Scenario) -> str:
+    """The scenario exactly as run, as TOML text that :func:`load_scenario` reads back.
+
+    Every key that acts on the runs is written, with its value (defaults included, every
+    gain of every controller); keys that do not act (:func:`applies`) and the optional
+    sections at their defaults (course keeping, perfect sensors, the naval vessel's
+    particulars) are left out.  Loading the text gives a scenario that runs to the same
+    bits.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario to write.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> import tomllib
+    >>> s = load_scenario("liu2019")
+    >>> text = scenario_to_toml(s)
+    >>> again = scenario_from_dict(tomllib.loads(text))
+    >>> again.sea == s.sea, all(again.controller(n) == s.controller(n) for n in s.controllers)
+    (True, True)
+    >>> "h1 = 1.0" in text  # a gain left at its default is written too
+    True
+    """
+    data = scenario.to_dict()
+    lines = [f"name = {_toml_value(data['name'])}",
+             f"description = {_toml_value(data['description'])}"]
+    for section, cls in SECTIONS.items():
+        if section in OPTIONAL_SECTIONS and getattr(scenario, section) == cls():
+            continue
+        lines += ["", f"[{section}]"]
+        lines += [f"{key} = {_toml_value(value)}" for key, value in data[section].items()
+                  if applies(scenario, section, key)]
+    for name, gains in data["controllers"].items():
+        lines += ["", f"[controllers.{name}]"]
+        full = {**controller_fields(name), **gains}
+        lines += [f"{key} = {_toml_value(float(value))}" for key, value in full.items()]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,679 @@
+"""Sea states, wave spectra, the wave yaw moment and its seeded realisation.
+
+Conventions (MSS, Perez): heading ``chi`` = 0 following seas, 90 deg beam seas, 180 deg
+head seas.  Encounter frequency ``w_e = w - w^2 U cos(chi) / g``.
+
+A realisation is a sum of ``n_components`` regular waves whose frequencies are drawn
+uniformly inside equal frequency bins (so that the sum does not repeat within any
+simulated time) with independent uniform phases::
+
+    zeta(t) = sum_n A_n cos(w_e,n t + eps_n),             A_n = sqrt(2 S(w_n) dw)
+    d(t)    = sum_n |F(w_n)| A_n cos(w_e,n t + arg F(w_n) + eps_n)
+
+Every draw comes from the ``numpy.random.Generator`` handed in (see :mod:`seapilot.seeding`).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from functools import cache
+from importlib import resources
+
+import numpy as np
+from scipy.interpolate import RegularGridInterpolator
+
+from ..errors import ConfigError, ParameterError
+from ..units import KNOT_M_S
+
+__all__ = ["GRAVITY_M_S2", "ittc_spectrum", "jonswap_spectrum", "WaveSpectrum",
+           "encounter_frequency", "RaoTable", "naval_vessel_yaw_rao", "synthesise", "realise_batch",
+           "DisturbanceSeries", "NoDisturbance", "ConstantMoment", "SinusoidalMoment",
+           "wave_components", "RaoWaveMoment", "WaveShapedMoment"]
+
+GRAVITY_M_S2 = 9.81
+
+
+# ---------------------------------------------------------------------------------------
+# Spectra
+# ---------------------------------------------------------------------------------------
+
+def ittc_spectrum(omega, hs_m: float, period_s: float, period: str = "T1"):
+    """ITTC (modified Pierson-Moskowitz) spectrum ``S(w) = A w^-5 exp(-B w^-4)``, m^2 s.
+
+    ``B = 691 / T1^4``, ``1949 / T0^4`` or ``495 / Tz^4`` and ``A = B Hs^2 / 4``.
+
+    Parameters
+    ----------
+    omega : array_like
+        Wave frequencies, rad/s (> 0).
+    hs_m : float
+        Significant wave height.
+    period_s : float
+        Characteristic period, of the kind named by ``period``.
+    period : {"T1", "T0", "Tz"}
+        Mean (centroid) period T1, modal (peak) period T0, or zero-crossing period Tz.
+
+    Examples
+    --------
+    >>> from scipy.integrate import quad
+    >>> m0 = quad(ittc_spectrum, 0.05, 20, args=(1.5, 7.5))[0]
+    >>> round(4 * m0**0.5, 3)
+    1.5
+    """
+    # The published A constants (173, 487, 123) are B/4 rounded; A = B Hs^2 / 4 exactly
+    # makes every form integrate to Hs^2/16 (m0 = A / 4B).
+    b_constants = {"T1": 691.0, "T0": 1949.0, "Tz": 495.0}
+    if period not in b_constants:
+        raise ConfigError("sea.spectrum", f"period kind must be one of T1, T0, Tz, got {period!r}")
+    w = np.asarray(omega, dtype=float)
+    b = b_constants[period] / period_s**4
+    a = b * hs_m**2 / 4.0
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        s = a * w**-5.0 * np.exp(-b * w**-4.0)
+    return np.where(w > 0, s, 0.0)
+
+
+def jonswap_spectrum(omega, hs_m: float, peak_period_s: float, gamma: float = 3.3):
+    """JONSWAP spectrum in (Hs, peak period, gamma), m^2 s (docs/model.md section 3).
+
+    ``S = (1 - 0.287 ln gamma) (5/16) Hs^2 w0^4 w^-5 exp(-1.25 (w0/w)^4) gamma^Y`` with
+    ``Y = exp(-(w - w0)^2 / (2 sigma^2 w0^2))``, sigma 0.07 below ``w0`` and 0.09 above.
+    """
+    w = np.asarray(omega, dtype=float)
+    w0 = 2.0 * math.pi / peak_period_s
+    sigma = np.where(w <= w0, 0.07, 0.09)
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        y = np.exp(-((w - w0) ** 2) / (2.0 * sigma**2 * w0**2))
+        s = (
+            (1.0 - 0.287 * math.log(gamma))
+            * (5.0 / 16.0)
+            * hs_m**2
+            * w0**4
+            * w**-5.0
+            * np.exp(-1.25 * (w0 / w) ** 4)
+            * gamma**y
+        )
+    return np.where(w > 0, s, 0.0)
+
+
+@dataclass(frozen=True)
+class WaveSpectrum:
+    """A named wave spectrum with its parameters.
+
+    Parameters
+    ----------
+    kind : {"ittc_t1", "ittc_t0", "ittc_tz", "jonswap"}
+        ITTC in (Hs, mean period T1), (Hs, modal period T0), (Hs, zero-crossing Tz), or
+        JONSWAP in (Hs, peak period, gamma).
+    hs_m : float
+        Significant wave height, m.
+    period_s : float
+        The period the kind names, s.
+    gamma : float
+        JONSWAP peak enhancement (ignored by the ITTC kinds).
+    """
+
+    kind: str = "ittc_t1"
+    hs_m: float = 1.5
+    period_s: float = 7.5
+    gamma: float = 3.3
+
+    KINDS = ("ittc_t1", "ittc_t0", "ittc_tz", "jonswap")
+
+    def __post_init__(self) -> None:
+        if self.kind not in self.KINDS:
+            raise ParameterError("WaveSpectrum", "kind", f"must be one of "
+                                 f"{', '.join(self.KINDS)}, got {self.kind!r}")
+        if not self.hs_m > 0:
+            raise ParameterError("WaveSpectrum", "hs_m", f"must be > 0 m, got {self.hs_m!r}",
+                                 "> 0 m")
+        if not self.period_s > 0:
+            raise ParameterError("WaveSpectrum", "period_s",
+                                 f"must be > 0 s, got {self.period_s!r}", "> 0 s")
+        if self.kind == "jonswap" and not 1.0 <= self.gamma <= 10.0:
+            raise ParameterError("WaveSpectrum", "gamma", f"must be in [1, 10], got "
+                                                          f"{self.gamma!r}", "[1, 10]")
+
+    def density(self, omega):
+        """Spectral density ``S(w)``, m^2 s, at wave frequencies ``omega`` (rad/s)."""
+        if self.kind == "jonswap":
+            return jonswap_spectrum(omega, self.hs_m, self.period_s, self.gamma)
+        return ittc_spectrum(omega, self.hs_m, self.period_s, self.kind[5:].capitalize())
+
+    @property
+    def peak_frequency_rad_s(self) -> float:
+        """Modal frequency ``w0``."""
+        if self.kind == "jonswap":
+            return 2.0 * math.pi / self.period_s
+        t0 = {"ittc_t1": 1.296, "ittc_t0": 1.0, "ittc_tz": 1.0 / 0.710}[self.kind] * self.period_s
+        return 2.0 * math.pi / t0
+
+    def frequency_range(self, fraction: float = 1e-3) -> tuple[float, float]:
+        """Frequencies between which all but ``fraction`` of the energy lies (rad/s)."""
+        w0 = self.peak_frequency_rad_s
+        w = np.linspace(0.2 * w0, 12.0 * w0, 20001)
+        cum = np.cumsum(self.density(w))
+        cum /= cum[-1]
+        lo = w[np.searchsorted(cum, 0.5 * fraction)]
+        hi = w[np.searchsorted(cum, 1.0 - 0.5 * fraction)]
+        return float(lo), float(hi)
+
+
+def encounter_frequency(omega, speed_m_s: float, heading_rad: float):
+    """Encounter frequency ``w - w^2 U cos(chi) / g`` (chi = 0 following seas)."""
+    w = np.asarray(omega, dtype=float)
+    return w - w**2 * speed_m_s * math.cos(heading_rad) / GRAVITY_M_S2
+
+
+# ---------------------------------------------------------------------------------------
+# Yaw-moment RAO
+# ---------------------------------------------------------------------------------------
+
+class RaoTable:
+    """Complex force RAO on a (speed, heading, frequency) grid, one degree of freedom.
+
+    Interpolation is linear in speed, heading and frequency on the complex value
+    ``|F| exp(i arg F)`` (robust where the phase flips across headings).  Headings in
+    (180, 360) deg use port-starboard symmetry (same amplitude, opposite sign).  Below the
+    lowest tabulated frequency the RAO falls linearly to zero at ``w = 0``; above the
+    highest it is held.  Speeds beyond the table raise :class:`ConfigError`.
+
+    Attributes
+    ----------
+    speeds_m_s, headings_deg, omegas_rad_s : ndarray
+        Grid axes.
+    values : ndarray, complex, shape (n_speed, n_heading, n_omega)
+        RAO in N m (or N) per metre of wave amplitude.
+    """
+
+    def __init__(self, speeds_m_s, headings_deg, omegas_rad_s, values) -> None:
+        self.speeds_m_s = np.asarray(speeds_m_s, dtype=float)
+        self.headings_deg = np.asarray(headings_deg, dtype=float)
+        self.omegas_rad_s = np.asarray(omegas_rad_s, dtype=float)
+        self.values = np.asarray(values, dtype=complex)
+        grid = (self.speeds_m_s, self.headings_deg, self.omegas_rad_s)
+        self._re = RegularGridInterpolator(grid, self.values.real, method="linear")
+        self._im = RegularGridInterpolator(grid, self.values.imag, method="linear")
+
+    @classmethod
+    def from_csv(cls, path_or_text, amplitude_column: str = "amplitude_N_m_per_m",
+                 dof: str | None = None) -> RaoTable:
+        """Read a table in the layout of ``data/naval_vessel_yaw_moment_rao.csv``.
+
+        The phase column is ``phase_rad``, in radians (MSS's ``forceRAO.phase``, unwrapped
+        along frequency, so its values may lie far outside ``[-pi, pi]``).
+        """
+        if isinstance(path_or_text, str) and "\n" in path_or_text:
+            lines = path_or_text.splitlines()
+        else:
+            with open(path_or_text, encoding="utf-8") as fh:
+                lines = fh.read().splitlines()
+        reader = csv.DictReader(line for line in lines if line and not line.startswith("#"))
+        if "phase_rad" not in (reader.fieldnames or []):
+            raise ConfigError("rao", f"the table needs a phase column 'phase_rad' (radians), "
+                                     f"got columns {reader.fieldnames}")
+        rows = list(reader)
+        if dof is not None:
+            rows = [row for row in rows if row["dof"] == dof]
+        speeds = np.unique([float(row["speed_m_s"]) for row in rows])
+        headings = np.unique([float(row["heading_deg"]) for row in rows])
+        omegas = np.unique([float(row["omega_rad_s"]) for row in rows])
+        values = np.full((speeds.size, headings.size, omegas.size), np.nan, dtype=complex)
+        for row in rows:
+            i = np.searchsorted(speeds, float(row["speed_m_s"]))
+            j = np.searchsorted(headings, float(row["heading_deg"]))
+            k = np.searchsorted(omegas, float(row["omega_rad_s"]))
+            # MSS stores forceRAO phases in radians, unwrapped along frequency (the
+            # -16..66 of the naval vessel's tables are radians, not degrees)
+            values[i, j, k] = float(row[amplitude_column]) * np.exp(
+                1j * float(row["phase_rad"])
+            )
+        if np.isnan(values).any():
+            raise ConfigError("rao", "table is not a full speed x heading x frequency grid")
+        return cls(speeds, headings, omegas, values)
+
+    def __call__(self, omega, speed_m_s: float, heading_rad: float) -> np.ndarray:
+        """Complex RAO at wave frequencies ``omega`` for one speed and heading."""
+        chi = math.degrees(heading_rad) % 360.0
+        sign = 1.0
+        if chi > 180.0:
+            chi, sign = 360.0 - chi, -1.0
+        top = self.speeds_m_s[-1]
+        if speed_m_s < self.speeds_m_s[0] - 1e-9 or speed_m_s > top + 1e-6:
+            raise ConfigError(
+                "vessel.speed_kn",
+                f"the RAO table covers {self.speeds_m_s[0] / KNOT_M_S:.1f}-"
+                f"{top / KNOT_M_S:.1f} kn, "
+                f"got {speed_m_s / KNOT_M_S:.2f} kn",
+            )
+        w = np.asarray(omega, dtype=float)
+        w_tab = np.clip(w, self.omegas_rad_s[0], self.omegas_rad_s[-1])
+        u = min(max(speed_m_s, self.speeds_m_s[0]), top)
+        pts = np.column_stack([np.full(w.size, u), np.full(w.size, chi), w_tab])
+        f = self._re(pts) + 1j * self._im(pts)
+        taper = np.where(w < self.omegas_rad_s[0], np.maximum(w, 0.0) / self.omegas_rad_s[0], 1.0)
+        return sign * f * taper
+
+
+    def at(self, speed_m_s: float, heading_rad: float):
+        """The RAO at one speed and heading, as a function of frequency.
+
+        Linear interpolation being separable, the table is interpolated once in speed
+        and heading and then only along frequency for each call: the values of
+        :meth:`__call__` (to rounding) at a fraction of the cost for many frequencies.
+
+        Examples
+        --------
+        >>> rao = naval_vessel_yaw_rao()
+        >>> w = np.linspace(0.3, 2.0, 5)
+        >>> f = rao.at(7.7, 2.0)
+        >>> bool(np.allclose(f(w), rao(w, 7.7, 2.0), rtol=1e-12, atol=0))
+        True
+        """
+        self(np.array([1.0]), speed_m_s, heading_rad)  # the same speed check
+        chi = math.degrees(heading_rad) % 360.0
+        sign = 1.0
+        if chi > 180.0:
+            chi, sign = 360.0 - chi, -1.0
+        u = min(max(speed_m_s, self.speeds_m_s[0]), self.speeds_m_s[-1])
+        i = int(np.clip(np.searchsorted(self.speeds_m_s, u, side="right") - 1, 0,
+                        max(self.speeds_m_s.size - 2, 0)))
+        j = int(np.clip(np.searchsorted(self.headings_deg, chi, side="right") - 1, 0,
+                        max(self.headings_deg.size - 2, 0)))
+        wi = _fraction(self.speeds_m_s, i, u)
+        wj = _fraction(self.headings_deg, j, chi)
+        i1 = min(i + 1, self.speeds_m_s.size - 1)
+        j1 = min(j + 1, self.headings_deg.size - 1)
+        v = self.values
+        row = ((1 - wi) * ((1 - wj) * v[i, j] + wj * v[i, j1])
+               + wi * ((1 - wj) * v[i1, j] + wj * v[i1, j1]))
+        grid = self.omegas_rad_s
+
+        def rao(omega):
+            w = np.asarray(omega, dtype=float)
+            f = np.interp(w, grid, row.real) + 1j * np.interp(w, grid, row.imag)
+            taper = np.where(w < grid[0], np.maximum(w, 0.0) / grid[0], 1.0)
+            return sign * f * taper
+
+        return rao
+
+
+def _fraction(axis, i, x):
+    """Linear-interpolation weight of ``x`` between ``axis[i]`` and ``axis[i + 1]``."""
+    if axis.size < 2:
+        return 0.0
+    return float((x - axis[i]) / (axis[i + 1] - axis[i]))
+
+
+@cache
+def naval_vessel_yaw_rao() -> RaoTable:
+    """The yaw-moment RAO of the paper's naval vessel, shipped as package data.
+
+    Strip-theory figures of Perez & Blanke, published with MSS (``forceRAO_navalvessel``);
+    see ``seapilot/data/ATTRIBUTION.md``.
+    """
+    text = resources.files("seapilot").joinpath("data/naval_vessel_yaw_moment_rao.csv").read_text(
+        encoding="utf-8"
+    )
+    return RaoTable.from_csv(text)
+
+
+# ---------------------------------------------------------------------------------------
+# Fast synthesis of sums of cosines
+# ---------------------------------------------------------------------------------------
+
+def _phasor_rows(omega, step_s, count, first_re, first_im):
+    """``first_n exp(i w_n j step)`` for ``j < count``: real and imaginary parts, (n, count).
+
+    Built by doubling: entries ``[m, 2m)`` of a row are entries ``[0, m)`` times
+    ``exp(i w m step)``, so ``log2(count)`` rounds of complex products replace ``count``
+    complex exponentials.  Each entry passes through at most ``2 log2(count)`` roundings
+    (relative error ~1e-15), no worse than ``exp`` at a phase of thousands of radians.
+    Compiled with numba by :func:`_phasor_kernel` (plain Python works, slowly).
+    """
+    n = omega.shape[0]
+    re = np.empty((n, count))
+    im = np.empty((n, count))
+    for k in range(n):
+        pr = math.cos(omega[k] * step_s)
+        pi = math.sin(omega[k] * step_s)
+        re[k, 0] = first_re[k]
+        im[k, 0] = first_im[k]
+        filled = 1
+        while filled < count:
+            m = min(filled, count - filled)
+            for j in range(m):
+                a = re[k, j]
+                b = im[k, j]
+                re[k, filled + j] = a * pr - b * pi
+                im[k, filled + j] = a * pi + b * pr
+            filled += m
+            pr, pi = pr * pr - pi * pi, pr * pi + pi * pr
+    return re, im
+
+
+@cache
+def _phasor_kernel():
+    """:func:`_phasor_rows` compiled (numba imported on first use, not with the module)."""
+    from ..jitcache import kernel_jit
+
+    return kernel_jit(nogil=True, error_model="numpy")(_phasor_rows)
+
+
+def synthesise(omega, coefficients, step_s: float, n_samples: int, start_s: float = 0.0):
+    """Evaluate ``Re sum_n c_mn exp(i w_n t)`` on ``t = start + k step``, ``k < n_samples``.
+
+    The samples are cut into blocks of ``2M + 1`` centred on ``t_K``.  With
+    ``a_Kn = c_n exp(i w_n t_K)`` (a table built by repeated multiplication) the sample
+    ``m`` steps from the centre is ``sum_n Re a_Kn cos(w_n m h) - Im a_Kn sin(w_n m h)``;
+    cosine and sine being even and odd in ``m``, two real matrix products for
+    ``m = 0..M``, ``C = Re a @ cos`` and ``S = Im a @ sin``, give both halves of every
+    block (``C - S`` after the centre, ``C + S`` before it): ``n_samples x n_components``
+    multiply-adds in all, a quarter of a complex product and no cosines per sample.  Each
+    signal is computed on its own, so its samples do not depend on which other signals
+    are synthesised with it.  Exact to rounding (relative error ~1e-15 of the amplitude).
+
+    Parameters
+    ----------
+    omega : ndarray, shape (n_components,)
+        Angular frequencies, rad/s.
+    coefficients : ndarray, complex, shape (n_signals, n_components)
+        Complex amplitudes ``A_n exp(i theta_n)`` of each signal.
+    step_s : float
+        Sample spacing.
+    n_samples : int
+        Number of samples.
+    start_s : float
+        Time of the first sample.
+
+    Returns
+    -------
+    ndarray, shape (n_signals, n_samples)
+
+    Examples
+    --------
+    >>> x = synthesise(np.array([1.0]), np.array([[2.0 + 0j]]), 0.5 * np.pi, 3)
+    >>> np.round(x, 12) + 0.0
+    array([[ 2.,  0., -2.]])
+    """
+    omega = np.ascontiguousarray(omega, dtype=float)
+    c = np.atleast_2d(np.asarray(coefficients, dtype=complex))
+    phasors = _phasor_kernel()
+    half = max(4, int(math.sqrt(n_samples)) // 2)
+    length = 2 * half + 1
+    n_blocks = -(-n_samples // length)
+    ones = np.ones(omega.size)
+    cos_table, sin_table = phasors(omega, step_s, half + 1, ones, 0.0 * ones)  # (n, M + 1)
+    centre = np.exp(1j * omega * (start_s + half * step_s))
+    out = np.empty((c.shape[0], n_blocks * length))
+    for i in range(c.shape[0]):
+        first = c[i] * centre
+        a_re, a_im = phasors(omega, length * step_s, n_blocks, np.ascontiguousarray(first.real),
+                             np.ascontiguousarray(first.imag))  # (n, K)
+        cc = a_re.T @ cos_table
+        ss = a_im.T @ sin_table
+        blocks = out[i].reshape(n_blocks, length)
+        np.subtract(cc, ss, out=blocks[:, half:])
+        np.add(cc, ss, out=blocks[:, half::-1])
+    return out[:, :n_samples]
+
+
+def realise_batch(disturbance, step_s: float, n_samples: int, rngs, elevation: bool = True):
+    """Realise a disturbance for several runs at once.
+
+    Disturbances with a ``realise_many`` method (the irregular-wave ones) share the work
+    that does not depend on the seed; every run's samples are bit-identical to
+    ``disturbance.realise(step_s, n_samples, rng)``.
+
+    Parameters
+    ----------
+    disturbance : Disturbance
+        Any disturbance of this module.
+    step_s : float
+        Sample spacing.
+    n_samples : int
+        Samples per run.
+    rngs : sequence of numpy.random.Generator
+        One generator per run (:func:`seapilot.seeding.generator`).
+    elevation : bool
+        Also return the wave elevation (a campaign's metrics do not need it).
+
+    Returns
+    -------
+    moments_Nm : ndarray, shape (n_runs, n_samples)
+    elevations_m : ndarray, shape (n_runs, n_samples), or None
+        NaN where the disturbance has no elevation; None when ``elevation`` is False.
+
+    Examples
+    --------
+    >>> m, e = realise_batch(ConstantMoment(5.0), 0.05, 3, [None, None])
+    >>> m.tolist()
+    [[5.0, 5.0, 5.0], [5.0, 5.0, 5.0]]
+    """
+    if hasattr(disturbance, "realise_many"):
+        moments, elevations = disturbance.realise_many(step_s, n_samples, rngs, elevation)
+        return moments, elevations
+    moments = np.empty((len(rngs), n_samples))
+    elevations = np.full((len(rngs), n_samples), np.nan) if elevation else None
+    for i, rng in enumerate(rngs):
+        series = disturbance.realise(step_s, n_samples, rng)
+        moments[i] = series.moment_Nm
+        if elevation and series.elevation_m is not None:
+            elevations[i] = series.elevation_m
+    return moments, elevations
+
+
+# ---------------------------------------------------------------------------------------
+# Disturbances: what the engine asks for
+# ---------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class DisturbanceSeries:
+    """A disturbance sampled on ``t = k step`` for one run.
+
+    Attributes
+    ----------
+    moment_Nm : ndarray
+        Wave yaw moment ``d(t)``.
+    elevation_m : ndarray or None
+        Wave elevation at the ship, where the disturbance has one.
+    """
+
+    moment_Nm: np.ndarray
+    elevation_m: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class NoDisturbance:
+    """Calm water: zero moment."""
+
+    n_excitation = 1
+
+    def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
+        return DisturbanceSeries(np.zeros(n_samples))
+
+
+@dataclass(frozen=True)
+class ConstantMoment:
+    """A constant yaw moment (validation against the analytic SMC offset, users' studies).
+
+    Parameters
+    ----------
+    moment_Nm : float
+        The moment.
+    """
+
+    moment_Nm: float
+    n_excitation = 1
+
+    def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
+        return DisturbanceSeries(np.full(n_samples, float(self.moment_Nm)))
+
+
+@dataclass(frozen=True)
+class SinusoidalMoment:
+    """A sinusoidal yaw moment ``amplitude sin(w t + phase)``.
+
+    Parameters
+    ----------
+    amplitude_Nm : float
+        Amplitude.
+    frequency_rad_s : float
+        Angular frequency (> 0).
+    phase_rad : float
+        Phase at ``t = 0``.
+    """
+
+    amplitude_Nm: float
+    frequency_rad_s: float
+    phase_rad: float = 0.0
+    n_excitation = 1
+
+    def __post_init__(self) -> None:
+        if not self.frequency_rad_s > 0:
+            raise ParameterError("SinusoidalMoment", "frequency_rad_s",
+                                 f"must be > 0 rad/s, got {self.frequency_rad_s!r}", "> 0 rad/s")
+
+    def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
+        t = np.arange(n_samples) * step_s
+        moment = self.amplitude_Nm * np.sin(self.frequency_rad_s * t + self.phase_rad)
+        return DisturbanceSeries(moment)
+
+
+def wave_components(spectrum: WaveSpectrum, n_components: int, rng: np.random.Generator,
+                     frequency_range: tuple[float, float] | None = None):
+    """Random-frequency-in-bin components: frequencies, amplitudes ``sqrt(2 S dw)``, phases.
+
+    ``frequency_range`` (``spectrum.frequency_range()``, the default) may be handed in by
+    callers realising many seeds of one sea state, to compute it once.
+    """
+    lo, hi = spectrum.frequency_range() if frequency_range is None else frequency_range
+    edges = np.linspace(lo, hi, n_components + 1)
+    width = edges[1] - edges[0]
+    omega = edges[:-1] + width * rng.random(n_components)
+    phase = 2.0 * math.pi * rng.random(n_components)
+    amplitude = np.sqrt(2.0 * spectrum.density(omega) * width)
+    return omega, amplitude, phase
+
+
+@dataclass(frozen=True)
+class RaoWaveMoment:
+    """Wave yaw moment from the vessel's RAO at encounter frequency (the ``rao`` reading).
+
+    Parameters
+    ----------
+    spectrum : WaveSpectrum
+        Sea state.
+    heading_rad : float
+        Wave heading relative to the ship (0 following, pi head seas).
+    speed_m_s : float
+        Ship speed.
+    rao : RaoTable
+        Yaw-moment RAO.
+    n_components : int
+        Number of regular wave components.
+    """
+
+    spectrum: WaveSpectrum
+    heading_rad: float
+    speed_m_s: float
+    rao: RaoTable
+    n_components: int = 200
+    n_excitation = 1
+
+    def __post_init__(self) -> None:
+        if self.n_components < 10:
+            raise ParameterError("RaoWaveMoment", "n_components",
+                                 f"must be >= 10, got {self.n_components!r}", ">= 10")
+        self.rao(np.array([1.0]), self.speed_m_s, self.heading_rad)  # validates the speed
+
+    def theoretical_rms_Nm(self) -> float:
+        """``sqrt(integral S(w) |F(w)|^2 dw)`` over the synthesis frequency range."""
+        lo, hi = self.spectrum.frequency_range()
+        w = np.linspace(lo, hi, 4001)
+        f = np.abs(self.rao(w, self.speed_m_s, self.heading_rad))
+        return float(np.sqrt(np.trapezoid(self.spectrum.density(w) * f**2, w)))
+
+    def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
+        moments, elevations = self.realise_many(step_s, n_samples, [rng])
+        return DisturbanceSeries(moments[0], elevations[0])
+
+    def realise_many(self, step_s: float, n_samples: int, rngs, elevation: bool = True):
+        """Moment and elevation of several runs, shape ``(n_runs, n_samples)`` each.
+
+        The frequency range and the RAO interpolation are done once for all runs; run
+        ``i`` equals ``realise(step_s, n_samples, rngs[i])`` bit for bit.  With
+        ``elevation=False`` the elevation is not synthesised (None is returned).
+        """
+        band = self.spectrum.frequency_range()
+        parts = [wave_components(self.spectrum, self.n_components, rng, band) for rng in rngs]
+        omegas = np.concatenate([p[0] for p in parts])
+        if hasattr(self.rao, "at"):  # a RaoTable: interpolated once in speed and heading
+            raos = self.rao.at(self.speed_m_s, self.heading_rad)(omegas)
+        else:  # any other RAO, run by run: a run's values never depend on the batch
+            raos = np.concatenate([self.rao(p[0], self.speed_m_s, self.heading_rad)
+                                   for p in parts])
+        raos = raos.reshape(len(parts), -1)
+        moments = np.empty((len(parts), n_samples))
+        elevations = np.empty((len(parts), n_samples)) if elevation else None
+        for i, (omega, amp, eps) in enumerate(parts):
+            w_e = encounter_frequency(omega, self.speed_m_s, self.heading_rad)
+            wave = amp * np.exp(1j * eps)
+            rows = np.vstack([raos[i] * wave, wave]) if elevation else (raos[i] * wave)[None]
+            out = synthesise(w_e, rows, step_s, n_samples)
+            moments[i] = out[0]
+            if elevation:
+                elevations[i] = out[1]
+        return moments, elevations
+
+
+@dataclass(frozen=True)
+class WaveShapedMoment:
+    """A moment with the spectral shape of the waves at wave frequency (``wave-shaped``).
+
+    ``d(t) = K sum_n A_n cos(w_n t + eps_n)`` with ``K = rms_moment / (Hs / 4)``, so that the
+    moment's theoretical RMS is ``rms_moment_Nm`` and its spectrum is ``K^2 S(w)``.  The
+    wave elevation is the same sum at encounter frequency without ``K``.
+
+    Parameters
+    ----------
+    spectrum : WaveSpectrum
+        Sea state.
+    heading_rad : float
+        Wave heading (used for the encounter frequency of the elevation only).
+    speed_m_s : float
+        Ship speed.
+    rms_moment_Nm : float
+        Theoretical RMS of the moment (the paper reports 713313.61 N m).
+    n_components : int
+        Number of regular wave components.
+    """
+
+    spectrum: WaveSpectrum
+    heading_rad: float
+    speed_m_s: float
+    rms_moment_Nm: float = 713313.61
+    n_components: int = 200
+    n_excitation = 1
+
+    def __post_init__(self) -> None:
+        if not self.rms_moment_Nm > 0:
+            raise ParameterError("WaveShapedMoment", "rms_moment_Nm",
+                                 f"must be > 0 N m, got {self.rms_moment_Nm!r}", "> 0 N m")
+        if self.n_components < 10:
+            raise ParameterError("WaveShapedMoment", "n_components",
+                                 f"must be >= 10, got {self.n_components!r}", ">= 10")
+
+    def theoretical_rms_Nm(self) -> float:
+        """The target RMS moment."""
+        return float(self.rms_moment_Nm)
+
+    def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
+        omega, amp, eps = wave_components(self.spectrum, self.n_components, rng)
+        gain = self.rms_moment_Nm / (self.spectrum.hs_m / 4.0)
+        w_e = encounter_frequency(omega, self.speed_m_s, self.heading_rad)
+        moment = synthesise(omega, gain * amp * np.exp(1j * eps), step_s, n_samples)[0]
+        elevation = synthesise(w_e, amp * np.exp(1j * eps), step_s, n_samples)[0]
+        return DisturbanceSeries(moment, elevation)

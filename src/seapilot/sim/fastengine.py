@@ -1,0 +1,717 @@
+"""The compiled path of the engine: every built-in component, metrics inside the loop.
+
+The same closed loop as the numpy path of :mod:`seapilot.sim.engine` (zero-order-hold command
+at the start of each step, classical RK4 over plant, rudder, controller state and track
+with the wave excitation at ``t``, ``t + dt/2``, ``t + dt``, then the rudder stop and the
+controller's projection), compiled with numba.  The equations are not rewritten: the
+kernels of :mod:`seapilot.models.vessel`, :mod:`seapilot.models.fourdof`,
+:mod:`seapilot.models.steering`, :mod:`seapilot.control.controllers`,
+:mod:`seapilot.control.baselines` and :mod:`seapilot.control.sensors` are compiled
+as they are and called here.
+
+Two loops share those kernels:
+
+* the *lane* loop, for the paper's case (1-DOF plant, SMC/ASMC/SMC+NDO, perfect sensors):
+  runs with identical parameters are integrated together in lanes of :data:`LANES`, the
+  four RK4 stages as one loop over the lanes that the compiler vectorises;
+* the *general* loop, for everything else (the 4-DOF plant, PID, LQR, open loop, sensors,
+  the wave filter, the track), one run at a time.
+
+Every run has its own parameters (plant, gains, steering machine) and its own row of the
+excitation table.  The Table 2 metrics (and roll and speed loss) are accumulated inside the
+loop, so memory stays at the excitation table however many runs there are; time series
+are written only for the runs asked for.  :func:`integrate` is called by
+:func:`seapilot.sim.engine.simulate_batch` alone, which decides when it applies.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import angles as an
+from ..control import baselines as bl
+from ..control import controllers as ctl
+from ..control import sensors as se
+from ..jitcache import inline_jit, kernel_jit
+from ..models import fourdof as fd
+from ..models import steering as st
+from ..models import vessel as ve
+from ..units import KNOT_M_S
+from .results import recorded_signal_names
+
+__all__ = ["LANES", "CATALOGUE", "is_compiled", "integrate"]
+
+# One implementation of each equation: the library's own kernels, compiled.  Cached on
+# disk under a hash of every kernel module's source (a plain numba cache would go stale on
+# an edit to a module whose kernels are inlined here).  nogil: chunks of runs may be
+# integrated on several threads by a caller of simulate_batch.
+_jit = kernel_jit(nogil=True, error_model="numpy")
+# Inlined into the loop at numba-IR level: a call per stage would cost more than its body.
+_inline = inline_jit(error_model="numpy")
+yaw_acceleration = _inline(ve.yaw_acceleration)
+fourdof_accelerations = _inline(fd.fourdof_accelerations)
+rudder_rate = _inline(st.rudder_rate)
+rudder_stop = _inline(st.rudder_stop)
+heading_error = _inline(an.heading_error)
+sliding_variable = _inline(ctl.sliding_variable)
+sliding_mode_command = _inline(ctl.sliding_mode_command)
+adaptive_gain_rate = _inline(ctl.adaptive_gain_rate)
+ndo_state_rate = _inline(ctl.ndo_state_rate)
+ndo_estimate = _inline(ctl.ndo_estimate)
+schedule_index = _inline(ctl.schedule_index)
+zigzag_side = _inline(ctl.zigzag_side)
+integral_autopilot_command = _inline(bl.integral_autopilot_command)
+integral_state_rate = _inline(bl.integral_state_rate)
+wave_filter_correct = _inline(se.wave_filter_correct)
+wave_filter_predict = _inline(se.wave_filter_predict)
+
+# Plant kinds and controller kinds of the parameter tables.
+YAW1DOF, FOURDOF = 0, 1
+SMC, ASMC, SMCNDO, INTEGRAL, OPEN_LOOP, ZIGZAG = 0, 1, 2, 3, 4, 5
+_PLANTS = {ve.YawModel: YAW1DOF, fd.FourDofModel: FOURDOF}
+_CONTROLLERS = {ctl.SMC: SMC, ctl.ASMC: ASMC, ctl.SMCNDO: SMCNDO, bl.PID: INTEGRAL,
+                bl.LQR: INTEGRAL, ctl.OpenLoop: OPEN_LOOP, ctl.ZigZag: ZIGZAG}
+_OTHERS = (st.SteeringMachine, se.WaveFilter)
+
+# Columns of a sliding-mode controller row (the lane loop's parameter tuple appends the
+# plant and the steering machine: PA1..MAX_R).
+(K, PHI, H1, H2, GAIN, ALPHA, ETA_MIN, ETA_MAX, NDO_GAIN, DA1, DA2, DA3, DA4, C0) = range(14)
+(PA1, PA2, PA3, PA4, MAX_ANGLE, MAX_RATE, DEAD_BAND, T_C, HOLD_RATE, MAX_R) = range(14, 24)
+N_LANE_PARAMS = 24
+# Columns of an integral-autopilot row.
+KP, KD, KI, NOMOTO_K, NOMOTO_T, LIMIT = range(6)
+
+CATALOGUE = ("yaw_rad", "yaw_rate_rad_s", "rudder_rad", "rudder_command_rad", "wave_moment_Nm",
+             "heading_reference_rad", "sliding_variable", "adaptive_gain",
+             "disturbance_estimate_Nm", "surge_speed_m_s", "sway_speed_m_s", "roll_rate_rad_s",
+             "roll_rad", "measured_yaw_rad", "measured_yaw_rate_rad_s", "controller_yaw_rad",
+             "controller_yaw_rate_rad_s", "wave_heading_estimate_rad", "north_m", "east_m")
+"""Signals the compiled loops can record, in the order of their recording array."""
+
+N_SUMS = 8
+"""Accumulated per run: e^2, r^2, delta^2, rate^2, d^2, d_hat^2, phi^2, u0 - u."""
+
+LANES = 16
+"""Runs integrated together, stage by stage (their arithmetic overlaps in the processor)."""
+
+
+def is_compiled(component) -> bool:
+    """True if the engine runs this component compiled (its type is a built-in).
+
+    Exact types only: a subclass may change the equations, so it runs on the numpy path.
+
+    Examples
+    --------
+    >>> from seapilot.models.steering import SteeringMachine
+    >>> is_compiled(SteeringMachine()), is_compiled(object())
+    (True, False)
+    """
+    kind = type(component)
+    return kind in _PLANTS or kind in _CONTROLLERS or kind in _OTHERS
+
+
+# ---------------------------------------------------------------------------------------
+# The lane loop: 1-DOF plant, sliding-mode family, perfect sensors
+# ---------------------------------------------------------------------------------------
+
+@_inline
+def _record(rec, slot, k, psi, r, delta, dc, d_yaw, psi_d, s, gain, d_hat):
+    """The signals every run records, at step ``k``, in the rows of :data:`CATALOGUE`."""
+    rec[slot, 0, k] = psi
+    rec[slot, 1, k] = r
+    rec[slot, 2, k] = delta
+    rec[slot, 3, k] = dc
+    rec[slot, 4, k] = d_yaw
+    rec[slot, 5, k] = psi_d
+    rec[slot, 6, k] = s
+    rec[slot, 7, k] = gain
+    rec[slot, 8, k] = d_hat
+
+
+@_inline
+def _sm_command(kind, r, e, c, r_d, a_d, q):
+    """Sliding-mode command, sliding variable and NDO estimate for heading error ``e``."""
+    s = sliding_variable(r - r_d, e, q[H1], q[H2])
+    d_hat = math.nan
+    d_bar = 0.0
+    gain = q[GAIN]
+    if kind == ASMC:
+        gain = c
+    elif kind == SMCNDO:
+        d_hat = ndo_estimate(c, r, q[NDO_GAIN], q[DA4])
+        d_bar = q[DA4] * d_hat
+    dc = sliding_mode_command(r, r_d, a_d, s, d_bar, gain, q[K], q[PHI], q[H1], q[H2],
+                              q[DA2], q[DA3])
+    return dc, s, d_hat
+
+
+@_inline
+def _lane_rhs(kind, per_stage, r, psi, delta, c, d, delta_c, rate, psi_d, r_d, a_d, q):
+    """Derivatives of ``(r, psi, delta, controller state)`` of one run."""
+    if per_stage:
+        delta_c = _sm_command(kind, r, heading_error(psi, psi_d), c, r_d, a_d, q)[0]
+    if q[HOLD_RATE] > 0.0:
+        ddelta = rate
+    else:
+        ddelta = rudder_rate(delta, delta_c, q[MAX_ANGLE], q[MAX_RATE], q[DEAD_BAND], q[T_C])
+    dr = yaw_acceleration(r, delta, d, q[PA1], q[PA2], q[PA3], q[PA4])
+    return dr, r, ddelta, _control_rate(kind, q, r, psi, delta, c, psi_d, r_d)
+
+
+@_inline
+def _rk4_lanes(kind, per_stage, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_, dc_,
+               rate_, n, k, psi_d, r_d, a_d, dt):
+    """One RK4 step of every lane, then the rudder stop and the controller's bounds.
+
+    All lanes share the parameters ``q``, so the divisions of the kernels by parameters
+    are loop-invariant; the per-lane state and inputs are 1-D arrays, and ``kind`` and
+    ``per_stage`` are constants here, so that the compiler can vectorise across lanes.
+    """
+    half = 0.5 * dt
+    sixth = dt / 6.0
+    for j in range(n):
+        r, psi, delta, c = r_[j], psi_[j], delta_[j], c_[j]
+        d0, dm, d1, dcj, rate = d0_[j], dm_[j], d1_[j], dc_[j], rate_[j]
+        a_r, a_p, a_d_, a_c = _lane_rhs(kind, per_stage, r, psi, delta, c, d0, dcj, rate,
+                                        psi_d, r_d, a_d, q)
+        b_r, b_p, b_d, b_c = _lane_rhs(kind, per_stage, r + half * a_r, psi + half * a_p,
+                                       delta + half * a_d_, c + half * a_c, dm, dcj, rate,
+                                       psi_d, r_d, a_d, q)
+        c_r, c_p, c_d, c_c = _lane_rhs(kind, per_stage, r + half * b_r, psi + half * b_p,
+                                       delta + half * b_d, c + half * b_c, dm, dcj, rate,
+                                       psi_d, r_d, a_d, q)
+        e_r, e_p, e_d, e_c = _lane_rhs(kind, per_stage, r + dt * c_r, psi + dt * c_p,
+                                       delta + dt * c_d, c + dt * c_c, d1, dcj, rate, psi_d,
+                                       r_d, a_d, q)
+        # k1 + 2 k2 + 2 k3 + k4, summed in that order as the numpy path does.
+        rn = r + sixth * (a_r + 2.0 * b_r + 2.0 * c_r + e_r)
+        pn = psi + sixth * (a_p + 2.0 * b_p + 2.0 * c_p + e_p)
+        dn = rudder_stop(delta + sixth * (a_d_ + 2.0 * b_d + 2.0 * c_d + e_d), q[MAX_ANGLE])
+        cn = c + sixth * (a_c + 2.0 * b_c + 2.0 * c_c + e_c)
+        if kind == ASMC:
+            cn = min(max(cn, q[ETA_MIN]), q[ETA_MAX])
+        rate_real = (dn - delta) / dt
+        rates_[j] += rate_real * rate_real
+        # NaN or inf anywhere makes this sum non-finite; so does a runaway yaw rate.  The
+        # first such step is kept (the general loop names the state when it matters).
+        probe = rn + pn + dn + cn
+        failed = (probe - probe != 0.0) | (abs(rn) > q[MAX_R])
+        bad_[j] += (bad_[j] == 0.0) * failed * (k + 1.0)
+        r_[j], psi_[j], delta_[j], c_[j] = rn, pn, dn, cn
+
+
+@_jit
+def _lane_block(kind, q, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, per_stage,
+                slots, rec, acc, status):
+    """Integrate the runs ``runs`` (same parameters ``q``, controller ``kind``) together.
+
+    ``q`` comes in as an argument, a tuple of scalars, so that the compiler knows it
+    invariant and hoists the kernels' divisions by parameters out of the loops.
+    """
+    n = runs.shape[0]
+    yaw = exc.shape[1] - 1
+    r_ = np.zeros(n)
+    psi_ = np.zeros(n)
+    delta_ = np.zeros(n)
+    c_ = np.full(n, q[C0])
+    rates_ = np.zeros(n)
+    bad_ = np.zeros(n)
+    d0_ = np.zeros(n)
+    dm_ = np.zeros(n)
+    d1_ = np.zeros(n)
+    dc_ = np.zeros(n)
+    rate_ = np.zeros(n)
+    sums = np.zeros((6, n))
+    for k in range(n_steps + 1):
+        psi_d = psi_ref[k]
+        r_d = r_ref[k]
+        a_d = a_ref[k]
+        for j in range(n):
+            r, psi, delta, c = r_[j], psi_[j], delta_[j], c_[j]
+            e = heading_error(psi, psi_d)
+            dcj, s, d_hat = _sm_command(kind, r, e, c, r_d, a_d, q)
+            d0 = exc[rows[j], yaw, 2 * k]
+            sums[0, j] += e * e
+            sums[1, j] += r * r
+            sums[2, j] += delta * delta
+            sums[4, j] += d0 * d0
+            if kind == SMCNDO:
+                sums[5, j] += d_hat * d_hat
+            slot = slots[runs[j]]
+            if slot >= 0:
+                _record(rec, slot, k, psi, r, delta, dcj, d0, psi_d, s,
+                        c if kind == ASMC else math.nan, d_hat)
+            if k < n_steps:
+                d0_[j] = d0
+                dm_[j] = exc[rows[j], yaw, 2 * k + 1]
+                d1_[j] = exc[rows[j], yaw, 2 * k + 2]
+                dc_[j] = dcj
+                if q[HOLD_RATE] > 0.0:
+                    rate_[j] = rudder_rate(delta, dcj, q[MAX_ANGLE], q[MAX_RATE],
+                                           q[DEAD_BAND], q[T_C])
+        if k == n_steps:
+            break
+        # Constant kind and sampling in each branch: a specialised loop for each.
+        if per_stage:
+            _rk4_lanes(kind, True, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_, dc_,
+                       rate_, n, k, psi_d, r_d, a_d, dt)
+        elif kind == SMCNDO:
+            _rk4_lanes(SMCNDO, False, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_,
+                       dc_, rate_, n, k, psi_d, r_d, a_d, dt)
+        elif kind == SMC:
+            _rk4_lanes(SMC, False, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_, dc_,
+                       rate_, n, k, psi_d, r_d, a_d, dt)
+        else:
+            _rk4_lanes(kind, False, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_, dc_,
+                       rate_, n, k, psi_d, r_d, a_d, dt)
+    for j in range(n):
+        i = runs[j]
+        status[i] = int(bad_[j])
+        sums[3, j] = rates_[j]
+        for m in range(6):
+            acc[i, m] = sums[m, j]
+
+
+@_jit
+def _lane_all(groups, kinds, params, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, per_stage,
+              slots, rec, acc, status, lanes):
+    """Blocks of up to ``lanes`` runs with identical parameters (``groups``), in turn."""
+    order = np.argsort(groups, kind="mergesort")
+    n_runs = groups.shape[0]
+    start = 0
+    while start < n_runs:
+        group = groups[order[start]]
+        stop = start
+        while stop < n_runs and stop - start < lanes and groups[order[stop]] == group:
+            stop += 1
+        runs = order[start:stop].copy()
+        p = params[runs[0]]
+        # A tuple of scalars: loop-invariant, no reference counting in the loops.
+        q = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12],
+             p[13], p[14], p[15], p[16], p[17], p[18], p[19], p[20], p[21], p[22], p[23])
+        _lane_block(kinds[runs[0]], q, runs, rows[runs], exc, psi_ref, r_ref, a_ref, dt,
+                    n_steps, per_stage, slots, rec, acc, status)
+        start = stop
+
+
+# ---------------------------------------------------------------------------------------
+# The general loop: any built-in plant, controller, sensors, estimator, track
+# ---------------------------------------------------------------------------------------
+
+@_inline
+def _control(ckind, q, r, psi, delta, c, psi_d, r_d, a_d):
+    """Command, sliding variable, adaptive gain and NDO estimate of any built-in."""
+    e = heading_error(psi, psi_d)
+    if ckind <= SMCNDO:
+        dc, s, d_hat = _sm_command(ckind, r, e, c, r_d, a_d, q)
+        return dc, s, c if ckind == ASMC else q[GAIN], d_hat
+    if ckind == INTEGRAL:
+        dc = integral_autopilot_command(e, r, r_d, a_d, c, q[KP], q[KD], q[KI], q[NOMOTO_K],
+                                        q[NOMOTO_T])
+        return dc, math.nan, math.nan, math.nan
+    if ckind == ZIGZAG:
+        return c * q[0], math.nan, math.nan, math.nan
+    n = int(q[0])
+    i = schedule_index(c, q[1:1 + n])
+    return q[1 + n + max(i, 0)], math.nan, math.nan, math.nan
+
+
+@_inline
+def _control_rate(ckind, q, r, psi, delta, c, psi_d, r_d):
+    """Derivative of the controller's state."""
+    if ckind == ASMC:
+        s = sliding_variable(r - r_d, heading_error(psi, psi_d), q[H1], q[H2])
+        return adaptive_gain_rate(s, c, q[ALPHA], q[ETA_MAX])
+    if ckind == SMCNDO:
+        return ndo_state_rate(c, r, delta, q[NDO_GAIN], q[DA1], q[DA2], q[DA3], q[DA4])
+    if ckind == INTEGRAL:
+        return integral_state_rate(heading_error(psi, psi_d), delta, q[KI], q[LIMIT])
+    if ckind == OPEN_LOOP:
+        return 1.0
+    return 0.0
+
+
+@_inline
+def _project(ckind, q, c):
+    """The controller state kept admissible after a step."""
+    if ckind == ASMC:
+        return min(max(c, q[ETA_MIN]), q[ETA_MAX])
+    if ckind == INTEGRAL and q[KI] != 0.0:
+        bound = q[LIMIT] / abs(q[KI])
+        return min(max(c, -bound), bound)
+    return c
+
+
+@_jit
+def _derivative(pkind, p, f, m, ckind, q, s, y, nx, nc, track, d_y, d_k, d_n, dc, rate,
+                sensing, seen_r, seen_psi, psi_d, r_d, a_d, per_stage, out):
+    """Derivative of the whole state ``y`` (plant, rudder, controller, track) into ``out``."""
+    ir = 0 if pkind == YAW1DOF else 3
+    ip = 1 if pkind == YAW1DOF else 5
+    delta = y[nx]
+    c = y[nx + 1] if nc else 0.0
+    if per_stage:
+        dc = _control(ckind, q, y[ir], y[ip], delta, c, psi_d, r_d, a_d)[0]
+    if s[4] > 0.0:
+        out[nx] = rate
+    else:
+        out[nx] = rudder_rate(delta, dc, s[0], s[1], s[2], s[3])
+    if pkind == YAW1DOF:
+        out[0] = yaw_acceleration(y[0], delta, d_n, p[0], p[1], p[2], p[3])
+        out[1] = y[0]
+    else:
+        a0, a1, a2, a3 = fourdof_accelerations(y[0], y[1], y[2], y[3], y[4], delta, d_y, d_k,
+                                               d_n, f, m, p[0], p[1] > 0.5, p[2], p[3], p[4],
+                                               p[5], p[6], p[7], p[8])
+        out[0], out[1], out[2], out[3] = a0, a1, a2, a3
+        out[4] = y[2]
+        out[5] = y[3]
+    if nc:
+        if sensing:
+            out[nx + 1] = _control_rate(ckind, q, seen_r, seen_psi, delta, c, psi_d, r_d)
+        else:
+            out[nx + 1] = _control_rate(ckind, q, y[ir], y[ip], delta, c, psi_d, r_d)
+    if track:
+        if pkind == YAW1DOF:
+            u = p[4]
+            v = 0.0
+        else:
+            u = y[0]
+            v = y[1]
+        cos = math.cos(y[ip])
+        sin = math.sin(y[ip])
+        out[nx + 1 + nc] = u * cos - v * sin
+        out[nx + 2 + nc] = u * sin + v * cos
+
+
+@_jit
+def _general(pkinds, pp, ff, mm, pidx, ckinds, cp, cidx, sp, sidx, rows, exc, sens_h, sens_r,
+             has_sensors, ophi, ogamma, oh, ogain, has_observer, psi_ref, r_ref, a_ref, dt,
+             n_steps, per_stage, track, max_r, x0, slots, rec, acc, st_step, st_state,
+             st_value):
+    """Integrate every run in turn; failures stop their own run only."""
+    n_runs = rows.shape[0]
+    n_exc = exc.shape[1]
+    y = np.zeros(11)
+    tmp = np.zeros(11)
+    k1 = np.zeros(11)
+    k2 = np.zeros(11)
+    k3 = np.zeros(11)
+    k4 = np.zeros(11)
+    est = np.zeros(5)
+    est2 = np.zeros(5)
+    sensing = has_sensors or has_observer
+    half = 0.5 * dt
+    sixth = dt / 6.0
+    for j in range(n_runs):
+        pkind = pkinds[j]
+        p = pp[pidx[j]]
+        f = ff[pidx[j]]
+        m = mm[pidx[j]]
+        ckind = ckinds[j]
+        q = cp[cidx[j]]
+        s = sp[sidx[j]]
+        row = rows[j]
+        slot = slots[j]
+        nx = 2 if pkind == YAW1DOF else 6
+        ir = 0 if pkind == YAW1DOF else 3
+        ip = 1 if pkind == YAW1DOF else 5
+        nc = 0 if ckind == SMC else 1
+        ny = nx + 1 + nc + (2 if track else 0)
+        y[:] = 0.0
+        if x0.shape[0] == nx:
+            y[:nx] = x0
+        elif pkind == FOURDOF:
+            y[0] = p[9]
+        if nc:
+            if ckind <= SMCNDO:
+                y[nx + 1] = q[C0]
+            elif ckind == ZIGZAG:
+                y[nx + 1] = 1.0
+        u0 = y[0]
+        est[:] = 0.0
+        previous_delta = 0.0
+        for k in range(n_steps + 1):
+            r = y[ir]
+            psi = y[ip]
+            delta = y[nx]
+            c = y[nx + 1] if nc else 0.0
+            psi_d = psi_ref[k]
+            r_d = r_ref[k]
+            a_d = a_ref[k]
+            r_m = r
+            psi_m = psi
+            if has_sensors:
+                r_m = r + sens_r[j, k]
+                psi_m = psi + sens_h[j, k]
+            r_c = r_m
+            psi_c = psi_m
+            if has_observer:
+                if k > 0:
+                    wave_filter_predict(est, 0.5 * (previous_delta + delta), ophi, ogamma, est2)
+                    est[:] = est2
+                wave_filter_correct(est, r_m, psi_m, oh, ogain, est2)
+                est[:] = est2
+                r_c = est[3]
+                psi_c = est[2]
+            previous_delta = delta
+            if ckind == ZIGZAG:
+                c = zigzag_side(c, psi_c, q[1])
+                y[nx + 1] = c
+            dc, sv, gain, d_hat = _control(ckind, q, r_c, psi_c, delta, c, psi_d, r_d, a_d)
+            e = heading_error(psi, psi_d)
+            d_yaw = exc[row, n_exc - 1, 2 * k]
+            acc[j, 0] += e * e
+            acc[j, 1] += r * r
+            acc[j, 2] += delta * delta
+            acc[j, 4] += d_yaw * d_yaw
+            if ckind == SMCNDO:
+                acc[j, 5] += d_hat * d_hat
+            if pkind == FOURDOF:
+                acc[j, 6] += y[4] * y[4]
+                acc[j, 7] += u0 - y[0]
+            if slot >= 0:
+                _record(rec, slot, k, psi, r, delta, dc, d_yaw, psi_d, sv, gain, d_hat)
+                if pkind == FOURDOF:
+                    rec[slot, 9, k] = y[0]
+                    rec[slot, 10, k] = y[1]
+                    rec[slot, 11, k] = y[2]
+                    rec[slot, 12, k] = y[4]
+                rec[slot, 13, k] = psi_m
+                rec[slot, 14, k] = r_m
+                rec[slot, 15, k] = psi_c
+                rec[slot, 16, k] = r_c
+                rec[slot, 17, k] = est[1]
+                if track:
+                    rec[slot, 18, k] = y[nx + 1 + nc]
+                    rec[slot, 19, k] = y[nx + 2 + nc]
+            if k == n_steps:
+                break
+            rate = 0.0
+            if s[4] > 0.0:
+                rate = rudder_rate(delta, dc, s[0], s[1], s[2], s[3])
+            i0 = 2 * k
+            if n_exc == 3:
+                y0, kk0, n0 = exc[row, 0, i0], exc[row, 1, i0], exc[row, 2, i0]
+                y1, kk1, n1 = exc[row, 0, i0 + 1], exc[row, 1, i0 + 1], exc[row, 2, i0 + 1]
+                y2, kk2, n2 = exc[row, 0, i0 + 2], exc[row, 1, i0 + 2], exc[row, 2, i0 + 2]
+            else:
+                y0, kk0, n0 = 0.0, 0.0, exc[row, 0, i0]
+                y1, kk1, n1 = 0.0, 0.0, exc[row, 0, i0 + 1]
+                y2, kk2, n2 = 0.0, 0.0, exc[row, 0, i0 + 2]
+            _derivative(pkind, p, f, m, ckind, q, s, y, nx, nc, track, y0, kk0, n0, dc, rate,
+                        sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k1)
+            for i in range(ny):
+                tmp[i] = y[i] + half * k1[i]
+            _derivative(pkind, p, f, m, ckind, q, s, tmp, nx, nc, track, y1, kk1, n1, dc,
+                        rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k2)
+            for i in range(ny):
+                tmp[i] = y[i] + half * k2[i]
+            _derivative(pkind, p, f, m, ckind, q, s, tmp, nx, nc, track, y1, kk1, n1, dc,
+                        rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k3)
+            for i in range(ny):
+                tmp[i] = y[i] + dt * k3[i]
+            _derivative(pkind, p, f, m, ckind, q, s, tmp, nx, nc, track, y2, kk2, n2, dc,
+                        rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k4)
+            for i in range(ny):
+                y[i] = y[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            y[nx] = rudder_stop(y[nx], s[0])
+            if nc:
+                y[nx + 1] = _project(ckind, q, y[nx + 1])
+            rate_real = (y[nx] - delta) / dt
+            acc[j, 3] += rate_real * rate_real
+            bad = -1
+            for i in range(ny):
+                if not math.isfinite(y[i]):
+                    bad = i
+                    break
+            if bad >= 0 or abs(y[ir]) > max_r:
+                st_step[j] = k + 1
+                st_state[j] = bad
+                st_value[j] = abs(y[ir])
+                break
+
+
+# ---------------------------------------------------------------------------------------
+# Parameter tables
+# ---------------------------------------------------------------------------------------
+
+def _plant_row(plant) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+    f = np.zeros((4, 22))
+    m = np.zeros((4, 4))
+    p = np.zeros(10)
+    if type(plant) is ve.YawModel:
+        c = plant.coefficients
+        p[:5] = c.a1, c.a2, c.a3, c.a4, plant.speed_m_s
+        return YAW1DOF, p, f, m
+    force, mass_inv, *rest = plant.kernel_parameters()
+    f[:], m[:] = force, mass_inv
+    p[:9] = [float(v) for v in rest]
+    p[9] = plant.speed_m_s
+    return FOURDOF, p, f, m
+
+
+def _controller_row(con) -> tuple[int, np.ndarray]:
+    kind = _CONTROLLERS[type(con)]
+    if kind <= SMCNDO:
+        q = np.zeros(14)
+        d = con.design
+        q[[K, PHI, H1, H2]] = con.k, con.phi, con.h1, con.h2
+        q[[DA1, DA2, DA3, DA4]] = d.a1, d.a2, d.a3, d.a4
+        if kind == SMC:
+            q[GAIN] = con.eta
+        elif kind == ASMC:
+            q[[ALPHA, ETA_MIN, ETA_MAX]] = con.alpha, con.eta_min, con.eta_max
+            q[C0] = con.initial_state(1)[0, 0]
+        else:
+            q[GAIN], q[NDO_GAIN] = con.eta0, con.ndo_gain
+            q[C0] = con.initial_state(1)[0, 0]
+        return kind, q
+    if kind == ZIGZAG:
+        return kind, np.array([con.rudder_rad, con.heading_rad])
+    if kind == INTEGRAL:
+        kp, kd, ki = con.gains
+        gain_k, t_s = con.nomoto
+        return kind, np.array([kp, kd, ki, gain_k, t_s, con.rudder_limit_rad])
+    times = np.asarray(con.times_s, dtype=float)
+    commands = np.asarray(con.commands_rad, dtype=float)
+    return kind, np.concatenate([[times.size], times, commands])
+
+
+def _steering_row(steering, dt_s: float) -> np.ndarray:
+    return np.array([steering.max_angle_rad, steering.max_rate_rad_s, steering.dead_band_rad,
+                     steering.effective_time_constant(dt_s),
+                     1.0 if steering.holds_rate_over_step else 0.0])
+
+
+def _table(components, build):
+    """Distinct components' rows, and each run's row index (components compared by id)."""
+    index: dict[int, int] = {}
+    rows, which = [], np.empty(len(components), dtype=np.int64)
+    for i, comp in enumerate(components):
+        key = id(comp)
+        if key not in index:
+            index[key] = len(rows)
+            rows.append(build(comp))
+        which[i] = index[key]
+    return rows, which
+
+
+def _stack(rows: list[np.ndarray]) -> np.ndarray:
+    width = max(r.size for r in rows)
+    out = np.zeros((len(rows), width))
+    for i, r in enumerate(rows):
+        out[i, :r.size] = r
+    return out
+
+
+def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, reference,
+              sampling, max_yaw_rate_rad_s, sensors, observer, keep, track, initial_state):
+    """Run the compiled loops (arguments as prepared by :func:`seapilot.sim.engine.simulate_batch`).
+
+    Returns
+    -------
+    metrics : dict of str to ndarray, shape (n_runs,)
+    status : dict
+        ``step`` (0, or the step after which the run failed), ``state`` (index of the
+        first non-finite state, or -1 for a runaway yaw rate) and ``value`` (``|r|``).
+    signals : dict of str to ndarray, shape (len(keep), n_steps + 1)
+    """
+    n_runs = rows.size
+    per_stage = sampling == "stage"
+    ref = [np.ascontiguousarray(x, dtype=float) for x in
+           (reference.heading_rad, reference.rate_rad_s, reference.acceleration_rad_s2)]
+    slots = np.full(n_runs, -1, dtype=np.int64)
+    slots[keep] = np.arange(keep.size)
+    rec = np.full((keep.size, len(CATALOGUE), n_steps + 1), np.nan)
+    acc = np.zeros((n_runs, N_SUMS))
+    step = np.zeros(n_runs, np.int64)
+    state = np.zeros(n_runs, np.int64)
+    value = np.zeros(n_runs)
+    plant_rows, pidx = _table(plants, _plant_row)
+    con_rows, cidx = _table(controllers, _controller_row)
+    steer_rows, sidx = _table(steerings, lambda s: _steering_row(s, dt_s))
+    pkinds = np.array([plant_rows[i][0] for i in pidx], dtype=np.int64)
+    ckinds = np.array([con_rows[i][0] for i in cidx], dtype=np.int64)
+    rows = np.asarray(rows, dtype=np.int64)
+    lane = ((pkinds == YAW1DOF) & (ckinds <= SMCNDO) & (sensors is None)
+            & (observer is None) & (not track) & (initial_state is None))
+    if lane.any():
+        idx = np.flatnonzero(lane)
+        params = np.empty((idx.size, N_LANE_PARAMS))
+        for n, i in enumerate(idx):
+            params[n, :14] = con_rows[cidx[i]][1]
+            params[n, PA1:PA4 + 1] = plant_rows[pidx[i]][1][:4]
+            params[n, MAX_ANGLE:HOLD_RATE + 1] = steer_rows[sidx[i]]
+            params[n, MAX_R] = max_yaw_rate_rad_s
+        _, groups = np.unique(np.column_stack([params, ckinds[idx]]), axis=0,
+                              return_inverse=True)
+        sub_acc = np.zeros((idx.size, N_SUMS))
+        sub_status = np.zeros(idx.size, dtype=np.int64)
+        _lane_all(groups.reshape(-1).astype(np.int64), ckinds[idx], params, rows[idx], table,
+                  *ref, float(dt_s), int(n_steps), per_stage, slots[idx], rec, sub_acc,
+                  sub_status, LANES)
+        acc[idx] = sub_acc
+        step[idx] = sub_status
+    general = np.flatnonzero(~lane)
+    # The lane loop only says when a run failed; the general loop names the state.
+    redo = np.concatenate([general, np.flatnonzero(lane)[step[lane] > 0]]).astype(np.int64)
+    if redo.size:
+        has_sensors = sensors is not None
+        sens_h = (np.ascontiguousarray(sensors.heading_rad[redo], dtype=float) if has_sensors
+                  else np.zeros((0, 0)))
+        sens_r = (np.ascontiguousarray(sensors.yaw_rate_rad_s[redo], dtype=float)
+                  if has_sensors else np.zeros((0, 0)))
+        if observer is not None:
+            ophi, ogamma, oh, ogain = (np.ascontiguousarray(a, dtype=float)
+                                       for a in observer.matrices())
+        else:
+            ophi, ogamma, oh, ogain = np.zeros((5, 5)), np.zeros(5), np.zeros((2, 5)), \
+                np.zeros((5, 2))
+        pp = _stack([r[1] for r in plant_rows])
+        ff = np.ascontiguousarray(np.stack([r[2] for r in plant_rows]))
+        mm = np.ascontiguousarray(np.stack([r[3] for r in plant_rows]))
+        cp = _stack([r[1] for r in con_rows])
+        sp = np.stack(steer_rows)
+        sub_acc = np.zeros((redo.size, N_SUMS))
+        sub_step = np.zeros(redo.size, np.int64)
+        sub_state = np.zeros(redo.size, np.int64)
+        sub_value = np.zeros(redo.size)
+        _general(pkinds[redo], pp, ff, mm, pidx[redo], ckinds[redo], cp, cidx[redo], sp,
+                 sidx[redo], rows[redo], table, sens_h, sens_r, has_sensors, ophi, ogamma, oh,
+                 ogain, observer is not None, *ref, float(dt_s), int(n_steps), per_stage,
+                 bool(track), float(max_yaw_rate_rad_s),
+                 np.zeros(0) if initial_state is None else initial_state, slots[redo], rec,
+                 sub_acc, sub_step, sub_state, sub_value)
+        acc[redo] = sub_acc
+        step[redo], state[redo], value[redo] = sub_step, sub_state, sub_value
+    metrics = _metrics(acc, pkinds, ckinds, n_steps)
+    signals = _signals(rec, plants, controllers, keep, sensors, observer, track)
+    return metrics, {"step": step, "state": state, "value": value}, signals
+
+
+def _metrics(acc, pkinds, ckinds, n_steps: int) -> dict[str, np.ndarray]:
+    n = n_steps + 1
+    out = {
+        "yaw_deg": np.degrees(np.sqrt(acc[:, 0] / n)),
+        "yaw_rate_deg_s": np.degrees(np.sqrt(acc[:, 1] / n)),
+        "rudder_deg": np.degrees(np.sqrt(acc[:, 2] / n)),
+        "rudder_rate_deg_s": np.degrees(np.sqrt(acc[:, 3] / max(n_steps, 1))),
+        "wave_moment_Nm": np.sqrt(acc[:, 4] / n),
+        "ndo_estimate_Nm": np.where(ckinds == SMCNDO, np.sqrt(acc[:, 5] / n), np.nan),
+    }
+    if (pkinds == FOURDOF).any():
+        four = pkinds == FOURDOF
+        out["roll_deg"] = np.where(four, np.degrees(np.sqrt(acc[:, 6] / n)), np.nan)
+        out["speed_loss_kn"] = np.where(four, acc[:, 7] / n / KNOT_M_S, np.nan)
+    return out
+
+
+def _signals(rec, plants, controllers, keep, sensors, observer, track) -> dict[str, np.ndarray]:
+    if not keep.size:
+        return {}
+    names = recorded_signal_names([plants[i] for i in keep], [controllers[i] for i in keep],
+                                  sensors is not None or observer is not None, observer, track)
+    return {name: np.ascontiguousarray(rec[:, CATALOGUE.index(name), :]) for name in names}

@@ -1,0 +1,292 @@
+"""Performance metrics: the RMSE rows of the paper's Table 2 and the rudder spectrum.
+
+All functions accept a :class:`~seapilot.sim.engine.BatchResult` or
+:class:`~seapilot.sim.engine.SimulationResult` and work along the time axis, returning one value
+per run.  The reference of every RMSE is the desired value: heading ``psi_d``, yaw rate
+zero, rudder zero (course keeping), so the "RMSE" of the paper is the RMS about those.
+
+The rudder rate is the realised rate ``(delta_{k+1} - delta_k) / dt``: RK4 makes it the
+step average of the servo rate, which the rate limit bounds.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.signal import welch
+
+from ..angles import heading_error
+from ..units import KNOT_M_S
+
+__all__ = ["TABLE2_ROWS", "PLANT_ROWS", "PAPER_TABLE2", "rms", "yaw_rmse_deg",
+           "yaw_rate_rmse_deg_s", "rudder_rmse_deg", "rudder_rate", "rudder_rate_rmse_deg_s",
+           "wave_moment_rms_Nm", "ndo_estimate_rms_Nm", "roll_rmse_deg", "speed_loss_kn",
+           "table2_metrics", "metrics_from_signals", "rudder_psd", "summarise", "METRICS",
+           "PLANT_METRICS"]
+
+TABLE2_ROWS = (
+    ("yaw_deg", "Yaw angle", "degree"),
+    ("yaw_rate_deg_s", "Yaw rate", "degree/s"),
+    ("rudder_deg", "Rudder angle", "degree"),
+    ("rudder_rate_deg_s", "Rudder rate", "degree/s"),
+    ("wave_moment_Nm", "Wave moment", "N m"),
+    ("ndo_estimate_Nm", "NDO", "N m"),
+)
+"""Rows of Table 2: key, the paper's label, unit."""
+
+PLANT_ROWS = (
+    ("roll_deg", "Roll angle", "degree"),
+    ("speed_loss_kn", "Speed loss", "kn"),
+)
+"""Rows added for plants that record roll and surge (the 4-DOF model), not in the paper."""
+
+PAPER_TABLE2 = {
+    "SMCNDO": {"yaw_deg": 0.44, "yaw_rate_deg_s": 0.39, "rudder_deg": 8.89,
+               "rudder_rate_deg_s": 7.66, "wave_moment_Nm": 713313.61,
+               "ndo_estimate_Nm": 699968.28},
+    "ASMC": {"yaw_deg": 0.60, "yaw_rate_deg_s": 0.48, "rudder_deg": 9.12,
+             "rudder_rate_deg_s": 8.51, "wave_moment_Nm": 713313.61},
+    "SMC": {"yaw_deg": 0.64, "yaw_rate_deg_s": 0.48, "rudder_deg": 8.67,
+            "rudder_rate_deg_s": 7.66, "wave_moment_Nm": 713313.61},
+}
+"""The paper's Table 2 (Liu 2019), RMSE values, 14 entries."""
+
+
+def rms(x, axis: int = -1):
+    """Root mean square along ``axis``, ignoring nothing (NaN propagates)."""
+    x = np.asarray(x, dtype=float)
+    return np.sqrt(np.mean(x * x, axis=axis))
+
+
+def yaw_rmse_deg(result):
+    """RMS heading error ``psi - psi_d`` in degrees."""
+    return np.degrees(rms(heading_error(result.yaw_rad, result.heading_reference_rad)))
+
+
+def yaw_rate_rmse_deg_s(result):
+    """RMS yaw rate in deg/s."""
+    return np.degrees(rms(result.yaw_rate_rad_s))
+
+
+def rudder_rmse_deg(result):
+    """RMS rudder angle in degrees."""
+    return np.degrees(rms(result.rudder_rad))
+
+
+def rudder_rate(result):
+    """Realised rudder rate ``diff(delta) / dt`` in rad/s (one sample fewer)."""
+    return np.diff(result.rudder_rad, axis=-1) / result.dt_s
+
+
+def rudder_rate_rmse_deg_s(result):
+    """RMS realised rudder rate in deg/s."""
+    return np.degrees(rms(rudder_rate(result)))
+
+
+def wave_moment_rms_Nm(result):
+    """RMS wave yaw moment in N m."""
+    return rms(result.wave_moment_Nm)
+
+
+def ndo_estimate_rms_Nm(result):
+    """RMS of the NDO estimate ``d_hat`` in N m (NaN for controllers without an NDO)."""
+    signals = getattr(result, "signals", None)
+    if signals is not None and "disturbance_estimate_Nm" not in signals:
+        return np.full(np.shape(result.yaw_rad)[:-1], np.nan)
+    return rms(result.disturbance_estimate_Nm)
+
+
+METRICS = {
+    "yaw_deg": yaw_rmse_deg,
+    "yaw_rate_deg_s": yaw_rate_rmse_deg_s,
+    "rudder_deg": rudder_rmse_deg,
+    "rudder_rate_deg_s": rudder_rate_rmse_deg_s,
+    "wave_moment_Nm": wave_moment_rms_Nm,
+    "ndo_estimate_Nm": ndo_estimate_rms_Nm,
+}
+"""Table 2 metrics by row key."""
+
+
+def roll_rmse_deg(result):
+    """RMS roll angle in degrees (the desired roll is zero)."""
+    return np.degrees(rms(result.roll_rad))
+
+
+def speed_loss_kn(result):
+    """Mean over the run of ``u0 - u`` in knots, ``u0`` the surge speed at ``t = 0``.
+
+    The runs start at the design speed, so ``u0`` is the speed the thrust holds on a
+    straight course in calm water; the loss is what waves and steering cost.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> r = SimpleNamespace(surge_speed_m_s=np.array([7.0, 6.0, 5.0]) * KNOT_M_S)
+    >>> float(speed_loss_kn(r))
+    1.0
+    """
+    u = np.asarray(result.surge_speed_m_s, dtype=float)
+    return np.mean(u[..., :1] - u, axis=-1) / KNOT_M_S
+
+
+PLANT_METRICS = {
+    "roll_deg": (roll_rmse_deg, "roll_rad"),
+    "speed_loss_kn": (speed_loss_kn, "surge_speed_m_s"),
+}
+"""Plant metrics by row key: function and the signal it needs."""
+
+
+def table2_metrics(result) -> dict[str, np.ndarray]:
+    """All Table 2 metrics of a result, one value per run for each row key.
+
+    The :data:`PLANT_ROWS` (roll, speed loss) are added when the result records the
+    signals they need (4-DOF plant); a 1-DOF result has exactly the :data:`TABLE2_ROWS`.
+
+    Parameters
+    ----------
+    result : BatchResult or SimulationResult
+        Simulated runs.
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``{row key: values, shape (n_runs,)}``.
+
+    Examples
+    --------
+    >>> from seapilot import load_scenario, simulate_scenario
+    >>> s = load_scenario("liu2019").with_overrides(simulation={"duration_s": 20, "seeds": 3})
+    >>> m = table2_metrics(simulate_scenario(s, ["smc"])["smc"])
+    >>> m["yaw_deg"].shape, bool((m["rudder_deg"] > 0).all())
+    ((3,), True)
+    >>> s4 = s.with_overrides(vessel={"plant": "fourdof"})
+    >>> list(table2_metrics(simulate_scenario(s4, ["smc"])["smc"]))[-2:]
+    ['roll_deg', 'speed_loss_kn']
+    """
+    accumulated = getattr(result, "metrics", None)
+    if accumulated is not None:
+        return {key: np.array(value) for key, value in accumulated.items()}
+    out = {key: np.atleast_1d(fn(result)) for key, fn in METRICS.items()}
+    signals = getattr(result, "signals", {})
+    for key, (fn, needs) in PLANT_METRICS.items():
+        if needs in signals:
+            out[key] = np.atleast_1d(fn(result))
+    return out
+
+
+class _Signals:
+    """Signals as attributes, for the metric functions."""
+
+    def __init__(self, signals: dict, dt_s: float) -> None:
+        self.signals = signals
+        self.dt_s = dt_s
+        self.__dict__.update(signals)
+
+
+def metrics_from_signals(signals: dict[str, np.ndarray], dt_s: float) -> dict[str, np.ndarray]:
+    """:func:`table2_metrics` of recorded series (``{name: (n_runs, n_time)}``)."""
+    return table2_metrics(_Signals(signals, dt_s))
+
+
+def rudder_psd(result, nperseg: int = 1024):
+    """Power spectral density of the rudder angle (Welch), averaged over runs.
+
+    Parameters
+    ----------
+    result : BatchResult or SimulationResult
+        Simulated runs.
+    nperseg : int
+        Welch segment length in samples (shortened to the run length).
+
+    Returns
+    -------
+    omega_rad_s : ndarray
+        Angular frequencies.
+    psd_deg2_s_rad : ndarray
+        One-sided PSD of the rudder angle in deg^2 per (rad/s), so that its integral over
+        ``omega`` is the variance in deg^2.
+
+    Examples
+    --------
+    >>> from seapilot.sim.engine import SimulationResult
+    >>> t = np.arange(4096) * 0.1
+    >>> r = SimulationResult(t, 0, "smc", {"rudder_rad": np.radians(2) * np.sin(t)}, 0.1)
+    >>> w, p = rudder_psd(r)
+    >>> round(float(w[np.argmax(p)]), 1), round(float(np.trapezoid(p, w)), 1)  # 1 rad/s, 2 deg^2
+    (1.0, 2.0)
+    """
+    fs = 1.0 / result.dt_s
+    x = np.degrees(np.atleast_2d(result.rudder_rad))
+    nperseg = min(nperseg, x.shape[-1])
+    f, p = welch(x, fs=fs, nperseg=nperseg, axis=-1)
+    return 2.0 * math.pi * f, np.mean(p, axis=0) / (2.0 * math.pi)
+
+
+def summarise(values: np.ndarray) -> dict[str, float]:
+    """Mean, standard deviation and 95 % interval of the mean over runs.
+
+    The interval is the Student-t interval of the mean (``mean +- t_{0.975} std / sqrt(n)``).
+
+    Parameters
+    ----------
+    values : array_like
+        One value per run; NaNs are left out.
+
+    Returns
+    -------
+    dict
+        ``mean``, ``std`` (ddof 1), ``ci95_low``, ``ci95_high`` and ``n``.
+
+    Examples
+    --------
+    >>> s = summarise([1.0, 2.0, 3.0, np.nan])
+    >>> s["mean"], s["std"], s["n"], round(s["ci95_high"], 3)
+    (2.0, 1.0, 3, 4.484)
+    """
+    from scipy.stats import t as student_t
+
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    n = v.size
+    if n == 0:
+        return {"mean": math.nan, "std": math.nan, "ci95_low": math.nan, "ci95_high": math.nan,
+                "n": 0}
+    mean = float(v.mean())
+    std = float(v.std(ddof=1)) if n > 1 else 0.0
+    half = float(student_t.ppf(0.975, n - 1) * std / math.sqrt(n)) if n > 1 else 0.0
+    return {"mean": mean, "std": std, "ci95_low": mean - half, "ci95_high": mean + half, "n": n}
+
+
+def paired_difference(a, b) -> dict[str, float]:
+    """Mean per-run difference ``a - b`` with its 95 % Student-t interval (paired).
+
+    For two controllers run on the same seeds (common random numbers), the per-seed
+    difference removes the sea's scatter, which both share; its interval is far narrower
+    than the difference of two independent intervals.  Pairs where either value is NaN are
+    left out.
+
+    Parameters
+    ----------
+    a, b : array_like
+        One value per run, the same runs in the same order.
+
+    Returns
+    -------
+    dict
+        :func:`summarise` of ``a - b`` plus ``significant``: the interval excludes zero.
+
+    Examples
+    --------
+    >>> d = paired_difference([1.0, 2.0, 3.0, 4.0], [0.5, 1.4, 2.6, 3.5])
+    >>> round(d["mean"], 3), d["n"], d["significant"]
+    (0.5, 4, True)
+    """
+    x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if x.shape != y.shape:
+        raise ValueError(f"paired_difference: a and b need the same shape, got {x.shape} "
+                         f"and {y.shape}")
+    stats: dict[str, float] = dict(summarise(x - y))
+    stats["significant"] = bool(stats["n"] > 1 and (stats["ci95_low"] > 0.0
+                                                    or stats["ci95_high"] < 0.0))
+    return stats

@@ -1,0 +1,521 @@
+"""Standard open-loop manoeuvres of the 4-DOF model: turning circle and zig-zag.
+
+The rudder is commanded open loop through the steering machine, and the plant, the rudder
+angle and the horizontal position are advanced together by the engine
+(:func:`seapilot.sim.engine.simulate_batch` with ``track=True``, compiled for the built-in
+plants): fixed-step classical RK4 with the command held over each step.  Calm water.
+
+Conventions: the ship starts at the origin on course ``psi = 0`` (north) at the design
+speed; ``north_m`` is along and ``east_m`` across the initial course.  A positive rudder
+angle gives a negative yaw moment, so a positive-rudder turn is a turn to port.  The
+figures are reported as positive distances and angles whatever the side.
+
+* Turning circle: advance and transfer at 90 deg heading change, tactical diameter at
+  180 deg (the lateral displacement there), steady turning diameter ``2 U / |r|`` and the
+  steady speed loss ``1 - U / u0`` (``U = sqrt(u^2 + v^2)``) at the end of the run.
+* Zig-zag ``rudder / heading``: the rudder is put over to ``+rudder``; each time the heading
+  change reaches ``heading`` on the side the rudder drives it, the rudder is reversed.  The
+  n-th overshoot is the largest heading change beyond ``heading`` after the n-th reversal,
+  before the heading comes back through ``heading`` on that side.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..control.baselines import nomoto_from_coefficients
+from ..control.controllers import OpenLoop, ZigZag
+from ..errors import ConfigError
+from ..io.outputs import staged_output
+from ..models.fourdof import FourDofModel
+from ..models.steering import SteeringMachine
+from ..units import KNOT_M_S
+
+__all__ = ["OpenLoopRun", "simulate_open_loop", "nomoto_step_fit", "TurningCircle",
+           "turning_circle", "Zigzag", "zigzag", "manoeuvre_table", "write_manoeuvre_report"]
+
+
+@dataclass(frozen=True)
+class OpenLoopRun:
+    """Time series of an open-loop manoeuvre.
+
+    Attributes
+    ----------
+    time_s : ndarray, shape (n,)
+        Sample times.
+    states : ndarray, shape (n_states, n)
+        Plant state at each sample (rows as ``model.state_names``).
+    rudder_rad, rudder_command_rad : ndarray, shape (n,)
+        Rudder angle and command.
+    north_m, east_m : ndarray, shape (n,)
+        Position (zeros for plants without surge and sway states).
+    """
+
+    time_s: np.ndarray
+    states: np.ndarray
+    rudder_rad: np.ndarray
+    rudder_command_rad: np.ndarray
+    north_m: np.ndarray
+    east_m: np.ndarray
+
+
+def simulate_open_loop(
+    model,
+    command,
+    duration_s: float,
+    *,
+    steering: SteeringMachine | None = None,
+    dt_s: float = 0.1,
+    initial_state: np.ndarray | None = None,
+) -> OpenLoopRun:
+    """One calm-water run with an open-loop rudder, on :func:`seapilot.sim.engine.simulate_batch`.
+
+    Parameters
+    ----------
+    model : Plant
+        The plant; the track is integrated from its body velocities and heading.
+    command : float or Controller
+        A constant rudder command (rad), or a controller of the engine such as
+        :class:`~seapilot.control.controllers.OpenLoop` (a schedule) or
+        :class:`~seapilot.control.controllers.ZigZag`.
+    duration_s : float
+        Length of the run.
+    steering : SteeringMachine, optional
+        Default: 25 deg, 15 deg/s, ``t_c`` = 1 s and no dead band (a trial puts the
+        rudder hard over, it does not hover in a dead band).
+    dt_s : float
+        RK4 step.
+    initial_state : ndarray, shape (n_states,), optional
+        Plant state at ``t = 0`` (e.g. an initial heel for a roll decay); default
+        ``model.initial_state``.
+
+    Returns
+    -------
+    OpenLoopRun
+    """
+    from ..sim.engine import simulate_batch
+
+    # Trials keep Fossen's unit-gain servo (t_c = 1 s), not the scenario default 0.8 s.
+    steering = steering or SteeringMachine(dead_band_rad=0.0, time_constant_s=1.0)
+    if isinstance(command, int | float):
+        command = OpenLoop((0.0,), (float(command),))
+    n_steps = int(round(duration_s / dt_s))
+    run = simulate_batch(model, steering, command, np.zeros((1, 2 * n_steps + 1)), dt_s,
+                         n_steps, track=True, initial_state=initial_state)
+    # Every state of a built-in plant is a recorded signal of the same name.
+    states = np.stack([run.signals[name][0] for name in model.state_names])
+    return OpenLoopRun(
+        time_s=run.time_s,
+        states=states,
+        rudder_rad=run.rudder_rad[0],
+        rudder_command_rad=run.rudder_command_rad[0],
+        north_m=run.north_m[0],
+        east_m=run.east_m[0],
+    )
+
+
+def nomoto_step_fit(plant, rudder_rad: float, duration_s: float = 60.0,
+                    dt_s: float = 0.05) -> tuple[float, float]:
+    """Fit ``K, T`` to the yaw-rate response of ``plant`` to a rudder step.
+
+    The plant is integrated in calm water with the rudder held at ``rudder_rad`` (no
+    steering machine) and ``r(t) = K delta (1 - exp(-t / T))`` is fitted by least squares.
+
+    Examples
+    --------
+    >>> from seapilot.models.vessel import YawModel
+    >>> k, t = nomoto_step_fit(YawModel(), math.radians(0.01))
+    >>> round(k, 3), round(t, 2)
+    (-0.216, 3.23)
+    """
+    from scipy.optimize import curve_fit
+
+    from ..sim.engine import simulate_batch
+
+    n = int(round(duration_s / dt_s))
+    # An ideal servo with a huge rate limit puts the rudder on the step within one step.
+    steering = SteeringMachine(max_angle_rad=max(abs(rudder_rad) * 2, 1e-6),
+                               max_rate_rad_s=1e6, dead_band_rad=0.0, time_constant_s=0.0)
+    res = simulate_batch(plant, steering, OpenLoop((0.0,), (rudder_rad,)),
+                         np.zeros((1, 2 * n + 1)), dt_s, n)
+    # The ideal servo ramps the rudder over the first step: on average it acts from dt/2.
+    t = res.time_s[1:] - 0.5 * dt_s
+    r = res.yaw_rate_rad_s[0, 1:]
+
+    def model(t, k, t_s):
+        return k * rudder_rad * (1.0 - np.exp(-t / t_s))
+
+    k0, t0 = nomoto_from_coefficients(plant.coefficients)
+    (k, t_s), _ = curve_fit(model, t, r, p0=(k0, t0))
+    return float(k), float(t_s)
+
+
+def _steering_for(rudder_rad: float, steering: SteeringMachine | None) -> SteeringMachine:
+    if steering is None:
+        return SteeringMachine(max_angle_rad=max(math.radians(25.0), abs(rudder_rad)),
+                               dead_band_rad=0.0, time_constant_s=1.0)
+    if abs(rudder_rad) > steering.max_angle_rad + 1e-12:
+        raise ConfigError(
+            "manoeuvre.rudder_deg",
+            f"must not exceed the steering machine's limit "
+            f"{math.degrees(steering.max_angle_rad):.1f} deg, got {math.degrees(rudder_rad):.1f}",
+        )
+    return steering
+
+
+def _crossing(time_s: np.ndarray, signal: np.ndarray, level: float) -> float:
+    """First time ``signal`` reaches ``level`` (linear interpolation), NaN if never."""
+    above = np.flatnonzero(signal >= level)
+    if above.size == 0:
+        return math.nan
+    i = int(above[0])
+    if i == 0:
+        return float(time_s[0])
+    frac = (level - signal[i - 1]) / (signal[i] - signal[i - 1])
+    return float(time_s[i - 1] + frac * (time_s[i] - time_s[i - 1]))
+
+
+@dataclass(frozen=True)
+class TurningCircle:
+    """Result of :func:`turning_circle` (SI units; distances positive).
+
+    Attributes
+    ----------
+    rudder_rad : float
+        Commanded rudder angle.
+    advance_m, transfer_m : float
+        Displacement along and across the initial course at 90 deg heading change.
+    tactical_diameter_m : float
+        Displacement across the initial course at 180 deg heading change.
+    steady_diameter_m : float
+        Steady turning diameter ``2 U / |r|`` at the end of the run.
+    steady_speed_m_s : float
+        Steady speed ``U = sqrt(u^2 + v^2)`` at the end of the run.
+    speed_loss : float
+        ``1 - U / u0`` (fraction).
+    steady_yaw_rate_rad_s, steady_heel_rad, steady_drift_rad : float
+        Steady ``|r|``, roll angle (signed: positive to starboard) and drift angle
+        ``atan2(v, u)`` (signed).
+    lpp_m : float
+        Ship length, for expressing the distances in ship lengths.
+    run : OpenLoopRun
+        The time series.
+    """
+
+    rudder_rad: float
+    advance_m: float
+    transfer_m: float
+    tactical_diameter_m: float
+    steady_diameter_m: float
+    steady_speed_m_s: float
+    speed_loss: float
+    steady_yaw_rate_rad_s: float
+    steady_heel_rad: float
+    steady_drift_rad: float
+    lpp_m: float
+    run: OpenLoopRun
+
+
+def turning_circle(
+    model: FourDofModel,
+    rudder_deg: float = 25.0,
+    *,
+    duration_s: float = 300.0,
+    dt_s: float = 0.1,
+    steering: SteeringMachine | None = None,
+) -> TurningCircle:
+    """Turning circle from a straight course at the design speed.
+
+    Parameters
+    ----------
+    model : FourDofModel
+        The plant.
+    rudder_deg : float
+        Rudder angle, deg (the naval vessel's limit and stall angle is 25 deg; a 35 deg
+        command is accepted, and its effective angle is held at stall).
+    duration_s : float
+        Length of the run; must reach 180 deg of heading change and a steady turn.
+    dt_s : float
+        RK4 step.
+    steering : SteeringMachine, optional
+        Default: limit ``max(25 deg, rudder)``, 15 deg/s, ``t_c`` = 1 s, no dead band.
+
+    Returns
+    -------
+    TurningCircle
+    """
+    rudder = math.radians(rudder_deg)
+    steering = _steering_for(rudder, steering)
+    run = simulate_open_loop(model, rudder, duration_s, steering=steering, dt_s=dt_s)
+    side = -math.copysign(1.0, rudder)  # positive rudder turns to port
+    turned = side * model.heading(run.states)
+    t90, t180 = _crossing(run.time_s, turned, math.pi / 2), _crossing(run.time_s, turned, math.pi)
+    if math.isnan(t180):
+        raise ConfigError("manoeuvre.duration_s",
+                          f"the run of {duration_s} s does not reach 180 deg of heading change")
+    def at(t, values):
+        return float(np.interp(t, run.time_s, values))
+
+    u, v, r, phi = run.states[0, -1], run.states[1, -1], run.states[3, -1], run.states[4, -1]
+    speed = math.hypot(u, v)
+    return TurningCircle(
+        rudder_rad=rudder,
+        advance_m=abs(at(t90, run.north_m)),
+        transfer_m=abs(at(t90, run.east_m)),
+        tactical_diameter_m=abs(at(t180, run.east_m)),
+        steady_diameter_m=float(2.0 * speed / abs(r)),
+        steady_speed_m_s=speed,
+        speed_loss=1.0 - speed / model.speed_m_s,
+        steady_yaw_rate_rad_s=abs(r),
+        steady_heel_rad=phi,
+        steady_drift_rad=math.atan2(v, u),
+        lpp_m=model.vessel.lpp_m,
+        run=run,
+    )
+
+
+@dataclass(frozen=True)
+class Zigzag:
+    """Result of :func:`zigzag` (radians).
+
+    Attributes
+    ----------
+    rudder_rad, heading_rad : float
+        The manoeuvre (e.g. 10/10 deg).
+    first_overshoot_rad, second_overshoot_rad : float
+        Overshoot after the first and the second rudder reversal (positive).
+    reversal_times_s : tuple of float
+        Times of the rudder reversals (when the command changed sign).
+    run : OpenLoopRun
+        The time series (heading ``run.states[5]``, rudder ``run.rudder_rad``).
+    """
+
+    rudder_rad: float
+    heading_rad: float
+    first_overshoot_rad: float
+    second_overshoot_rad: float
+    reversal_times_s: tuple[float, ...]
+    run: OpenLoopRun
+
+
+def zigzag(
+    model: FourDofModel,
+    rudder_deg: float = 10.0,
+    heading_deg: float = 10.0,
+    *,
+    duration_s: float = 150.0,
+    dt_s: float = 0.1,
+    steering: SteeringMachine | None = None,
+) -> Zigzag:
+    """Zig-zag manoeuvre ``rudder_deg / heading_deg`` from a straight course.
+
+    Parameters
+    ----------
+    model : FourDofModel
+        The plant (any plant of :mod:`seapilot.sim.engine` works).
+    rudder_deg, heading_deg : float
+        Rudder angle and heading change that triggers each reversal, deg.
+    duration_s : float
+        Length of the run; must include three reversals.
+    dt_s : float
+        RK4 step (the reversal is decided once per step).
+    steering : SteeringMachine, optional
+        As :func:`turning_circle`.
+
+    Returns
+    -------
+    Zigzag
+    """
+    rudder, heading = math.radians(rudder_deg), math.radians(heading_deg)
+    steering = _steering_for(rudder, steering)
+    run = simulate_open_loop(model, ZigZag(rudder, heading), duration_s, steering=steering,
+                             dt_s=dt_s)
+    flips = np.flatnonzero(np.diff(np.sign(run.rudder_command_rad)) != 0) + 1
+    if flips.size < 3:
+        raise ConfigError("manoeuvre.duration_s",
+                          f"the run of {duration_s} s holds fewer than 3 rudder reversals")
+    psi = model.heading(run.states)
+    overshoots = []
+    for n in range(2):
+        # After reversal n the heading still moves on the side of the previous rudder.
+        side = -math.copysign(1.0, run.rudder_command_rad[flips[n] - 1])
+        segment = side * psi[flips[n]:flips[n + 1]]
+        overshoots.append(float(segment.max() - heading))
+    return Zigzag(
+        rudder_rad=rudder,
+        heading_rad=heading,
+        first_overshoot_rad=overshoots[0],
+        second_overshoot_rad=overshoots[1],
+        reversal_times_s=tuple(float(run.time_s[i]) for i in flips),
+        run=run,
+    )
+
+
+def manoeuvre_table(circle: TurningCircle, zz: Zigzag) -> list[tuple[str, float, str]]:
+    """The measured figures as (quantity, value, unit) rows, in display units."""
+    lpp = circle.lpp_m
+    rudder = f"{math.degrees(circle.rudder_rad):g} deg rudder"
+    name = f"zig-zag {math.degrees(zz.rudder_rad):g}/{math.degrees(zz.heading_rad):g}"
+    return [
+        (f"turning circle {rudder}: advance", circle.advance_m, "m"),
+        (f"turning circle {rudder}: advance", circle.advance_m / lpp, "Lpp"),
+        (f"turning circle {rudder}: transfer", circle.transfer_m, "m"),
+        (f"turning circle {rudder}: transfer", circle.transfer_m / lpp, "Lpp"),
+        (f"turning circle {rudder}: tactical diameter", circle.tactical_diameter_m, "m"),
+        (f"turning circle {rudder}: tactical diameter", circle.tactical_diameter_m / lpp, "Lpp"),
+        (f"turning circle {rudder}: steady diameter", circle.steady_diameter_m, "m"),
+        (f"turning circle {rudder}: steady speed", circle.steady_speed_m_s / KNOT_M_S, "kn"),
+        (f"turning circle {rudder}: steady speed loss", 100.0 * circle.speed_loss, "%"),
+        (f"turning circle {rudder}: steady yaw rate",
+         math.degrees(circle.steady_yaw_rate_rad_s), "deg/s"),
+        (f"turning circle {rudder}: steady heel", math.degrees(circle.steady_heel_rad), "deg"),
+        (f"turning circle {rudder}: steady drift angle",
+         math.degrees(circle.steady_drift_rad), "deg"),
+        (f"{name}: first overshoot", math.degrees(zz.first_overshoot_rad), "deg"),
+        (f"{name}: second overshoot", math.degrees(zz.second_overshoot_rad), "deg"),
+    ]
+
+
+def write_manoeuvre_report(
+    model: FourDofModel,
+    out_dir: str | Path,
+    *,
+    rudder_deg: float = 25.0,
+    zigzag_deg: tuple[float, float] = (10.0, 10.0),
+    duration_s: float | None = None,
+    report: bool = False,
+) -> dict[str, Path]:
+    """Run the turning circle and the zig-zag and write a figure and a CSV table.
+
+    The files appear together or not at all (:func:`seapilot.io.outputs.staged_output`).
+
+    Parameters
+    ----------
+    model : FourDofModel
+        The plant.
+    out_dir : str or Path
+        Output folder (created if missing).
+    rudder_deg : float
+        Rudder angle of the turning circle, deg.
+    zigzag_deg : (float, float)
+        Rudder angle and switching heading of the zig-zag, deg.
+    duration_s : float, optional
+        Length of both runs (default: 300 s turning circle, 150 s zig-zag).
+    report : bool
+        Also write ``report.html`` (:func:`seapilot.io.report.write_report`) over them.
+
+    Returns
+    -------
+    dict
+        Paths of the ``"figure"`` (PNG) and the ``"table"`` (CSV), and of the
+        ``"report"`` with ``report``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     paths = write_manoeuvre_report(FourDofModel(), tmp)
+    ...     sorted(p.name for p in paths.values())
+    ['fourdof_manoeuvres.csv', 'fourdof_manoeuvres.png']
+    """
+    out = Path(out_dir)
+    run_length = {} if duration_s is None else {"duration_s": duration_s}
+    with staged_output(out) as stage:
+        circle = turning_circle(model, rudder_deg, **run_length)
+        zz = zigzag(model, *zigzag_deg, **run_length)
+        _write_report_files(model, circle, zz, stage)
+        if report:
+            from ..io.report import write_report
+
+            write_report(stage, "seapilot manoeuvres: turning circle and zig-zag (4-DOF)",
+                         label=str(out))
+    paths = {"figure": out / "fourdof_manoeuvres.png", "table": out / "fourdof_manoeuvres.csv"}
+    if report:
+        paths["report"] = out / "report.html"
+    return paths
+
+
+def _draw_turning_circle(ax, circle: TurningCircle, lpp: float) -> None:
+    """Track of the turning circle in ship lengths, with advance, transfer and tactical
+    diameter drawn as dimension lines (IMO MSC.137(76) definitions)."""
+    run = circle.run
+    east, north = run.east_m / lpp, run.north_m / lpp
+    ax.plot(east, north, color="#1f77b4", lw=1.4, label="track of the centre of gravity")
+    ax.plot([0], [0], "ko", ms=4)
+    # Where the heading has changed by 90 and 180 deg (the points the measures refer to).
+    turned = -math.copysign(1.0, circle.rudder_rad) * run.states[5]
+    side = math.copysign(1.0, float(east[np.argmax(np.abs(east))]))
+    points = {}
+    for label, level in (("90", math.pi / 2), ("180", math.pi)):
+        t_x = _crossing(run.time_s, turned, level)
+        points[label] = (float(np.interp(t_x, run.time_s, east)),
+                         float(np.interp(t_x, run.time_s, north)))
+    (e90, n90), (e180, n180) = points["90"], points["180"]
+    advance, transfer = circle.advance_m / lpp, circle.transfer_m / lpp
+    tactical = circle.tactical_diameter_m / lpp
+    arrow = {"arrowstyle": "<->", "lw": 1.0}
+
+    def dimension(start, end, colour, text, where, **kw):
+        ax.annotate("", start, end, arrowprops={**arrow, "color": colour})
+        ax.text(*where, text, color=colour, fontsize=8, **kw)
+
+    ax.plot([0, 0], [0, n90], color="0.6", lw=0.6, ls=":")
+    dimension((0, 0), (0, n90), "#c0392b", f"advance\n{advance:.2f} L",
+              (-side * 0.15, n90 / 2), ha="right" if side > 0 else "left", va="center")
+    dimension((0, n90), (e90, n90), "#27ae60", f"transfer {transfer:.2f} L",
+              (e90 / 2, n90 + 0.12), ha="center", va="bottom")
+    low = min(float(north.min()), 0.0) - 0.35
+    ax.plot([e180, e180], [n180, low], color="0.6", lw=0.6, ls=":")
+    ax.plot([0, 0], [0, low], color="0.6", lw=0.6, ls=":")
+    dimension((0, low), (e180, low), "#8e44ad", f"tactical diameter {tactical:.2f} L",
+              (e180 / 2, low - 0.1), ha="center", va="top")
+    ax.plot([e90, e180], [n90, n180], "o", color="k", ms=3)
+    ax.set_aspect("equal")
+    ax.set_xlabel("east / Lpp (initial course north)")
+    ax.set_ylabel("north / Lpp")
+    ax.set_ylim(low - 0.8, None)
+    # Room for the advance label on the side away from the turn.
+    lo, hi = float(east.min()), float(east.max())
+    ax.set_xlim(lo - (1.2 if side > 0 else 0.3), hi + (1.2 if side < 0 else 0.3))
+    ax.grid(True, alpha=0.3)
+
+
+def _write_report_files(model, circle: TurningCircle, zz: Zigzag, out: Path) -> None:
+    # The object-oriented Agg canvas leaves pyplot's global backend and figures alone.
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    rudder_deg = math.degrees(circle.rudder_rad)
+    zigzag_deg = (math.degrees(zz.rudder_rad), math.degrees(zz.heading_rad))
+
+    fig = Figure(figsize=(11, 4.5), constrained_layout=True)
+    FigureCanvasAgg(fig)
+    ax_tc, ax_zz = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1, 1.6]})
+    lpp = model.vessel.lpp_m
+    _draw_turning_circle(ax_tc, circle, lpp)
+    ax_tc.set_title(f"turning circle, {rudder_deg:g} deg rudder, "
+                    f"{model.speed_m_s / KNOT_M_S:g} kn, calm water", fontsize=10)
+    ax_zz.plot(zz.run.time_s, np.degrees(zz.run.states[5]), label="heading psi")
+    ax_zz.plot(zz.run.time_s, np.degrees(zz.run.rudder_rad), label="rudder delta")
+    ax_zz.axhline(zigzag_deg[1], color="0.6", lw=0.8, ls="--")
+    ax_zz.axhline(-zigzag_deg[1], color="0.6", lw=0.8, ls="--")
+    ax_zz.set_xlabel("time (s)")
+    ax_zz.set_ylabel("deg")
+    ax_zz.set_title(f"zig-zag {zigzag_deg[0]:g}/{zigzag_deg[1]:g}: overshoots "
+                    f"{math.degrees(zz.first_overshoot_rad):.1f}, "
+                    f"{math.degrees(zz.second_overshoot_rad):.1f} deg")
+    ax_zz.legend(loc="upper right")
+    ax_zz.grid(True, alpha=0.3)
+    figure_path = out / "fourdof_manoeuvres.png"
+    fig.savefig(figure_path, dpi=120)
+
+    with open(out / "fourdof_manoeuvres.csv", "w", newline="", encoding="utf-8") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(["quantity", "value", "unit"])
+        for quantity, value, unit in manoeuvre_table(circle, zz):
+            writer.writerow([quantity, f"{value:.4g}", unit])
