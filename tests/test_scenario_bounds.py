@@ -80,3 +80,29 @@ def test_booleans_are_not_numbers(section, name):
     for value in (True, False):
         v = verdict(section, name, value)
         assert v is not None and v[0] == f"{section}.{name}", (section, name, value, v)
+
+
+def test_components_name_their_own_parameter_and_the_scenario_its_key():
+    # Validation where the parameter lives: the component names its parameter in its unit,
+    # the scenario layer the TOML key with the range in the key's unit.
+    from dataclasses import replace
+
+    from seapilot.control.baselines import nomoto_from_coefficients
+    from seapilot.errors import ParameterError
+    from seapilot.models.vessel import YawModel
+    from seapilot.sea.waves import ittc_spectrum, naval_vessel_yaw_rao
+
+    with pytest.raises(ParameterError) as exc:
+        naval_vessel_yaw_rao()(1.0, 10.0, 0.5)
+    assert (exc.value.owner, exc.value.parameter) == ("RaoTable", "speed_m_s")
+    assert "got 10.000 m/s" in exc.value.message
+    with pytest.raises(ParameterError) as exc:
+        nomoto_from_coefficients(replace(YawModel().coefficients, a1=0.01))
+    assert (exc.value.owner, exc.value.parameter) == ("YawCoefficients", "a1")
+    with pytest.raises(ParameterError) as exc:
+        ittc_spectrum(1.0, 1.5, 7.5, period="T2")
+    assert exc.value.parameter == "period"
+    with pytest.raises(ConfigError) as exc:
+        load_scenario("liu2019").with_overrides(vessel={"speed_kn": 20.0})
+    assert exc.value.field == "vessel.speed_kn"
+    assert str(exc.value).endswith("allowed here: 0.0-17.0 kn")

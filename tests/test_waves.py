@@ -165,7 +165,7 @@ def test_yaw_rao_dip_is_a_near_zero_crossing():
 
 
 def test_rao_speed_beyond_table_is_an_error():
-    with pytest.raises(ConfigError, match="vessel.speed_kn"):
+    with pytest.raises(ParameterError, match="RaoTable.speed_m_s"):
         naval_vessel_yaw_rao()(np.array([1.0]), 12.0, CHI)
 
 

@@ -41,7 +41,7 @@ from scipy.linalg import solve_continuous_are
 
 from ..angles import heading_error
 from ..bounds import Range, check_ranges
-from ..errors import ConfigError, ParameterError
+from ..errors import ParameterError
 from ..models.vessel import YawCoefficients
 from ..protocols import Signal
 
@@ -81,8 +81,9 @@ def nomoto_from_coefficients(design: YawCoefficients) -> tuple[float, float]:
     (-0.2156, 3.232)
     """
     if not design.a1 < 0:
-        raise ConfigError("vessel", f"a1 must be < 0 (a course-stable ship) for a Nomoto "
-                                    f"model, got {design.a1}")
+        raise ParameterError("YawCoefficients", "a1",
+                             f"must be < 0 (a course-stable ship) for a Nomoto model, got "
+                             f"{design.a1:.6g} 1/s", "< 0 1/s")
     return -design.a3 / design.a1, -1.0 / design.a1
 
 

@@ -412,7 +412,8 @@ class Scenario:
 
     def disturbance(self):
         """The disturbance of the scenario's sea (see :meth:`_disturbance`)."""
-        with _as_config_error({"kind": "sea.spectrum"}, default_section="sea"):
+        with _as_config_error({"kind": "sea.spectrum", "period": "sea.spectrum",
+                               "speed_m_s": "vessel.speed_kn"}, default_section="sea"):
             return self._disturbance()
 
     def _disturbance(self):
@@ -474,8 +475,8 @@ class Scenario:
             st = self.steering
             context["rudder_limit_rad"] = math.radians(max(st.max_angle_deg - st.dead_band_deg,
                                                            0.5 * st.max_angle_deg))
-        with _as_config_error({"rudder_limit_rad": "steering.max_angle_deg"},
-                              default_section=f"controllers.{name}"):
+        with _as_config_error({"rudder_limit_rad": "steering.max_angle_deg",
+                               "a1": "particulars"}, default_section=f"controllers.{name}"):
             ctl = cls(**context, **gains)
             if hasattr(ctl, "check_step"):
                 ctl.check_step(self.simulation.dt_s)
@@ -668,7 +669,8 @@ _SENSOR_KEYS = {"heading_noise_rad": "sensors.heading_noise_deg",
                 "heading_bias_rad": "sensors.heading_bias_deg",
                 "yaw_rate_noise_rad_s": "sensors.yaw_rate_noise_deg_s",
                 "yaw_rate_bias_rad_s": "sensors.yaw_rate_bias_deg_s"}
-_WAVE_FILTER_KEYS = {"wave_frequency_rad_s": "sensors.wave_frequency_rad_s",
+_WAVE_FILTER_KEYS = {"a1": "particulars",
+                     "wave_frequency_rad_s": "sensors.wave_frequency_rad_s",
                      "wave_damping": "sensors.wave_damping",
                      "wave_heading_rad": "sensors.wave_heading_deg",
                      "rate_noise_rad_s2": "sensors.rate_noise_rad_s2",
@@ -713,7 +715,11 @@ def _as_config_error(keys: dict[str, str], default_section: str | None = None) -
         if key.rpartition(".")[2] == exc.parameter:
             message = exc.message
         else:
-            allowed = _schema_range(key)
+            # The component's own range when it is stated in the key's unit (a table's
+            # speeds in kn for vessel.speed_kn), else the key's schema range.
+            unit = key.rpartition("_")[2]
+            allowed = (exc.allowed if exc.allowed.endswith(f" {unit}")
+                       else _schema_range(key))
             message = f"{exc.owner}.{exc.parameter} {exc.message}" + (
                 f"; allowed here: {allowed}" if allowed else "")
         raise ConfigError(key, message) from None

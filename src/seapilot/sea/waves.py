@@ -66,7 +66,8 @@ def ittc_spectrum(omega, hs_m: float, period_s: float, period: str = "T1"):
     # makes every form integrate to Hs^2/16 (m0 = A / 4B).
     b_constants = {"T1": 691.0, "T0": 1949.0, "Tz": 495.0}
     if period not in b_constants:
-        raise ConfigError("sea.spectrum", f"period kind must be one of T1, T0, Tz, got {period!r}")
+        raise ParameterError("ittc_spectrum", "period",
+                             f"must be one of T1, T0, Tz, got {period!r}", "T1, T0 or Tz")
     w = np.asarray(omega, dtype=float)
     b = b_constants[period] / period_s**4
     a = b * hs_m**2 / 4.0
@@ -178,7 +179,7 @@ class RaoTable:
     ``|F| exp(i arg F)`` (robust where the phase flips across headings).  Headings in
     (180, 360) deg use port-starboard symmetry (same amplitude, opposite sign).  Below the
     lowest tabulated frequency the RAO falls linearly to zero at ``w = 0``; above the
-    highest it is held.  Speeds beyond the table raise :class:`ConfigError`.
+    highest it is held.  Speeds beyond the table raise :class:`ParameterError`.
 
     Attributes
     ----------
@@ -242,12 +243,13 @@ class RaoTable:
             chi, sign = 360.0 - chi, -1.0
         top = self.speeds_m_s[-1]
         if speed_m_s < self.speeds_m_s[0] - 1e-9 or speed_m_s > top + 1e-6:
-            raise ConfigError(
-                "vessel.speed_kn",
-                f"the RAO table covers {self.speeds_m_s[0] / KNOT_M_S:.1f}-"
-                f"{top / KNOT_M_S:.1f} kn, "
-                f"got {speed_m_s / KNOT_M_S:.2f} kn",
-            )
+            low = self.speeds_m_s[0]
+            raise ParameterError(
+                "RaoTable", "speed_m_s",
+                f"must be within the table's speeds, {low:.3f}-{top:.3f} m/s "
+                f"({low / KNOT_M_S:.1f}-{top / KNOT_M_S:.1f} kn), got {speed_m_s:.3f} m/s "
+                f"({speed_m_s / KNOT_M_S:.2f} kn)",
+                f"{low / KNOT_M_S:.1f}-{top / KNOT_M_S:.1f} kn")
         w = np.asarray(omega, dtype=float)
         w_tab = np.clip(w, self.omegas_rad_s[0], self.omegas_rad_s[-1])
         u = min(max(speed_m_s, self.speeds_m_s[0]), top)
