@@ -704,15 +704,36 @@ class FourDofWaveForces:
     def realise(self, step_s: float, n_samples: int,
                 rng: np.random.Generator) -> FourDofWaveSeries:
         """Sample the excitation on ``t = k step_s`` for ``k < n_samples``."""
-        omega, amplitude, phase = wave_components(self.spectrum, self.n_components, rng)
-        w_e = encounter_frequency(omega, self.speed_m_s, self.heading_rad)
-        wave = amplitude * np.exp(1j * phase)
-        rows = [wave * rao(omega, self.speed_m_s, self.heading_rad)
-                for rao in (self.sway_rao, self.roll_rao, self.yaw_rao)]
-        sway, roll, yaw, elevation = synthesise(w_e, np.vstack([*rows, wave]), step_s, n_samples)
-        return FourDofWaveSeries(sway, roll, yaw, elevation)
+        excitation, elevation = self.realise_many(step_s, n_samples, [rng])
+        return FourDofWaveSeries(*excitation[0], elevation[0])
+
+    def realise_many(self, step_s: float, n_samples: int, rngs, elevation: bool = True):
+        """Excitation and elevation of several runs: shapes ``(n_runs, 3, n_samples)`` and
+        ``(n_runs, n_samples)`` (None with ``elevation=False``, which skips its synthesis).
+
+        The frequency range and the interpolation of the RAO tables in speed and heading
+        are done once for all runs; run ``i`` equals ``realise(step_s, n_samples,
+        rngs[i])`` bit for bit.
+        """
+        band = self.spectrum.frequency_range()
+        parts = [wave_components(self.spectrum, self.n_components, rng, band) for rng in rngs]
+        omegas = np.stack([p[0] for p in parts])
+        w_e = encounter_frequency(omegas, self.speed_m_s, self.heading_rad)
+        wave = (np.stack([p[1] for p in parts])
+                * np.exp(1j * np.stack([p[2] for p in parts])))
+        raos = [rao.at(self.speed_m_s, self.heading_rad)(omegas.reshape(-1)).reshape(
+            omegas.shape) for rao in (self.sway_rao, self.roll_rao, self.yaw_rao)]
+        excitation = np.empty((len(parts), 3, n_samples))
+        elevations = np.empty((len(parts), n_samples)) if elevation else None
+        for i in range(len(parts)):
+            rows = [wave[i] * rao[i] for rao in raos] + ([wave[i]] if elevation else [])
+            out = synthesise(w_e[i], np.vstack(rows), step_s, n_samples)
+            excitation[i] = out[:3]
+            if elevation:
+                elevations[i] = out[3]
+        return excitation, elevations
 
     def batch(self, step_s: float, n_samples: int,
               rngs: list[np.random.Generator]) -> np.ndarray:
         """Excitation of several runs for the engine, shape (n_runs, 3, n_samples)."""
-        return np.stack([self.realise(step_s, n_samples, rng).excitation for rng in rngs])
+        return self.realise_many(step_s, n_samples, rngs, elevation=False)[0]

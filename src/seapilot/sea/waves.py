@@ -444,7 +444,8 @@ def realise_batch(disturbance, step_s: float, n_samples: int, rngs, elevation: b
 
     Returns
     -------
-    moments_Nm : ndarray, shape (n_runs, n_samples)
+    moments_Nm : ndarray, shape (n_runs, n_samples) or (n_runs, n_excitation, n_samples)
+        The excitation rows of each run (one row: the yaw moment, squeezed).
     elevations_m : ndarray, shape (n_runs, n_samples), or None
         NaN where the disturbance has no elevation; None when ``elevation`` is False.
 
@@ -457,11 +458,12 @@ def realise_batch(disturbance, step_s: float, n_samples: int, rngs, elevation: b
     if hasattr(disturbance, "realise_many"):
         moments, elevations = disturbance.realise_many(step_s, n_samples, rngs, elevation)
         return moments, elevations
-    moments = np.empty((len(rngs), n_samples))
+    rows = disturbance.n_excitation
+    moments = np.empty((len(rngs), n_samples) if rows == 1 else (len(rngs), rows, n_samples))
     elevations = np.full((len(rngs), n_samples), np.nan) if elevation else None
     for i, rng in enumerate(rngs):
         series = disturbance.realise(step_s, n_samples, rng)
-        moments[i] = series.moment_Nm
+        moments[i] = series.moment_Nm if rows == 1 else series.excitation
         if elevation and series.elevation_m is not None:
             elevations[i] = series.elevation_m
     return moments, elevations
@@ -618,13 +620,19 @@ class RaoWaveMoment:
             raos = np.concatenate([self.rao(p[0], self.speed_m_s, self.heading_rad)
                                    for p in parts])
         raos = raos.reshape(len(parts), -1)
+        # Elementwise over all runs at once (the same values as run by run).
+        w_e = encounter_frequency(omegas.reshape(len(parts), -1), self.speed_m_s,
+                                  self.heading_rad)
+        wave = (np.stack([p[1] for p in parts])
+                * np.exp(1j * np.stack([p[2] for p in parts])))
         moments = np.empty((len(parts), n_samples))
         elevations = np.empty((len(parts), n_samples)) if elevation else None
-        for i, (omega, amp, eps) in enumerate(parts):
-            w_e = encounter_frequency(omega, self.speed_m_s, self.heading_rad)
-            wave = amp * np.exp(1j * eps)
-            rows = np.vstack([raos[i] * wave, wave]) if elevation else (raos[i] * wave)[None]
-            out = synthesise(w_e, rows, step_s, n_samples)
+        for i in range(len(parts)):
+            # One run at a time: its phasor tables stay in cache (batching runs measured
+            # slower, 0.30 -> 0.75 ms a run at 32 runs).
+            moment = raos[i] * wave[i]
+            rows = np.vstack([moment, wave[i]]) if elevation else moment[None]
+            out = synthesise(w_e[i], rows, step_s, n_samples)
             moments[i] = out[0]
             if elevation:
                 elevations[i] = out[1]

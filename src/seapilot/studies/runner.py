@@ -71,16 +71,7 @@ def realise_disturbance(scenario: Scenario, seeds,
     n_samples = 2 * sim.n_steps + 1
     disturbance = scenario.disturbance()
     rngs = [generator(seed, "waves") for seed in seeds]
-    if disturbance.n_excitation == 1:
-        return realise_batch(disturbance, 0.5 * sim.dt_s, n_samples, rngs, elevation)
-    moments = np.empty((len(seeds), disturbance.n_excitation, n_samples))
-    elevations = np.full((len(seeds), n_samples), np.nan) if elevation else None
-    for i, rng in enumerate(rngs):
-        series = disturbance.realise(0.5 * sim.dt_s, n_samples, rng)
-        moments[i] = series.excitation
-        if elevation and series.elevation_m is not None:
-            elevations[i] = series.elevation_m
-    return moments, elevations
+    return realise_batch(disturbance, 0.5 * sim.dt_s, n_samples, rngs, elevation)
 
 
 def recorded_runs(record, n_seeds: int, n_steps: int) -> np.ndarray:
