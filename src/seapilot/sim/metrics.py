@@ -23,7 +23,8 @@ __all__ = ["TABLE2_ROWS", "PLANT_ROWS", "PAPER_TABLE2", "rms", "yaw_rmse_deg",
            "yaw_rate_rmse_deg_s", "rudder_rmse_deg", "rudder_rate", "rudder_rate_rmse_deg_s",
            "wave_moment_rms_Nm", "ndo_estimate_rms_Nm", "roll_rmse_deg", "speed_loss_kn",
            "table2_metrics", "metrics_from_signals", "rudder_psd", "summarise", "METRICS",
-           "PLANT_METRICS"]
+           "PLANT_METRICS", "max_heading_deviation_deg", "rate_limit_fraction",
+           "RATE_LIMIT_TOLERANCE"]
 
 TABLE2_ROWS = (
     ("yaw_deg", "Yaw angle", "degree"),
@@ -82,6 +83,58 @@ def rudder_rate(result):
 def rudder_rate_rmse_deg_s(result):
     """RMS realised rudder rate in deg/s."""
     return np.degrees(rms(rudder_rate(result)))
+
+
+def max_heading_deviation_deg(result):
+    """Largest ``|psi - psi_d|`` over the run, deg (what an off-heading alarm watches).
+
+    Computed from the recorded series: the compiled loop does not accumulate it yet.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> r = SimpleNamespace(yaw_rad=np.radians([[0.0, -3.0, 2.0]]),
+    ...                     heading_reference_rad=np.zeros((1, 3)))
+    >>> max_heading_deviation_deg(r).round(6).tolist()
+    [3.0]
+    """
+    error = heading_error(np.asarray(result.yaw_rad), np.asarray(result.heading_reference_rad))
+    return np.degrees(np.max(np.abs(error), axis=-1))
+
+
+RATE_LIMIT_TOLERANCE = 0.01
+"""A step is *at the rate limit* when its realised rudder rate is within this fraction of
+the limit: RK4 makes the realised rate the step average of the servo rate, which equals
+the limit only when the servo is saturated over the whole step."""
+
+
+def rate_limit_fraction(result, max_rate_rad_s: float,
+                        tolerance: float = RATE_LIMIT_TOLERANCE):
+    """Fraction of the steps whose realised rudder rate is at the rate limit.
+
+    A step counts when ``|diff(delta) / dt| >= (1 - tolerance) * max_rate_rad_s``.
+    Computed from the recorded series: the compiled loop does not accumulate it yet.
+
+    Parameters
+    ----------
+    result : BatchResult or SimulationResult
+        Simulated runs (recorded series).
+    max_rate_rad_s : float
+        The steering machine's rate limit.
+    tolerance : float
+        See :data:`RATE_LIMIT_TOLERANCE`.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> rate = np.radians(15.0)
+    >>> r = SimpleNamespace(rudder_rad=np.array([[0.0, 0.1 * rate, 0.2 * rate, 0.2 * rate,
+    ...                                           0.25 * rate]]), dt_s=0.1)
+    >>> rate_limit_fraction(r, rate).tolist()
+    [0.5]
+    """
+    rates = np.abs(rudder_rate(result))
+    return np.mean(rates >= (1.0 - tolerance) * max_rate_rad_s, axis=-1)
 
 
 def wave_moment_rms_Nm(result):

@@ -37,7 +37,9 @@ from ..models.steering import SteeringMachine
 from ..units import KNOT_M_S
 
 __all__ = ["OpenLoopRun", "simulate_open_loop", "nomoto_step_fit", "TurningCircle",
-           "turning_circle", "Zigzag", "zigzag", "manoeuvre_table", "write_manoeuvre_report"]
+           "turning_circle", "Zigzag", "zigzag", "manoeuvre_table", "write_manoeuvre_report",
+           "first_crossing", "midship_track", "InitialTurning", "initial_turning",
+           "draw_turning_circle", "draw_zigzag"]
 
 
 @dataclass(frozen=True)
@@ -168,8 +170,16 @@ def _steering_for(rudder_rad: float, steering: SteeringMachine | None) -> Steeri
     return steering
 
 
-def _crossing(time_s: np.ndarray, signal: np.ndarray, level: float) -> float:
-    """First time ``signal`` reaches ``level`` (linear interpolation), NaN if never."""
+def first_crossing(time_s: np.ndarray, signal: np.ndarray, level: float) -> float:
+    """First time ``signal`` reaches ``level`` (linear interpolation), NaN if never.
+
+    Examples
+    --------
+    >>> first_crossing(np.array([0.0, 1.0, 2.0]), np.array([0.0, 2.0, 4.0]), 3.0)
+    1.5
+    >>> math.isnan(first_crossing(np.array([0.0, 1.0]), np.array([0.0, 1.0]), 2.0))
+    True
+    """
     above = np.flatnonzero(signal >= level)
     if above.size == 0:
         return math.nan
@@ -178,6 +188,43 @@ def _crossing(time_s: np.ndarray, signal: np.ndarray, level: float) -> float:
         return float(time_s[0])
     frac = (level - signal[i - 1]) / (signal[i] - signal[i - 1])
     return float(time_s[i - 1] + frac * (time_s[i] - time_s[i - 1]))
+
+
+_crossing = first_crossing
+
+
+def midship_track(run: OpenLoopRun, heading_rad: np.ndarray,
+                  midship_x_m: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Track of the midship point, relative to where it was when the rudder was ordered.
+
+    The engine integrates the track of the plant's body-frame origin; MSC/Circ.1053 and
+    ISO 13643 measure advance, transfer, tactical diameter and track reach at the midship
+    point, ``midship_x_m`` forward of that origin on the centreline.
+
+    Parameters
+    ----------
+    run : OpenLoopRun
+        The manoeuvre.
+    heading_rad : ndarray, shape (n,)
+        Heading at each sample (``model.heading(run.states)``).
+    midship_x_m : float
+        Midship point forward of the plant's origin, m (0: the origin is amidships).
+
+    Returns
+    -------
+    north_m, east_m : ndarray, shape (n,)
+
+    Examples
+    --------
+    >>> run = OpenLoopRun(np.zeros(2), np.zeros((1, 2)), np.zeros(2), np.zeros(2),
+    ...                   np.array([0.0, 10.0]), np.array([0.0, 10.0]))
+    >>> n, e = midship_track(run, np.array([0.0, math.pi / 2]), 2.0)
+    >>> [round(float(v), 9) for v in (*n, *e)]
+    [0.0, 8.0, 0.0, 12.0]
+    """
+    north = run.north_m + midship_x_m * np.cos(heading_rad)
+    east = run.east_m + midship_x_m * np.sin(heading_rad)
+    return north - north[0], east - east[0]
 
 
 @dataclass(frozen=True)
@@ -205,6 +252,12 @@ class TurningCircle:
         Ship length, for expressing the distances in ship lengths.
     run : OpenLoopRun
         The time series.
+    heading_rad : ndarray, shape (n,), optional
+        Heading at each sample of ``run`` (any plant; ``run.states[5]`` of the 4-DOF
+        model when absent).
+    midship_x_m : float
+        Where the distances were measured: the midship point, this far forward of the
+        plant's origin (:func:`midship_track`).
     """
 
     rudder_rad: float
@@ -219,6 +272,8 @@ class TurningCircle:
     steady_drift_rad: float
     lpp_m: float
     run: OpenLoopRun
+    heading_rad: np.ndarray | None = None
+    midship_x_m: float = 0.0
 
 
 def turning_circle(
@@ -228,13 +283,23 @@ def turning_circle(
     duration_s: float = 300.0,
     dt_s: float = 0.1,
     steering: SteeringMachine | None = None,
+    length_m: float | None = None,
+    midship_x_m: float = 0.0,
 ) -> TurningCircle:
     """Turning circle from a straight course at the design speed.
 
+    Advance, transfer and tactical diameter follow MSC/Circ.1053 and ISO 13643: the
+    displacement of the midship point (:func:`midship_track`) from its position when the
+    rudder is ordered (``t = 0``; the rudder then moves through the steering machine),
+    along the original course for the advance and across it for the transfer, at 90 deg
+    of heading change; across it at 180 deg for the tactical diameter.
+
     Parameters
     ----------
-    model : FourDofModel
-        The plant.
+    model : Plant
+        The plant: the 4-DOF model, or any plant of the engine with a track (its
+        ``velocity``, ``yaw_rate`` and ``heading`` are used; the heel is its
+        ``roll_rad`` state, 0 for a plant without one).
     rudder_deg : float
         Rudder angle, deg (the naval vessel's limit and stall angle is 25 deg; a 35 deg
         command is accepted, and its effective angle is held at stall).
@@ -244,6 +309,10 @@ def turning_circle(
         RK4 step.
     steering : SteeringMachine, optional
         Default: limit ``max(25 deg, rudder)``, 15 deg/s, ``t_c`` = 1 s, no dead band.
+    length_m : float, optional
+        Ship length for the distances in ship lengths (default ``model.vessel.lpp_m``).
+    midship_x_m : float
+        Midship point forward of the plant's origin, m (default 0).
 
     Returns
     -------
@@ -253,28 +322,132 @@ def turning_circle(
     steering = _steering_for(rudder, steering)
     run = simulate_open_loop(model, rudder, duration_s, steering=steering, dt_s=dt_s)
     side = -math.copysign(1.0, rudder)  # positive rudder turns to port
-    turned = side * model.heading(run.states)
+    heading = np.asarray(model.heading(run.states), dtype=float)
+    turned = side * heading
     t90, t180 = _crossing(run.time_s, turned, math.pi / 2), _crossing(run.time_s, turned, math.pi)
     if math.isnan(t180):
         raise ConfigError("manoeuvre.duration_s",
                           f"the run of {duration_s} s does not reach 180 deg of heading change")
+    north, east = midship_track(run, heading, midship_x_m)
+
     def at(t, values):
         return float(np.interp(t, run.time_s, values))
 
-    u, v, r, phi = run.states[0, -1], run.states[1, -1], run.states[3, -1], run.states[4, -1]
+    last = run.states[:, -1:]
+    u, v = (float(np.ravel(c)[0]) for c in model.velocity(last))
+    r = float(np.ravel(model.yaw_rate(last))[0])
+    names = tuple(model.state_names)
+    phi = float(run.states[names.index("roll_rad"), -1]) if "roll_rad" in names else 0.0
     speed = math.hypot(u, v)
     return TurningCircle(
         rudder_rad=rudder,
-        advance_m=abs(at(t90, run.north_m)),
-        transfer_m=abs(at(t90, run.east_m)),
-        tactical_diameter_m=abs(at(t180, run.east_m)),
+        advance_m=abs(at(t90, north)),
+        transfer_m=abs(at(t90, east)),
+        tactical_diameter_m=abs(at(t180, east)),
         steady_diameter_m=float(2.0 * speed / abs(r)),
         steady_speed_m_s=speed,
         speed_loss=1.0 - speed / model.speed_m_s,
         steady_yaw_rate_rad_s=abs(r),
         steady_heel_rad=phi,
         steady_drift_rad=math.atan2(v, u),
-        lpp_m=model.vessel.lpp_m,
+        lpp_m=float(length_m) if length_m is not None else model.vessel.lpp_m,
+        run=run,
+        heading_rad=heading,
+        midship_x_m=float(midship_x_m),
+    )
+
+
+@dataclass(frozen=True)
+class InitialTurning:
+    """Result of :func:`initial_turning` (SI units).
+
+    Attributes
+    ----------
+    rudder_rad, heading_rad : float
+        The rudder ordered and the heading change that ends the test.
+    time_s : float
+        Time from the rudder order to the heading change.
+    track_m : float
+        Distance run by the midship point along its track in that time.
+    advance_m : float
+        Its displacement along the original course in that time.
+    lpp_m : float
+        Ship length.
+    run : OpenLoopRun
+        The time series.
+    """
+
+    rudder_rad: float
+    heading_rad: float
+    time_s: float
+    track_m: float
+    advance_m: float
+    lpp_m: float
+    run: OpenLoopRun
+
+
+def initial_turning(
+    model,
+    rudder_deg: float = 10.0,
+    heading_deg: float = 10.0,
+    *,
+    duration_s: float = 120.0,
+    dt_s: float = 0.1,
+    steering: SteeringMachine | None = None,
+    length_m: float | None = None,
+    midship_x_m: float = 0.0,
+) -> InitialTurning:
+    """Initial turning ability (MSC.137(76) 5.3.2): distance run to a 10 deg heading change.
+
+    The rudder is ordered to ``rudder_deg`` at ``t = 0`` from a straight course; the test
+    ends when the heading has changed by ``heading_deg`` from the original heading.  The
+    distance is the length of the midship point's track (:func:`midship_track`) from
+    the rudder order to that instant, linear between samples.
+
+    Parameters
+    ----------
+    model : Plant
+        Any plant of the engine with a track.
+    rudder_deg, heading_deg : float
+        Rudder ordered and heading change, deg (the standard's 10 and 10).
+    duration_s : float
+        Length of the run; must reach the heading change.
+    dt_s : float
+        RK4 step.
+    steering : SteeringMachine, optional
+        As :func:`turning_circle`.
+    length_m : float, optional
+        Ship length (default ``model.vessel.lpp_m``).
+    midship_x_m : float
+        Midship point forward of the plant's origin, m.
+
+    Returns
+    -------
+    InitialTurning
+
+    Examples
+    --------
+    >>> it = initial_turning(FourDofModel())
+    >>> round(it.track_m / it.lpp_m, 2), round(it.time_s, 1)
+    (1.39, 9.3)
+    """
+    rudder, target = math.radians(rudder_deg), math.radians(heading_deg)
+    steering = _steering_for(rudder, steering)
+    run = simulate_open_loop(model, rudder, duration_s, steering=steering, dt_s=dt_s)
+    heading = np.asarray(model.heading(run.states), dtype=float)
+    t_x = _crossing(run.time_s, -math.copysign(1.0, rudder) * heading, target)
+    if math.isnan(t_x):
+        raise ConfigError("manoeuvre.duration_s", f"the run of {duration_s} s does not reach "
+                                                  f"{heading_deg:g} deg of heading change")
+    north, east = midship_track(run, heading, midship_x_m)
+    run_m = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(north), np.diff(east)))])
+    return InitialTurning(
+        rudder_rad=rudder,
+        heading_rad=target,
+        time_s=t_x,
+        track_m=float(np.interp(t_x, run.time_s, run_m)),
+        advance_m=float(np.interp(t_x, run.time_s, north)),
+        lpp_m=float(length_m) if length_m is not None else model.vessel.lpp_m,
         run=run,
     )
 
@@ -292,7 +465,12 @@ class Zigzag:
     reversal_times_s : tuple of float
         Times of the rudder reversals (when the command changed sign).
     run : OpenLoopRun
-        The time series (heading ``run.states[5]``, rudder ``run.rudder_rad``).
+        The time series (rudder ``run.rudder_rad``).
+    psi_rad : ndarray, shape (n,), optional
+        Heading at each sample of ``run`` (``run.states[5]`` of the 4-DOF model when
+        absent).
+    overshoot_times_s : tuple of float
+        When the first and the second overshoot peak.
     """
 
     rudder_rad: float
@@ -301,6 +479,8 @@ class Zigzag:
     second_overshoot_rad: float
     reversal_times_s: tuple[float, ...]
     run: OpenLoopRun
+    psi_rad: np.ndarray | None = None
+    overshoot_times_s: tuple[float, ...] = ()
 
 
 def zigzag(
@@ -339,13 +519,14 @@ def zigzag(
     if flips.size < 3:
         raise ConfigError("manoeuvre.duration_s",
                           f"the run of {duration_s} s holds fewer than 3 rudder reversals")
-    psi = model.heading(run.states)
-    overshoots = []
+    psi = np.asarray(model.heading(run.states), dtype=float)
+    overshoots, peaks = [], []
     for n in range(2):
         # After reversal n the heading still moves on the side of the previous rudder.
         side = -math.copysign(1.0, run.rudder_command_rad[flips[n] - 1])
         segment = side * psi[flips[n]:flips[n + 1]]
         overshoots.append(float(segment.max() - heading))
+        peaks.append(float(run.time_s[flips[n] + int(np.argmax(segment))]))
     return Zigzag(
         rudder_rad=rudder,
         heading_rad=heading,
@@ -353,6 +534,8 @@ def zigzag(
         second_overshoot_rad=overshoots[1],
         reversal_times_s=tuple(float(run.time_s[i]) for i in flips),
         run=run,
+        psi_rad=psi,
+        overshoot_times_s=tuple(peaks),
     )
 
 
@@ -440,15 +623,34 @@ def write_manoeuvre_report(
     return paths
 
 
-def _draw_turning_circle(ax, circle: TurningCircle, lpp: float) -> None:
+def draw_turning_circle(ax, circle: TurningCircle, lpp: float | None = None,
+                        limits: dict[str, float] | None = None) -> None:
     """Track of the turning circle in ship lengths, with advance, transfer and tactical
-    diameter drawn as dimension lines (IMO MSC.137(76) definitions)."""
+    diameter drawn as dimension lines (MSC.137(76) / MSC/Circ.1053 definitions).
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+        Where to draw.
+    circle : TurningCircle
+        The manoeuvre.
+    lpp : float, optional
+        Ship length (default ``circle.lpp_m``).
+    limits : dict, optional
+        Limits to draw, in ship lengths: ``"advance"`` (a line across the original course
+        at that advance) and ``"tactical_diameter"`` (a line along it at that distance on
+        the side of the turn), dashed red.
+    """
     run = circle.run
-    east, north = run.east_m / lpp, run.north_m / lpp
-    ax.plot(east, north, color="#1f77b4", lw=1.4, label="track of the centre of gravity")
+    lpp = circle.lpp_m if lpp is None else lpp
+    heading = circle.heading_rad if circle.heading_rad is not None else run.states[5]
+    north_m, east_m = midship_track(run, heading, circle.midship_x_m)
+    east, north = east_m / lpp, north_m / lpp
+    point = "midship point" if circle.midship_x_m else "model's origin"
+    ax.plot(east, north, color="#1f77b4", lw=1.4, label=f"track of the {point}")
     ax.plot([0], [0], "ko", ms=4)
     # Where the heading has changed by 90 and 180 deg (the points the measures refer to).
-    turned = -math.copysign(1.0, circle.rudder_rad) * run.states[5]
+    turned = -math.copysign(1.0, circle.rudder_rad) * heading
     side = math.copysign(1.0, float(east[np.argmax(np.abs(east))]))
     points = {}
     for label, level in (("90", math.pi / 2), ("180", math.pi)):
@@ -475,13 +677,75 @@ def _draw_turning_circle(ax, circle: TurningCircle, lpp: float) -> None:
     dimension((0, low), (e180, low), "#8e44ad", f"tactical diameter {tactical:.2f} L",
               (e180 / 2, low - 0.1), ha="center", va="top")
     ax.plot([e90, e180], [n90, n180], "o", color="k", ms=3)
+    lo, hi = float(east.min()), float(east.max())
+    top = float(north.max())
+    if limits:
+        style = {"color": "#d62728", "lw": 1.0, "ls": "--"}
+        if "advance" in limits:
+            a = limits["advance"]
+            ax.axhline(a, **style)
+            ax.text(e180 / 2, a, f"advance limit {a:g} L", color="#d62728", fontsize=8,
+                    ha="center", va="bottom")
+            top = max(top, a)
+        if "tactical_diameter" in limits:
+            d = side * limits["tactical_diameter"]
+            ax.axvline(d, **style)
+            ax.text(d, low + 0.1, f" tactical diameter\n limit {abs(d):g} L",
+                    color="#d62728", fontsize=8, ha="left" if side > 0 else "right",
+                    va="bottom")
+            lo, hi = min(lo, d), max(hi, d)
     ax.set_aspect("equal")
     ax.set_xlabel("east / Lpp (initial course north)")
     ax.set_ylabel("north / Lpp")
-    ax.set_ylim(low - 0.8, None)
+    ax.set_ylim(low - 0.8, top + 0.5)
     # Room for the advance label on the side away from the turn.
-    lo, hi = float(east.min()), float(east.max())
     ax.set_xlim(lo - (1.2 if side > 0 else 0.3), hi + (1.2 if side < 0 else 0.3))
+    ax.grid(True, alpha=0.3)
+
+
+def draw_zigzag(ax, zz: Zigzag, limits: tuple[float, float] | None = None) -> None:
+    """Heading and rudder of a zig-zag, with the overshoots marked (deg).
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+        Where to draw.
+    zz : Zigzag
+        The manoeuvre.
+    limits : (float or None, float or None), optional
+        Limits of the first and second overshoot, deg: dashed red lines at
+        ``heading + limit`` on the side of each overshoot (None: no line).
+    """
+    rudder_deg, heading_deg = math.degrees(zz.rudder_rad), math.degrees(zz.heading_rad)
+    psi = zz.psi_rad if zz.psi_rad is not None else zz.run.states[5]
+    time_s = zz.run.time_s
+    ax.plot(time_s, np.degrees(psi), label="heading psi")
+    ax.plot(time_s, np.degrees(zz.run.rudder_rad), label="rudder delta")
+    ax.axhline(heading_deg, color="0.6", lw=0.8, ls="--")
+    ax.axhline(-heading_deg, color="0.6", lw=0.8, ls="--")
+    overshoots = (zz.first_overshoot_rad, zz.second_overshoot_rad)
+    for n, t_peak in enumerate(zz.overshoot_times_s):
+        peak = math.degrees(float(np.interp(t_peak, time_s, psi)))
+        sign = math.copysign(1.0, peak)
+        ax.annotate("", (t_peak, peak), (t_peak, sign * heading_deg),
+                    arrowprops={"arrowstyle": "<->", "color": "#8e44ad", "lw": 1.0})
+        ax.text(t_peak + 1.0, sign * (heading_deg + 0.5 * math.degrees(overshoots[n])),
+                f"{'first' if n == 0 else 'second'} overshoot "
+                f"{math.degrees(overshoots[n]):.1f} deg", color="#8e44ad", fontsize=8,
+                va="center")
+        limit = limits[n] if limits is not None else None
+        if limit is not None:
+            level = sign * (heading_deg + limit)
+            ax.plot([zz.reversal_times_s[n], zz.reversal_times_s[n + 1]], [level, level],
+                    color="#d62728", lw=1.0, ls="--",
+                    label="overshoot limit" if n == 0 else None)
+            ax.text(zz.reversal_times_s[n], level, f"limit {limit:.3g} deg",
+                    color="#d62728", fontsize=8, va="bottom" if sign > 0 else "top")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("deg")
+    ax.set_title(f"zig-zag {rudder_deg:g}/{heading_deg:g}: overshoots "
+                 f"{math.degrees(overshoots[0]):.1f}, {math.degrees(overshoots[1]):.1f} deg")
+    ax.legend(loc="upper right", fontsize=8)
     ax.grid(True, alpha=0.3)
 
 
@@ -491,26 +755,15 @@ def _write_report_files(model, circle: TurningCircle, zz: Zigzag, out: Path) -> 
     from matplotlib.figure import Figure
 
     rudder_deg = math.degrees(circle.rudder_rad)
-    zigzag_deg = (math.degrees(zz.rudder_rad), math.degrees(zz.heading_rad))
 
     fig = Figure(figsize=(11, 4.5), constrained_layout=True)
     FigureCanvasAgg(fig)
     ax_tc, ax_zz = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1, 1.6]})
     lpp = model.vessel.lpp_m
-    _draw_turning_circle(ax_tc, circle, lpp)
+    draw_turning_circle(ax_tc, circle, lpp)
     ax_tc.set_title(f"turning circle, {rudder_deg:g} deg rudder, "
                     f"{model.speed_m_s / KNOT_M_S:g} kn, calm water", fontsize=10)
-    ax_zz.plot(zz.run.time_s, np.degrees(zz.run.states[5]), label="heading psi")
-    ax_zz.plot(zz.run.time_s, np.degrees(zz.run.rudder_rad), label="rudder delta")
-    ax_zz.axhline(zigzag_deg[1], color="0.6", lw=0.8, ls="--")
-    ax_zz.axhline(-zigzag_deg[1], color="0.6", lw=0.8, ls="--")
-    ax_zz.set_xlabel("time (s)")
-    ax_zz.set_ylabel("deg")
-    ax_zz.set_title(f"zig-zag {zigzag_deg[0]:g}/{zigzag_deg[1]:g}: overshoots "
-                    f"{math.degrees(zz.first_overshoot_rad):.1f}, "
-                    f"{math.degrees(zz.second_overshoot_rad):.1f} deg")
-    ax_zz.legend(loc="upper right")
-    ax_zz.grid(True, alpha=0.3)
+    draw_zigzag(ax_zz, zz)
     figure_path = out / "fourdof_manoeuvres.png"
     fig.savefig(figure_path, dpi=120)
 
