@@ -1,4 +1,5 @@
-"""Command-line interface: ``seapilot reproduce | run | report | scenarios | manoeuvres``.
+"""Command-line interface: ``seapilot reproduce | run | report | scenarios | manoeuvres |
+verdict``.
 
 Errors a user can fix print one line ``seapilot: error: <field>: <what is allowed>`` on
 stderr and exit with status 2, without a traceback and without partial output.  An
@@ -9,7 +10,8 @@ Each command and variant has its own default output folder, so that no run silen
 overwrites another: ``reproduce`` writes ``results/liu2019`` (``_wave_shaped``,
 ``_fourdof`` appended for the variants), ``run NAME`` ``results/run_NAME``, ``tune``
 ``results/tune_NAME_CONTROLLER``, ``sweep`` ``results/NAME`` (the sweep's name) and
-``manoeuvres`` ``results/fourdof``.
+``manoeuvres`` ``results/fourdof``, ``verdict NAME`` ``results/verdict_NAME``.
+``verdict --strict`` exits with status 3 when a criterion fails.
 """
 
 from __future__ import annotations
@@ -175,6 +177,11 @@ def build_parser() -> argparse.ArgumentParser:
     add_tune_arguments(sub.add_parser("tune", help="tune a controller's gains (differential "
                                                    "evolution on a documented cost)"),
                        _positive_int, _positive_float)
+    from .verdict import add_verdict_arguments
+    add_verdict_arguments(sub.add_parser("verdict", help="judge a ship and its autopilot: IMO "
+                                                         "manoeuvring standards, SOLAS steering "
+                                                         "gear, course keeping over seeds"),
+                          _positive_int, _positive_float)
     return parser
 
 
@@ -291,11 +298,12 @@ def _main(argv: Sequence[str] | None) -> int:
     try:
         args = build_parser().parse_args(argv)
         from .tune import cmd_tune
+        from .verdict import cmd_verdict
 
         handler = {"reproduce": _cmd_reproduce, "run": _cmd_run,
                    "scenarios": _cmd_scenarios, "manoeuvres": _cmd_manoeuvres,
                    "report": _cmd_report, "tune": cmd_tune,
-                   "sweep": _cmd_sweep}[args.command]
+                   "sweep": _cmd_sweep, "verdict": cmd_verdict}[args.command]
         return handler(args)
     except (ConfigError, ParameterError) as exc:
         print(f"seapilot: error: {exc}", file=sys.stderr)

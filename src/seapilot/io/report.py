@@ -34,8 +34,8 @@ from pathlib import Path
 from ..errors import ConfigError
 from .outputs import write_text_atomic
 
-__all__ = ["REPORT_NAME", "MAX_TABLE_ROWS", "PREVIEW_ROWS", "COMPARISON", "format_cell",
-           "build_report", "write_report"]
+__all__ = ["REPORT_NAME", "MAX_TABLE_ROWS", "PREVIEW_ROWS", "COMPARISON", "VERDICT",
+           "format_cell", "build_report", "write_report"]
 
 REPORT_NAME = "report.html"
 """File name of the report inside the output folder."""
@@ -48,6 +48,10 @@ PREVIEW_ROWS = 12
 
 COMPARISON = "table2_vs_paper.csv"
 
+VERDICT = "verdict.csv"
+"""The table of ``seapilot verdict``: shown first, each criterion green (pass), red (fail)
+or grey (not applicable), with the notes of ``verdict.json`` when it is there."""
+
 _CSS = """
 body{font-family:-apple-system,"Segoe UI",Helvetica,Arial,sans-serif;margin:2em auto;
 max-width:1100px;padding:0 1em;color:#1d2329;line-height:1.45}
@@ -57,6 +61,7 @@ table{border-collapse:collapse;margin:.6em 0;font-size:.9em}
 th,td{border:1px solid #d0d7de;padding:.25em .6em}th{background:#f3f5f7;text-align:left}
 td.num{text-align:right;font-variant-numeric:tabular-nums}
 td.good{background:#e6f4ea}td.fair{background:#fff8e1}td.poor{background:#fdecea}
+td.na{background:#eef0f2;color:#57606a}
 .meta td:first-child{font-weight:600;background:#f8f9fa}
 pre{background:#f6f8fa;border:1px solid #d0d7de;padding:.8em;overflow:auto;font-size:.85em}
 figure{margin:1em 0}figure img{max-width:100%;border:1px solid #eee}
@@ -203,6 +208,48 @@ def _comparison_section(path: Path) -> str:
     ])
 
 
+def _verdict_section(path: Path) -> str:
+    header, rows, _ = _read_csv(path)
+    want = ["criterion", "value", "limit", "unit", "pass", "margin"]
+    if header[:6] != want:
+        return _csv_section(path, path.name)
+    notes: dict[str, str] = {}
+    try:
+        import json
+
+        data = json.loads((path.parent / "verdict.json").read_text(encoding="utf-8"))
+        notes = {r["criterion"]: str(r.get("note", "")) for r in data.get("rows", [])}
+    except (OSError, ValueError, TypeError, KeyError, AttributeError):
+        pass
+    body, failed = [], 0
+    for row in rows:
+        if len(row) < 6:
+            continue
+        criterion, value, limit, unit, passed, margin = row[:6]
+        grade = {"true": "good", "false": "poor"}.get(passed, "na")
+        failed += passed == "false"
+        label = {"true": "pass", "false": "fail"}.get(passed, passed)
+        body.append(
+            f"<tr><td>{_esc(criterion)}</td>"
+            f'<td class="num" title="{_esc(value)}">{_esc(format_cell(value) or "-")}</td>'
+            f'<td class="num">{_esc(format_cell(limit))}</td><td>{_esc(unit)}</td>'
+            f'<td class="{grade}">{_esc(label)}</td>'
+            f'<td class="num {grade}" title="{_esc(margin)}">{_esc(format_cell(margin) or "-")}'
+            f'</td><td class="note">{_esc(notes.get(criterion, ""))}</td></tr>')
+    return "\n".join([
+        '<h2 id="verdict">Verdict</h2>',
+        f'<p class="mare">{failed} of {len(body)} criteria fail</p>',
+        '<p class="note">IMO MSC.137(76), SOLAS II-1/29.3.2 and course keeping over seeds '
+        "(docs/verdicts.md); margin = limit &minus; value for an upper limit, value &minus; "
+        "limit for a probability, positive passes (green pass, red fail, grey not "
+        "applicable).</p>",
+        '<table class="verdict"><thead><tr><th>criterion</th><th>value</th><th>limit</th>'
+        "<th>unit</th><th>pass</th><th>margin</th><th>note</th></tr></thead><tbody>",
+        *body,
+        "</tbody></table>",
+    ])
+
+
 def _figure(path: Path, name: str) -> str:
     data = base64.b64encode(path.read_bytes()).decode("ascii")
     return (f'<figure id="{_esc(name)}"><img alt="{_esc(name)}" '
@@ -344,7 +391,10 @@ def build_report(folder: str | Path, title: str | None = None,
     comparison = folder / COMPARISON
     if comparison.is_file():
         parts.append(_comparison_section(comparison))
-    others = [p for p in tables if p != comparison]
+    verdict = folder / VERDICT
+    if verdict.is_file():
+        parts.append(_verdict_section(verdict))
+    others = [p for p in tables if p not in (comparison, verdict)]
     if others:
         parts.append('<h2 id="tables">Tables</h2>')
         parts += [_csv_section(p, p.relative_to(folder).as_posix()) for p in others]

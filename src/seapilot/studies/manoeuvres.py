@@ -690,9 +690,9 @@ def draw_turning_circle(ax, circle: TurningCircle, lpp: float | None = None,
         if "tactical_diameter" in limits:
             d = side * limits["tactical_diameter"]
             ax.axvline(d, **style)
-            ax.text(d, low + 0.1, f" tactical diameter\n limit {abs(d):g} L",
+            ax.text(d, top, f" tactical diameter\n limit {abs(d):g} L ",
                     color="#d62728", fontsize=8, ha="left" if side > 0 else "right",
-                    va="bottom")
+                    va="top")
             lo, hi = min(lo, d), max(hi, d)
     ax.set_aspect("equal")
     ax.set_xlabel("east / Lpp (initial course north)")

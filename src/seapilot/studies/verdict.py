@@ -89,10 +89,12 @@ from .manoeuvres import (
 __all__ = ["IMO_CRITERIA", "SOLAS_CRITERION", "KNOWN_SHIPS", "CSV_COLUMNS", "VerdictRow",
            "ShipUnderTest", "Subject", "overshoot_limits_deg", "binomial_interval",
            "steering_gear_time", "steering_gear_time_analytic", "steering_gear_verdict",
+           "trial_steering",
            "stopping_track_reach", "ManoeuvreVerdict", "imo_manoeuvres",
            "CourseKeepingThresholds", "CourseKeepingVerdict", "course_keeping_verdict",
            "ship_from_scenario", "lookup_subject", "Verdict", "run_verdict",
-           "verdict_table", "verdict_csv", "verdict_json", "write_verdict"]
+           "verdict_table", "verdict_csv", "verdict_json", "write_verdict_files",
+           "write_verdict"]
 
 IMO_CRITERIA = ("turning_advance_L", "turning_tactical_diameter_L", "initial_turning_track_L",
                 "zigzag_10_first_overshoot_deg", "zigzag_10_second_overshoot_deg",
@@ -532,12 +534,34 @@ def _until_long_enough(run, duration_s: float, tries: int = 4):
     return run(duration_s)
 
 
+def trial_steering(steering):
+    """The steering machine of a manoeuvring trial: the ship's, without its dead band.
+
+    A dead band stops the rudder short of the order by up to its width (a 10 deg order
+    reaches 9.5 deg with the naval vessel's 0.5 deg): right for an autopilot loop, where it
+    stops the rudder hunting, wrong for a trial, whose rudder angle the standard fixes.
+    Angle limit, rate limit and servo time constant are kept.  A steering gear without a
+    ``dead_band_rad`` field is returned as it is.
+
+    Examples
+    --------
+    >>> from seapilot.models.steering import SteeringMachine
+    >>> trial_steering(SteeringMachine()).dead_band_rad
+    0.0
+    """
+    if dataclasses.is_dataclass(steering) and "dead_band_rad" in {
+            f.name for f in dataclasses.fields(steering)}:
+        return dataclasses.replace(steering, dead_band_rad=0.0)
+    return steering
+
+
 def imo_manoeuvres(ship: ShipUnderTest, *, dt_s: float = 0.1) -> ManoeuvreVerdict:
     """The MSC.137(76) manoeuvres of a ship and their verdict rows.
 
     Turning circle at 35 deg rudder, or the ship's maximum if lower; initial turning
     (10 deg rudder, 10 deg heading change); 10/10 and 20/20 zig-zags; the stopping test
-    when the model has propulsion.  Each run is the engine's
+    when the model has propulsion.  The steering machine is the ship's without its dead
+    band (:func:`trial_steering`).  Each run is the engine's
     (:func:`seapilot.studies.manoeuvres.simulate_open_loop`), calm deep water, the
     ship's steering machine; run lengths grow with ``L / V`` and are doubled until the
     manoeuvre completes.
@@ -561,7 +585,7 @@ def imo_manoeuvres(ship: ShipUnderTest, *, dt_s: float = 0.1) -> ManoeuvreVerdic
     [('turning_advance_L', 'pass'), ('turning_tactical_diameter_L', 'fail')]
     """
     L, lv = ship.length_m, ship.l_over_v_s
-    plant, steering, mid = ship.plant, ship.steering, ship.midship_x_m
+    plant, steering, mid = ship.plant, trial_steering(ship.steering), ship.midship_x_m
     max_deg = math.degrees(ship.max_rudder_rad)
     turn_deg = min(_MAX_TURNING_RUDDER_DEG, max_deg)
     turn_note = ("35 deg rudder" if turn_deg >= _MAX_TURNING_RUDDER_DEG - 1e-9 else
@@ -1088,6 +1112,28 @@ def _figures(verdict: Verdict, out: Path) -> None:
         fig.savefig(out / "verdict_zigzag.png", dpi=110)
 
 
+def write_verdict_files(verdict: Verdict, folder: str | Path, *, figures: bool = True,
+                        report: bool = True, label: str | None = None) -> list[Path]:
+    """Write the verdict's files into ``folder`` (a staging folder; see :func:`write_verdict`).
+
+    Returns
+    -------
+    list of Path
+        The files written, by name.
+    """
+    folder = Path(folder)
+    (folder / "verdict.csv").write_text(verdict_csv(verdict), encoding="utf-8")
+    (folder / "verdict.json").write_text(verdict_json(verdict), encoding="utf-8")
+    if figures:
+        _figures(verdict, folder)
+    if report:
+        from ..io.report import write_report
+
+        write_report(folder, f"seapilot verdict: {verdict.subject.ship.name}",
+                     label=label or folder.name)
+    return sorted(p for p in folder.iterdir() if p.name.startswith(("verdict", "report")))
+
+
 def write_verdict(verdict: Verdict, out_dir: str | Path, *, figures: bool = True,
                   report: bool = True) -> list[Path]:
     """Write ``verdict.csv``, ``verdict.json``, the figures and ``report.html`` atomically.
@@ -1109,19 +1155,20 @@ def write_verdict(verdict: Verdict, out_dir: str | Path, *, figures: bool = True
     -------
     list of Path
         The files written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> subject = lookup_subject("liu2019")
+    >>> v = run_verdict(subject, seeds=2, duration_s=20)
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     [p.name for p in write_verdict(v, tmp, figures=False)]
+    ['report.html', 'verdict.csv', 'verdict.json']
     """
     from ..io.outputs import staged_output
 
     out = Path(out_dir)
     with staged_output(out) as stage:
-        (stage / "verdict.csv").write_text(verdict_csv(verdict), encoding="utf-8")
-        (stage / "verdict.json").write_text(verdict_json(verdict), encoding="utf-8")
-        if figures:
-            _figures(verdict, stage)
-        if report:
-            from ..io.report import write_report
-
-            write_report(stage, f"seapilot verdict: {verdict.subject.ship.name}",
-                         label=str(out))
-        names = sorted(p.name for p in stage.iterdir())
+        names = [p.name for p in write_verdict_files(verdict, stage, figures=figures,
+                                                     report=report, label=str(out))]
     return [out / name for name in names]
