@@ -221,13 +221,14 @@ def _verdict_section(path: Path) -> str:
         notes = {r["criterion"]: str(r.get("note", "")) for r in data.get("rows", [])}
     except (OSError, ValueError, TypeError, KeyError, AttributeError):
         pass
-    body, failed = [], 0
+    body, failed, judged = [], 0, 0
     for row in rows:
         if len(row) < 6:
             continue
         criterion, value, limit, unit, passed, margin = row[:6]
         grade = {"true": "good", "false": "poor"}.get(passed, "na")
         failed += passed == "false"
+        judged += passed in ("true", "false")
         label = {"true": "pass", "false": "fail"}.get(passed, passed)
         body.append(
             f"<tr><td>{_esc(criterion)}</td>"
@@ -238,7 +239,8 @@ def _verdict_section(path: Path) -> str:
             f'</td><td class="note">{_esc(notes.get(criterion, ""))}</td></tr>')
     return "\n".join([
         '<h2 id="verdict">Verdict</h2>',
-        f'<p class="mare">{failed} of {len(body)} criteria fail</p>',
+        f'<p class="mare">{failed} of {judged} criteria fail'
+        + (f" ({len(body) - judged} not applicable)" if len(body) > judged else "") + "</p>",
         '<p class="note">IMO MSC.137(76), SOLAS II-1/29.3.2 and course keeping over seeds '
         "(docs/verdicts.md); margin = limit &minus; value for an upper limit, value &minus; "
         "limit for a probability, positive passes (green pass, red fail, grey not "

@@ -827,7 +827,8 @@ def course_keeping_verdict(scenario: Scenario, controller: str | None = None,
         default = threshold == getattr(CourseKeepingThresholds(), name)
         note = (f"{k} of {n} seeds; {100 * thresholds.confidence:g} % "
                 f"{'Clopper-Pearson' if thresholds.method == 'clopper-pearson' else 'Wilson'}"
-                f" CI [{low:.3f}, {high:.3f}]; threshold "
+                f" CI [{low:.3f}, {high:.3f}]; per seed mean {np.mean(v):.3g}, max "
+                f"{np.max(v):.3g}; threshold "
                 + ("default, engineering practice, not a standard" if default
                    else "set by the user"))
         if low < req <= high:
