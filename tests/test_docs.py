@@ -65,6 +65,7 @@ TINY = {
     "run": ["--seeds", "2", "--duration", "20", "--no-figures"],
     "tune": ["--budget", "16", "--seeds", "1", "--duration", "20"],
     "manoeuvres": ["--duration", "100"],
+    "verdict": ["--seeds", "2", "--duration", "20", "--no-figures"],
 }
 """Small options appended to each ``seapilot`` subcommand.  Figures are left out: drawing
 them costs ten times the tiny runs, and ``tests/test_report.py`` and the plotting doctests
