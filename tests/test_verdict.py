@@ -279,3 +279,28 @@ def test_verdict_bad_input_one_line_exit_2_nothing_written(extra, field, tmp_pat
     assert err.count("\n") == 1 and err.startswith("seapilot: error:"), err
     assert field in err, err
     assert not out_dir.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_figures_draw_the_limits_and_mark_the_overshoots():
+    from matplotlib.figure import Figure
+
+    from seapilot.studies.manoeuvres import draw_turning_circle, draw_zigzag, zigzag
+
+    model = FourDofModel()
+    circle = turning_circle(model, 25.0, duration_s=120.0)
+    ax = Figure().subplots()
+    draw_turning_circle(ax, circle, limits={"advance": 4.5, "tactical_diameter": 5.0})
+    dashed = [line for line in ax.get_lines() if line.get_linestyle() == "--"]
+    levels = sorted(float(np.unique(line.get_ydata())[0]) if np.ptp(line.get_ydata()) == 0
+                    else abs(float(np.unique(line.get_xdata())[0])) for line in dashed)
+    assert levels == [4.5, 5.0]
+    zz = zigzag(model, 10.0, 10.0)
+    ax = Figure().subplots()
+    draw_zigzag(ax, zz, limits=(10.0, 25.0))
+    texts = " ".join(t.get_text() for t in ax.texts)
+    assert f"first overshoot {math.degrees(zz.first_overshoot_rad):.1f} deg" in texts
+    assert f"second overshoot {math.degrees(zz.second_overshoot_rad):.1f} deg" in texts
+    # The limit lines sit at heading + limit on the side of each overshoot.
+    limit_lines = [line for line in ax.get_lines() if line.get_linestyle() == "--"
+                   and line.get_color() == "#d62728"]
+    assert sorted(abs(float(line.get_ydata()[0])) for line in limit_lines) == [20.0, 35.0]

@@ -703,6 +703,9 @@ def draw_turning_circle(ax, circle: TurningCircle, lpp: float | None = None,
     ax.grid(True, alpha=0.3)
 
 
+_draw_turning_circle = draw_turning_circle  # the name the figure tests use
+
+
 def draw_zigzag(ax, zz: Zigzag, limits: tuple[float, float] | None = None) -> None:
     """Heading and rudder of a zig-zag, with the overshoots marked (deg).
 
