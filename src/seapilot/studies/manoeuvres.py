@@ -335,6 +335,8 @@ def turning_circle(
 
     last = run.states[:, -1:]
     u, v = (float(np.ravel(c)[0]) for c in model.velocity(last))
+    # The approach speed is the run's own (a plant need not declare speed_m_s).
+    approach = math.hypot(*(float(np.ravel(c)[0]) for c in model.velocity(run.states[:, :1])))
     r = float(np.ravel(model.yaw_rate(last))[0])
     names = tuple(model.state_names)
     phi = float(run.states[names.index("roll_rad"), -1]) if "roll_rad" in names else 0.0
@@ -346,7 +348,7 @@ def turning_circle(
         tactical_diameter_m=abs(at(t180, east)),
         steady_diameter_m=float(2.0 * speed / abs(r)),
         steady_speed_m_s=speed,
-        speed_loss=1.0 - speed / model.speed_m_s,
+        speed_loss=1.0 - speed / approach,
         steady_yaw_rate_rad_s=abs(r),
         steady_heel_rad=phi,
         steady_drift_rad=math.atan2(v, u),
