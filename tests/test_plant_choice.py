@@ -68,14 +68,16 @@ def test_fourdof_runs_every_controller_and_adds_roll_and_speed_loss():
     assert list(results) == ["smc_ndo", "asmc", "smc"]
     for batch in results.values():
         metrics = table2_metrics(batch)
-        assert list(metrics) == [m for m, _, _ in TABLE2_ROWS] + ["roll_deg", "speed_loss_kn"]
+        assert list(metrics) == [m for m, _, _ in TABLE2_ROWS] + [
+            "roll_deg", "speed_loss_kn", "max_heading_deviation_deg", "rate_limit_fraction"]
         assert (metrics["roll_deg"] > 0.1).all() and np.isfinite(metrics["roll_deg"]).all()
         # waves and steering cost speed: a positive loss, small against 15 kn
         assert (metrics["speed_loss_kn"] > 0).all() and (metrics["speed_loss_kn"] < 1.5).all()
         assert np.allclose(metrics["roll_deg"], np.degrees(np.sqrt(np.mean(
             batch.roll_rad**2, axis=1))))
     one = simulate_scenario(SHORT, ["smc"])["smc"]
-    assert list(table2_metrics(one)) == [m for m, _, _ in TABLE2_ROWS]
+    assert list(table2_metrics(one)) == [m for m, _, _ in TABLE2_ROWS] + [
+        "max_heading_deviation_deg", "rate_limit_fraction"]
 
 
 def test_calm_water_on_the_fourdof_plant_has_no_roll_and_no_speed_loss():

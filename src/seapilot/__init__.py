@@ -12,7 +12,7 @@ Examples
 >>> results = seapilot.simulate_scenario(s)
 >>> metrics = seapilot.table2_metrics(results["smc_ndo"])
 >>> sorted(metrics)[:3], metrics["yaw_deg"].shape
-(['ndo_estimate_Nm', 'rudder_deg', 'rudder_rate_deg_s'], (2,))
+(['max_heading_deviation_deg', 'ndo_estimate_Nm', 'rate_limit_fraction'], (2,))
 """
 
 from __future__ import annotations

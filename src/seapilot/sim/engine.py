@@ -22,15 +22,22 @@ of runs.
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Sequence
+from types import SimpleNamespace
 
 import numpy as np
 
 from ..control.reference import Reference
 from ..errors import ConfigError, SimulationError
 from . import fastengine
-from .metrics import TABLE2_ROWS, metrics_from_signals
+from .metrics import (
+    TABLE2_ROWS,
+    max_heading_deviation_deg,
+    metrics_from_signals,
+    rate_limit_fraction,
+)
 from .results import (
     SENSING_SIGNALS,
     SIGNALS,
@@ -337,6 +344,10 @@ def _integrate_reference(plants, steerings, controllers, table, rows, dt_s, n_st
             reference, sampling, bound, group_sensors, observer, track, x0, stop_at_failure)
         status["step"][idx], status["state"][idx], status["value"][idx] = step, state, value
         values = metrics_from_signals(signals, dt_s)
+        record = SimpleNamespace(dt_s=dt_s, **signals)
+        values["max_heading_deviation_deg"] = max_heading_deviation_deg(record)
+        max_rate = steerings[i0].parameters().get("max_rate_rad_s", math.nan)
+        values["rate_limit_fraction"] = rate_limit_fraction(record, max_rate)
         for key, v in values.items():
             if key not in metrics:
                 metrics[key] = np.full(n_runs, np.nan)

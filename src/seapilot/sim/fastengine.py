@@ -39,6 +39,7 @@ from ..models import fourdof as fd
 from ..models import steering as st
 from ..models import vessel as ve
 from ..units import KNOT_M_S
+from .metrics import RATE_LIMIT_TOLERANCE
 from .results import recorded_signal_names
 
 __all__ = ["LANES", "CATALOGUE", "is_compiled", "integrate"]
@@ -90,8 +91,12 @@ CATALOGUE = ("yaw_rad", "yaw_rate_rad_s", "rudder_rad", "rudder_command_rad", "w
              "controller_yaw_rate_rad_s", "wave_heading_estimate_rad", "north_m", "east_m")
 """Signals the compiled loops can record, in the order of their recording array."""
 
-N_SUMS = 8
-"""Accumulated per run: e^2, r^2, delta^2, rate^2, d^2, d_hat^2, phi^2, u0 - u."""
+N_SUMS = 10
+"""Accumulated per run: e^2, r^2, delta^2, rate^2, d^2, d_hat^2, phi^2, u0 - u, max |e|
+and the count of steps at the rate limit."""
+
+AT_LIMIT = 1.0 - RATE_LIMIT_TOLERANCE
+"""A step is at the rate limit when its realised rate reaches this fraction of it."""
 
 LANES = 16
 """Runs integrated together, stage by stage (their arithmetic overlaps in the processor)."""
@@ -161,8 +166,8 @@ def _lane_rhs(kind, per_stage, r, psi, delta, c, d, delta_c, rate, psi_d, r_d, a
 
 
 @_inline
-def _rk4_lanes(kind, per_stage, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_, dc_,
-               rate_, n, k, psi_d, r_d, a_d, dt):
+def _rk4_lanes(kind, per_stage, q, r_, psi_, delta_, c_, rates_, limit_, bad_, d0_, dm_, d1_,
+               dc_, rate_, n, k, psi_d, r_d, a_d, dt):
     """One RK4 step of every lane, then the rudder stop and the controller's bounds.
 
     All lanes share the parameters ``q``, so the divisions of the kernels by parameters
@@ -194,6 +199,7 @@ def _rk4_lanes(kind, per_stage, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_,
             cn = min(max(cn, q[ETA_MIN]), q[ETA_MAX])
         rate_real = (dn - delta) / dt
         rates_[j] += rate_real * rate_real
+        limit_[j] += abs(rate_real) >= AT_LIMIT * q[MAX_RATE]
         # NaN or inf anywhere makes this sum non-finite; so does a runaway yaw rate.  The
         # first such step is kept (the general loop names the state when it matters).
         probe = rn + pn + dn + cn
@@ -217,6 +223,8 @@ def _lane_block(kind, q, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, pe
     delta_ = np.zeros(n)
     c_ = np.full(n, q[C0])
     rates_ = np.zeros(n)
+    limit_ = np.zeros(n)
+    worst_ = np.zeros(n)
     bad_ = np.zeros(n)
     d0_ = np.zeros(n)
     dm_ = np.zeros(n)
@@ -234,6 +242,7 @@ def _lane_block(kind, q, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, pe
             dcj, s, d_hat = _sm_command(kind, r, e, c, r_d, a_d, q)
             d0 = exc[rows[j], yaw, 2 * k]
             sums[0, j] += e * e
+            worst_[j] = max(worst_[j], abs(e))
             sums[1, j] += r * r
             sums[2, j] += delta * delta
             sums[4, j] += d0 * d0
@@ -255,23 +264,25 @@ def _lane_block(kind, q, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, pe
             break
         # Constant kind and sampling in each branch: a specialised loop for each.
         if per_stage:
-            _rk4_lanes(kind, True, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_, dc_,
-                       rate_, n, k, psi_d, r_d, a_d, dt)
-        elif kind == SMCNDO:
-            _rk4_lanes(SMCNDO, False, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_,
+            _rk4_lanes(kind, True, q, r_, psi_, delta_, c_, rates_, limit_, bad_, d0_, dm_, d1_,
                        dc_, rate_, n, k, psi_d, r_d, a_d, dt)
+        elif kind == SMCNDO:
+            _rk4_lanes(SMCNDO, False, q, r_, psi_, delta_, c_, rates_, limit_, bad_, d0_, dm_,
+                       d1_, dc_, rate_, n, k, psi_d, r_d, a_d, dt)
         elif kind == SMC:
-            _rk4_lanes(SMC, False, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_, dc_,
-                       rate_, n, k, psi_d, r_d, a_d, dt)
+            _rk4_lanes(SMC, False, q, r_, psi_, delta_, c_, rates_, limit_, bad_, d0_, dm_, d1_,
+                       dc_, rate_, n, k, psi_d, r_d, a_d, dt)
         else:
-            _rk4_lanes(kind, False, q, r_, psi_, delta_, c_, rates_, bad_, d0_, dm_, d1_, dc_,
-                       rate_, n, k, psi_d, r_d, a_d, dt)
+            _rk4_lanes(kind, False, q, r_, psi_, delta_, c_, rates_, limit_, bad_, d0_, dm_, d1_,
+                       dc_, rate_, n, k, psi_d, r_d, a_d, dt)
     for j in range(n):
         i = runs[j]
         status[i] = int(bad_[j])
         sums[3, j] = rates_[j]
         for m in range(6):
             acc[i, m] = sums[m, j]
+        acc[i, 8] = worst_[j]
+        acc[i, 9] = limit_[j]
 
 
 @_jit
@@ -464,6 +475,7 @@ def _general(pkinds, pp, ff, mm, pidx, ckinds, cp, cidx, sp, sidx, rows, exc, se
             e = heading_error(psi, psi_d)
             d_yaw = exc[row, n_exc - 1, 2 * k]
             acc[j, 0] += e * e
+            acc[j, 8] = max(acc[j, 8], abs(e))
             acc[j, 1] += r * r
             acc[j, 2] += delta * delta
             acc[j, 4] += d_yaw * d_yaw
@@ -522,6 +534,7 @@ def _general(pkinds, pp, ff, mm, pidx, ckinds, cp, cidx, sp, sidx, rows, exc, se
                 y[nx + 1] = _project(ckind, q, y[nx + 1])
             rate_real = (y[nx] - delta) / dt
             acc[j, 3] += rate_real * rate_real
+            acc[j, 9] += abs(rate_real) >= AT_LIMIT * s[1]
             bad = -1
             for i in range(ny):
                 if not math.isfinite(y[i]):
@@ -706,6 +719,8 @@ def _metrics(acc, pkinds, ckinds, n_steps: int) -> dict[str, np.ndarray]:
         four = pkinds == FOURDOF
         out["roll_deg"] = np.where(four, np.degrees(np.sqrt(acc[:, 6] / n)), np.nan)
         out["speed_loss_kn"] = np.where(four, acc[:, 7] / n / KNOT_M_S, np.nan)
+    out["max_heading_deviation_deg"] = np.degrees(acc[:, 8])
+    out["rate_limit_fraction"] = acc[:, 9] / max(n_steps, 1)
     return out
 
 

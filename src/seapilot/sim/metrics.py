@@ -23,7 +23,8 @@ __all__ = ["TABLE2_ROWS", "PLANT_ROWS", "PAPER_TABLE2", "rms", "yaw_rmse_deg",
            "yaw_rate_rmse_deg_s", "rudder_rmse_deg", "rudder_rate", "rudder_rate_rmse_deg_s",
            "wave_moment_rms_Nm", "ndo_estimate_rms_Nm", "roll_rmse_deg", "speed_loss_kn",
            "table2_metrics", "metrics_from_signals", "rudder_psd", "summarise", "METRICS",
-           "PLANT_METRICS", "max_heading_deviation_deg", "rate_limit_fraction",
+           "PLANT_METRICS", "COURSE_KEEPING_ROWS", "max_heading_deviation_deg",
+           "rate_limit_fraction",
            "RATE_LIMIT_TOLERANCE"]
 
 TABLE2_ROWS = (
@@ -41,6 +42,12 @@ PLANT_ROWS = (
     ("speed_loss_kn", "Speed loss", "kn"),
 )
 """Rows added for plants that record roll and surge (the 4-DOF model), not in the paper."""
+
+COURSE_KEEPING_ROWS = (
+    ("max_heading_deviation_deg", "Maximum heading deviation", "degree"),
+    ("rate_limit_fraction", "Fraction of steps at the rudder-rate limit", "1"),
+)
+"""Course-keeping measures beyond Table 2 (the verdicts judge them), every plant."""
 
 PAPER_TABLE2 = {
     "SMCNDO": {"yaw_deg": 0.44, "yaw_rate_deg_s": 0.39, "rudder_deg": 8.89,
@@ -88,7 +95,7 @@ def rudder_rate_rmse_deg_s(result):
 def max_heading_deviation_deg(result):
     """Largest ``|psi - psi_d|`` over the run, deg (what an off-heading alarm watches).
 
-    Computed from the recorded series: the compiled loop does not accumulate it yet.
+    From recorded series; the engine also accumulates it in the loop (``BatchResult.metrics``).
 
     Examples
     --------
@@ -113,7 +120,7 @@ def rate_limit_fraction(result, max_rate_rad_s: float,
     """Fraction of the steps whose realised rudder rate is at the rate limit.
 
     A step counts when ``|diff(delta) / dt| >= (1 - tolerance) * max_rate_rad_s``.
-    Computed from the recorded series: the compiled loop does not accumulate it yet.
+    From recorded series; the engine also accumulates it in the loop (``BatchResult.metrics``).
 
     Parameters
     ----------
@@ -194,7 +201,9 @@ def table2_metrics(result) -> dict[str, np.ndarray]:
     """All Table 2 metrics of a result, one value per run for each row key.
 
     The :data:`PLANT_ROWS` (roll, speed loss) are added when the result records the
-    signals they need (4-DOF plant); a 1-DOF result has exactly the :data:`TABLE2_ROWS`.
+    signals they need (4-DOF plant); a result of the engine also carries the
+    :data:`COURSE_KEEPING_ROWS` it accumulated (maximum heading deviation, fraction of
+    steps at the rate limit).
 
     Parameters
     ----------

@@ -54,7 +54,7 @@ from ..io.scenario import (
     read_packaged_or_file,
     scenario_to_toml,
 )
-from ..sim.metrics import PLANT_ROWS, TABLE2_ROWS, summarise
+from ..sim.metrics import COURSE_KEEPING_ROWS, PLANT_ROWS, TABLE2_ROWS, summarise
 
 __all__ = ["SEA_AXES", "METRICS", "UNITS", "LONG_NAMES", "PLANT_KEYS", "present_metrics",
            "SWEEP_KEYS", "PACKAGED_SWEEPS", "CONNECT_TIMEOUT_S", "ALLOWED_AXES", "Sweep", "Chunk",
@@ -65,12 +65,13 @@ __all__ = ["SEA_AXES", "METRICS", "UNITS", "LONG_NAMES", "PLANT_KEYS", "present_
 SEA_AXES = {"hs_m": "sea", "period_s": "sea", "heading_deg": "sea", "speed_kn": "vessel"}
 """Axes that change the sea a run sees, and the scenario section each sets."""
 
-METRICS = tuple(key for key, _, _ in (*TABLE2_ROWS, *PLANT_ROWS))
+METRICS = tuple(key for key, _, _ in (*TABLE2_ROWS, *PLANT_ROWS, *COURSE_KEEPING_ROWS))
 """Metrics a chunk computes; the plant rows (roll, speed loss) are NaN for the 1-DOF plant
 and are left out of the results when no run has them."""
-UNITS = {key: unit for key, _, unit in (*TABLE2_ROWS, *PLANT_ROWS)}
+UNITS = {key: unit for key, _, unit in (*TABLE2_ROWS, *PLANT_ROWS, *COURSE_KEEPING_ROWS)}
 LONG_NAMES = {**{key: f"RMSE of {label.lower()}" for key, label, _ in TABLE2_ROWS},
-              "roll_deg": "RMS roll angle", "speed_loss_kn": "mean speed loss"}
+              "roll_deg": "RMS roll angle", "speed_loss_kn": "mean speed loss",
+              **{key: label.lower() for key, label, _ in COURSE_KEEPING_ROWS}}
 PLANT_KEYS = tuple(key for key, _, _ in PLANT_ROWS)
 
 

@@ -760,12 +760,11 @@ def course_keeping_verdict(scenario: Scenario, controller: str | None = None,
     The row passes when ``P`` reaches ``required_probability``; its note says when the
     interval still straddles that probability (more seeds would settle it).
 
-    Yaw RMSE, rudder RMS and rudder-rate RMS are the engine's accumulated metrics.  The
-    maximum heading deviation and the fraction at the rate limit are computed from each
-    run's recorded series (:func:`seapilot.sim.metrics.max_heading_deviation_deg`,
-    :func:`seapilot.sim.metrics.rate_limit_fraction`), because the compiled loop does
-    not accumulate them yet; the seeds are run in chunks of ``chunk_seeds`` so the
-    series held in memory stay bounded.
+    All five are the engine's metrics, accumulated in the loop (no series are kept): yaw
+    RMSE, rudder RMS, rudder-rate RMS, the maximum heading deviation and the fraction of
+    steps at the rate limit (as :func:`seapilot.sim.metrics.max_heading_deviation_deg`
+    and :func:`seapilot.sim.metrics.rate_limit_fraction` compute them from series).  The
+    seeds are run in chunks of ``chunk_seeds``.
 
     Parameters
     ----------
@@ -792,7 +791,6 @@ def course_keeping_verdict(scenario: Scenario, controller: str | None = None,
     >>> ck.rows[0].criterion, ck.rows[0].extra["n"]
     ('P(yaw_rmse_deg<=1)', 4)
     """
-    from ..sim.metrics import max_heading_deviation_deg, rate_limit_fraction
     from .runner import simulate_scenario
 
     thresholds = thresholds or CourseKeepingThresholds()
@@ -802,18 +800,15 @@ def course_keeping_verdict(scenario: Scenario, controller: str | None = None,
                                    else scenario.simulation.seed_list))
     if not seeds:
         raise ConfigError("seeds", "need at least one seed")
-    max_rate = scenario.steering_machine().max_rate_rad_s
     values: dict[str, list] = {name: [] for name in thresholds.MEASURES}
     for start in range(0, len(seeds), chunk_seeds):
         chunk = list(seeds[start:start + chunk_seeds])
-        batch = simulate_scenario(scenario, [controller], chunk, record="all")[controller]
+        batch = simulate_scenario(scenario, [controller], chunk, record="none")[controller]
         values["yaw_rmse_deg"].append(batch.metrics["yaw_deg"])
         values["rudder_rms_deg"].append(batch.metrics["rudder_deg"])
         values["rudder_rate_rms_deg_s"].append(batch.metrics["rudder_rate_deg_s"])
-        values["max_heading_deviation_deg"].append(np.atleast_1d(
-            max_heading_deviation_deg(batch)))
-        values["rate_limit_fraction"].append(np.atleast_1d(rate_limit_fraction(batch,
-                                                                               max_rate)))
+        values["max_heading_deviation_deg"].append(batch.metrics["max_heading_deviation_deg"])
+        values["rate_limit_fraction"].append(batch.metrics["rate_limit_fraction"])
     per_seed = {name: np.concatenate(parts) for name, parts in values.items()}
     rows = []
     n = len(seeds)
