@@ -47,6 +47,8 @@ __all__ = [
     "Estimator",
     "Disturbance",
     "ReferenceSource",
+    "EnvironmentLoad",
+    "Environment",
     "KINDS",
 ]
 
@@ -212,6 +214,47 @@ class ReferenceSource(Protocol):
     acceleration_rad_s2: np.ndarray
 
 
+@runtime_checkable
+class EnvironmentLoad(Protocol):
+    """Loads that depend on the ship's state (wind) and the water's drift (current),
+    realised for a batch of runs.
+
+    The engine calls :meth:`loads` at every Runge-Kutta stage with the state of every run
+    and adds the loads to the plant's excitation: ``N`` for a 1-DOF plant, ``(Y, K, N)``
+    for one excited in sway, roll and yaw (``X`` is not applied: neither plant takes an
+    external surge force).  The plant's velocities are read as velocities through the
+    water; the current moves the water, so the track drifts by
+    ``(current_north_m_s, current_east_m_s)`` (see :mod:`seapilot.sea.current`).
+    """
+
+    n_runs: int
+    current_north_m_s: float
+    current_east_m_s: float
+
+    def loads(self, u, v, r, psi, k: int) -> tuple:
+        """``(X, Y, K, N)``, arrays over runs (N, N, N m, N m), for body velocities through
+        the water ``u, v`` (m/s), yaw rate ``r``, heading ``psi`` (rad) at sample ``k``
+        (``t = k dt/2``)."""
+
+    def take(self, rows) -> EnvironmentLoad:
+        """The realisation of the runs ``rows``."""
+
+    def parameters(self) -> dict[str, Any]:
+        """Parameters by name, SI units."""
+
+
+@runtime_checkable
+class Environment(Protocol):
+    """Wind and current of a scenario: realised once per run, like the waves."""
+
+    def realise(self, step_s: float, n_samples: int, seeds) -> EnvironmentLoad:
+        """Each seed's realisation (its random draws from ``generator(seed, "wind")``),
+        sampled on ``t = k step_s``."""
+
+    def parameters(self) -> dict[str, Any]:
+        """Parameters by name, SI units."""
+
+
 KINDS: dict[str, type] = {
     "plant": Plant,
     "steering": SteeringGear,
@@ -220,6 +263,7 @@ KINDS: dict[str, type] = {
     "estimator": Estimator,
     "disturbance": Disturbance,
     "reference": ReferenceSource,
+    "environment": Environment,
 }
 """The component kinds :func:`check_component` knows, and their protocols."""
 

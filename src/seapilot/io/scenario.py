@@ -27,6 +27,8 @@ from ..errors import ConfigError, ParameterError, SpellingWarning
 from ..models.fourdof import NAVAL_VESSEL_4DOF, FourDofModel, FourDofWaveForces
 from ..models.steering import SteeringMachine
 from ..models.vessel import NAVAL_VESSEL, VesselParticulars, YawModel
+from ..sea.current import UniformCurrent
+from ..sea.environment import Environment
 from ..sea.froudekrylov import FroudeKrylovRao
 from ..sea.waves import (
     ConstantMoment,
@@ -37,10 +39,12 @@ from ..sea.waves import (
     WaveSpectrum,
     naval_vessel_yaw_rao,
 )
+from ..sea.wind import GUST_SPECTRA, NAVAL_VESSEL_WIND, WIND_MODELS, WindField, WindParticulars
 from ..units import knots_to_m_s
 
 __all__ = ["PACKAGED", "READINGS", "PLANTS", "SimulationConfig", "VesselConfig", "SeaConfig",
-           "SteeringConfig", "ReferenceConfig", "SensorsConfig", "ParticularsConfig", "SECTIONS",
+           "SteeringConfig", "ReferenceConfig", "SensorsConfig", "ParticularsConfig", "WindConfig",
+           "CurrentConfig", "SECTIONS",
            "OPTIONAL_SECTIONS", "CONTROLLER_CONTEXT", "controller_fields", "Scenario",
            "scenario_from_dict", "read_packaged_or_file", "load_scenario", "scenario_to_toml"]
 
@@ -323,17 +327,89 @@ class ParticularsConfig:
         return any(getattr(self, name) != getattr(_NV, name) for name in self.HULL)
 
 
+_NW = NAVAL_VESSEL_WIND
+
+
+@dataclass(frozen=True)
+class WindConfig:
+    """``[wind]``: the true wind and the ship's wind particulars (default: no wind).
+
+    The default particulars are the naval vessel's, an explicit estimate
+    (:data:`~seapilot.sea.wind.NAVAL_VESSEL_WIND`, docs/environment.md).  With
+    ``speed_m_s = 0`` the section is off (no air loads at all, the paper's sea).
+    """
+
+    speed_m_s: float = field(default=0.0, metadata=_opt(
+        "Mean true wind speed, m/s (one-hour mean at 10 m; 0: no wind)", ge=0.0, le=50.0))
+    direction_deg: float = field(default=0.0, metadata=_opt(
+        "Compass direction the wind comes FROM, deg (NED: 0 from north, i.e. head wind on "
+        "the initial course 0; 90 from east, on the starboard beam)", ge=-360.0, le=360.0))
+    model: str = field(default="blendermann94", metadata=_opt(
+        "Wind-load coefficients: blendermann94 (Blendermann 1994, vessel type "
+        "blendermann_vessel), isherwood72 (Isherwood 1972, merchant ships) or none",
+        choices=WIND_MODELS))
+    gusts: str = field(default="none", metadata=_opt(
+        "Gusts: none (steady wind) or norsok (NORSOK N-003 Froya spectrum, longitudinal, "
+        "seeded from the run's 'wind' stream)", choices=GUST_SPECTRA))
+    loa_m: float = field(default=_NW.loa_m, metadata=_opt("Length overall, m", gt=1.0,
+                                                          le=500.0))
+    lateral_area_m2: float = field(default=_NW.lateral_area_m2, metadata=_opt(
+        "Lateral projected area above water A_Lw, m^2", gt=0.0, le=1e5))
+    frontal_area_m2: float = field(default=_NW.frontal_area_m2, metadata=_opt(
+        "Frontal projected area above water A_Fw, m^2", gt=0.0, le=1e4))
+    superstructure_area_m2: float = field(default=_NW.superstructure_area_m2, metadata=_opt(
+        "Lateral projected area of the superstructure A_SS, m^2 (Isherwood; <= A_Lw)",
+        ge=0.0, le=1e5))
+    perimeter_m: float = field(default=_NW.perimeter_m, metadata=_opt(
+        "Perimeter of the lateral projection without waterline and masts S, m (Isherwood)",
+        gt=0.0, le=5000.0))
+    centroid_from_bow_m: float = field(default=_NW.centroid_from_bow_m, metadata=_opt(
+        "Distance of the centroid of A_Lw from the bow C, m (<= loa_m; Blendermann's s_L = "
+        "loa_m/2 - C)", ge=0.0, le=500.0))
+    centroid_height_m: float = field(default=_NW.centroid_height_m, metadata=_opt(
+        "Height of the centroid of A_Lw above the waterline s_H, m (roll lever)", ge=0.0,
+        le=100.0))
+    mast_groups: int = field(default=_NW.mast_groups, metadata=_opt(
+        "Groups of masts or king posts M (Isherwood)", ge=0, le=20))
+    blendermann_vessel: int = field(default=_NW.blendermann_vessel, metadata=_opt(
+        "Blendermann vessel type 1-17 (5: destroyer; seapilot.sea.wind.BLENDERMANN_VESSELS)",
+        ge=1, le=17))
+    n_components: int = field(default=200, metadata=_opt("Gust components", ge=10, le=5000))
+
+    PARTICULARS = ("loa_m", "lateral_area_m2", "frontal_area_m2", "superstructure_area_m2",
+                   "perimeter_m", "centroid_from_bow_m", "mast_groups", "centroid_height_m",
+                   "blendermann_vessel")
+
+    @property
+    def is_on(self) -> bool:
+        """True when the wind acts (a speed above 0 and a load model)."""
+        return self.speed_m_s > 0.0 and self.model != "none"
+
+
+@dataclass(frozen=True)
+class CurrentConfig:
+    """``[current]``: a uniform current (default: still water)."""
+
+    speed_m_s: float = field(default=0.0, metadata=_opt("Current speed, m/s (0: none)",
+                                                        ge=0.0, le=5.0))
+    direction_deg: float = field(default=0.0, metadata=_opt(
+        "Compass direction the current flows TOWARDS, deg (NED: 0 towards north, 90 "
+        "towards east)", ge=-360.0, le=360.0))
+
+
 SECTIONS = {
     "simulation": SimulationConfig,
     "vessel": VesselConfig,
     "particulars": ParticularsConfig,
     "sea": SeaConfig,
+    "wind": WindConfig,
+    "current": CurrentConfig,
     "steering": SteeringConfig,
     "reference": ReferenceConfig,
     "sensors": SensorsConfig,
 }
 
-OPTIONAL_SECTIONS = ("particulars", "reference", "sensors")
+OPTIONAL_SECTIONS = ("particulars", "reference", "sensors", "wind", "current")
 """Sections written to TOML only when they differ from their defaults (course keeping and
 perfect sensors), so that the paper's scenarios read and write as before."""
 
@@ -366,6 +442,8 @@ class Scenario:
         Desired-heading changes for course changing (default: course keeping).
     sensors : SensorsConfig
         Compass and gyro errors and the optional wave filter (default: perfect sensors).
+    wind, current : WindConfig, CurrentConfig
+        Wind and current (default: none).
     controllers : dict of str to dict
         Controllers to run, in order, with their gains (``{"smc": {"eta": 2.0}, ...}``).
     source : str
@@ -387,6 +465,8 @@ class Scenario:
     particulars: ParticularsConfig = ParticularsConfig()
     reference: ReferenceConfig = ReferenceConfig()
     sensors: SensorsConfig = SensorsConfig()
+    wind: WindConfig = WindConfig()
+    current: CurrentConfig = CurrentConfig()
     controllers: dict = field(default_factory=lambda: {n: {} for n in PAPER_CONTROLLERS})
     source: str = "<built>"
 
@@ -454,6 +534,26 @@ class Scenario:
             return RaoWaveMoment(spectrum, heading, self.vessel.speed_m_s, rao, sea.n_components)
         return WaveShapedMoment(spectrum, heading, self.vessel.speed_m_s, sea.rms_moment_Nm,
                                 sea.n_components)
+
+    def environment(self) -> Environment | None:
+        """Wind and current of ``[wind]`` and ``[current]`` (None when neither acts).
+
+        The wind's beam is the particulars' (``particulars.beam_m``).
+        """
+        wind = current = None
+        w, c = self.wind, self.current
+        if w.is_on:
+            with _as_config_error({}, default_section="wind"):
+                particulars = WindParticulars(**{k: getattr(w, k) for k in w.PARTICULARS})
+                wind = WindField(w.speed_m_s, math.radians(w.direction_deg), w.model, w.gusts,
+                                 particulars, self.particulars.beam_m, w.n_components)
+        if c.speed_m_s > 0.0:
+            with _as_config_error({"towards_rad": "current.direction_deg"},
+                                  default_section="current"):
+                current = UniformCurrent(c.speed_m_s, math.radians(c.direction_deg))
+        if wind is None and current is None:
+            return None
+        return Environment(wind, current)
 
     def controller(self, name: str):
         """Controller ``name`` with the scenario's gains, designed on the plant's coefficients.
@@ -561,8 +661,8 @@ class Scenario:
         Parameters
         ----------
         **sections : dict
-            Per section name (``simulation``, ``vessel``, ``particulars``, ``sea``,
-            ``steering``, ``reference``, ``sensors``), the fields to replace; and
+            Per section name (``simulation``, ``vessel``, ``particulars``, ``sea``, ``wind``,
+            ``current``, ``steering``, ``reference``, ``sensors``), the fields to replace; and
             ``controllers``: per controller name, the gains to replace (a controller not
             yet in the scenario is added with its defaults for the other gains).
 
@@ -621,6 +721,7 @@ class Scenario:
         self.plant()
         self.steering_machine()
         self.disturbance()
+        self.environment()
         for name in self.controllers:
             self.controller(name)
         self.reference_model()

@@ -219,6 +219,24 @@ def _check_reference(ref, problems: list[str]) -> None:
         problems.append(f"heading, rate and acceleration must be 1-D of one length, got {shapes}")
 
 
+def _check_environment(env, problems: list[str]) -> None:
+    a = env.realise(0.05, 41, (0, 1, 2))
+    b = env.realise(0.05, 41, (0, 1, 2))
+    u, zero = np.full(3, 5.0), np.zeros(3)
+    loads = a.loads(u, zero, zero, zero, 40)
+    if not isinstance(loads, tuple) or len(loads) != 4:
+        problems.append("realise(...).loads(...) must return (X, Y, K, N)")
+        return
+    for name, value in zip("XYKN", loads, strict=True):
+        _finite(value, (3,), f"realise(...).loads(...) {name}", problems)
+    again = b.loads(u, zero, zero, zero, 40)
+    if not all(np.array_equal(x, y) for x, y in zip(loads, again, strict=True)):
+        problems.append("realise(...) is not reproducible for the same seeds")
+    part = a.take([2]).loads(u[:1], zero[:1], zero[:1], zero[:1], 40)
+    if not all(np.array_equal(x, y[2:]) for x, y in zip(part, loads, strict=True)):
+        problems.append("take(rows) must give the realisation of those runs")
+
+
 _BEHAVIOUR = {
     "plant": _check_plant,
     "controller": _check_controller,
@@ -227,6 +245,7 @@ _BEHAVIOUR = {
     "disturbance": _check_disturbance,
     "sensors": _check_sensors,
     "reference": _check_reference,
+    "environment": _check_environment,
 }
 
 
@@ -242,7 +261,8 @@ def check_component(component, kind: str, *, raise_on_error: bool = True) -> Con
     ----------
     component : object
         The component.
-    kind : {"plant", "steering", "controller", "sensors", "estimator", "disturbance", "reference"}
+    kind : {"plant", "steering", "controller", "sensors", "estimator", "disturbance", \
+"reference", "environment"}
         What it claims to be.
     raise_on_error : bool
         Raise :class:`ConformanceError` listing every problem (default), or only report.

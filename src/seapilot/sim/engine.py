@@ -153,6 +153,7 @@ def simulate_batch(
     initial_state: np.ndarray | None = None,
     on_divergence: str = "raise",
     path: str = "auto",
+    environment=None,
 ) -> BatchResult:
     """Integrate a batch of closed-loop runs (one run is a batch of one).
 
@@ -205,6 +206,14 @@ def simulate_batch(
     path : {"auto", "compiled", "reference"}
         ``"auto"`` chooses by :func:`engine_path`; the others force a path (the compiled
         one needs built-in components).
+    environment : EnvironmentLoad, optional
+        State-dependent loads and drift (wind and current,
+        :class:`~seapilot.sea.environment.RealisedEnvironment`), one realisation per row of
+        ``moments_Nm`` (taken with ``wave_rows`` like the waves).  Its loads are added to
+        the excitation at every stage (``N`` for a 1-DOF plant, ``Y, K, N`` for one
+        excited in sway, roll and yaw; ``X`` is not applied), the plant's velocities being
+        read as velocities through the water, and the current's drift is added to the
+        track.  It runs on the numpy path (the compiled loop does not take it yet).
 
     With sensors or an observer the controller's own state (ASMC gain, NDO) is driven by
     the values the controller sees, held over the step; both need ``"step"`` sampling.
@@ -267,18 +276,27 @@ def simulate_batch(
                 raise ValueError(f"initial_state: need {len(p.state_names)} values "
                                  f"({', '.join(p.state_names)}), got {initial_state.size}")
     chosen = engine_path(plants, steerings, controllers, observer) if path == "auto" else path
+    if environment is not None:
+        if environment.n_runs != table.shape[0]:
+            raise ValueError(f"environment: need one realisation per row of moments_Nm "
+                             f"({table.shape[0]}), got {environment.n_runs}")
+        if path == "compiled":
+            raise ValueError("path='compiled' does not take an environment (wind, current) "
+                             "yet; use 'auto' or 'reference'")
+        chosen = "reference"
     args = (plants, steerings, controllers, table, rows, dt_s, n_steps, reference,
             controller_sampling, max_yaw_rate_rad_s, sensors, observer, keep, track,
             initial_state)
     if chosen == "compiled":
         metrics, status, signals = fastengine.integrate(*args)
     else:
-        if path == "auto":
+        if path == "auto" and environment is None:
             slow = [type(c).__name__ for c in (*plants, *steerings, *controllers, observer)
                     if c is not None and not fastengine.is_compiled(c)]
             warnings.warn(f"{', '.join(sorted(set(slow)))} has no compiled form: running "
                           "on the numpy path (slower)", PurePythonWarning, stacklevel=3)
-        metrics, status, signals = _integrate_reference(*args, on_divergence == "raise")
+        metrics, status, signals = _integrate_reference(*args, on_divergence == "raise",
+                                                        environment)
     failed = np.flatnonzero(status["step"] > 0)
     if failed.size and on_divergence == "raise":
         _raise_failure(status, failed, seeds, dt_s, max_yaw_rate_rad_s, plants, controllers)
@@ -315,7 +333,8 @@ def _raise_failure(status, failed, seeds, dt_s, bound, plants, controllers) -> N
 
 
 def _integrate_reference(plants, steerings, controllers, table, rows, dt_s, n_steps, reference,
-                         sampling, bound, sensors, observer, keep, track, x0, stop_at_failure):
+                         sampling, bound, sensors, observer, keep, track, x0, stop_at_failure,
+                         environment=None):
     """The numpy path: one vectorised loop per distinct set of components."""
     n_runs = rows.size
     groups: dict[tuple[int, int, int], list[int]] = {}
@@ -334,7 +353,8 @@ def _integrate_reference(plants, steerings, controllers, table, rows, dt_s, n_st
             group_sensors = type(sensors)(sensors.heading_rad[idx], sensors.yaw_rate_rad_s[idx])
         signals, step, state, value = _reference_loop(
             plants[i0], steerings[i0], controllers[i0], table[rows[idx]], dt_s, n_steps,
-            reference, sampling, bound, group_sensors, observer, track, x0, stop_at_failure)
+            reference, sampling, bound, group_sensors, observer, track, x0, stop_at_failure,
+            environment.take(rows[idx]) if environment is not None else None)
         status["step"][idx], status["state"][idx], status["value"][idx] = step, state, value
         values = metrics_from_signals(signals, dt_s)
         for key, v in values.items():
@@ -350,7 +370,8 @@ def _integrate_reference(plants, steerings, controllers, table, rows, dt_s, n_st
 
 
 def _reference_loop(plant, steering, controller, table, dt_s, n_steps, reference, sampling,
-                    bound, sensors, observer, track, x0=None, stop_at_failure=False):
+                    bound, sensors, observer, track, x0=None, stop_at_failure=False,
+                    environment=None):
     """Integrate runs sharing one set of components; series of all of them."""
     n_runs = table.shape[0]
     # Sample-major (n_samples, n_dof, n_runs) so that each sample is the plant's (n_dof, n_runs).
@@ -371,8 +392,18 @@ def _reference_loop(plant, steering, controller, table, dt_s, n_steps, reference
         parts.append(np.zeros((2, n_runs)))
     y = np.vstack(parts)
 
-    def rhs(y, d, delta_c, rate, psi_d, r_d, a_d, seen):
+    def rhs(y, d, delta_c, rate, psi_d, r_d, a_d, seen, j):
         x, delta, c = y[:nx], y[nx], y[nx + 1:nx + 1 + nc]
+        if environment is not None:
+            # Wind depends on the state: evaluated at every stage, added to the waves.
+            u, v = plant.velocity(x)
+            _, f_y, f_k, f_n = environment.loads(u, v, plant.yaw_rate(x), plant.heading(x), j)
+            if plant.n_excitation == 1:
+                d = d + f_n
+            elif np.ndim(d) == 2 and np.shape(d)[0] == 3:
+                d = d + np.stack([f_y, f_k, f_n])
+            else:  # a yaw-only wave moment on a plant excited in sway, roll and yaw
+                d = np.stack([f_y, f_k, (d[-1] if np.ndim(d) == 2 else d) + f_n])
         if per_stage:
             delta_c = controller.command(plant.yaw_rate(x), plant.heading(x), delta, c,
                                          psi_d, r_d, a_d)[0]
@@ -385,7 +416,9 @@ def _reference_loop(plant, steering, controller, table, dt_s, n_steps, reference
             u, v = plant.velocity(x)
             psi = plant.heading(x)
             cos, sin = np.cos(psi), np.sin(psi)
-            out.append(np.stack([u * cos - v * sin, u * sin + v * cos]))
+            drift = ((environment.current_north_m_s, environment.current_east_m_s)
+                     if environment is not None else (0.0, 0.0))
+            out.append(np.stack([u * cos - v * sin + drift[0], u * sin + v * cos + drift[1]]))
         return np.concatenate(out)
 
     names = recorded_signal_names([plant], [controller], sensing, observer, track)
@@ -436,10 +469,10 @@ def _reference_loop(plant, steering, controller, table, dt_s, n_steps, reference
             break
         rate = steering.rate(delta, delta_c, dt_s) if hold_rate else None
         d0, dm, d1 = samples[2 * k], samples[2 * k + 1], samples[2 * k + 2]
-        k1 = rhs(y, d0, delta_c, rate, psi_d, r_d, a_d, seen)
-        k2 = rhs(y + half * k1, dm, delta_c, rate, psi_d, r_d, a_d, seen)
-        k3 = rhs(y + half * k2, dm, delta_c, rate, psi_d, r_d, a_d, seen)
-        k4 = rhs(y + dt_s * k3, d1, delta_c, rate, psi_d, r_d, a_d, seen)
+        k1 = rhs(y, d0, delta_c, rate, psi_d, r_d, a_d, seen, 2 * k)
+        k2 = rhs(y + half * k1, dm, delta_c, rate, psi_d, r_d, a_d, seen, 2 * k + 1)
+        k3 = rhs(y + half * k2, dm, delta_c, rate, psi_d, r_d, a_d, seen, 2 * k + 1)
+        k4 = rhs(y + dt_s * k3, d1, delta_c, rate, psi_d, r_d, a_d, seen, 2 * k + 2)
         y = y + (dt_s / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         y[nx] = steering.stop(y[nx])
         if nc:

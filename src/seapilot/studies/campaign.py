@@ -62,8 +62,11 @@ __all__ = ["SEA_AXES", "METRICS", "UNITS", "LONG_NAMES", "PLANT_KEYS", "present_
            "run_sweep", "dim_name", "assemble", "tidy_metrics", "summary_table", "write_results",
            "save_polar_plots"]
 
-SEA_AXES = {"hs_m": "sea", "period_s": "sea", "heading_deg": "sea", "speed_kn": "vessel"}
-"""Axes that change the sea a run sees, and the scenario section each sets."""
+SEA_AXES = {"hs_m": "sea", "period_s": "sea", "heading_deg": "sea", "speed_kn": "vessel",
+            "wind.speed_m_s": "wind", "wind.direction_deg": "wind",
+            "current.speed_m_s": "current", "current.direction_deg": "current"}
+"""Axes that change the sea a run sees, and the scenario section each sets (a dotted axis
+names its section and key)."""
 
 METRICS = tuple(key for key, _, _ in (*TABLE2_ROWS, *PLANT_ROWS))
 """Metrics a chunk computes; the plant rows (roll, speed loss) are NaN for the 1-DOF plant
@@ -92,7 +95,9 @@ PACKAGED_SWEEPS = {"headings": "headings.toml"}
 CONNECT_TIMEOUT_S = 10.0
 """How long to wait for a Dask scheduler given with ``--scheduler``."""
 
-ALLOWED_AXES = "hs_m, period_s, heading_deg, speed_kn, controller, controllers.<name>.<gain>, seeds"
+ALLOWED_AXES = ("hs_m, period_s, heading_deg, speed_kn, wind.speed_m_s, wind.direction_deg, "
+                "current.speed_m_s, current.direction_deg, controller, "
+                "controllers.<name>.<gain>, seeds")
 
 
 @dataclass(frozen=True)
@@ -198,7 +203,7 @@ class Chunk:
 def _sea_scenario(base: Scenario, values: dict[str, Any]) -> Scenario:
     sections: dict[str, dict[str, Any]] = {}
     for name, value in values.items():
-        sections.setdefault(SEA_AXES[name], {})[name] = value
+        sections.setdefault(SEA_AXES[name], {})[name.rpartition(".")[2]] = value
     return base.with_overrides(**sections) if sections else base
 
 
@@ -228,7 +233,7 @@ def run_chunk(chunk: Chunk) -> np.ndarray:
     (3, 2, 8)
     """
     from ..sim.engine import simulate_batch
-    from .runner import realise_disturbance
+    from .runner import realise_disturbance, realise_environment
 
     s = chunk.scenario
     sim = s.simulation
@@ -250,7 +255,8 @@ def run_chunk(chunk: Chunk) -> np.ndarray:
                            sim.n_steps, wave_rows=rows, reference=s.reference_signal(),
                            controller_sampling=sim.controller_sampling, sensors=sensors,
                            observer=s.observer(), seeds=[chunk.seeds[i] for i in rows],
-                           record="none", on_divergence="nan")
+                           record="none", on_divergence="nan",
+                           environment=realise_environment(s, chunk.seeds))
     nan = np.full(len(controllers), np.nan)
     out = np.stack([batch.metrics.get(key, nan) for key in METRICS], axis=-1)
     return out.reshape(len(chunk.combos), n_seeds, len(METRICS))
@@ -806,7 +812,10 @@ def _axis_text(axis: str, value: Any) -> str:
         _, name, gain = axis.split(".", 2)
         return f"{controller_label(name)} {gain} {value:g}"
     formats = {"hs_m": "Hs {:g} m", "period_s": "period {:g} s", "speed_kn": "{:g} kn",
-               "heading_deg": "wave heading {:g} deg", "controller": "{}"}
+               "heading_deg": "wave heading {:g} deg", "controller": "{}",
+               "wind.speed_m_s": "wind {:g} m/s", "wind.direction_deg": "wind from {:g} deg",
+               "current.speed_m_s": "current {:g} m/s",
+               "current.direction_deg": "current towards {:g} deg"}
     text = formats.get(axis, axis + " {}")
     return text.format(controller_label(str(value)) if axis == "controller" else value)
 

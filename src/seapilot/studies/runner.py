@@ -24,7 +24,8 @@ from ..seeding import generator
 from ..sim.engine import record_indices, simulate_batch
 from ..sim.results import BatchResult, SimulationResult
 
-__all__ = ["CHUNK_SEEDS", "RECORD_BUDGET_SAMPLES", "realise_disturbance", "recorded_runs",
+__all__ = ["CHUNK_SEEDS", "RECORD_BUDGET_SAMPLES", "realise_disturbance", "realise_environment",
+           "recorded_runs",
            "simulate_scenario", "simulate"]
 
 CHUNK_SEEDS = 256
@@ -81,6 +82,29 @@ def realise_disturbance(scenario: Scenario, seeds,
         if elevation and series.elevation_m is not None:
             elevations[i] = series.elevation_m
     return moments, elevations
+
+
+def realise_environment(scenario: Scenario, seeds):
+    """Wind and current of each seed (None when the scenario has neither).
+
+    Each run's gusts come from its own ``"wind"`` stream, sampled every ``dt/2`` like the
+    waves; the result is what :func:`~seapilot.sim.engine.simulate_batch` takes as
+    ``environment``.
+
+    Examples
+    --------
+    >>> s = load_scenario("liu2019").with_overrides(simulation={"duration_s": 1.0},
+    ...                                             wind={"speed_m_s": 10.0})
+    >>> realise_environment(s, [0, 1]).wind_speed_m_s.shape
+    (2, 21)
+    >>> realise_environment(load_scenario("liu2019"), [0]) is None
+    True
+    """
+    environment = scenario.environment()
+    if environment is None:
+        return None
+    sim = scenario.simulation
+    return environment.realise(0.5 * sim.dt_s, 2 * sim.n_steps + 1, seeds)
 
 
 def recorded_runs(record, n_seeds: int, n_steps: int) -> np.ndarray:
@@ -189,11 +213,12 @@ def _run_chunk(job) -> dict[str, BatchResult]:
     sensors = sensor_model.realise(chunk, sim.n_steps) if sensor_model is not None else None
     plant, steering = scenario.plant(), scenario.steering_machine()
     reference, observer = scenario.reference_signal(), scenario.observer()
+    environment = realise_environment(scenario, chunk)
     return {name: simulate_batch(
         plant, steering, scenario.controller(name), moments, sim.dt_s, sim.n_steps,
         elevations_m=elevations, seeds=chunk, controller_sampling=sim.controller_sampling,
         reference=reference, sensors=sensors, observer=observer, record=local,
-        track=track) for name in names}
+        track=track, environment=environment) for name in names}
 
 
 def _concatenate(parts: list[BatchResult], seeds, keep) -> BatchResult:
