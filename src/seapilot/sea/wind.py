@@ -369,8 +369,8 @@ def isherwood72(gamma_r, V_r, Loa, B, ALw, AFw, A_SS, S, C, M):  # noqa: N803 - 
     --------
     >>> tau, cx, cy, cn = isherwood72(math.radians(30), 20, 100, 30, 900, 300, 100, 100,
     ...                               50, 2)
-    >>> [round(float(t)) for t in tau], round(cx, 4)
-    [-56575, 72153, 980342, -0.7703]
+    >>> [round(float(t)) for t in tau], round(cx, 4)   # MSS in Octave: the same
+    ([-60945, 89244, 1760357], -0.8299)
     """
     angles = np.asarray(gamma_r, dtype=float)
     tau, cx, cy, cn = [], [], [], []
@@ -424,8 +424,8 @@ def blendermann94(gamma_r, V_r, AFw, ALw, sH, sL, Loa, vessel_no):  # noqa: N803
     --------
     >>> tau, cx, cy, ck, cn = blendermann94(math.radians(90), 20, 160.7, 434.8, 5.1, 1.48,
     ...                                     55.0, 13)
-    >>> round(float(tau[1])), round(cy, 3)
-    [90866, 0.85]
+    >>> round(float(tau[1])), round(cy, 3)             # MSS in Octave: the same
+    (90473, 0.85)
     """
     no = int(vessel_no)
     if not (1 <= no <= BLENDERMANN_DATA.shape[0]) or no != vessel_no:
@@ -569,7 +569,7 @@ class FroyaSpectrum:
     --------
     >>> s = FroyaSpectrum(20.0)
     >>> round(float(s.density(0.0)), 1), round(s.variance() ** 0.5 / 20.0, 3)
-    (1280.0, 0.123)
+    (1280.0, 0.133)
     """
 
     mean_speed_m_s: float

@@ -89,7 +89,7 @@ SWEEP_KEYS = {
     "seeds_per_chunk": "seeds per checkpointed chunk (default 50)",
 }
 
-PACKAGED_SWEEPS = {"headings": "headings.toml"}
+PACKAGED_SWEEPS = {"headings": "headings.toml", "wind": "wind.toml"}
 """Sweep files shipped with the package."""
 
 CONNECT_TIMEOUT_S = 10.0
