@@ -277,7 +277,8 @@ def test_with_overrides_validates_nested_changes():
     assert t.controller("asmc").alpha == 3.5 and t.controller("asmc").eta_max == 10.0
     assert list(t.controllers) == ["smc_ndo", "asmc", "smc", "pid"]
     assert s.controller("asmc").alpha == 2.17  # the original is unchanged
-    bad = [({"wind": {"speed": 1}}, "wind"),
+    bad = [({"weather": {"speed": 1}}, "weather"),
+           ({"wind": {"speed": 1}}, "wind.speed"),
            ({"controllers": {"asmc": {"alpha": -1.0}}}, "controllers.asmc.alpha"),
            ({"controllers": {"asmc": {"beta": 1.0}}}, "controllers.asmc.beta"),
            ({"controllers": {"asmc": {"alpha": "fast"}}}, "controllers.asmc.alpha"),
