@@ -332,3 +332,15 @@ def test_sweep_takes_wind_and_current_axes():
     assert beam[0, :, 0].mean() != head[0, :, 0].mean()
     with pytest.raises(ConfigError, match="axes.wind.speed_m_s: value 99.0"):
         sweep_from_text('[sweep]\nbase = "liu2019"\n[axes]\n"wind.speed_m_s" = [99.0]\n')
+
+
+def test_cli_bad_wind_is_one_line_and_writes_nothing(tmp_path, capsys):
+    from seapilot.cli import main
+
+    text = scenario_to_toml(load_scenario("liu2019")) + "\n[current]\nspeed_m_s = 7.5\n"
+    path = tmp_path / "windy.toml"
+    path.write_text(text)
+    assert main(["run", str(path), "--out", str(tmp_path / "never")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "current.speed_m_s: must be >= 0 and <= 5, got 7.5" in err[0]
+    assert not (tmp_path / "never").exists()

@@ -108,7 +108,7 @@ class TuningSet:
 
     def _realised(self):
         if "data" not in self._cache:
-            from .runner import realise_disturbance
+            from .runner import realise_disturbance, realise_environment
 
             moments, sensors_h, sensors_r = [], [], []
             sim = self.scenarios[0].simulation
@@ -125,7 +125,11 @@ class TuningSet:
                 from ..control.sensors import SensorErrors
 
                 sensors = SensorErrors(np.concatenate(sensors_h), np.concatenate(sensors_r))
-            self._cache["data"] = (np.concatenate(moments), sensors)
+            # The sea states differ in waves only: one wind and current, every seed's gusts
+            # the same in each (as its waves' random numbers are shared across controllers).
+            environment = realise_environment(self.scenarios[0],
+                                              list(self.seeds) * len(self.scenarios))
+            self._cache["data"] = (np.concatenate(moments), sensors, environment)
         return self._cache["data"]
 
     def evaluate(self, scenario: Scenario, controller: str, weights: CostWeights):
@@ -139,7 +143,7 @@ class TuningSet:
         """
         from ..sim.engine import simulate_batch
 
-        moments, sensors = self._realised()
+        moments, sensors, environment = self._realised()
         sim = scenario.simulation
         n_sea, n_seed = len(self.scenarios), len(self.seeds)
         try:
@@ -149,7 +153,7 @@ class TuningSet:
                                    sim.dt_s, sim.n_steps, reference=scenario.reference_signal(),
                                    controller_sampling=sim.controller_sampling,
                                    sensors=sensors, observer=scenario.observer(),
-                                   record="none")
+                                   record="none", environment=environment)
         except (ConfigError, SimulationError):
             nan = np.full(n_sea, np.nan)
             return {"cost": PENALTY, "yaw_deg": nan, "rudder_deg": nan,
