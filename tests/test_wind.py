@@ -196,6 +196,9 @@ def test_beam_wind_on_the_fourdof_plant_by_hand():
     hand = np.array([0.0, tau[1], q * ck * 230.0 * (230.0 / 54.0), tau[2]])
     np.testing.assert_allclose(plant.mass_matrix @ nu_dot, hand, rtol=2e-3,
                                atol=2e-3 * abs(tau[2]))
+    recorded = [res.signals[f"wind_{n}"][0, 0] for n in ("sway_force_N", "roll_moment_Nm",
+                                                         "yaw_moment_Nm")]
+    np.testing.assert_allclose(recorded, hand[1:], rtol=1e-12)
     assert tau[1] > 0 and hand[2] > 0                  # pushed and heeled to starboard
 
 
@@ -228,6 +231,7 @@ def test_head_wind_gives_no_yaw(plant):
     res = run(plant, env, 200)
     assert np.all(res.signals["yaw_rad"] == 0.0)
     assert np.all(res.signals["yaw_rate_rad_s"] == 0.0)
+    assert np.all(res.signals["wind_yaw_moment_Nm"] == 0.0)
 
 
 @pytest.mark.parametrize("plant", [YawModel(), FourDofModel()], ids=["yaw1dof", "fourdof"])

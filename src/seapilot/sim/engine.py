@@ -32,6 +32,7 @@ from ..errors import ConfigError, SimulationError
 from . import fastengine
 from .metrics import TABLE2_ROWS, metrics_from_signals
 from .results import (
+    ENVIRONMENT_SIGNALS,
     SENSING_SIGNALS,
     SIGNALS,
     TRACK_SIGNALS,
@@ -422,6 +423,8 @@ def _reference_loop(plant, steering, controller, table, dt_s, n_steps, reference
         return np.concatenate(out)
 
     names = recorded_signal_names([plant], [controller], sensing, observer, track)
+    if environment is not None:
+        names += [s.name for s in ENVIRONMENT_SIGNALS]
     rec = {name: np.full((n_steps + 1, n_runs), np.nan) for name in names}
     step = np.zeros(n_runs, np.int64)
     state = np.zeros(n_runs, np.int64)
@@ -462,6 +465,12 @@ def _reference_loop(plant, steering, controller, table, dt_s, n_steps, reference
         rec["heading_reference_rad"][k] = psi_d
         for name, v in (*internals.items(), *plant.record(x).items()):
             rec[name][k] = v
+        if environment is not None:
+            u, v = plant.velocity(x)
+            _, f_y, f_k, f_n = environment.loads(u, v, r, psi, 2 * k)
+            rec["wind_sway_force_N"][k] = f_y
+            rec["wind_roll_moment_Nm"][k] = f_k
+            rec["wind_yaw_moment_Nm"][k] = f_n
         if track:
             rec["north_m"][k] = y[nx + 1 + nc]
             rec["east_m"][k] = y[nx + 2 + nc]

@@ -11,7 +11,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["SIGNALS", "SENSING_SIGNALS", "TRACK_SIGNALS", "recorded_signal_names",
+__all__ = ["SIGNALS", "SENSING_SIGNALS", "TRACK_SIGNALS", "ENVIRONMENT_SIGNALS",
+           "recorded_signal_names",
            "BatchResult", "SimulationResult"]
 
 from ..protocols import Signal
@@ -40,6 +41,14 @@ TRACK_SIGNALS = (
     Signal("east_m", "m", "position across the initial course (starboard positive)"),
 )
 """Signals recorded when the track is integrated (``track=True``)."""
+
+ENVIRONMENT_SIGNALS = (
+    Signal("wind_sway_force_N", "N", "wind sway force Y"),
+    Signal("wind_roll_moment_Nm", "N m", "wind roll moment K"),
+    Signal("wind_yaw_moment_Nm", "N m", "wind yaw moment N"),
+)
+"""Signals recorded when an environment (wind, current) acts (numpy path), at the state of
+each step; the surge force is not recorded, since no plant applies it."""
 
 
 def recorded_signal_names(plants, controllers, sensing: bool, observer,
