@@ -223,7 +223,7 @@ def table2_metrics(result) -> dict[str, np.ndarray]:
     >>> m["yaw_deg"].shape, bool((m["rudder_deg"] > 0).all())
     ((3,), True)
     >>> s4 = s.with_overrides(vessel={"plant": "fourdof"})
-    >>> list(table2_metrics(simulate_scenario(s4, ["smc"])["smc"]))[-2:]
+    >>> list(table2_metrics(simulate_scenario(s4, ["smc"])["smc"]))[6:8]
     ['roll_deg', 'speed_loss_kn']
     """
     accumulated = getattr(result, "metrics", None)
