@@ -1,0 +1,117 @@
+"""Reference values of MSS's ship models, computed by MSS itself in GNU Octave.
+
+Draws 20 random states and inputs per ship (fixed seed, ranges below: they cover the
+rudder, rate, shaft and shallow-water branches of each model), runs the unchanged MSS
+functions ``mariner.m``, ``container.m`` and ``tanker.m`` in Octave and writes the inputs
+and outputs to ``mss_ships.json`` beside this file.  CI does not run Octave: the tests read
+the committed JSON.
+
+Usage (from the repository root, with Octave installed and an MSS checkout)::
+
+    git clone https://github.com/cybergalactic/MSS /tmp/MSS   # or any checkout
+    python tests/data/mss/make_reference.py --mss /tmp/MSS
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+N_CASES = 20
+PI = np.pi
+
+# Ranges of each state and input entry (low, high), MSS's order and units.
+RANGES = {
+    "mariner": {
+        "x": [(-2.0, 1.0), (-1.0, 1.0), (-0.02, 0.02), (-1e3, 1e3), (-1e3, 1e3), (-PI, PI),
+              (-0.7, 0.7)],
+        "ui": [(-1.0, 1.0)],
+        "U0": (5.0, 9.0),
+    },
+    "container": {
+        "x": [(4.0, 9.0), (-1.0, 1.0), (-0.02, 0.02), (-1e3, 1e3), (-1e3, 1e3), (-PI, PI),
+              (-0.05, 0.05), (-0.2, 0.2), (-0.25, 0.25), (10.0, 170.0)],
+        "ui": [(-0.3, 0.3), (20.0, 200.0)],
+    },
+    "tanker": {
+        "x": [(3.0, 9.0), (-1.0, 1.0), (-0.01, 0.01), (-1e3, 1e3), (-1e3, 1e3), (-PI, PI),
+              (-0.25, 0.25), (20.0, 90.0)],
+        "ui": [(-0.3, 0.3), (20.0, 100.0), (19.0, 200.0)],
+    },
+}
+
+
+def draw(rng: np.random.Generator, ranges) -> list[float]:
+    return [float(rng.uniform(lo, hi)) for lo, hi in ranges]
+
+
+def cases() -> dict:
+    rng = np.random.default_rng(20261215)
+    out = {}
+    for ship, spec in RANGES.items():
+        rows = []
+        for i in range(N_CASES):
+            row = {"x": draw(rng, spec["x"]), "ui": draw(rng, spec["ui"])}
+            if ship == "mariner":
+                # Half at MSS's default U0 (called with two arguments), half at another.
+                row["U0"] = None if i % 2 == 0 else float(rng.uniform(*spec["U0"]))
+            rows.append(row)
+        out[ship] = rows
+    return out
+
+
+def octave_script(data: dict, models: Path, result: Path) -> str:
+    def vec(v):
+        return "[" + " ".join(f"{a:.17g}" for a in v) + "]'"
+
+    lines = [f"addpath('{models}');", f"fid = fopen('{result}', 'w');"]
+    for ship, rows in data.items():
+        for row in rows:
+            args = f"{vec(row['x'])}, {vec(row['ui'])}"
+            if row.get("U0") is not None:
+                args += f", {row['U0']:.17g}"
+            lines.append(f"[xd, U] = {ship}({args});")
+            lines.append("fprintf(fid, '%.17g ', [xd; U]); fprintf(fid, '\\n');")
+    lines.append("fclose(fid);")
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--mss", type=Path, required=True, help="MSS checkout (work tree)")
+    parser.add_argument("--mss-commit", default=None,
+                        help="MSS commit of the checkout (default: git rev-parse HEAD)")
+    args = parser.parse_args()
+    models = (args.mss / "CRAFT" / "SHIP" / "models").resolve()
+    data = cases()
+    with tempfile.TemporaryDirectory() as tmp:
+        script, result = Path(tmp) / "reference.m", Path(tmp) / "result.txt"
+        script.write_text(octave_script(data, models, result))
+        subprocess.run(["octave", "--no-gui", "--quiet", "--norc", str(script)], check=True)
+        values = [list(map(float, line.split())) for line in result.read_text().splitlines()]
+    version = subprocess.run(["octave", "--version"], capture_output=True, text=True,
+                             check=True).stdout.splitlines()[0]
+    commit = args.mss_commit or subprocess.run(
+        ["git", "-C", str(args.mss), "rev-parse", "HEAD"], capture_output=True,
+        text=True).stdout.strip() or "unknown"
+    k = 0
+    for rows in data.values():
+        for row in rows:
+            row["xdot"], row["U"] = values[k][:-1], values[k][-1]
+            k += 1
+    payload = {"source": "MSS (github.com/cybergalactic/MSS) CRAFT/SHIP/models, run unchanged",
+               "mss_commit": commit, "octave": version,
+               "command": "python tests/data/mss/make_reference.py --mss <MSS checkout>",
+               "cases": data}
+    (HERE / "mss_ships.json").write_text(json.dumps(payload, indent=1) + "\n")
+    print(f"wrote {k} cases to {HERE / 'mss_ships.json'}")
+
+
+if __name__ == "__main__":
+    main()
