@@ -80,9 +80,11 @@ def nomoto_from_coefficients(design: YawCoefficients) -> tuple[float, float]:
     >>> round(k, 4), round(t, 3)
     (-0.2156, 3.232)
     """
-    if not design.a1 < 0:
-        raise ConfigError("vessel", f"a1 must be < 0 (a course-stable ship) for a Nomoto "
-                                    f"model, got {design.a1}")
+    # An unstable ship (a1 > 0, T < 0, e.g. the library's tanker) has a Nomoto model too;
+    # the pole placement and the LQR stabilise it.  Only a1 = 0 (no time constant) has none.
+    if not (math.isfinite(design.a1) and design.a1 != 0):
+        raise ConfigError("vessel", f"a1 must be finite and non-zero for a Nomoto model, "
+                                    f"got {design.a1}")
     return -design.a3 / design.a1, -1.0 / design.a1
 
 

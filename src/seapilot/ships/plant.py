@@ -32,17 +32,19 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..errors import ParameterError
+from ..models.vessel import YawCoefficients
 from ..protocols import Signal
 from .container import (
     CONTAINER_SERVICE_SPEED_M_S,
     container_derivative,
     container_parameters,
 )
+from .design import DesignModel, design_model
 from .mariner import MARINER_NOMINAL_SPEED_M_S, mariner_derivative, mariner_parameters
 from .tanker import TANKER_MIN_DEPTH_M, tanker_derivative, tanker_parameters
 
 __all__ = ["ShipPlant", "mariner_plant", "container_plant", "tanker_plant",
-           "container_shaft_speed_for"]
+           "container_shaft_speed_for", "tanker_shaft_speed_for"]
 
 _SURGE = Signal("surge_speed_m_s", "m/s", "surge speed u")
 _SWAY = Signal("sway_speed_m_s", "m/s", "sway speed v")
@@ -73,6 +75,9 @@ class ShipPlant:
     roll_row : int or None
         Row of the roll angle, if the model has roll (the track then uses ``v cos(phi)``,
         as MSS's kinematics do).
+    design_rudder_rad : float
+        Largest rudder angle of the steady-turn fit of the design model (the steering
+        machine's limit).
 
     Notes
     -----
@@ -89,6 +94,7 @@ class ShipPlant:
     equilibrium: tuple[float, ...]
     signals: tuple[Signal, ...]
     roll_row: int | None = None
+    design_rudder_rad: float = math.radians(35.0)
 
     n_excitation = 3
     excitation_names = ("sway_force_N", "roll_moment_Nm", "yaw_moment_Nm")
@@ -118,6 +124,16 @@ class ShipPlant:
     def nominal_speed_m_s(self) -> float:
         """Surge speed of the initial (nominal) state, m/s."""
         return float(self.equilibrium[self.row("surge_speed_m_s")])
+
+    @cached_property
+    def design(self) -> DesignModel:
+        """The autopilot design model (:func:`~seapilot.ships.design.design_model`)."""
+        return design_model(self, self.design_rudder_rad)
+
+    @property
+    def coefficients(self) -> YawCoefficients:
+        """The eq. (6) coefficients the controllers are designed on (from :attr:`design`)."""
+        return self.design.coefficients
 
     # -- plant interface -----------------------------------------------------------------
 
@@ -187,7 +203,8 @@ class ShipPlant:
         return {name: x[i] for name, i in self._signal_rows.items()}
 
 
-def mariner_plant(U0: float = MARINER_NOMINAL_SPEED_M_S) -> ShipPlant:
+def mariner_plant(U0: float = MARINER_NOMINAL_SPEED_M_S,
+                  design_rudder_rad: float = math.radians(40.0)) -> ShipPlant:
     """The Mariner at nominal speed ``U0`` (m/s): state ``[u, v, r, psi]``.
 
     Parameters
@@ -199,7 +216,8 @@ def mariner_plant(U0: float = MARINER_NOMINAL_SPEED_M_S) -> ShipPlant:
         raise ParameterError("mariner_plant", "U0", f"must be > 0 m/s, got {U0!r}", "> 0 m/s")
     return ShipPlant("mariner", mariner_derivative, mariner_parameters(U0),
                      ("surge_speed_m_s", "sway_speed_m_s", "yaw_rate_rad_s", "yaw_rad"),
-                     (U0, 0.0, 0.0, 0.0), (_SURGE, _SWAY))
+                     (U0, 0.0, 0.0, 0.0), (_SURGE, _SWAY),
+                     design_rudder_rad=design_rudder_rad)
 
 
 def _surge_acceleration(kernel, p, x) -> float:
@@ -225,7 +243,8 @@ def container_shaft_speed_for(speed_m_s: float) -> float:
     return 60.0 * brentq(surge, 0.31, 160.0 / 60.0, xtol=1e-12)
 
 
-def container_plant(shaft_speed_rpm: float | None = None) -> ShipPlant:
+def container_plant(shaft_speed_rpm: float | None = None,
+                    design_rudder_rad: float = math.radians(10.0)) -> ShipPlant:
     """The container ship at a commanded shaft speed: state ``[u, v, p, r, phi, psi, n]``.
 
     Parameters
@@ -250,10 +269,12 @@ def container_plant(shaft_speed_rpm: float | None = None) -> ShipPlant:
              "yaw_rad", "shaft_speed_rps")
     return ShipPlant("container", container_derivative, p, names,
                      (u0, 0.0, 0.0, 0.0, 0.0, 0.0, n_rps),
-                     (_SURGE, _SWAY, _ROLL_RATE, _ROLL, _SHAFT), roll_row=4)
+                     (_SURGE, _SWAY, _ROLL_RATE, _ROLL, _SHAFT), roll_row=4,
+                     design_rudder_rad=design_rudder_rad)
 
 
-def tanker_plant(shaft_speed_rpm: float = 80.0, depth_m: float = 1e6) -> ShipPlant:
+def tanker_plant(shaft_speed_rpm: float = 80.0, depth_m: float = 1e6,
+                 design_rudder_rad: float = math.radians(10.0)) -> ShipPlant:
     """The tanker at a commanded shaft speed and water depth: state ``[u, v, r, psi, n]``.
 
     Parameters
@@ -277,4 +298,22 @@ def tanker_plant(shaft_speed_rpm: float = 80.0, depth_m: float = 1e6) -> ShipPla
                                               [u, 0.0, 0.0, 0.0, n_rps]), 0.5, 20.0, xtol=1e-12)
     names = ("surge_speed_m_s", "sway_speed_m_s", "yaw_rate_rad_s", "yaw_rad", "shaft_speed_rps")
     return ShipPlant("tanker", tanker_derivative, p, names, (u0, 0.0, 0.0, 0.0, n_rps),
-                     (_SURGE, _SWAY, _SHAFT))
+                     (_SURGE, _SWAY, _SHAFT), design_rudder_rad=design_rudder_rad)
+
+
+def tanker_shaft_speed_for(speed_m_s: float, depth_m: float = 1e6) -> float:
+    """Shaft speed (rpm) at which the tanker holds ``speed_m_s`` straight ahead.
+
+    ``ValueError`` if the speed needs more than the 80 rpm limit.
+
+    Examples
+    --------
+    >>> round(tanker_shaft_speed_for(8.23), 2)
+    80.04
+    """
+    p = tanker_parameters(0.0, depth_m).tolist()
+
+    def surge(n_rps):
+        return _surge_acceleration(tanker_derivative, p, [speed_m_s, 0.0, 0.0, 0.0, n_rps])
+
+    return 60.0 * brentq(surge, 0.05, 4.0, xtol=1e-12)
