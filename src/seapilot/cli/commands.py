@@ -1,4 +1,4 @@
-"""Command-line interface: ``seapilot reproduce | run | report | scenarios | manoeuvres``.
+"""Command-line interface: ``seapilot reproduce | run | report | scenarios | manoeuvres | ships``.
 
 Errors a user can fix print one line ``seapilot: error: <field>: <what is allowed>`` on
 stderr and exit with status 2, without a traceback and without partial output.  An
@@ -171,6 +171,9 @@ def build_parser() -> argparse.ArgumentParser:
                           "150 zig-zag)")
     man.add_argument("--no-report", action="store_true",
                      help="skip report.html (default: write it)")
+    from .ships import add_ships_arguments
+    add_ships_arguments(sub.add_parser("ships", help="list the ship library: particulars, "
+                                                     "source, steering limits"))
     from .tune import add_tune_arguments
     add_tune_arguments(sub.add_parser("tune", help="tune a controller's gains (differential "
                                                    "evolution on a documented cost)"),
@@ -251,6 +254,11 @@ def _cmd_sweep(args) -> int:
     return run_sweep_command(args)
 
 
+def _cmd_ships(args) -> int:
+    from .ships import cmd_ships
+    return cmd_ships(args)
+
+
 def _cmd_manoeuvres(args) -> int:
     from .manoeuvres import manoeuvres_command
 
@@ -295,7 +303,7 @@ def _main(argv: Sequence[str] | None) -> int:
         handler = {"reproduce": _cmd_reproduce, "run": _cmd_run,
                    "scenarios": _cmd_scenarios, "manoeuvres": _cmd_manoeuvres,
                    "report": _cmd_report, "tune": cmd_tune,
-                   "sweep": _cmd_sweep}[args.command]
+                   "sweep": _cmd_sweep, "ships": _cmd_ships}[args.command]
         return handler(args)
     except (ConfigError, ParameterError) as exc:
         print(f"seapilot: error: {exc}", file=sys.stderr)

@@ -37,6 +37,7 @@ from ..sea.waves import (
     WaveSpectrum,
     naval_vessel_yaw_rao,
 )
+from ..ships.library import SHIP_NAMES, ship
 from ..units import knots_to_m_s
 
 __all__ = ["PACKAGED", "READINGS", "PLANTS", "SimulationConfig", "VesselConfig", "SeaConfig",
@@ -149,6 +150,19 @@ class VesselConfig:
         "Plant model: yaw1dof (the paper's eq. 6) or fourdof (surge-sway-roll-yaw, "
         "docs/fourdof.md); controllers are designed on the 1-DOF coefficients either way",
         choices=PLANTS))
+    model: str = field(default="naval_vessel", metadata=_opt(
+        "Ship of the library (`seapilot ships`, docs/ships.md): naval_vessel (the paper's, "
+        "on vessel.plant), naval_vessel_4dof, mariner, container or tanker; a library ship "
+        "runs at speed_kn through its shaft speed and, while [steering] keeps its defaults, "
+        "with its source's steering limits", choices=SHIP_NAMES))
+    water_depth_m: float = field(default=0.0, metadata=_opt(
+        "Water depth, m (0: deep water); only the tanker has shallow-water terms (> 18.5 m)",
+        ge=0.0, le=1e5))
+
+    @property
+    def library_ship(self) -> bool:
+        """True for a library ship other than the naval vessel (its own plant and design)."""
+        return self.model not in ("naval_vessel", "naval_vessel_4dof")
 
     @property
     def speed_m_s(self) -> float:
@@ -392,8 +406,21 @@ class Scenario:
 
     # -- building the components ----------------------------------------------------
     def plant(self) -> YawModel | FourDofModel:
-        """The plant (``vessel.plant``) at the scenario's speed."""
-        if self.vessel.plant == "fourdof":
+        """The plant (``vessel.model``, ``vessel.plant``) at the scenario's speed."""
+        if self.vessel.library_ship:
+            if self.vessel.plant != "yaw1dof" or self.particulars != ParticularsConfig():
+                raise ConfigError("vessel.model", f"{self.vessel.model} has its own plant and "
+                                                  "hull: leave vessel.plant and [particulars] "
+                                                  "at their defaults")
+            with _as_config_error({"speed_m_s": "vessel.speed_kn",
+                                   "shaft_speed_rpm": "vessel.speed_kn",
+                                   "U0": "vessel.speed_kn", "depth_m": "vessel.water_depth_m"}):
+                return ship(self.vessel.model).plant(self.vessel.speed_m_s,
+                                                     self.vessel.water_depth_m)
+        if self.vessel.water_depth_m:
+            raise ConfigError("vessel.water_depth_m", "only the tanker has shallow-water terms; "
+                                                      "leave it at 0 (deep water)")
+        if self.vessel.plant == "fourdof" or self.vessel.model == "naval_vessel_4dof":
             if self.particulars != ParticularsConfig():
                 # The 4-DOF coefficients (sway, roll) are the naval vessel's alone.
                 raise ConfigError("particulars", "must be the naval vessel's with "
@@ -404,11 +431,19 @@ class Scenario:
             return YawModel(self.particulars.vessel(), self.vessel.speed_m_s)
 
     def steering_machine(self) -> SteeringMachine:
-        """The steering machine."""
-        s = self.steering
+        """The steering machine (a library ship's own while ``[steering]`` keeps its defaults)."""
+        s = self.steering_config()
         with _as_config_error(_STEERING_KEYS):
             return SteeringMachine.from_degrees(s.max_angle_deg, s.max_rate_deg_s,
                                                 s.dead_band_deg, s.time_constant_s)
+
+    def steering_config(self) -> SteeringConfig:
+        """``[steering]``, or a library ship's source limits while it keeps its defaults."""
+        if self.vessel.library_ship and self.steering == SteeringConfig():
+            e = ship(self.vessel.model)
+            return SteeringConfig(e.max_rudder_deg, e.max_rudder_rate_deg_s,
+                                  e.steering_dead_band_deg, e.steering_time_constant_s)
+        return self.steering
 
     def disturbance(self):
         """The disturbance of the scenario's sea (see :meth:`_disturbance`)."""
@@ -424,7 +459,14 @@ class Scenario:
         only on either plant.
         """
         sea = self.sea
-        fourdof = self.vessel.plant == "fourdof"
+        fourdof = self.vessel.plant == "fourdof" or self.vessel.model == "naval_vessel_4dof"
+        if (self.vessel.library_ship and sea.disturbance == "irregular"
+                and sea.moment != "wave_shaped"):
+            # The RAOs and the Froude-Krylov box are the naval vessel's hull.
+            raise ConfigError("sea.moment", f"must be wave_shaped with vessel.model = "
+                                            f"{self.vessel.model} (the rao and froude_krylov "
+                                            f"moments are the naval vessel's hull), got "
+                                            f"{sea.moment!r}")
         if fourdof and sea.disturbance == "irregular" and sea.moment != "rao":
             # A wave-shaped moment has no sway or roll counterpart; waves without roll
             # excitation on a rolling ship would be a silently different sea.
@@ -467,11 +509,15 @@ class Scenario:
             raise ConfigError("controller",
                               f"must be one of {', '.join(CONTROLLERS)}, got {name!r}")
         gains = self.controllers.get(name, {})
+        if self.vessel.library_ship:
+            # The ship's default gains (docs/ships.md), under those the scenario gives.
+            gains = {**ship(self.vessel.model).default_gains(
+                self.vessel.speed_m_s, self.vessel.water_depth_m).get(name, {}), **gains}
         cls = CONTROLLERS[name]
         context = {"design": self.plant().coefficients}
         if "rudder_limit_rad" in {f.name for f in fields(cls)}:
             # A saturated command leaves the servo within its dead band of the stop.
-            st = self.steering
+            st = self.steering_config()
             context["rudder_limit_rad"] = math.radians(max(st.max_angle_deg - st.dead_band_deg,
                                                            0.5 * st.max_angle_deg))
         with _as_config_error({"rudder_limit_rad": "steering.max_angle_deg"},
