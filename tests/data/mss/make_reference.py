@@ -3,8 +3,12 @@
 Draws 20 random states and inputs per ship (fixed seed, ranges below: they cover the
 rudder, rate, shaft and shallow-water branches of each model), runs the unchanged MSS
 functions ``mariner.m``, ``container.m`` and ``tanker.m`` in Octave and writes the inputs
-and outputs to ``mss_ships.json`` beside this file.  CI does not run Octave: the tests read
-the committed JSON.
+and outputs to ``mss_ships.json`` beside this file.  It also runs MSS's unchanged
+``LIBRARY/maneuvering/turncircle.m`` on each ship (the cases of ``mssExamples/
+exTurnCircle.m``, and the tanker from its 80 rpm equilibrium) and writes the figures it
+prints to ``mss_turncircle.json`` (turncircle.m then fails to plot without a graphics
+toolkit; the figures are printed before).  CI does not run Octave: the tests read the
+committed JSON.
 
 Usage (from the repository root, with Octave installed and an MSS checkout)::
 
@@ -82,6 +86,56 @@ def octave_script(data: dict, models: Path, result: Path) -> str:
     return "\n".join(lines) + "\n"
 
 
+TURNCIRCLE_CASES = {
+    # ship: (x0, ui, t_final, t_rudderexecute, h); the MSS command -35 deg is limited to
+    # 10 deg inside container.m and tanker.m.
+    "mariner": ([0.0] * 7, [-35.0 * PI / 180], 700.0, 100.0, 0.1),
+    "container": ([8.0, 0, 0, 0, 0, 0, 0, 0, 0, 70.0], [-35.0 * PI / 180, 80.0], 700.0, 100.0,
+                  0.1),
+    "tanker": ([8.22574901352701, 0, 0, 0, 0, 0, 0, 80.0], [-35.0 * PI / 180, 80.0, 1e6],
+               1500.0, 100.0, 0.1),
+}
+TURNCIRCLE_LABELS = {
+    "Rudder execute (x-coordinate)": "rudder_execute_x_m",
+    "Steady turning radius": "steady_radius_m",
+    "Maximum transfer": "max_transfer_m",
+    "Maximum advance": "max_advance_m",
+    "Transfer at 90 (deg) heading": "transfer_90_m",
+    "Advance at 90 (deg) heading": "advance_90_m",
+    "Tactical diameter at 180 (deg) heading": "tactical_diameter_m",
+}
+
+
+def turncircle_reference(mss: Path) -> dict:
+    def vec(v):
+        return "[" + " ".join(f"{a:.17g}" for a in v) + "]'"
+
+    lines = ["set(0, 'defaultfigurevisible', 'off');",
+             f"addpath(genpath('{(mss / 'CRAFT').resolve()}'));",
+             f"addpath(genpath('{(mss / 'LIBRARY').resolve()}'));"]
+    for ship, (x0, ui, t_final, t_exec, h) in TURNCIRCLE_CASES.items():
+        lines.append(f"disp('SHIP {ship}');")
+        lines.append(f"try, turncircle('{ship}', {vec(x0)}, {vec(ui)}, {t_final}, {t_exec}, "
+                     f"{h}); catch, end")
+    with tempfile.TemporaryDirectory() as tmp:
+        script = Path(tmp) / "turncircle_reference.m"
+        script.write_text("\n".join(lines) + "\n")
+        out = subprocess.run(["octave", "--no-gui", "--quiet", "--norc", str(script)],
+                             capture_output=True, text=True, check=True).stdout
+    result, ship = {}, None
+    for line in out.splitlines():
+        if line.startswith("SHIP "):
+            ship = line.split()[1]
+            x0, ui, t_final, t_exec, h = TURNCIRCLE_CASES[ship]
+            result[ship] = {"x0": x0, "ui": ui, "t_final_s": t_final,
+                            "t_rudderexecute_s": t_exec, "h_s": h}
+        elif ":" in line and ship is not None:
+            label, value = (part.strip() for part in line.rsplit(":", 1))
+            if label in TURNCIRCLE_LABELS:
+                result[ship][TURNCIRCLE_LABELS[label]] = float(value.split()[0])
+    return result
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--mss", type=Path, required=True, help="MSS checkout (work tree)")
@@ -111,6 +165,13 @@ def main() -> None:
                "cases": data}
     (HERE / "mss_ships.json").write_text(json.dumps(payload, indent=1) + "\n")
     print(f"wrote {k} cases to {HERE / 'mss_ships.json'}")
+    circles = turncircle_reference(args.mss)
+    (HERE / "mss_turncircle.json").write_text(json.dumps(
+        {"source": "MSS LIBRARY/maneuvering/turncircle.m, run unchanged (Euler, h = 0.1 s); "
+                   "the figures it prints, rounded to 1 m",
+         "mss_commit": commit, "octave": version, "command": payload["command"],
+         "ships": circles}, indent=1) + "\n")
+    print(f"wrote {len(circles)} turning circles to {HERE / 'mss_turncircle.json'}")
 
 
 if __name__ == "__main__":
