@@ -26,7 +26,7 @@ from seapilot.ships.design import design_model, steady_turn
 from seapilot.ships.library import SHIP_NAMES, SHIPS, ship
 from seapilot.ships.plant import container_plant
 from seapilot.sim.engine import PurePythonWarning, simulate_batch
-from seapilot.studies.shiptrials import turning_circle_trial
+from seapilot.studies.shiptrials import turning_circle_trial, zigzag_trial
 
 LIBRARY_SHIPS = ("mariner", "container", "tanker")
 TURNCIRCLE = json.loads((Path(__file__).parent / "data" / "mss" / "mss_turncircle.json")
@@ -225,3 +225,30 @@ def test_turning_circle_equals_mss_turncircle(name):
                      ("steady_radius_m", 0.002), ("max_advance_m", 0.005),
                      ("advance_90_m", 0.01), ("transfer_90_m", 0.015)):
         assert getattr(tc, key) == pytest.approx(ref[key], rel=tol, abs=1.0), key
+
+
+ZIGZAG = json.loads((Path(__file__).parent / "data" / "mss" / "mss_zigzag.json")
+                    .read_text())["ships"]
+
+
+@pytest.mark.filterwarnings("ignore::seapilot.sim.engine.PurePythonWarning")
+@pytest.mark.parametrize("name", LIBRARY_SHIPS)
+def test_zigzag_equals_mss_zigzag(name):
+    ref = ZIGZAG[name]
+    entry = ship(name)
+    plant, x0 = entry.plant(), None
+    if name == "container":  # exZigZag.m: u = 8 m/s, n = 70 rpm, n_c = 80 rpm
+        plant, x0 = container_plant(80.0), np.array([8.0, 0, 0, 0, 0, 0, 70 / 60])
+    rudder_deg, heading_deg = abs(ref["manoeuvre_deg"][0]), ref["manoeuvre_deg"][1]
+    rudder_deg = min(rudder_deg, entry.max_rudder_deg)  # container.m limits 20 deg to 10
+    # MSS starts every zig-zag with the heading growing (a turn to starboard, the project's
+    # negative rudder), at t = 9.5 s (its round(t) == 10).
+    z = zigzag_trial(plant, entry.steering_machine(), math.radians(rudder_deg),
+                     math.radians(heading_deg), ref["t_final_s"] - 9.5, dt_s=0.5,
+                     approach_s=9.5, first_side=-1.0, initial_state=x0)
+    # RK4 at 0.5 s decides each reversal up to one step late: up to |r| dt = 0.35 deg.
+    assert math.degrees(z.first_overshoot_rad) == pytest.approx(ref["first_overshoot_deg"],
+                                                                abs=0.35)
+    assert math.degrees(z.second_overshoot_rad) == pytest.approx(ref["second_overshoot_deg"],
+                                                                 abs=0.35)
+    np.testing.assert_allclose(z.reversal_times_s[:3], ref["reversal_times_s"], atol=1.6)

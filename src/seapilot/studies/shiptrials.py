@@ -32,11 +32,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..control.controllers import OpenLoop
+from ..control.controllers import OpenLoop, ZigZag
 from ..errors import ConfigError
 from .manoeuvres import OpenLoopRun, simulate_open_loop
 
-__all__ = ["TurningCircleTrial", "turning_circle_trial", "zigzag_trial"]
+__all__ = ["TurningCircleTrial", "turning_circle_trial", "ZigzagTrial", "zigzag_trial"]
 
 
 @dataclass(frozen=True)
@@ -130,23 +130,76 @@ def turning_circle_trial(plant, steering, rudder_rad: float, duration_s: float, 
     )
 
 
-def zigzag_trial(plant, steering, rudder_rad: float, heading_rad: float, duration_s: float,
-                 *, dt_s: float = 0.1):
-    """First and second overshoot (rad) of a zig-zag of any plant, and the run.
+class _ZigZagFrom(ZigZag):
+    """:class:`ZigZag` whose first rudder is on a chosen side (+1 port, -1 starboard)."""
 
-    The rudder goes to ``+rudder_rad`` at ``t = 0`` and is reversed each time the heading
-    change reaches ``heading_rad`` on the side it drives (as
-    :func:`seapilot.studies.manoeuvres.zigzag`, found by state name).
+    def __init__(self, rudder_rad: float, heading_rad: float, first_side: float) -> None:
+        super().__init__(rudder_rad, heading_rad)
+        object.__setattr__(self, "_first_side", float(first_side))
+
+    def initial_state(self, n_runs: int) -> np.ndarray:
+        """The rudder starts on ``first_side``."""
+        return np.full((1, n_runs), self._first_side)
+
+
+@dataclass(frozen=True)
+class ZigzagTrial:
+    """Overshoots of a zig-zag (rad, positive) and the run (after the approach).
+
+    Attributes
+    ----------
+    first_overshoot_rad, second_overshoot_rad : float
+        Heading change beyond the order after the first and the second reversal.
+    reversal_times_s : tuple of float
+        Times of the reversals, from the start of the approach.
+    run : OpenLoopRun
+    """
+
+    first_overshoot_rad: float
+    second_overshoot_rad: float
+    reversal_times_s: tuple[float, ...]
+    run: OpenLoopRun
+
+
+def zigzag_trial(plant, steering, rudder_rad: float, heading_rad: float, duration_s: float,
+                 *, dt_s: float = 0.1, approach_s: float = 0.0, first_side: float = 1.0,
+                 initial_state=None) -> ZigzagTrial:
+    """A zig-zag ``rudder / heading`` of any plant (states found by name).
+
+    After a straight approach of ``approach_s`` with the rudder amidships (MSS's
+    ``zigzag.m`` waits 10 s), the rudder goes to ``first_side * rudder_rad`` (``+1``: to
+    port, the IMO convention of :func:`seapilot.studies.manoeuvres.zigzag`; ``-1``: to
+    starboard, MSS's examples) and is reversed each time the heading reaches
+    ``heading_rad`` on the side the rudder drives it.  Headings are absolute, as in MSS.
+
+    Parameters
+    ----------
+    plant, steering
+        As :func:`turning_circle_trial`.
+    rudder_rad, heading_rad : float
+        The manoeuvre, rad (> 0).
+    duration_s : float
+        Length of the zig-zag after the approach; must hold three reversals.
+    dt_s : float
+        RK4 step (the reversal is decided once per step).
+    approach_s : float
+        Straight run first, s.
+    first_side : {1.0, -1.0}
+        Side of the first rudder.
+    initial_state : array_like, optional
+        Plant state at the start of the approach.
 
     Returns
     -------
-    tuple
-        ``(first_overshoot_rad, second_overshoot_rad, run)``.
+    ZigzagTrial
     """
-    from ..control.controllers import ZigZag
-
-    run = simulate_open_loop(plant, ZigZag(rudder_rad, heading_rad), duration_s,
-                             steering=steering, dt_s=dt_s)
+    x0 = initial_state
+    if approach_s > 0:
+        straight = simulate_open_loop(plant, 0.0, approach_s, steering=steering, dt_s=dt_s,
+                                      initial_state=initial_state)
+        x0 = straight.states[:, -1]
+    run = simulate_open_loop(plant, _ZigZagFrom(rudder_rad, heading_rad, first_side),
+                             duration_s, steering=steering, dt_s=dt_s, initial_state=x0)
     flips = np.flatnonzero(np.diff(np.sign(run.rudder_command_rad)) != 0) + 1
     if flips.size < 3:
         raise ConfigError("manoeuvre.duration_s",
@@ -154,6 +207,8 @@ def zigzag_trial(plant, steering, rudder_rad: float, heading_rad: float, duratio
     psi = run.states[list(plant.state_names).index("yaw_rad")]
     overshoots = []
     for n in range(2):
+        # After reversal n the heading still moves on the side of the previous rudder.
         side = -math.copysign(1.0, run.rudder_command_rad[flips[n] - 1])
         overshoots.append(float((side * psi[flips[n]:flips[n + 1]]).max() - heading_rad))
-    return overshoots[0], overshoots[1], run
+    return ZigzagTrial(overshoots[0], overshoots[1],
+                       tuple(float(approach_s + run.time_s[i]) for i in flips), run)

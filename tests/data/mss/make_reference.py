@@ -7,8 +7,11 @@ and outputs to ``mss_ships.json`` beside this file.  It also runs MSS's unchange
 ``LIBRARY/maneuvering/turncircle.m`` on each ship (the cases of ``mssExamples/
 exTurnCircle.m``, and the tanker from its 80 rpm equilibrium) and writes the figures it
 prints to ``mss_turncircle.json`` (turncircle.m then fails to plot without a graphics
-toolkit; the figures are printed before).  CI does not run Octave: the tests read the
-committed JSON.
+toolkit; the figures are printed before), and ``zigzag.m`` (the cases of
+``mssExamples/exZigZag.m``, and a 10/10 of the tanker) with its plotting calls replaced by
+no-ops on the path (the simulation itself unchanged), writing the overshoots, computed
+here from the heading series it returns with its own reversal logic, to
+``mss_zigzag.json``.  CI does not run Octave: the tests read the committed JSON.
 
 Usage (from the repository root, with Octave installed and an MSS checkout)::
 
@@ -136,6 +139,74 @@ def turncircle_reference(mss: Path) -> dict:
     return result
 
 
+ZIGZAG_CASES = {
+    # ship: (x0, ui, t_final, t_rudderexecute, h, [rudder_deg, heading_deg])
+    "mariner": ([0.0] * 7, [0.0], 600.0, 10.0, 0.1, [20.0, 20.0]),
+    "container": ([8.0, 0, 0, 0, 0, 0, 0, 0, 0, 70.0], [0.0, 80.0], 600.0, 10.0, 0.1,
+                  [20.0, 10.0]),
+    # zigzag.m puts the rudder to +rudder first and expects the heading to grow; tanker.m's
+    # rudder turns the other way, so its 10/10 is run as rudder -10 (else it never reverses).
+    "tanker": ([8.22574901352701, 0, 0, 0, 0, 0, 0, 80.0], [0.0, 80.0, 1e6], 1500.0, 10.0, 0.1,
+               [-10.0, 10.0]),
+}
+NO_GRAPHICS = ("figure", "plot", "grid", "axis", "xlabel", "ylabel", "title", "set", "findall",
+               "subplot", "legend", "hold")
+
+
+def zigzag_overshoots(time_s, psi_deg, r_deg_s, t_exec: float, manoeuvre) -> dict:
+    """Reversals by zigzag.m's own rule on its samples, then the two overshoots (deg)."""
+    m1, m2 = manoeuvre
+    command, flips = 0.0, []
+    for i, t in enumerate(time_s):
+        before = command
+        if round(t) == t_exec:
+            command = m1
+        if round(t) > t_exec:
+            if psi_deg[i] >= m2 and r_deg_s[i] > 0:
+                command = -m1
+            elif psi_deg[i] <= -m2 and r_deg_s[i] < 0:
+                command = m1
+        if before != 0 and command != before:
+            flips.append(i)
+    psi = np.asarray(psi_deg)
+    side = np.sign(psi[flips[0]])
+    return {"first_overshoot_deg": float(np.max(side * psi[flips[0]:flips[1]]) - m2),
+            "second_overshoot_deg": float(np.max(-side * psi[flips[1]:flips[2]]) - m2),
+            "reversal_times_s": [float(time_s[i]) for i in flips[:3]]}
+
+
+def zigzag_reference(mss: Path) -> dict:
+    def vec(v):
+        return "[" + " ".join(f"{a:.17g}" for a in v) + "]'"
+
+    result = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        stubs = Path(tmp) / "nographics"
+        stubs.mkdir()
+        for name in NO_GRAPHICS:
+            (stubs / f"{name}.m").write_text(f"function varargout = {name}(varargin)\n"
+                                             "varargout = cell(1, nargout);\nend\n")
+        lines = [f"addpath(genpath('{(mss / 'CRAFT').resolve()}'));",
+                 f"addpath(genpath('{(mss / 'LIBRARY').resolve()}'));",
+                 f"addpath('{stubs}');"]
+        for ship, (x0, ui, t_final, t_exec, h, man) in ZIGZAG_CASES.items():
+            out = Path(tmp) / f"{ship}.txt"
+            lines.append(f"[t,u,v,r,x,y,psi,U] = zigzag('{ship}', {vec(x0)}, {vec(ui)}, "
+                         f"{t_final}, {t_exec}, {h}, {vec(man)});")
+            lines.append(f"dlmwrite('{out}', [t psi r], 'precision', '%.17g');")
+        script = Path(tmp) / "zigzag_reference.m"
+        script.write_text("\n".join(lines) + "\n")
+        subprocess.run(["octave", "--no-gui", "--quiet", "--norc", str(script)],
+                       capture_output=True, text=True, check=True)
+        for ship, (x0, ui, t_final, t_exec, h, man) in ZIGZAG_CASES.items():
+            data = np.loadtxt(Path(tmp) / f"{ship}.txt", delimiter=",")
+            result[ship] = {"x0": x0, "ui": ui, "t_final_s": t_final,
+                            "t_rudderexecute_s": t_exec, "h_s": h, "manoeuvre_deg": man,
+                            **zigzag_overshoots(data[:, 0], data[:, 1], data[:, 2], t_exec,
+                                                man)}
+    return result
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--mss", type=Path, required=True, help="MSS checkout (work tree)")
@@ -172,6 +243,14 @@ def main() -> None:
          "mss_commit": commit, "octave": version, "command": payload["command"],
          "ships": circles}, indent=1) + "\n")
     print(f"wrote {len(circles)} turning circles to {HERE / 'mss_turncircle.json'}")
+    zigzags = zigzag_reference(args.mss)
+    (HERE / "mss_zigzag.json").write_text(json.dumps(
+        {"source": "MSS LIBRARY/maneuvering/zigzag.m, simulation unchanged (Euler, h = 0.1 s; "
+                   "its plotting calls replaced by no-ops); overshoots computed from its "
+                   "heading series with its own reversal rule",
+         "mss_commit": commit, "octave": version, "command": payload["command"],
+         "ships": zigzags}, indent=1) + "\n")
+    print(f"wrote {len(zigzags)} zig-zags to {HERE / 'mss_zigzag.json'}")
 
 
 if __name__ == "__main__":
