@@ -1,0 +1,163 @@
+"""Every figure of docs/ships.md: the ship library against MSS, its design models and gains.
+
+Prints Markdown tables: the MSS-compatible functions against MSS's own values, the design
+models, the steady-turn fit, the turning circles and zig-zags of the seapilot plants beside
+MSS's turncircle.m and zigzag.m (tests/data/mss/, written by make_reference.py in Octave),
+and a 10 deg heading change under each controller with the default gains.
+
+Usage::
+
+    python scripts/ship_validation.py            # about a minute on one core
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from seapilot.control.controllers import CONTROLLERS
+from seapilot.control.reference import ReferenceModel
+from seapilot.models.vessel import YawModel
+from seapilot.ships import mss
+from seapilot.ships.library import SHIPS, ship
+from seapilot.ships.plant import container_plant
+from seapilot.sim.engine import PurePythonWarning, simulate_batch
+from seapilot.studies.shiptrials import turning_circle_trial, zigzag_trial
+
+DATA = Path(__file__).resolve().parents[1] / "tests" / "data" / "mss"
+SHIPS_3 = ("mariner", "container", "tanker")
+
+
+def mss_functions() -> None:
+    cases = json.loads((DATA / "mss_ships.json").read_text())["cases"]
+    print("| ship | cases | worst relative difference from MSS |\n|---|---|---|")
+    for name, rows in cases.items():
+        worst = 0.0
+        for row in rows:
+            args = [row["x"], row["ui"][0] if name == "mariner" else row["ui"]]
+            if row.get("U0") is not None:
+                args.append(row["U0"])
+            xdot, speed = getattr(mss, name)(*args)
+            ref = np.asarray(row["xdot"])
+            nonzero = ref != 0
+            assert np.all(xdot[~nonzero] == 0)
+            worst = max(worst, float(np.max(np.abs(xdot[nonzero] / ref[nonzero] - 1))),
+                        abs(speed / row["U"] - 1))
+        print(f"| {name} | {len(rows)} | {worst:.1e} |")
+
+
+def design_models() -> None:
+    print("\n| ship | K (1/s) | T (s) | T1, T2, T3 (s) | a1 (1/s) | a2 (1/rad) | a3 (1/s^2) "
+          "| a4 (1/(kg m^2)) | steady-turn fit: worst error of r_ss |\n"
+          "|---|---|---|---|---|---|---|---|---|")
+    for name, entry in SHIPS.items():
+        d = entry.design()
+        c = d.coefficients
+        worst = 0.0
+        for delta, r_ship in zip(d.turn_rudder_rad, d.turn_rate_rad_s, strict=True):
+            side = math.copysign(1.0, r_ship)
+            roots = np.roots([c.a2 * side, c.a1, c.a3 * delta])
+            r_model = roots[np.isreal(roots) & (np.sign(roots.real) == side)].real[0]
+            worst = max(worst, abs(r_model / r_ship - 1))
+        times = ", ".join("-" if math.isnan(t) else f"{t:.4g}" for t in (d.T1_s, d.T2_s, d.T3_s))
+        print(f"| {name} | {d.K_per_s:.4g} | {d.T_s:.4g} | {times} | {c.a1:.4g} | {c.a2:.4g} "
+              f"| {c.a3:.4g} | {c.a4:.4g} | {100 * worst:.1f} % |")
+    c = YawModel().coefficients
+    print(f"\nThe paper's eq. (6) coefficients of the naval vessel (what its plants design on): "
+          f"a1 {c.a1:.4g}, a2 {c.a2:.4g}, a3 {c.a3:.4g}, a4 {c.a4:.4g}; Nomoto T "
+          f"{-1 / c.a1:.4g} s, K {-c.a3 / c.a1:.4g} 1/s.")
+    print("\n| ship | SMC | ASMC | SMC+NDO | PID |\n|---|---|---|---|---|")
+    for name in SHIPS_3:
+        g = ship(name).default_gains()
+
+        def fmt(d):
+            return ", ".join(f"{k} {v:.4g}" for k, v in d.items())
+
+        print(f"| {name} | {fmt(g['smc'])} | {fmt(g['asmc'])} | {fmt(g['smc_ndo'])} "
+              f"| {fmt(g['pid'])} |")
+
+
+def trials() -> None:
+    circles = json.loads((DATA / "mss_turncircle.json").read_text())["ships"]
+    zigzags = json.loads((DATA / "mss_zigzag.json").read_text())["ships"]
+    keys = ("advance_90_m", "transfer_90_m", "tactical_diameter_m", "max_advance_m",
+            "max_transfer_m", "steady_radius_m")
+    print("\nTurning circles (MSS command -35 deg: the Mariner's rudder 35 deg, the container "
+          "ship's and the tanker's limited to 10 deg), seapilot RK4 dt 0.1 s / MSS Euler "
+          "h 0.1 s, m:")
+    print("\n| ship | " + " | ".join(keys) + " |\n|---|" + "---|" * len(keys))
+    for name in SHIPS_3:
+        entry, ref = ship(name), circles[name]
+        plant, x0 = entry.plant(), None
+        if name == "container":
+            plant, x0 = container_plant(80.0), np.array([8.0, 0, 0, 0, 0, 0, 70 / 60])
+        rudder = {"mariner": 35.0, "container": 35.0, "tanker": -35.0}[name]
+        tc = turning_circle_trial(plant, entry.steering_machine(), math.radians(rudder),
+                                  ref["t_final_s"], dt_s=0.1, approach_s=100.0,
+                                  initial_state=x0)
+        cells = [f"{getattr(tc, k):.1f} / {ref[k]:.0f}" for k in keys]
+        print(f"| {name} | " + " | ".join(cells) + " |")
+        lpp = entry.length_m
+        print("|  (in L) | " + " | ".join(f"{getattr(tc, k) / lpp:.2f}" for k in keys) + " |")
+    print("\nZig-zags (MSS's exZigZag.m cases; tanker 10/10), seapilot RK4 dt 0.1 s / MSS:")
+    print("\n| ship | manoeuvre | first overshoot (deg) | second overshoot (deg) | "
+          "reversals (s) |\n|---|---|---|---|---|")
+    for name in SHIPS_3:
+        entry, ref = ship(name), zigzags[name]
+        plant, x0 = entry.plant(), None
+        if name == "container":
+            plant, x0 = container_plant(80.0), np.array([8.0, 0, 0, 0, 0, 0, 70 / 60])
+        rudder = min(abs(ref["manoeuvre_deg"][0]), entry.max_rudder_deg)
+        heading = ref["manoeuvre_deg"][1]
+        z = zigzag_trial(plant, entry.steering_machine(), math.radians(rudder),
+                         math.radians(heading), ref["t_final_s"] - 9.5, dt_s=0.1,
+                         approach_s=9.5, first_side=-1.0, initial_state=x0)
+        rev = ", ".join(f"{a:.1f}/{b:.1f}" for a, b in zip(z.reversal_times_s[:3],
+                                                           ref["reversal_times_s"], strict=True))
+        label = f"{abs(ref['manoeuvre_deg'][0]):g}/{heading:g}"
+        if rudder < abs(ref["manoeuvre_deg"][0]):
+            label += f" (rudder limited to {rudder:g})"
+        print(f"| {name} | {label} | {math.degrees(z.first_overshoot_rad):.2f} / "
+              f"{ref['first_overshoot_deg']:.2f} | {math.degrees(z.second_overshoot_rad):.2f} / "
+              f"{ref['second_overshoot_deg']:.2f} | {rev} |")
+
+
+def closed_loops() -> None:
+    print("\n10 deg heading change (reference model: w_b, damping 1, 0.5 deg/s, 0.05 deg/s^2), "
+          "calm water, default gains, RK4 dt 0.5 s: heading error at the end (deg) and "
+          "largest rudder (deg):")
+    print("\n| ship | run (s) | " + " | ".join(CONTROLLERS) + " |\n|---|---|"
+          + "---|" * len(CONTROLLERS))
+    for name in SHIPS_3:
+        entry = ship(name)
+        plant, steering = entry.plant(), entry.steering_machine()
+        design, gains = entry.coefficients(), entry.default_gains()
+        dt, n = 0.5, 1800 if name == "tanker" else 1200
+        ref = ReferenceModel(entry.heading_bandwidth_rad_s, 1.0, math.radians(0.5),
+                             math.radians(0.05)).generate([math.radians(10.0)], [10.0], dt, n)
+        cells = []
+        for cname, cls in CONTROLLERS.items():
+            kw = {"design": design, **gains[cname]}
+            if "rudder_limit_rad" in cls.__dataclass_fields__:
+                kw["rudder_limit_rad"] = math.radians(entry.max_rudder_deg)
+            b = simulate_batch(plant, steering, cls(**kw), np.zeros((1, 2 * n + 1)), dt, n,
+                               reference=ref)
+            cells.append(f"{math.degrees(b.yaw_rad[0, -1]) - 10.0:+.3f}, "
+                         f"{np.max(np.abs(np.degrees(b.rudder_rad))):.1f}")
+        print(f"| {name} | {n * dt:.0f} | " + " | ".join(cells) + " |")
+
+
+def main() -> None:
+    warnings.simplefilter("ignore", PurePythonWarning)
+    mss_functions()
+    design_models()
+    trials()
+    closed_loops()
+
+
+if __name__ == "__main__":
+    main()
