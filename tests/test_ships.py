@@ -252,3 +252,18 @@ def test_zigzag_equals_mss_zigzag(name):
     assert math.degrees(z.second_overshoot_rad) == pytest.approx(ref["second_overshoot_deg"],
                                                                  abs=0.35)
     np.testing.assert_allclose(z.reversal_times_s[:3], ref["reversal_times_s"], atol=1.6)
+
+
+def test_seapilot_run_on_a_library_ship_leaves_out_the_naval_vessels_moment_figures(
+        tmp_path, capsys):
+    scenario = tmp_path / "tanker.toml"
+    scenario.write_text('name = "tanker_demo"\n[simulation]\ndt_s = 1.0\nduration_s = 10.0\n'
+                        'seeds = 1\n[vessel]\nmodel = "tanker"\nwater_depth_m = 40.0\n'
+                        '[sea]\nmoment = "wave_shaped"\n')
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PurePythonWarning)
+        assert main(["run", str(scenario), "--out", str(tmp_path / "out")]) == 0
+    names = {p.name for p in (tmp_path / "out").iterdir()}
+    assert {"fig4_yaw.png", "metrics.csv", "report.html"} <= names
+    assert not names & {"fig7_rudder_moment.png", "fig8_hydrodynamic_moment.png"}
+    assert "tanker_demo" in capsys.readouterr().out

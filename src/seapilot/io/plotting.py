@@ -76,6 +76,8 @@ def scenario_caption(scenario) -> str:
     sea, speed = scenario.sea, f"{scenario.vessel.speed_kn:g} kn"
     if scenario.vessel.plant != "yaw1dof":
         speed += f", {scenario.vessel.plant} plant"
+    if scenario.vessel.model != "naval_vessel":
+        speed += f", {scenario.vessel.model}"
     if sea.disturbance == "none":
         return f"calm water, {speed}"
     if sea.disturbance == "constant":

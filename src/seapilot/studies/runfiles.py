@@ -71,6 +71,13 @@ def run_scenario_files(scenario: Scenario, out_dir, figures: bool = True,
             paths = save_paper_figures(results, stage, scenario.particulars.vessel(),
                                        scenario.vessel.speed_m_s,
                                        caption=scenario_caption(scenario))
+            if scenario.vessel.library_ship:
+                # Figs. 7 and 8 are the naval vessel's eq. (3) moments, not this ship's.
+                naval = {"fig7_rudder_moment.png", "fig8_hydrodynamic_moment.png"}
+                for path in paths:
+                    if path.name in naval:
+                        path.unlink()
+                paths = [path for path in paths if path.name not in naval]
             files += [p.name for p in paths]
             if "course_change.csv" in outputs:
                 from ..io.plotting import figure_course_change
