@@ -57,7 +57,9 @@ def test_mss_functions_refuse_what_mss_refuses(bad):
 
 
 def test_kernels_compile_with_numba_and_agree_with_python():
-    numba = pytest.importorskip("numba")
+    pytest.importorskip("numba")
+    from seapilot.jitcache import kernel_jit
+
     rng = np.random.default_rng(3)
     kernels = [(mariner.mariner_derivative, mariner.mariner_parameters(), [7.0, 0.3, 0.004, 0.1]),
                (container.container_derivative, container.container_parameters(90.0),
@@ -65,7 +67,7 @@ def test_kernels_compile_with_numba_and_agree_with_python():
                (tanker.tanker_derivative, tanker.tanker_parameters(70.0, 30.0),
                 [7.9, 0.1, -0.002, 0.3, 1.2])]
     for kernel, p, x in kernels:
-        compiled = numba.njit(kernel)
+        compiled = kernel_jit()(kernel)  # cached on disk, keyed on the kernel sources
         x = np.asarray(x)
         tau = rng.normal(size=4) * 1e6
         a, b = np.empty(x.size), np.empty(x.size)
