@@ -97,7 +97,7 @@ def test_components_name_their_own_parameter_and_the_scenario_its_key():
     assert (exc.value.owner, exc.value.parameter) == ("RaoTable", "speed_m_s")
     assert "got 10.000 m/s" in exc.value.message
     with pytest.raises(ParameterError) as exc:
-        nomoto_from_coefficients(replace(YawModel().coefficients, a1=0.01))
+        nomoto_from_coefficients(replace(YawModel().coefficients, a1=0.0))
     assert (exc.value.owner, exc.value.parameter) == ("YawCoefficients", "a1")
     with pytest.raises(ParameterError) as exc:
         ittc_spectrum(1.0, 1.5, 7.5, period="T2")

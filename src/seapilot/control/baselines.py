@@ -80,10 +80,12 @@ def nomoto_from_coefficients(design: YawCoefficients) -> tuple[float, float]:
     >>> round(k, 4), round(t, 3)
     (-0.2156, 3.232)
     """
-    if not design.a1 < 0:
+    # An unstable ship (a1 > 0, T < 0, e.g. the library's tanker) has a Nomoto model too;
+    # the pole placement and the LQR stabilise it.  Only a1 = 0 (no time constant) has none.
+    if not (math.isfinite(design.a1) and design.a1 != 0):
         raise ParameterError("YawCoefficients", "a1",
-                             f"must be < 0 (a course-stable ship) for a Nomoto model, got "
-                             f"{design.a1:.6g} 1/s", "< 0 1/s")
+                             f"must be finite and non-zero for a Nomoto model, got "
+                             f"{design.a1:.6g} 1/s", "!= 0 1/s")
     return -design.a3 / design.a1, -1.0 / design.a1
 
 
