@@ -1,4 +1,5 @@
-"""Command-line interface: ``seapilot reproduce | run | report | scenarios | manoeuvres``.
+"""Command-line interface: ``seapilot reproduce | run | report | scenarios | manoeuvres``
+(and ``tune``, ``sweep``, ``live``, ``replay``).
 
 Errors a user can fix print one line ``seapilot: error: <field>: <what is allowed>`` on
 stderr and exit with status 2, without a traceback and without partial output.  An
@@ -175,6 +176,12 @@ def build_parser() -> argparse.ArgumentParser:
     add_tune_arguments(sub.add_parser("tune", help="tune a controller's gains (differential "
                                                    "evolution on a documented cost)"),
                        _positive_int, _positive_float)
+    from .live import add_live_arguments, add_replay_arguments
+    add_live_arguments(sub.add_parser("live", help="run a scenario in real time on NMEA 0183 "
+                                                   "and Signal K (software in the loop)"),
+                       _positive_float)
+    add_replay_arguments(sub.add_parser("replay", help="re-run a live record offline, bit "
+                                                       "for bit"))
     return parser
 
 
@@ -290,12 +297,14 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _main(argv: Sequence[str] | None) -> int:
     try:
         args = build_parser().parse_args(argv)
+        from .live import cmd_live, cmd_replay
         from .tune import cmd_tune
 
         handler = {"reproduce": _cmd_reproduce, "run": _cmd_run,
                    "scenarios": _cmd_scenarios, "manoeuvres": _cmd_manoeuvres,
                    "report": _cmd_report, "tune": cmd_tune,
-                   "sweep": _cmd_sweep}[args.command]
+                   "sweep": _cmd_sweep, "live": cmd_live,
+                   "replay": cmd_replay}[args.command]
         return handler(args)
     except (ConfigError, ParameterError) as exc:
         print(f"seapilot: error: {exc}", file=sys.stderr)

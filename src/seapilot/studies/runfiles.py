@@ -28,13 +28,17 @@ def metrics_csv(results) -> str:
 
 
 def run_scenario_files(scenario: Scenario, out_dir, figures: bool = True,
-                       report: bool = True, workers: int = 1) -> tuple[str, list[str]]:
+                       report: bool = True, workers: int = 1,
+                       results=None) -> tuple[str, list[str]]:
     """Run a scenario and write its results into ``out_dir`` atomically.
 
     Files: ``metrics.csv`` (per run), ``summary.csv`` (mean, std, 95 % interval over
     seeds), ``timeseries_seed<N>.csv`` (first seed), ``scenario.toml`` (as run) and, with
     ``figures``, the PNG figures of :func:`seapilot.io.plotting.save_paper_figures`; with
     ``report``, ``report.html`` (:func:`seapilot.io.report.write_report`) over all of them.
+
+    ``results`` (``{controller: BatchResult}``, optional) are written instead of running
+    the scenario: ``seapilot live`` and ``seapilot replay`` write their run this way.
 
     Returns
     -------
@@ -49,7 +53,8 @@ def run_scenario_files(scenario: Scenario, out_dir, figures: bool = True,
     from .reproduce import spread_csv, table2_csv, table2_from_results, timeseries_csv
 
     with staged_output(out_dir) as stage:
-        results = simulate_scenario(scenario, workers=workers)
+        if results is None:
+            results = simulate_scenario(scenario, workers=workers)
         table = table2_from_results(results)
         sim = scenario.simulation
         outputs = {

@@ -1,0 +1,224 @@
+"""NMEA 0183 sentences: checksums, the ship's state out, rudder orders and headings in.
+
+Out (talker in brackets): HDT (HE) true heading, HDG (HC) heading with zero deviation and
+variation, ROT (TI) rate of turn, RSA (II) rudder angle, RMC/VTG/GGA (GP) position,
+course and speed over ground, TXT (II) alarms.  In: ROR (rudder order), HTC (heading to
+steer), APB (autopilot sentence B, its heading to steer) and HSC (heading steering
+command).  Angles on the wire are degrees; NMEA's rudder and rate-of-turn sign is ``-``
+for "bow to port", the opposite of seapilot's rudder angle (a positive ``delta`` turns the
+bow to port, ``docs/model.md``) and the same as its yaw rate.
+
+Every sentence written carries its checksum; every sentence read must carry a correct
+one (a sentence without it is rejected, as an autopilot must not act on a corrupted
+order).  Rejections raise :class:`NmeaRejected` with a ``kind`` that the live loop counts.
+
+Examples
+--------
+>>> checksum("GPGLL,5057.970,N,00146.110,E,142451,A")
+'27'
+>>> hdt(1.0)
+'$HEHDT,57.30,T*2F'
+>>> parse("$APROR,5.0,A,,,*17")
+('AP', 'ROR', ['5.0', 'A', '', '', ''])
+>>> command_from_sentence("$APROR,5.0,A,,,*17")
+('rudder_order', -0.08726646259971647)
+"""
+
+from __future__ import annotations
+
+import math
+
+__all__ = [
+    "MAX_SENTENCE_CHARS", "TALKERS", "SENTENCES_IN", "SENTENCES_OUT", "NmeaRejected",
+    "checksum", "sentence", "parse", "command_from_sentence",
+    "hdt", "hdg", "rot", "rsa", "rmc", "vtg", "gga", "txt",
+]
+
+MAX_SENTENCE_CHARS = 82
+"""The standard's limit: ``$`` to ``<LF>`` inclusive (IEC 61162-1)."""
+
+TALKERS = frozenset({
+    "AG", "AP", "BN", "CD", "CS", "EC", "EI", "GA", "GB", "GI", "GL", "GN", "GP", "GQ",
+    "HC", "HE", "HN", "II", "IN", "SN", "ST", "TI", "VD", "VM", "VW", "YX", "ZA", "ZC",
+    "ZQ", "ZV",
+})
+"""Talker identifiers accepted in (IEC 61162-1's list, less the obsolete ones); any other
+is rejected as ``unknown_talker``.  ``P`` (proprietary) sentences are ``unknown_sentence``."""
+
+SENTENCES_IN = ("ROR", "HTC", "APB", "HSC")
+"""Sentences that steer the ship."""
+
+SENTENCES_OUT = ("HDT", "HDG", "ROT", "RSA", "RMC", "VTG", "GGA", "TXT")
+"""Sentences the ship publishes."""
+
+
+class NmeaRejected(ValueError):
+    """A line that is not an acceptable sentence; ``kind`` says why (a counter's name)."""
+
+    def __init__(self, kind: str, message: str):
+        super().__init__(message)
+        self.kind = kind
+
+
+def checksum(body: str) -> str:
+    """XOR of the characters between ``$`` and ``*``, two upper-case hex digits."""
+    value = 0
+    for ch in body:
+        value ^= ord(ch)
+    return f"{value:02X}"
+
+
+def sentence(talker: str, kind: str, fields) -> str:
+    """``$<talker><kind>,<fields>*<checksum>`` (no line ending)."""
+    body = ",".join([talker + kind, *fields])
+    return f"${body}*{checksum(body)}"
+
+
+def parse(line: str) -> tuple[str, str, list[str]]:
+    """Talker, sentence type and fields of a line; :class:`NmeaRejected` if it is not one.
+
+    Kinds: ``malformed`` (no ``$``/``!``, too long, bad characters, no address),
+    ``checksum`` (missing or wrong), ``unknown_talker``.
+    """
+    line = line.strip("\r\n ")
+    if len(line) > MAX_SENTENCE_CHARS - 2:
+        raise NmeaRejected("malformed", f"longer than {MAX_SENTENCE_CHARS} characters")
+    if not line or line[0] not in "$!":
+        raise NmeaRejected("malformed", "does not start with '$' or '!'")
+    if any(not (32 <= ord(ch) < 127) for ch in line):
+        raise NmeaRejected("malformed", "holds characters outside printable ASCII")
+    star = line.rfind("*")
+    if star < 0 or len(line) - star != 3:
+        raise NmeaRejected("checksum", "no checksum '*hh' at the end")
+    body, given = line[1:star], line[star + 1:].upper()
+    if checksum(body) != given:
+        raise NmeaRejected("checksum", f"checksum {given}, computed {checksum(body)}")
+    fields = body.split(",")
+    address = fields[0]
+    if address.startswith("P"):
+        raise NmeaRejected("unknown_sentence", f"proprietary sentence {address}")
+    if len(address) != 5 or not address.isalnum() or not address.isupper():
+        raise NmeaRejected("malformed", f"address field {address!r} is not TTSSS")
+    if address[:2] not in TALKERS:
+        raise NmeaRejected("unknown_talker", f"talker {address[:2]!r}")
+    return address[:2], address[2:], fields[1:]
+
+
+def _number(text: str, what: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise NmeaRejected("malformed", f"{what}: not a number: {text!r}") from None
+    if not math.isfinite(value):
+        raise NmeaRejected("malformed", f"{what}: not finite: {text!r}")
+    return value
+
+
+def _field(fields: list[str], i: int) -> str:
+    return fields[i] if i < len(fields) else ""
+
+
+def command_from_sentence(line: str) -> tuple[str, float]:
+    """``("rudder_order", delta_rad)`` or ``("heading_target", psi_rad)`` from a sentence.
+
+    ROR: the starboard (or single) rudder order, field 1, with status ``A``; NMEA's
+    ``-`` (bow to port) is seapilot's positive rudder, so ``delta = -radians(order)``.
+    HTC: the commanded heading to steer, field 10, with heading reference ``T``.
+    APB: the heading to steer to the destination, field 13, type ``T``.
+    HSC: the true heading, field 1.  Other types raise ``unknown_sentence``; a missing
+    or invalid value ``malformed``; a magnetic-only heading ``unsupported``.
+    """
+    _, kind, fields = parse(line)
+    if kind == "ROR":
+        if _field(fields, 1) != "A":
+            raise NmeaRejected("invalid", "ROR status is not A (valid)")
+        return "rudder_order", -math.radians(_number(_field(fields, 0), "ROR rudder order"))
+    if kind == "HTC":
+        if _field(fields, 11) not in ("T", ""):
+            raise NmeaRejected("unsupported", "HTC heading reference is not T (true)")
+        if _field(fields, 12) not in ("A", ""):
+            raise NmeaRejected("invalid", "HTC status is not A (valid)")
+        heading = _number(_field(fields, 9), "HTC heading to steer")
+    elif kind == "APB":
+        if _field(fields, 13) != "T":
+            raise NmeaRejected("unsupported", "APB heading to steer is not T (true)")
+        if _field(fields, 0) != "A":
+            raise NmeaRejected("invalid", "APB status is not A (valid)")
+        heading = _number(_field(fields, 12), "APB heading to steer")
+    elif kind == "HSC":
+        heading = _number(_field(fields, 0), "HSC heading")
+        if _field(fields, 1) != "T":
+            raise NmeaRejected("unsupported", "HSC heading is not T (true)")
+    else:
+        raise NmeaRejected("unknown_sentence", f"sentence {kind} does not steer")
+    return "heading_target", math.radians(heading)
+
+
+def _deg360(angle_rad: float) -> float:
+    return math.degrees(angle_rad) % 360.0
+
+
+def hdt(heading_rad: float, talker: str = "HE") -> str:
+    """True heading, degrees in [0, 360)."""
+    return sentence(talker, "HDT", [f"{_deg360(heading_rad):.2f}", "T"])
+
+
+def hdg(heading_rad: float, talker: str = "HC") -> str:
+    """Heading with zero deviation and variation (the simulated compass has neither)."""
+    return sentence(talker, "HDG", [f"{_deg360(heading_rad):.2f}", "0.0", "E", "0.0", "E"])
+
+
+def rot(yaw_rate_rad_s: float, talker: str = "TI") -> str:
+    """Rate of turn, degrees per minute, ``-`` for bow to port."""
+    return sentence(talker, "ROT", [f"{math.degrees(yaw_rate_rad_s) * 60.0:.2f}", "A"])
+
+
+def rsa(rudder_rad: float, talker: str = "II") -> str:
+    """Rudder sensor angle, degrees, ``-`` for bow to port (``-degrees(delta)``)."""
+    return sentence(talker, "RSA", [f"{-math.degrees(rudder_rad):.2f}", "A", "", ""])
+
+
+def _lat(lat_deg: float) -> list[str]:
+    a = abs(lat_deg)
+    d = int(a)
+    return [f"{d:02d}{(a - d) * 60.0:07.4f}", "N" if lat_deg >= 0 else "S"]
+
+
+def _lon(lon_deg: float) -> list[str]:
+    a = abs(lon_deg)
+    d = int(a)
+    return [f"{d:03d}{(a - d) * 60.0:07.4f}", "E" if lon_deg >= 0 else "W"]
+
+
+def _hms(time_s: float) -> str:
+    t = time_s % 86400.0
+    h, rem = divmod(t, 3600.0)
+    m, s = divmod(rem, 60.0)
+    return f"{int(h):02d}{int(m):02d}{s:05.2f}"
+
+
+def rmc(time_s: float, lat_deg: float, lon_deg: float, sog_m_s: float, cog_rad: float,
+        date: str = "010126", talker: str = "GP") -> str:
+    """Recommended minimum: UTC time of day, position, speed (kn), course (deg), date."""
+    return sentence(talker, "RMC", [_hms(time_s), "A", *_lat(lat_deg), *_lon(lon_deg),
+                                    f"{sog_m_s / 0.514444:.2f}", f"{_deg360(cog_rad):.2f}",
+                                    date, "", "", "S"])
+
+
+def vtg(sog_m_s: float, cog_rad: float, talker: str = "GP") -> str:
+    """Course (true) and speed over ground, knots and km/h; mode S (simulator)."""
+    return sentence(talker, "VTG", [f"{_deg360(cog_rad):.2f}", "T", "", "M",
+                                    f"{sog_m_s / 0.514444:.2f}", "N",
+                                    f"{sog_m_s * 3.6:.2f}", "K", "S"])
+
+
+def gga(time_s: float, lat_deg: float, lon_deg: float, talker: str = "GP") -> str:
+    """Fix: quality 8 (simulation mode), 12 satellites, HDOP 1.0, at sea level."""
+    return sentence(talker, "GGA", [_hms(time_s), *_lat(lat_deg), *_lon(lon_deg), "8", "12",
+                                    "1.0", "0.0", "M", "0.0", "M", "", ""])
+
+
+def txt(text: str, talker: str = "II") -> str:
+    """One-part text message (alarms), type 01; ``,*$!`` are replaced by spaces."""
+    clean = "".join(" " if ch in ",*$!" else ch for ch in text)[:61]
+    return sentence(talker, "TXT", ["01", "01", "01", clean])

@@ -1,0 +1,621 @@
+"""Software in the loop: one seeded run of a scenario paced to the wall clock, on the wire.
+
+A live run is :func:`seapilot.sim.engine.simulate_batch` (numpy path, one run) with two
+components wrapped around the scenario's:
+
+* :class:`LivePlant` adds the horizontal track (``north_m``, ``east_m``) to the plant's
+  state, so the engine's RK4 integrates it with the ship, and publishes the ship's state
+  at every step from :meth:`LivePlant.record` (which the engine calls once per step);
+* :class:`LiveController` is sampled once per step (the engine's zero-order hold).  At
+  step ``k`` it first waits for the wall clock (``t0 + k dt / speedup``), reading the
+  sockets while it waits, then applies every message received since step ``k - 1``, and
+  returns the rudder order received from outside (``external``) or the command of the
+  scenario's controller it wraps, steering to the heading received from outside.
+
+Every received message is recorded with the step it was applied at.  :func:`replay`
+feeds the same messages at the same steps through the same two components without
+sockets or clock, so a replay reproduces the live run bit for bit: nothing that the
+components compute depends on the wall clock.  The commands pass through the scenario's
+steering machine, inside the engine, like any controller's.
+
+Examples
+--------
+>>> from seapilot.io.scenario import load_scenario
+>>> s = load_scenario("liu2019").with_overrides(simulation={"duration_s": 2.0})
+>>> run = live_run(s, controller="smc", speedup=math.inf)
+>>> run.batch.signals["north_m"].shape, run.counters["messages"]
+((1, 21), 0)
+"""
+
+from __future__ import annotations
+
+import collections
+import datetime as dt
+import json
+import logging
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..angles import heading_error
+from ..errors import ConfigError
+from ..io.scenario import Scenario, scenario_from_dict
+from ..protocols import Signal
+from ..sim.engine import simulate_batch
+from ..sim.results import BatchResult
+from ..studies.runner import realise_disturbance
+from . import nmea, signalk
+from .nmea import NmeaRejected
+from .signalk import SignalKRejected
+
+__all__ = ["EARTH_RADIUS_M", "START_POSITION_DEG", "ORDER_TIMEOUT_S", "HEADING_PERIOD_S",
+           "POSITION_PERIOD_S", "LAG_WARN_S", "LATE_S", "RECORD_FORMAT", "LiveLink",
+           "LivePlant", "LiveController", "LiveRun", "live_run", "replay", "read_record",
+           "jitter_summary"]
+
+log = logging.getLogger("seapilot.live")
+
+EARTH_RADIUS_M = 6_371_000.0
+"""Mean Earth radius for the local flat-Earth position (equirectangular)."""
+START_POSITION_DEG = (50.0, -2.0)
+"""Default start (latitude, longitude), deg: open water in the English Channel, 25 nm
+south of Portland Bill, where a ship may steer any course for hours."""
+ORDER_TIMEOUT_S = 2.0
+"""Simulated seconds without a rudder order after which ``external`` steering holds the
+rudder and raises the alarm."""
+HEADING_PERIOD_S = 0.1
+"""Simulated period of HDT, HDG, ROT, RSA and the Signal K delta (every step at the
+scenarios' 0.1 s step); on the wire the rate is ``speedup / period``."""
+POSITION_PERIOD_S = 1.0
+"""Simulated period of RMC, VTG, GGA (and TXT while the alarm is raised)."""
+LAG_WARN_S = 0.25
+"""Lag behind the wall clock past which a warning is logged (again each time it doubles)."""
+LATE_S = 0.020
+"""A step that starts later than this behind its wall-clock instant counts as ``late``."""
+RECORD_FORMAT = "seapilot-live-record/1"
+
+
+class _Counters(collections.Counter):
+    """Counts by kind; the first few of each kind are logged, then one in 1000."""
+
+    def note(self, kind: str, detail: str = "", level: int = logging.INFO) -> None:
+        self[kind] += 1
+        n = self[kind]
+        if n <= 5 or n % 1000 == 0:
+            log.log(level, "%s #%d%s", kind, n, f": {detail}" if detail else "")
+
+
+class LiveLink:
+    """State shared by :class:`LivePlant` and :class:`LiveController` in one live run.
+
+    Parameters
+    ----------
+    dt_s, n_steps : float, int
+        The run's step and number of steps.
+    mode : {"external", "own"}
+        ``external``: rudder orders from outside steer; ``own``: the scenario's
+        controller steers, to a heading target from outside once one has arrived.
+    max_rudder_rad : float
+        The steering machine's angle limit; rudder orders beyond it are clipped (counted).
+    order_timeout_s : float
+        See :data:`ORDER_TIMEOUT_S`.
+    speedup : float
+        Wall-clock pacing factor; ``inf`` runs as fast as possible (replay, tests).
+    feed : callable, optional
+        ``feed(k, deadline, messages)`` appends what arrived for step ``k`` (live: the
+        wire's poll until ``deadline``; replay: the recorded messages of step ``k``).
+    wire : Wire, optional
+        Where the ship's state is published.
+    recorder : file, optional
+        Text file receiving one JSON line per received message or event.
+    start_deg : (float, float)
+        Start latitude and longitude, deg.
+    """
+
+    def __init__(self, dt_s, n_steps, mode, max_rudder_rad, order_timeout_s=ORDER_TIMEOUT_S,
+                 speedup=1.0, feed=None, wire=None, recorder=None,
+                 start_deg=START_POSITION_DEG):
+        self.dt_s, self.n_steps, self.mode = float(dt_s), int(n_steps), mode
+        self.max_rudder_rad = float(max_rudder_rad)
+        self.timeout_steps = max(1, int(math.ceil(order_timeout_s / dt_s - 1e-9)))
+        self.speedup = float(speedup)
+        self.feed, self.wire, self.recorder = feed, wire, recorder
+        self.lat0, self.lon0 = float(start_deg[0]), float(start_deg[1])
+        self.counters = _Counters()
+        for kind in ("messages", "rudder_orders", "heading_targets", "clipped",
+                     "order_timeouts"):
+            self.counters[kind] = 0
+        self.order_rad = 0.0
+        self.last_order_step = 0
+        self.holding = False
+        self.target_rad: float | None = None
+        self.delta_rad = 0.0
+        self.command_rad = 0.0
+        self.lags_s = np.full(self.n_steps + 1, np.nan)
+        self.t0 = None
+        self.wall_start = dt.datetime.now(dt.UTC)
+        self._warn_lag = LAG_WARN_S
+        self.every_heading = max(1, round(HEADING_PERIOD_S / dt_s))
+        self.every_position = max(1, round(POSITION_PERIOD_S / dt_s))
+
+    # -- the step ---------------------------------------------------------------------
+    def tick(self, k: int, psi: float, delta: float) -> None:
+        """Wait for step ``k``'s wall-clock instant, then apply what has arrived."""
+        messages: list = []
+        if math.isfinite(self.speedup):
+            now = time.perf_counter()
+            if self.t0 is None:
+                self.t0 = now
+            deadline = self.t0 + k * self.dt_s / self.speedup
+        else:
+            deadline = -math.inf
+        if self.feed is not None:
+            self.feed(k, deadline, messages)
+        if math.isfinite(self.speedup):
+            lag = time.perf_counter() - deadline
+            if lag < 0.0 and self.feed is None:
+                time.sleep(-lag)
+                lag = time.perf_counter() - deadline
+            self.lags_s[k] = lag
+            if lag > LATE_S:
+                self.counters["late_steps"] += 1
+            if lag > self._warn_lag:
+                log.warning("live: %.3f s behind the wall clock at t = %.1f s (no step is "
+                            "dropped; the loop catches up when it can)", lag, k * self.dt_s)
+                self._warn_lag *= 2.0
+        self.delta_rad = delta
+        for item in messages:
+            self._apply(k, item, psi)
+        if self.mode == "external" and not self.holding \
+                and k - self.last_order_step >= self.timeout_steps:
+            self.holding = True
+            self.order_rad = delta  # hold the rudder where it is
+            self.counters.note("order_timeouts", f"no rudder order for "
+                               f"{self.timeout_steps * self.dt_s:g} s at t = "
+                               f"{k * self.dt_s:.1f} s: rudder held at "
+                               f"{-math.degrees(delta):.1f} deg (NMEA sign)", logging.WARNING)
+
+    def _apply(self, k: int, item, psi: float) -> None:
+        source, text = item[0], item[1]
+        if self.recorder is not None:
+            entry = {"step": k, "source": source}
+            entry.update({"data": text} if text is not None else {"event": item[2]})
+            self.recorder.write(json.dumps(entry) + "\n")
+        if text is None:
+            self.counters.note(item[2], source)
+            return
+        for line in text.split("\n"):
+            line = line.strip("\r\n\t ")
+            if not line:
+                continue
+            self.counters["messages"] += 1
+            try:
+                if source.startswith("http:"):
+                    _, path, body = (line.split(" ", 2) + ["", ""])[:3]
+                    kind, value = signalk.command_from_put(body, signalk.path_from_url(path))
+                elif line.startswith("{"):
+                    kind, value = signalk.command_from_put(line)
+                else:
+                    kind, value = nmea.command_from_sentence(line)
+            except (NmeaRejected, SignalKRejected) as exc:
+                self.counters.note(exc.kind, f"{source}: {exc} in {line[:90]!r}")
+                continue
+            self._command(k, kind, value, psi, source)
+
+    def _command(self, k: int, kind: str, value: float, psi: float, source: str) -> None:
+        if kind == "rudder_order":
+            if self.mode != "external":
+                self.counters.note("ignored_rudder_orders", f"{source}: seapilot's own "
+                                   "controller steers (use --controller external)")
+                return
+            clipped = min(max(value, -self.max_rudder_rad), self.max_rudder_rad)
+            if clipped != value:
+                self.counters.note("clipped", f"{source}: rudder order "
+                                   f"{-math.degrees(value):.1f} deg beyond the steering "
+                                   f"limit {math.degrees(self.max_rudder_rad):.1f} deg")
+            self.counters["rudder_orders"] += 1
+            self.order_rad, self.last_order_step = clipped, k
+            if self.holding:
+                self.holding = False
+                log.warning("live: rudder orders again at t = %.1f s; alarm cleared",
+                            k * self.dt_s)
+            return
+        if self.mode == "external":
+            self.counters.note("ignored_heading_targets", f"{source}: external steering "
+                               "takes rudder orders, not headings")
+            return
+        if not 0.0 <= value <= 2.0 * math.pi:
+            self.counters.note("out_of_range", f"{source}: heading "
+                               f"{math.degrees(value):.1f} deg outside [0, 360]")
+            return
+        self.counters["heading_targets"] += 1
+        # The plant's heading is continuous (not wrapped): steer the short way round.
+        self.target_rad = float(psi - heading_error(psi, value))
+
+    # -- the wire ---------------------------------------------------------------------
+    def publish(self, k: int, heading_rad, yaw_rate_rad_s, u_m_s, v_m_s, north_m,
+                east_m) -> None:
+        """Send the ship's state at step ``k`` at the documented rates."""
+        wire = self.wire
+        if wire is None or k % self.every_heading:
+            return
+        t = k * self.dt_s
+        psi, r, delta = float(heading_rad), float(yaw_rate_rad_s), self.delta_rad
+        sentences = [nmea.hdt(psi), nmea.hdg(psi), nmea.rot(r), nmea.rsa(delta)]
+        sog = math.hypot(u_m_s, v_m_s)
+        cog = psi + math.atan2(v_m_s, u_m_s)
+        lat = self.lat0 + math.degrees(north_m / EARTH_RADIUS_M)
+        lon = self.lon0 + math.degrees(east_m / (EARTH_RADIUS_M
+                                                 * math.cos(math.radians(self.lat0))))
+        stamp = self.wall_start + dt.timedelta(seconds=t)
+        values = {"navigation.headingTrue": psi % (2 * math.pi),
+                  "navigation.rateOfTurn": r,
+                  "steering.rudderAngle": -delta}
+        if k % self.every_position == 0:
+            day = stamp.hour * 3600.0 + stamp.minute * 60.0 + stamp.second \
+                + stamp.microsecond * 1e-6
+            date = stamp.strftime("%d%m%y")
+            sentences += [nmea.rmc(day, lat, lon, sog, cog, date), nmea.vtg(sog, cog),
+                          nmea.gga(day, lat, lon)]
+            if self.holding:
+                sentences.append(nmea.txt("ALARM RUDDER ORDER TIMEOUT - RUDDER HELD"))
+            values.update({"navigation.position": {"latitude": lat, "longitude": lon},
+                           "navigation.courseOverGroundTrue": cog % (2 * math.pi),
+                           "navigation.speedOverGround": sog})
+            if self.target_rad is not None:
+                values["steering.autopilot.target.headingTrue"] = \
+                    self.target_rad % (2 * math.pi)
+            values["notifications.steering.rudderOrderTimeout"] = (
+                {"state": "alarm", "method": ["visual", "sound"],
+                 "message": "No rudder order: rudder held"} if self.holding
+                else {"state": "normal", "method": [], "message": "Rudder orders received"})
+        wire.send_nmea(sentences)
+        wire.send_signalk(signalk.delta(values, stamp.isoformat().replace("+00:00", "Z")))
+
+
+class LivePlant:
+    """The scenario's plant with the track (``north_m``, ``east_m``) added to its state.
+
+    The engine integrates the track with the plant (RK4, same step), from the plant's
+    body velocities and heading, as its own ``track=True`` does; :meth:`record`, called
+    once per step, also publishes the state through the link.
+    """
+
+    def __init__(self, plant, link: LiveLink):
+        self.plant, self.link = plant, link
+        self.n = len(plant.state_names)
+        self.name = plant.name
+        self.state_names = (*plant.state_names, "north_m", "east_m")
+        self.signals = (*plant.signals, Signal("north_m", "m", "track north of the start"),
+                        Signal("east_m", "m", "track east of the start"))
+        self.n_excitation = plant.n_excitation
+        self._k = 0
+
+    def parameters(self):
+        """The wrapped plant's parameters."""
+        return self.plant.parameters()
+
+    def initial_state(self, n_runs: int) -> np.ndarray:
+        """The plant's initial state, at the start position."""
+        return np.vstack([self.plant.initial_state(n_runs), np.zeros((2, n_runs))])
+
+    def derivative(self, x, delta, d):
+        """The plant's derivative and the track's ``(u cos psi - v sin psi, ...)``."""
+        xp = x[:self.n]
+        u, v = self.plant.velocity(xp)
+        psi = self.plant.heading(xp)
+        cos, sin = np.cos(psi), np.sin(psi)
+        return np.concatenate([self.plant.derivative(xp, delta, d),
+                               np.stack([u * cos - v * sin, u * sin + v * cos])])
+
+    def yaw_rate(self, x):
+        """The plant's yaw rate."""
+        return self.plant.yaw_rate(x[:self.n])
+
+    def heading(self, x):
+        """The plant's heading."""
+        return self.plant.heading(x[:self.n])
+
+    def velocity(self, x):
+        """The plant's body velocities."""
+        return self.plant.velocity(x[:self.n])
+
+    def record(self, x) -> dict:
+        """The plant's signals and the track; publishes the state of this step."""
+        xp = x[:self.n]
+        out = dict(self.plant.record(xp))
+        out["north_m"], out["east_m"] = x[self.n], x[self.n + 1]
+        if self.link.wire is not None:
+            u, v = self.plant.velocity(xp)
+            self.link.publish(self._k, self.plant.heading(xp)[0], self.plant.yaw_rate(xp)[0],
+                              float(np.asarray(u).reshape(-1)[0]),
+                              float(np.asarray(v).reshape(-1)[0]),
+                              float(x[self.n][0]), float(x[self.n + 1][0]))
+        self._k += 1
+        return out
+
+
+class LiveController:
+    """Steering from outside, sampled once per step (see the module's description).
+
+    ``inner`` is the scenario's controller (mode ``own``) or None (mode ``external``:
+    the command is the last rudder order, held on timeout).
+    """
+
+    def __init__(self, inner, link: LiveLink):
+        self.inner, self.link = inner, link
+        self.name = inner.name if inner is not None else "external"
+        self.label = (f"{inner.label} (live)" if inner is not None
+                      else "external rudder orders")
+        self.state_names = inner.state_names if inner is not None else ()
+        extra = (Signal("rudder_order_held", "1", "1 while the rudder-order timeout holds "
+                        "the rudder"),)
+        if inner is not None:
+            extra = (Signal("heading_target_rad", "rad", "heading steered to (the "
+                            "scenario's reference until a target arrives)"), *extra)
+        self.signals = (*(inner.signals if inner is not None else ()), *extra)
+        self._k, self._ticked = 0, -1
+
+    def parameters(self):
+        """The wrapped controller's gains (none for external)."""
+        return self.inner.parameters() if self.inner is not None else {}
+
+    def check_step(self, dt_s: float) -> None:
+        """The wrapped controller's check."""
+        if self.inner is not None:
+            self.inner.check_step(dt_s)
+
+    def initial_state(self, n_runs: int) -> np.ndarray:
+        """The wrapped controller's initial state."""
+        return (self.inner.initial_state(n_runs) if self.inner is not None
+                else np.zeros((0, n_runs)))
+
+    def _tick(self, psi, delta) -> None:
+        if self._ticked != self._k:
+            self.link.tick(self._k, float(psi[0]), float(delta[0]))
+            self._ticked = self._k
+
+    def _reference(self, psi_d, r_d, a_d):
+        target = self.link.target_rad
+        return (psi_d, r_d, a_d) if target is None else (target, 0.0, 0.0)
+
+    def update(self, state, r, psi, psi_d):
+        """The wrapped update, with the heading target (ticks the link first)."""
+        self._tick(psi, np.zeros(1) + self.link.delta_rad)
+        return self.inner.update(state, r, psi, self._reference(psi_d, 0.0, 0.0)[0])
+
+    def command(self, r, psi, delta, state, psi_d, r_d, a_d):
+        """The rudder command of step ``k``: the order from outside or the wrapped one."""
+        self._tick(psi, delta)
+        link = self.link
+        link.delta_rad = float(np.asarray(delta).reshape(-1)[0])
+        held = np.full(np.shape(psi), 1.0 if link.holding else 0.0)
+        if self.inner is None:
+            cmd = np.full(np.shape(psi), link.order_rad)
+            internals = {"rudder_order_held": held}
+        else:
+            ref = self._reference(psi_d, r_d, a_d)
+            cmd, internals = self.inner.command(r, psi, delta, state, *ref)
+            internals = {**internals, "heading_target_rad": np.zeros(np.shape(psi)) + ref[0],
+                         "rudder_order_held": held}
+        link.command_rad = float(np.asarray(cmd).reshape(-1)[0])
+        self._k += 1
+        return cmd, internals
+
+    def state_derivative(self, r, psi, delta, state, psi_d, r_d):
+        """The wrapped controller's, with the heading target."""
+        ref = self._reference(psi_d, r_d, 0.0)
+        return self.inner.state_derivative(r, psi, delta, state, ref[0], ref[1])
+
+    def project(self, state):
+        """The wrapped controller's."""
+        return self.inner.project(state)
+
+
+@dataclass
+class LiveRun:
+    """The result of a live run or a replay."""
+
+    scenario: Scenario
+    controller: str
+    seed: int
+    batch: BatchResult
+    counters: dict
+    lags_s: np.ndarray
+    wall_s: float
+    record: Path | None = None
+    ports: dict = field(default_factory=dict)
+
+    @property
+    def results(self) -> dict[str, BatchResult]:
+        """``{controller: batch}``, as :func:`~seapilot.studies.runner.simulate_scenario`."""
+        return {self.controller: self.batch}
+
+
+def jitter_summary(lags_s: np.ndarray) -> dict[str, float]:
+    """p50, p99 and max of ``|wall - sim/speedup|`` over the paced steps, in ms.
+
+    Examples
+    --------
+    >>> jitter_summary(np.array([0.001, -0.002, 0.003]))["max_ms"]
+    3.0
+    """
+    lag = np.abs(lags_s[np.isfinite(lags_s)])
+    if lag.size == 0:
+        return {"steps": 0, "p50_ms": math.nan, "p99_ms": math.nan, "max_ms": math.nan}
+    return {"steps": int(lag.size), "p50_ms": float(np.percentile(lag, 50) * 1e3),
+            "p99_ms": float(np.percentile(lag, 99) * 1e3), "max_ms": float(lag.max() * 1e3)}
+
+
+def _prepare(scenario: Scenario, controller: str, seed: int, duration_s):
+    overrides = {"seeds": 1, "first_seed": int(seed)}
+    if duration_s is not None:
+        overrides["duration_s"] = duration_s
+    scenario = scenario.with_overrides(simulation=overrides)
+    if controller != "external" and controller not in scenario.controllers:
+        raise ConfigError("--controller", f"must be external or one of the scenario's "
+                                          f"controllers ({', '.join(scenario.controllers)}), "
+                                          f"got {controller!r}")
+    return scenario
+
+
+def _simulate(scenario: Scenario, controller: str, seed: int, link: LiveLink) -> BatchResult:
+    sim = scenario.simulation
+    moments, elevations = realise_disturbance(scenario, [seed])
+    sensor_model = scenario.sensor_model()
+    sensors = sensor_model.realise([seed], sim.n_steps) if sensor_model is not None else None
+    inner = None if controller == "external" else scenario.controller(controller)
+    batch = simulate_batch(
+        LivePlant(scenario.plant(), link), scenario.steering_machine(),
+        LiveController(inner, link), moments, sim.dt_s, sim.n_steps,
+        elevations_m=elevations, seeds=[seed], controller_sampling="step",
+        reference=scenario.reference_signal(), sensors=sensors,
+        observer=scenario.observer(), record="all", path="reference")
+    batch.meta["scenario"] = scenario.name
+    return batch
+
+
+def live_run(scenario: Scenario, controller: str = "smc_ndo", seed: int | None = None, *,
+             duration_s: float | None = None, speedup: float = 1.0, wire=None,
+             record: str | Path | None = None, order_timeout_s: float = ORDER_TIMEOUT_S,
+             start_deg=START_POSITION_DEG) -> LiveRun:
+    """Run one seed of ``scenario`` paced to the wall clock, on ``wire``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (its first seed unless ``seed`` is given).
+    controller : str
+        ``"external"`` or one of the scenario's controllers.
+    seed : int, optional
+        Wave seed (default the scenario's ``first_seed``).
+    duration_s : float, optional
+        Simulated duration (default the scenario's).
+    speedup : float
+        Simulated seconds per wall-clock second, > 0; ``math.inf``: as fast as possible.
+    wire : Wire, optional
+        Sockets; None runs without any (a dry run).
+    record : path, optional
+        Write every received message and event with its step (JSON lines) there, for
+        :func:`replay`; written to ``<record>.partial`` and renamed at the end.
+    order_timeout_s : float
+        :data:`ORDER_TIMEOUT_S`.
+    start_deg : (float, float)
+        Start latitude and longitude, deg.
+
+    Returns
+    -------
+    LiveRun
+    """
+    if not speedup > 0:
+        raise ConfigError("--speedup", f"must be > 0, got {speedup}")
+    if not order_timeout_s > 0:
+        raise ConfigError("--order-timeout", f"must be > 0 s, got {order_timeout_s}")
+    lat, lon = start_deg
+    if not (-80.0 <= lat <= 80.0 and -180.0 <= lon <= 180.0):
+        raise ConfigError("--start", f"latitude must lie in [-80, 80] and longitude in "
+                                     f"[-180, 180], got {lat}, {lon}")
+    seed = scenario.simulation.first_seed if seed is None else int(seed)
+    scenario = _prepare(scenario, controller, seed, duration_s)
+    sim = scenario.simulation
+    steering = scenario.steering_machine()
+    feed = None
+    if wire is not None:
+        def feed(k, deadline, messages):
+            wire.poll(deadline, messages)
+            messages.extend(wire.events)
+            wire.events.clear()
+    handle = None
+    path = None
+    if record is not None:
+        path = Path(record)
+        partial = path.with_name(path.name + ".partial")
+        handle = partial.open("w", encoding="utf-8")
+        handle.write(json.dumps({
+            "format": RECORD_FORMAT, "scenario": scenario.to_dict(), "controller": controller,
+            "seed": seed, "dt_s": sim.dt_s, "n_steps": sim.n_steps, "speedup": speedup
+            if math.isfinite(speedup) else None, "order_timeout_s": order_timeout_s,
+            "start_deg": [lat, lon]}) + "\n")
+    link = LiveLink(sim.dt_s, sim.n_steps, "external" if controller == "external" else "own",
+                    steering.max_angle_rad, order_timeout_s, speedup, feed, wire, handle,
+                    (lat, lon))
+    start = time.perf_counter()
+    try:
+        batch = _simulate(scenario, controller, seed, link)
+    finally:
+        if handle is not None:
+            handle.close()
+    wall = time.perf_counter() - start
+    counters = dict(link.counters)
+    if handle is not None:
+        with partial.open("a", encoding="utf-8") as out:
+            out.write(json.dumps({"end": True, "counters": counters,
+                                  "jitter": jitter_summary(link.lags_s)}) + "\n")
+        os.replace(partial, path)
+    return LiveRun(scenario, controller, seed, batch, counters, link.lags_s, wall, path,
+                   wire.ports if wire is not None else {})
+
+
+def read_record(path: str | Path) -> tuple[dict, dict[int, list], dict | None]:
+    """Header, messages by step and footer of a record written by :func:`live_run`.
+
+    Raises
+    ------
+    ConfigError
+        If the file is not such a record (naming the line).
+    """
+    path = Path(path)
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except OSError as exc:
+        raise ConfigError("RECORD", f"cannot read {path}: {exc.strerror}") from None
+    try:
+        header = json.loads(lines[0]) if lines else {}
+    except ValueError:
+        header = {}
+    if not isinstance(header, dict) or header.get("format") != RECORD_FORMAT:
+        raise ConfigError("RECORD", f"{path} is not a seapilot live record "
+                                    f"(first line must declare format {RECORD_FORMAT})")
+    steps: dict[int, list] = {}
+    footer = None
+    for number, line in enumerate(lines[1:], start=2):
+        try:
+            entry = json.loads(line)
+            if entry.get("end"):
+                footer = entry
+                continue
+            k, source = int(entry["step"]), str(entry["source"])
+            item = ((source, str(entry["data"])) if "data" in entry
+                    else (source, None, str(entry["event"])))
+        except (ValueError, KeyError, TypeError, AttributeError):
+            raise ConfigError("RECORD", f"{path}:{number}: not a record entry") from None
+        steps.setdefault(k, []).append(item)
+    return header, steps, footer
+
+
+def replay(path: str | Path) -> LiveRun:
+    """Re-run a record offline: same scenario, seed and commands at the same steps.
+
+    The result is the live run's, bit for bit (the same components on the same engine
+    path, fed the same messages at the same steps; only the clock and sockets are gone).
+    """
+    header, steps, _ = read_record(path)
+    scenario = scenario_from_dict(header["scenario"], source=str(path))
+    controller, seed = header["controller"], int(header["seed"])
+    scenario = _prepare(scenario, controller, seed, None)
+    sim = scenario.simulation
+
+    def feed(k, deadline, messages):
+        messages.extend(steps.get(k, ()))
+
+    link = LiveLink(sim.dt_s, sim.n_steps, "external" if controller == "external" else "own",
+                    scenario.steering_machine().max_angle_rad, header["order_timeout_s"],
+                    math.inf, feed, None, None, tuple(header["start_deg"]))
+    start = time.perf_counter()
+    batch = _simulate(scenario, controller, seed, link)
+    return LiveRun(scenario, controller, seed, batch, dict(link.counters), link.lags_s,
+                   time.perf_counter() - start, Path(path))
