@@ -17,10 +17,10 @@ Examples
 >>> checksum("GPGLL,5057.970,N,00146.110,E,142451,A")
 '27'
 >>> hdt(1.0)
-'$HEHDT,57.30,T*2F'
->>> parse("$APROR,5.0,A,,,*17")
+'$HEHDT,57.30,T*2E'
+>>> parse("$APROR,5.0,A,,,*18")
 ('AP', 'ROR', ['5.0', 'A', '', '', ''])
->>> command_from_sentence("$APROR,5.0,A,,,*17")
+>>> command_from_sentence("$APROR,5.0,A,,,*18")
 ('rudder_order', -0.08726646259971647)
 """
 

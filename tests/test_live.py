@@ -1,0 +1,430 @@
+"""seapilot live: codecs, pacing, recording and bit-for-bit replay, the rudder-order
+timeout, clipping, hostile input over real sockets, a closed loop with a separate process.
+
+Runs use a high ``--speedup`` so that the file stays within a few seconds; the flood is
+10,000 messages/s as the issue asks, for 1.5 s instead of 10 s (the rate is what loads
+the loop, not its length).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import socket
+import subprocess
+import sys
+import threading
+import time
+import urllib.request
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from seapilot.cli import main
+from seapilot.io.scenario import load_scenario
+from seapilot.live import nmea, signalk
+from seapilot.live.nmea import NmeaRejected
+from seapilot.live.session import RECORD_FORMAT, jitter_summary, live_run, replay
+from seapilot.live.transport import Wire
+from seapilot.studies.runner import simulate
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def short(duration_s: float = 10.0, name: str = "liu2019"):
+    return load_scenario(name).with_overrides(simulation={"duration_s": duration_s})
+
+
+def free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def collector():
+    """A UDP socket on loopback that keeps every datagram it receives (in a thread)."""
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    sock.bind(("127.0.0.1", 0))
+    sock.settimeout(0.1)
+    got: list[str] = []
+    stop = threading.Event()
+
+    def loop():
+        while not stop.is_set():
+            try:
+                got.append(sock.recv(65536).decode("ascii"))
+            except TimeoutError:
+                continue
+
+    thread = threading.Thread(target=loop, daemon=True)
+    thread.start()
+
+    def close():
+        time.sleep(0.2)
+        stop.set()
+        thread.join()
+        sock.close()
+        return got
+
+    return sock.getsockname()[1], close
+
+
+def write_record(path: Path, scenario, controller: str, entries, timeout_s: float = 2.0):
+    """A record as live writes it, by hand (deterministic tests of the loop's logic)."""
+    sim = scenario.simulation
+    head = {"format": RECORD_FORMAT, "scenario": scenario.to_dict(), "controller": controller,
+            "seed": sim.first_seed, "dt_s": sim.dt_s, "n_steps": sim.n_steps, "speedup": None,
+            "order_timeout_s": timeout_s, "start_deg": [50.0, -2.0]}
+    lines = [json.dumps(head)] + [json.dumps({"step": k, "source": "udp:test", "data": d})
+                                  for k, d in entries]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def ror(deg: float, talker: str = "AP") -> str:
+    return nmea.sentence(talker, "ROR", [f"{deg:.2f}", "A", "", "", ""])
+
+
+def htc(deg: float) -> str:
+    return nmea.sentence("AP", "HTC", ["V", "", "", "H", "", "", "", "", "", f"{deg:.1f}", "",
+                                       "T", "A"])
+
+
+# -- codecs ----------------------------------------------------------------------------------
+def test_checksum_and_sentence_agree_with_the_standard_example():
+    # IEC 61162-1 / NMEA's GLL example checksum.
+    assert nmea.checksum("GPGLL,5057.970,N,00146.110,E,142451,A") == "27"
+    assert nmea.parse(nmea.hdt(0.5)) == ("HE", "HDT", [f"{math.degrees(0.5):.2f}", "T"])
+
+
+@pytest.mark.parametrize("line, kind", [
+    ("HEHDT,10.0,T*00", "malformed"),
+    ("$APROR,5.0,A,,,", "checksum"),
+    ("$APROR,5.0,A,,,*19", "checksum"),
+    ("$XXROR,5.0,A,,,*" + nmea.checksum("XXROR,5.0,A,,,"), "unknown_talker"),
+    ("$PSMDX,1*" + nmea.checksum("PSMDX,1"), "unknown_sentence"),
+    ("$APR,1*" + nmea.checksum("APR,1"), "malformed"),
+    ("$" + "A" * 90, "malformed"),
+    ("$APROR,\x00,A*" + nmea.checksum("APROR,\x00,A"), "malformed"),
+])
+def test_rejections_are_classified(line, kind):
+    with pytest.raises(NmeaRejected) as info:
+        nmea.command_from_sentence(line)
+    assert info.value.kind == kind
+
+
+def test_commands_decode_with_nmea_signs():
+    # ROR: + is bow to starboard, seapilot's delta is + to port.
+    assert nmea.command_from_sentence(ror(10.0)) == ("rudder_order", -math.radians(10.0))
+    assert nmea.command_from_sentence(htc(270.0)) == ("heading_target", math.radians(270.0))
+    apb = nmea.sentence("GP", "APB", ["A", "A", "0.10", "R", "N", "V", "V", "011", "M", "DEST",
+                                      "011", "M", "045.5", "T"])
+    assert nmea.command_from_sentence(apb) == ("heading_target", math.radians(45.5))
+    hsc = nmea.sentence("AP", "HSC", ["123.4", "T", "", "M"])
+    assert nmea.command_from_sentence(hsc) == ("heading_target", math.radians(123.4))
+    for bad, kind in ((nmea.sentence("AP", "ROR", ["5", "V", "", "", ""]), "invalid"),
+                      (nmea.sentence("AP", "ROR", ["nan", "A", "", "", ""]), "malformed"),
+                      (nmea.sentence("AP", "HSC", ["", "", "123", "M"]), "malformed"),
+                      (nmea.sentence("HE", "HDT", ["1.0", "T"]), "unknown_sentence")):
+        with pytest.raises(NmeaRejected) as info:
+            nmea.command_from_sentence(bad)
+        assert info.value.kind == kind
+
+
+def test_signalk_puts_decode_and_reject():
+    assert signalk.command_from_put(
+        '{"put": {"path": "steering.autopilot.target.headingTrue", "value": 1}}') == \
+        ("heading_target", 1.0)
+    for text, kind in (("nope", "malformed"), ("[1]", "malformed"), ('{"put": 3}', "malformed"),
+                       ('{"put": {"path": "a.b", "value": 1}}', "unknown_path"),
+                       ('{"put": {"path": "steering.rudderAngle", "value": "x"}}', "malformed"),
+                       ('{"put": {"path": "steering.rudderAngle", "value": true}}', "malformed"),
+                       ("[" * 100_000, "malformed")):
+        with pytest.raises(signalk.SignalKRejected) as info:
+            signalk.command_from_put(text)
+        assert info.value.kind == kind
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.text(max_size=120))
+def test_any_text_is_a_command_or_a_classified_rejection(text):
+    for decode in (nmea.command_from_sentence, signalk.command_from_put):
+        try:
+            kind, value = decode(text)
+        except (NmeaRejected, signalk.SignalKRejected) as exc:
+            assert exc.kind in ("malformed", "checksum", "unknown_talker", "unknown_sentence",
+                                "invalid", "unsupported", "unknown_path")
+        else:
+            assert kind in ("rudder_order", "heading_target") and math.isfinite(value)
+
+
+# -- the ship on the wire --------------------------------------------------------------------
+def test_every_emitted_sentence_parses_with_pynmea2_and_says_the_state():
+    pynmea2 = pytest.importorskip("pynmea2", reason="pynmea2 (test extra) not installed")
+    port, close = collector()
+    wire = Wire([("127.0.0.1", port)])
+    try:
+        # external steering, no order: the timeout holds the rudder and the alarm (TXT) is on
+        run = live_run(short(4.0), "external", speedup=40.0, wire=wire)
+    finally:
+        wire.close()
+    got = close()
+    kinds: dict[str, list] = {}
+    for datagram in got:
+        msg = pynmea2.parse(datagram.strip())  # raises on a bad checksum or format
+        kinds.setdefault(msg.sentence_type, []).append(msg)
+    assert set(kinds) == {"HDT", "HDG", "ROT", "RSA", "RMC", "VTG", "GGA", "TXT"}
+    n = run.batch.signals["yaw_rad"].shape[1]
+    assert len(kinds["HDT"]) == n and len(kinds["GGA"]) == 5  # every step; every 1 s
+    sig = {k: v[0] for k, v in run.batch.signals.items()}
+    heading = np.array([float(m.heading) for m in kinds["HDT"]])
+    assert np.allclose(heading, np.degrees(sig["yaw_rad"]) % 360.0, atol=0.006)
+    assert np.allclose([float(m.rsa_starboard) for m in kinds["RSA"]],
+                       -np.degrees(sig["rudder_rad"]), atol=0.006)
+    assert np.allclose([float(m.rate_of_turn) for m in kinds["ROT"]],
+                       np.degrees(sig["yaw_rate_rad_s"]) * 60.0, atol=0.006)
+    last = kinds["GGA"][-1]
+    assert last.latitude == pytest.approx(50.0 + np.degrees(sig["north_m"][-1] / 6_371_000.0),
+                                          abs=1e-6)
+    assert float(kinds["VTG"][-1].spd_over_grnd_kts) == pytest.approx(15.0, abs=0.01)
+    assert "TIMEOUT" in kinds["TXT"][-1].text and run.counters["order_timeouts"] == 1
+
+
+def test_without_messages_live_is_the_offline_run():
+    s = short(30.0)
+    run = live_run(s, "smc", speedup=math.inf)
+    ref = simulate(s, "smc", seed=0, track=True)
+    for name in ("yaw_rad", "rudder_rad", "north_m", "east_m"):
+        np.testing.assert_allclose(run.batch.signals[name][0], ref.signals[name], atol=1e-9)
+
+
+def test_pacing_follows_the_wall_clock():
+    run = live_run(short(2.0), "smc", speedup=10.0, wire=Wire())
+    assert 0.19 <= run.wall_s < 0.5
+    assert jitter_summary(run.lags_s)["p99_ms"] < 20.0
+
+
+# -- timeout, clipping, replay ---------------------------------------------------------------
+def test_timeout_holds_the_rudder_and_raises_the_alarm_until_orders_return(tmp_path):
+    s = short(10.0)
+    rec = write_record(tmp_path / "r.jsonl", s, "external",
+                       [(0, ror(15.0)), (50, ror(-5.0)), (60, ror(-5.0))], timeout_s=2.0)
+    run = replay(rec)
+    sig = {k: v[0] for k, v in run.batch.signals.items()}
+    held = sig["rudder_order_held"]
+    assert not held[:20].any() and held[20:50].all() and not held[50:80].any()
+    # held where the rudder was at the timeout, through the steering machine
+    assert np.all(sig["rudder_command_rad"][20:50] == sig["rudder_rad"][20])
+    assert sig["rudder_command_rad"][5] == pytest.approx(-math.radians(15.0))
+    assert run.counters["order_timeouts"] == 2  # again at step 80, 2 s after the last order
+    assert held[80:].all()
+
+
+def test_out_of_range_commands_are_clipped_to_the_steering_limits_and_counted(tmp_path):
+    s = short(3.0)
+    # Signal K's rudder angle is + to starboard: -2 rad is far to port, seapilot's +delta.
+    put = json.dumps({"put": {"path": "steering.rudderAngle", "value": -2.0}})
+    rec = write_record(tmp_path / "r.jsonl", s, "external",
+                       [(0, ror(90.0)), (10, put), (20, ror(3.0))])
+    run = replay(rec)
+    cmd = run.batch.signals["rudder_command_rad"][0]
+    limit = s.steering_machine().max_angle_rad
+    assert cmd[5] == -limit and cmd[15] == limit and cmd[25] == pytest.approx(
+        -math.radians(3.0))
+    assert np.abs(run.batch.signals["rudder_rad"]).max() <= limit
+    assert run.counters["clipped"] == 2 and run.counters["rudder_orders"] == 3
+    rec = write_record(tmp_path / "h.jsonl", s, "smc", [(0, htc(400.0))])
+    assert replay(rec).counters["out_of_range"] == 1
+
+
+def test_heading_target_steers_the_own_controller_the_short_way(tmp_path):
+    s = short(120.0)
+    rec = write_record(tmp_path / "r.jsonl", s, "smc", [(10, htc(340.0))])
+    sig = replay(rec).batch.signals
+    assert sig["heading_target_rad"][0, 9] == 0.0
+    assert sig["heading_target_rad"][0, 10] == pytest.approx(-math.radians(20.0))
+    assert math.degrees(sig["yaw_rad"][0, -1]) == pytest.approx(-20.0, abs=1.5)
+
+
+def test_live_record_replays_bit_for_bit(tmp_path):
+    """Orders arrive from a thread at wall-clock times; the replay has the same bits."""
+    listen = free_udp_port()
+    wire = Wire(listen_udp_port=listen, http_port=0)
+    http = wire.ports["http"]
+    done = threading.Event()
+
+    def autopilot():
+        out = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        i = 0
+        while not done.is_set():
+            i += 1
+            lines = [htc(10.0 + i % 7), "garbage", "$APHTC,V*00",
+                     json.dumps({"put": {"path": "steering.autopilot.target.headingTrue",
+                                         "value": math.radians(5.0 + i % 5)}})]
+            for line in lines:
+                out.sendto(line.encode(), ("127.0.0.1", listen))
+            if i % 5 == 0:
+                req = urllib.request.Request(
+                    f"http://127.0.0.1:{http}/signalk/v1/api/vessels/self/steering/autopilot/"
+                    "target/headingTrue", data=json.dumps({"value": 0.3}).encode(), method="PUT")
+                urllib.request.urlopen(req, timeout=2).read()
+            time.sleep(0.01)
+        out.close()
+
+    thread = threading.Thread(target=autopilot, daemon=True)
+    thread.start()
+    try:
+        run = live_run(short(20.0), "smc_ndo", speedup=20.0, wire=wire,
+                       record=tmp_path / "live.jsonl")
+    finally:
+        done.set()
+        thread.join()
+        wire.close()
+    assert run.counters["heading_targets"] > 50 and run.counters["checksum"] > 20
+    assert run.counters["malformed"] > 20
+    again = replay(tmp_path / "live.jsonl")
+    assert again.counters == run.counters
+    assert run.batch.signals.keys() == again.batch.signals.keys()
+    for name, value in run.batch.signals.items():
+        assert np.array_equal(value, again.batch.signals[name], equal_nan=True), name
+    for name, value in run.batch.metrics.items():
+        assert np.array_equal(value, again.batch.metrics[name], equal_nan=True), name
+
+
+# -- hostile input over real sockets ---------------------------------------------------------
+FLOOD = """
+import socket, sys, time
+port, rate, seconds = int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3])
+s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+bad = [b"$HEHDT,1.0,T*00", b"\\xff\\xfe garbage", b"$ZZROR,1.0,A,,,*0D",
+       b"$APROR,1.0,A,,,", b"{not json", b""]
+start = time.perf_counter()
+n = 0
+while time.perf_counter() - start < seconds:
+    target = start + n / rate
+    while time.perf_counter() < target:
+        pass
+    s.sendto(bad[n % len(bad)] if n % len(bad) else b"$APROR,1.00,A,,,*2C",
+             ("127.0.0.1", port))
+    n += 1
+print(n)
+"""
+
+
+def test_flood_malformed_truncated_and_reconnecting_peers_do_not_stop_the_pacing(tmp_path):
+    assert nmea.command_from_sentence("$APROR,1.00,A,,,*2C")[0] == "rudder_order"
+    listen = free_udp_port()
+    wire = Wire(listen_udp_port=listen, nmea_tcp_port=0)
+    tcp = wire.ports["nmea_tcp"]
+    flood = subprocess.Popen([sys.executable, "-c", FLOOD, str(listen), "10000", "1.5"],
+                             stdout=subprocess.PIPE, text=True)
+    received: list[bytes] = []
+
+    def tcp_peers():
+        time.sleep(0.2)
+        for _ in range(3):  # connect, send, cut a line off, disconnect; reconnect
+            with socket.create_connection(("127.0.0.1", tcp)) as c:
+                c.sendall((ror(2.0) + "\r\n" + "$GARBAGE\r\n").encode())
+                time.sleep(0.03)
+                c.sendall(b"x" * 3000)  # an overlong line
+                time.sleep(0.03)
+                c.sendall(b"\n" + ror(2.0).encode()[:10])  # truncated by the disconnect
+                c.settimeout(0.5)
+                received.append(c.recv(4096))
+                c.shutdown(socket.SHUT_WR)  # FIN after the data (a close with unread
+                time.sleep(0.05)            # data would reset the connection)
+            time.sleep(0.1)
+
+    peers = threading.Thread(target=tcp_peers, daemon=True)
+    peers.start()
+    try:
+        run = live_run(short(40.0), "external", speedup=20.0, wire=wire,
+                       record=tmp_path / "flood.jsonl")
+    finally:
+        peers.join()
+        wire.close()
+        sent = int(flood.communicate(timeout=10)[0])
+    c = run.counters
+    assert sent > 12_000
+    assert c["connect"] == 3 and c["disconnect"] == 3 and c["truncated"] == 3
+    assert c["overlong"] >= 3 and c["unknown_talker"] > 1000 and c["checksum"] > 1000
+    assert c["malformed"] > 1000 and c["rudder_orders"] > 1000
+    assert all(b"HDT" in r for r in received)  # the TCP peers got the ship's NMEA
+    j = jitter_summary(run.lags_s)
+    assert j["steps"] == 401 and j["p99_ms"] < 50.0, j  # still paced (CI-tolerant bound)
+    again = replay(tmp_path / "flood.jsonl")
+    assert again.counters == run.counters
+    assert np.array_equal(again.batch.signals["rudder_rad"], run.batch.signals["rudder_rad"])
+
+
+def test_sockets_bind_to_loopback_unless_told_otherwise():
+    wire = Wire(listen_udp_port=0, nmea_tcp_port=0, http_port=0)
+    try:
+        assert wire.listen_udp.getsockname()[0] == "127.0.0.1"
+        assert wire.tcp_server.getsockname()[0] == "127.0.0.1"
+        assert wire.http.server_address[0] == "127.0.0.1"
+    finally:
+        wire.close()
+    wire = Wire(listen_udp_port=0, bind="0.0.0.0")
+    try:
+        assert wire.listen_udp.getsockname()[0] == "0.0.0.0"
+    finally:
+        wire.close()
+
+
+# -- a closed loop with a separate process ---------------------------------------------------
+def test_a_scripted_autopilot_process_steers_the_ship_to_a_new_heading(tmp_path):
+    to_pilot, to_ship = free_udp_port(), free_udp_port()
+    pilot = subprocess.Popen([sys.executable, str(ROOT / "examples/nmea_autopilot.py"),
+                              "--listen", str(to_pilot), "--send", f"127.0.0.1:{to_ship}",
+                              "--heading", "25", "--idle", "1"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(0.3)  # the autopilot binds its port
+    wire = Wire([("127.0.0.1", to_pilot)], listen_udp_port=to_ship)
+    try:
+        run = live_run(short(120.0), "external", speedup=40.0, wire=wire)
+    finally:
+        wire.close()
+        out, err = pilot.communicate(timeout=20)
+    assert pilot.returncode == 0, err
+    assert run.counters["rudder_orders"] > 1000 and run.counters["order_timeouts"] == 0
+    yaw = np.degrees(run.batch.signals["yaw_rad"][0])
+    assert abs(yaw[-1] - 25.0) < 2.0 and np.abs(yaw[-100:] - 25.0).max() < 3.0, yaw[-100:]
+
+
+# -- the command line ------------------------------------------------------------------------
+def test_live_and_replay_commands_write_the_run_outputs(tmp_path, capsys):
+    rec = tmp_path / "r.jsonl"
+    assert main(["live", "liu2019", "--duration", "5", "--speedup", "100", "--controller",
+                 "smc", "--listen-udp", "0", "--record", str(rec), "--out",
+                 str(tmp_path / "live"), "--no-figures", "--no-report"]) == 0
+    assert main(["replay", str(rec), "--out", str(tmp_path / "replay"), "--no-figures",
+                 "--no-report"]) == 0
+    out = capsys.readouterr().out
+    assert "pacing |wall - sim/speedup|" in out
+    for name in ("metrics.csv", "timeseries_seed0.csv", "summary.csv"):
+        assert (tmp_path / "live" / name).read_text() == (tmp_path / "replay" / name).read_text()
+
+
+@pytest.mark.parametrize("argv, field", [
+    (["live", "liu2019", "--nmea-udp", "nohost"], "--nmea-udp"),
+    (["live", "liu2019", "--signalk", "http://x:1"], "--signalk"),
+    (["live", "liu2019", "--controller", "magic"], "--controller"),
+    (["live", "liu2019", "--start", "95,0"], "--start"),
+    (["live", "liu2019", "--listen-udp", "70000"], "port"),
+    (["replay", "README.md"], "RECORD"),
+])
+def test_bad_options_are_one_line_errors(argv, field, capsys, tmp_path):
+    cwd = os.getcwd()
+    os.chdir(ROOT if argv[0] == "replay" else tmp_path)
+    try:
+        assert main(argv + (["--out", str(tmp_path / "o")])) == 2
+    finally:
+        os.chdir(cwd)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"seapilot: error: {field}"), err
+    assert not (tmp_path / "o").exists()
