@@ -1,9 +1,10 @@
 """A real Signal K server (npm ``signalk-server``) ingests seapilot's NMEA and deltas.
 
 The server is found at ``$SIGNALK_SERVER``, on ``PATH``, or in the repository's
-``.signalk/node_modules/.bin`` (where ``.ci/run`` installs it); without it the test
-skips with the reason.  It is started on loopback with a minimal settings file: two
-piped providers, NMEA 0183 over UDP and Signal K deltas over UDP, on free ports.
+``.signalk/bin`` (where ``.ci/run`` installs it: ``npm install -g --prefix .signalk
+signalk-server``); without it the test skips with the reason.  It is started on loopback
+with a minimal settings file: two piped providers, NMEA 0183 over UDP and Signal K
+deltas over UDP, on free ports.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ API = "/signalk/v1/api/vessels/self/"
 
 def server_executable() -> str | None:
     for candidate in (os.environ.get("SIGNALK_SERVER"), shutil.which("signalk-server"),
-                      str(ROOT / ".signalk/node_modules/.bin/signalk-server")):
+                      str(ROOT / ".signalk/bin/signalk-server")):
         if candidate and Path(candidate).is_file() and os.access(candidate, os.X_OK):
             return candidate
     return None
@@ -67,7 +68,7 @@ def get(base: str, path: str):
 def signalk_server(tmp_path_factory):
     exe = server_executable()
     if exe is None:
-        pytest.skip("signalk-server not installed (npm install --prefix .signalk "
+        pytest.skip("signalk-server not installed (npm install -g --prefix .signalk "
                     "signalk-server, or set SIGNALK_SERVER)")
     config = tmp_path_factory.mktemp("signalk")
     http, nmea_port, delta_port = (free_port(), free_port(socket.SOCK_DGRAM),

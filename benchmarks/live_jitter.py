@@ -1,0 +1,72 @@
+"""Pacing jitter of ``seapilot live``: p50, p99 and max of |wall - sim/speedup| per step.
+
+Each run is the full software-in-the-loop setup on loopback: the liu2019 ship steered
+by ``--controller external``, publishing NMEA 0183 over UDP to the scripted autopilot of
+``examples/nmea_autopilot.py`` (a separate process steering to 20 deg with ROR rudder
+orders) and Signal K deltas over UDP, for ``--wall`` seconds of wall clock at each
+``--speedup`` (default 60 s at speedup 1, then at 10, as issue 13 asks).  The lag of a
+step is measured when the loop starts the step, after it has waited for the step's
+wall-clock instant (``seapilot.live.session.LiveLink.tick``).
+
+    python benchmarks/live_jitter.py [--wall 60] [--speedup 1 10]
+
+Prints one line per speedup:
+``speedup=<x> steps=<n> p50_ms=<..> p99_ms=<..> max_ms=<..> late_steps=<n> orders=<n>``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from seapilot.io.scenario import load_scenario
+from seapilot.live.session import jitter_summary, live_run
+from seapilot.live.transport import Wire
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def one(speedup: float, wall_s: float) -> str:
+    scenario = load_scenario("liu2019").with_overrides(
+        simulation={"duration_s": round(wall_s * speedup, 6)})
+    to_pilot, to_ship, sink = free_udp_port(), free_udp_port(), free_udp_port()
+    pilot = subprocess.Popen([sys.executable, str(ROOT / "examples/nmea_autopilot.py"),
+                              "--listen", str(to_pilot), "--send", f"127.0.0.1:{to_ship}",
+                              "--heading", "20", "--idle", "1"], stdout=subprocess.PIPE,
+                             text=True)
+    time.sleep(0.5)
+    wire = Wire([("127.0.0.1", to_pilot)], listen_udp_port=to_ship,
+                signalk=("udp", "127.0.0.1", sink))
+    try:
+        run = live_run(scenario, "external", speedup=speedup, wire=wire)
+    finally:
+        wire.close()
+        pilot.communicate(timeout=30)
+    j = jitter_summary(run.lags_s)
+    return (f"speedup={speedup:g} steps={j['steps']} p50_ms={j['p50_ms']:.3f} "
+            f"p99_ms={j['p99_ms']:.3f} max_ms={j['max_ms']:.3f} "
+            f"late_steps={run.counters.get('late_steps', 0)} "
+            f"orders={run.counters['rudder_orders']} wall_s={run.wall_s:.1f}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--wall", type=float, default=60.0, help="wall seconds per run")
+    parser.add_argument("--speedup", type=float, nargs="+", default=[1.0, 10.0])
+    args = parser.parse_args()
+    for speedup in args.speedup:
+        print(one(speedup, args.wall), flush=True)
+
+
+if __name__ == "__main__":
+    main()
