@@ -8,7 +8,11 @@ orders) and Signal K deltas over UDP, for ``--wall`` seconds of wall clock at ea
 step is measured when the loop starts the step, after it has waited for the step's
 wall-clock instant (``seapilot.live.session.LiveLink.tick``).
 
-    python benchmarks/live_jitter.py [--wall 60] [--speedup 1 10]
+    python benchmarks/live_jitter.py [--wall 60] [--speedup 1 10] [--flood 10000]
+
+``--flood RATE`` also floods the ship's UDP input with RATE hostile messages per second
+(malformed, bad checksums, unknown talkers, valid rudder orders: one in six) for the
+first 10 s of each run, from another process, as issue 13's hostile-input case.
 
 Prints one line per speedup:
 ``speedup=<x> steps=<n> p50_ms=<..> p99_ms=<..> max_ms=<..> late_steps=<n> orders=<n>``.
@@ -36,7 +40,24 @@ def free_udp_port() -> int:
         return s.getsockname()[1]
 
 
-def one(speedup: float, wall_s: float) -> str:
+FLOOD = """
+import socket, sys, time
+port, rate, seconds = int(sys.argv[1]), float(sys.argv[2]), float(sys.argv[3])
+s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+bad = [b"$APROR,1.00,A,,,*2C", b"$HEHDT,1.0,T*00", b"\\xff\\xfe garbage",
+       b"$ZZROR,1.0,A,,,*0D", b"$APROR,1.0,A,,,", b"{not json"]
+start, n = time.perf_counter(), 0
+while time.perf_counter() - start < seconds:
+    due = int((time.perf_counter() - start) * rate)
+    while n < due:
+        s.sendto(bad[n % len(bad)], ("127.0.0.1", port))
+        n += 1
+    time.sleep(0.001)
+print(n)
+"""
+
+
+def one(speedup: float, wall_s: float, flood: float = 0.0) -> str:
     scenario = load_scenario("liu2019").with_overrides(
         simulation={"duration_s": round(wall_s * speedup, 6)})
     to_pilot, to_ship, sink = free_udp_port(), free_udp_port(), free_udp_port()
@@ -47,25 +68,33 @@ def one(speedup: float, wall_s: float) -> str:
     time.sleep(0.5)
     wire = Wire([("127.0.0.1", to_pilot)], listen_udp_port=to_ship,
                 signalk=("udp", "127.0.0.1", sink))
+    flooder = None
+    if flood:
+        flooder = subprocess.Popen([sys.executable, "-c", FLOOD, str(to_ship), str(flood),
+                                    str(min(10.0, wall_s))], stdout=subprocess.PIPE, text=True)
     try:
         run = live_run(scenario, "external", speedup=speedup, wire=wire)
     finally:
         wire.close()
         pilot.communicate(timeout=30)
+        sent = int(flooder.communicate(timeout=30)[0]) if flooder is not None else 0
     j = jitter_summary(run.lags_s)
     return (f"speedup={speedup:g} steps={j['steps']} p50_ms={j['p50_ms']:.3f} "
             f"p99_ms={j['p99_ms']:.3f} max_ms={j['max_ms']:.3f} "
             f"late_steps={run.counters.get('late_steps', 0)} "
-            f"orders={run.counters['rudder_orders']} wall_s={run.wall_s:.1f}")
+            f"orders={run.counters['rudder_orders']} flood_sent={sent} "
+            f"received={run.counters['messages']} wall_s={run.wall_s:.1f}")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--wall", type=float, default=60.0, help="wall seconds per run")
     parser.add_argument("--speedup", type=float, nargs="+", default=[1.0, 10.0])
+    parser.add_argument("--flood", type=float, default=0.0,
+                        help="hostile UDP messages per second for the first 10 s (default 0)")
     args = parser.parse_args()
     for speedup in args.speedup:
-        print(one(speedup, args.wall), flush=True)
+        print(one(speedup, args.wall, args.flood), flush=True)
 
 
 if __name__ == "__main__":

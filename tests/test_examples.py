@@ -13,6 +13,7 @@ SHORT = {
     "simulate_one.py": ["--duration", "20"],
     "compare_controllers.py": ["--seeds", "2", "--duration", "20"],
     "heading_sweep.py": ["--headings", "90", "180", "--seeds", "2", "--duration", "20"],
+    "nmea_autopilot.py": ["--duration", "0.5", "--listen", "0"],  # no ship: it times out
 }
 
 

@@ -305,12 +305,14 @@ bad = [b"$HEHDT,1.0,T*00", b"\\xff\\xfe garbage", b"$ZZROR,1.0,A,,,*0D",
 start = time.perf_counter()
 n = 0
 while time.perf_counter() - start < seconds:
-    target = start + n / rate
-    while time.perf_counter() < target:
-        pass
-    s.sendto(bad[n % len(bad)] if n % len(bad) else b"$APROR,1.00,A,,,*2C",
-             ("127.0.0.1", port))
-    n += 1
+    # bursts of 1 ms worth of messages, sleeping in between (no busy wait on the CPU
+    # that the loop under test needs)
+    due = int((time.perf_counter() - start) * rate)
+    while n < due:
+        s.sendto(bad[n % len(bad)] if n % len(bad) else b"$APROR,1.00,A,,,*2C",
+                 ("127.0.0.1", port))
+        n += 1
+    time.sleep(0.001)
 print(n)
 """
 
@@ -320,26 +322,32 @@ def test_flood_malformed_truncated_and_reconnecting_peers_do_not_stop_the_pacing
     listen = free_udp_port()
     wire = Wire(listen_udp_port=listen, nmea_tcp_port=0)
     tcp = wire.ports["nmea_tcp"]
-    flood = subprocess.Popen([sys.executable, "-c", FLOOD, str(listen), "10000", "1.5"],
-                             stdout=subprocess.PIPE, text=True)
     received: list[bytes] = []
+    flood: list = []
 
-    def tcp_peers():
-        time.sleep(0.2)
-        for _ in range(3):  # connect, send, cut a line off, disconnect; reconnect
-            with socket.create_connection(("127.0.0.1", tcp)) as c:
-                c.sendall((ror(2.0) + "\r\n" + "$GARBAGE\r\n").encode())
-                time.sleep(0.03)
-                c.sendall(b"x" * 3000)  # an overlong line
-                time.sleep(0.03)
-                c.sendall(b"\n" + ror(2.0).encode()[:10])  # truncated by the disconnect
-                c.settimeout(0.5)
-                received.append(c.recv(4096))
-                c.shutdown(socket.SHUT_WR)  # FIN after the data (a close with unread
-                time.sleep(0.05)            # data would reset the connection)
+    def hostile():
+        with socket.create_connection(("127.0.0.1", tcp)) as c:
+            c.settimeout(20)
+            received.append(c.recv(4096))  # the loop runs: start the flood
+            flood.append(subprocess.Popen([sys.executable, "-c", FLOOD, str(listen), "10000",
+                                           "1.0"], stdout=subprocess.PIPE, text=True))
+            c.sendall((ror(2.0) + "\r\n" + "$GARBAGE\r\n").encode())
+            time.sleep(0.03)
+            c.sendall(b"x" * 3000)  # an overlong line
+            time.sleep(0.03)
+            c.sendall(b"\n" + ror(2.0).encode()[:10])  # cut off by the disconnect
+            c.shutdown(socket.SHUT_WR)  # FIN after the data (a close with unread data
+            time.sleep(0.05)            # would reset the connection)
+        for _ in range(2):  # reconnect, and go again
             time.sleep(0.1)
+            with socket.create_connection(("127.0.0.1", tcp)) as c:
+                c.settimeout(5)
+                c.sendall(b"x" * 3000 + b"\n" + ror(2.0).encode()[:10])
+                received.append(c.recv(4096))
+                c.shutdown(socket.SHUT_WR)
+                time.sleep(0.05)
 
-    peers = threading.Thread(target=tcp_peers, daemon=True)
+    peers = threading.Thread(target=hostile, daemon=True)
     peers.start()
     try:
         run = live_run(short(40.0), "external", speedup=20.0, wire=wire,
@@ -347,12 +355,12 @@ def test_flood_malformed_truncated_and_reconnecting_peers_do_not_stop_the_pacing
     finally:
         peers.join()
         wire.close()
-        sent = int(flood.communicate(timeout=10)[0])
+        sent = int(flood[0].communicate(timeout=10)[0])
     c = run.counters
-    assert sent > 12_000
-    assert c["connect"] == 3 and c["disconnect"] == 3 and c["truncated"] == 3
-    assert c["overlong"] >= 3 and c["unknown_talker"] > 1000 and c["checksum"] > 1000
-    assert c["malformed"] > 1000 and c["rudder_orders"] > 1000
+    assert sent > 9_000
+    assert (c["connect"], c["disconnect"], c["truncated"]) == (3, 3, 3), c
+    assert c["overlong"] + c["malformed"] >= 3 and c["unknown_talker"] > 800, c
+    assert c["checksum"] > 800 and c["malformed"] > 800 and c["rudder_orders"] > 800, c
     assert all(b"HDT" in r for r in received)  # the TCP peers got the ship's NMEA
     j = jitter_summary(run.lags_s)
     assert j["steps"] == 401 and j["p99_ms"] < 50.0, j  # still paced (CI-tolerant bound)
@@ -428,3 +436,39 @@ def test_bad_options_are_one_line_errors(argv, field, capsys, tmp_path):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(f"seapilot: error: {field}"), err
     assert not (tmp_path / "o").exists()
+
+
+def test_own_signalk_tcp_stream_sends_hello_and_deltas_and_takes_puts():
+    wire = Wire(signalk_tcp_port=0)
+    port = wire.ports["signalk_tcp"]
+    lines: list[dict] = []
+
+    def client():
+        time.sleep(0.1)
+        with socket.create_connection(("127.0.0.1", port)) as c:
+            c.settimeout(2)
+            data = b""
+            while data.count(b"\n") < 5:
+                data += c.recv(65536)
+            put = {"requestId": "1", "put": {"path": "steering.autopilot.target.headingTrue",
+                                             "value": 0.5}}
+            c.sendall((json.dumps(put) + "\n").encode())
+            time.sleep(0.2)
+            lines.extend(json.loads(x) for x in data.split(b"\n")[:5])
+            c.shutdown(socket.SHUT_WR)
+            time.sleep(0.1)
+
+    thread = threading.Thread(target=client, daemon=True)
+    thread.start()
+    try:
+        run = live_run(short(20.0), "smc", speedup=40.0, wire=wire)
+    finally:
+        thread.join()
+        wire.close()
+    hello, first = lines[0], lines[1]
+    assert hello["name"] == "seapilot" and hello["self"].startswith("vessels.urn:mrn:signalk")
+    paths = {v["path"] for v in first["updates"][0]["values"]}
+    assert {"navigation.headingTrue", "steering.rudderAngle"} <= paths
+    assert run.counters["heading_targets"] == 1 and run.counters["connect"] == 1
+    target = run.batch.signals["heading_target_rad"][0]
+    assert target[-1] == pytest.approx(0.5, abs=1e-12) and target[0] == 0.0

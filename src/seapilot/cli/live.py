@@ -49,6 +49,9 @@ def add_live_arguments(parser, positive_float) -> None:
     parser.add_argument("--signalk", default=None, metavar="URL",
                         help="send Signal K delta messages to udp://HOST:PORT or "
                              "tcp://HOST:PORT (a Signal K server's delta input)")
+    parser.add_argument("--signalk-tcp", default=None, metavar="PORT",
+                        help="serve seapilot's own Signal K stream (hello, then deltas, one "
+                             "JSON per line) on TCP PORT; clients may send PUT messages")
     parser.add_argument("--signalk-http", default=None, metavar="PORT",
                         help="accept Signal K HTTP PUTs of steering.rudderAngle and "
                              "steering.autopilot.target.headingTrue on PORT")
@@ -120,7 +123,7 @@ def cmd_live(args) -> int:
     signalk = parse_signalk_url(args.signalk) if args.signalk else None
     ports = {name: _port(value) if value is not None else None for name, value in
              (("nmea_tcp_port", args.nmea_tcp), ("listen_udp_port", args.listen_udp),
-              ("http_port", args.signalk_http))}
+              ("http_port", args.signalk_http), ("signalk_tcp_port", args.signalk_tcp))}
     out = Path(args.out) if args.out else Path("results") / f"live_{scenario.name}"
     wire = Wire(targets, signalk=signalk, bind=args.bind, **ports)
     try:

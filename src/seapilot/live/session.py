@@ -274,7 +274,8 @@ class LiveLink:
                  "message": "No rudder order: rudder held"} if self.holding
                 else {"state": "normal", "method": [], "message": "Rudder orders received"})
         wire.send_nmea(sentences)
-        wire.send_signalk(signalk.delta(values, stamp.isoformat().replace("+00:00", "Z")))
+        if wire.wants_signalk:
+            wire.send_signalk(signalk.delta(values, stamp.isoformat().replace("+00:00", "Z")))
 
 
 class LivePlant:

@@ -20,18 +20,20 @@ Examples
 
 from __future__ import annotations
 
+import datetime
 import errno
 import queue
 import selectors
 import socket
 import threading
 import time
+import uuid
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 
 from ..errors import ConfigError
 
-__all__ = ["LOOPBACK", "MAX_LINE_BYTES", "MAX_DATAGRAM_BYTES", "Wire", "parse_host_port",
-           "parse_signalk_url"]
+__all__ = ["LOOPBACK", "MAX_LINE_BYTES", "MAX_DATAGRAM_BYTES", "SELF_URN", "Wire",
+           "parse_host_port", "parse_signalk_url"]
 
 LOOPBACK = "127.0.0.1"
 MAX_LINE_BYTES = 1024
@@ -66,8 +68,8 @@ def parse_signalk_url(text: str) -> tuple[str, str, int]:
 
 
 class _Client:
-    def __init__(self, sock: socket.socket, name: str):
-        self.sock, self.name, self.buffer = sock, name, b""
+    def __init__(self, sock: socket.socket, name: str, stream: str):
+        self.sock, self.name, self.buffer, self.stream = sock, name, b"", stream
 
 
 class Wire:
@@ -85,12 +87,15 @@ class Wire:
         Where Signal K delta messages are sent (UDP datagrams or TCP lines).
     http_port : int, optional
         An HTTP server accepting Signal K PUTs (``/signalk/v1/api/vessels/self/...``).
+    signalk_tcp_port : int, optional
+        seapilot's own Signal K stream over TCP: every client gets a hello message, then
+        the delta messages (one JSON object per line), and may send PUT messages.
     bind : str
         Address the servers bind to (default loopback).
     """
 
     def __init__(self, nmea_udp=(), nmea_tcp_port=None, listen_udp_port=None, signalk=None,
-                 http_port=None, bind: str = LOOPBACK):
+                 http_port=None, bind: str = LOOPBACK, signalk_tcp_port=None):
         self.selector = selectors.DefaultSelector()
         self.events: list = []
         self.clients: dict[int, _Client] = {}
@@ -98,7 +103,7 @@ class Wire:
         self.out_udp = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.out_udp.setblocking(False)
         self.bind = bind
-        self.tcp_server = self.listen_udp = self.http = None
+        self.tcp_server = self.listen_udp = self.http = self.sk_server = None
         self.http_queue: queue.SimpleQueue = queue.SimpleQueue()
         self.signalk = signalk
         self.signalk_tcp = None
@@ -117,11 +122,23 @@ class Wire:
                 self.tcp_server.listen(_MAX_TCP_CLIENTS)
                 self.tcp_server.setblocking(False)
                 self.selector.register(self.tcp_server, selectors.EVENT_READ, "accept")
+            if signalk_tcp_port is not None:
+                self.sk_server = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+                self.sk_server.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+                self.sk_server.bind((bind, signalk_tcp_port))
+                self.sk_server.listen(_MAX_TCP_CLIENTS)
+                self.sk_server.setblocking(False)
+                self.selector.register(self.sk_server, selectors.EVENT_READ, "accept-sk")
             if http_port is not None:
                 self.http = _http_server(bind, http_port, self.http_queue)
         except OSError as exc:
             self.close()
             raise ConfigError("sockets", f"cannot bind on {bind}: {exc.strerror}") from None
+
+    @property
+    def wants_signalk(self) -> bool:
+        """Whether anyone takes Signal K deltas (a URL or the TCP stream)."""
+        return self.signalk is not None or self.sk_server is not None
 
     @property
     def ports(self) -> dict[str, int]:
@@ -133,6 +150,8 @@ class Wire:
             out["nmea_tcp"] = self.tcp_server.getsockname()[1]
         if self.http is not None:
             out["http"] = self.http.server_address[1]
+        if self.sk_server is not None:
+            out["signalk_tcp"] = self.sk_server.getsockname()[1]
         return out
 
     # -- in ---------------------------------------------------------------------------
@@ -170,18 +189,22 @@ class Wire:
                 except OSError:
                     return
                 messages.append((f"udp:{host}:{port}", data.decode("latin-1")))
-        elif what == "accept":
+        elif what in ("accept", "accept-sk"):
+            server = self.tcp_server if what == "accept" else self.sk_server
             try:
-                sock, (host, port) = self.tcp_server.accept()
+                sock, (host, port) = server.accept()
             except OSError:
                 return
-            name = f"tcp:{host}:{port}"
+            stream = "nmea" if what == "accept" else "signalk"
+            name = f"tcp:{host}:{port}" if stream == "nmea" else f"signalk-tcp:{host}:{port}"
             if len(self.clients) >= _MAX_TCP_CLIENTS:
                 sock.close()
                 messages.append((name, None, "refused"))
                 return
             sock.setblocking(False)
-            self.clients[sock.fileno()] = _Client(sock, name)
+            self.clients[sock.fileno()] = client = _Client(sock, name, stream)
+            if stream == "signalk":
+                self._send_client(client, (_hello() + "\n").encode("utf-8"))
             self.selector.register(sock, selectors.EVENT_READ, "client")
             messages.append((name, None, "connect"))
         else:
@@ -224,15 +247,24 @@ class Wire:
         if self.clients:
             blob = "".join(s + "\r\n" for s in sentences).encode("ascii")
             for client in list(self.clients.values()):
-                try:
-                    client.sock.send(blob)
-                except (BlockingIOError, InterruptedError):
-                    self.send_errors += 1  # a slow client misses sentences, not the loop
-                except OSError:
-                    self._drop(client, self.events)
+                if client.stream == "nmea":
+                    self._send_client(client, blob)
+
+    def _send_client(self, client: _Client, data: bytes) -> None:
+        try:
+            client.sock.send(data)
+        except (BlockingIOError, InterruptedError):
+            self.send_errors += 1  # a slow client misses messages, not the loop
+        except OSError:
+            self._drop(client, self.events)
 
     def send_signalk(self, text: str) -> None:
-        """Send one delta message to the Signal K URL."""
+        """Send one delta message to the Signal K URL and to the Signal K TCP clients."""
+        if self.sk_server is not None and self.clients:
+            data = (text + "\n").encode("utf-8")
+            for client in list(self.clients.values()):
+                if client.stream == "signalk":
+                    self._send_client(client, data)
         if self.signalk is None:
             return
         scheme, host, port = self.signalk
@@ -272,7 +304,8 @@ class Wire:
         for client in list(self.clients.values()):
             client.sock.close()
         self.clients.clear()
-        for sock in (self.out_udp, self.listen_udp, self.tcp_server, self.signalk_tcp):
+        for sock in (self.out_udp, self.listen_udp, self.tcp_server, self.signalk_tcp,
+                     self.sk_server):
             if sock is not None:
                 sock.close()
         if self.http is not None:
@@ -280,6 +313,20 @@ class Wire:
             self.http.server_close()
             self.http = None
         self.selector.close()
+
+
+SELF_URN = "vessels.urn:mrn:signalk:uuid:" + str(uuid.uuid5(uuid.NAMESPACE_URL,
+                                                          "https://seapilot/self"))
+"""The simulated ship's Signal K identity on seapilot's own stream."""
+
+
+def _hello() -> str:
+    import json
+
+    from .. import __version__
+    stamp = datetime.datetime.now(datetime.UTC).isoformat().replace("+00:00", "Z")
+    return json.dumps({"name": "seapilot", "version": __version__, "self": SELF_URN,
+                       "roles": ["master", "main"], "timestamp": stamp})
 
 
 def _http_server(bind: str, port: int, out: queue.SimpleQueue) -> ThreadingHTTPServer:
