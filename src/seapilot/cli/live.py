@@ -41,20 +41,26 @@ def add_live_arguments(parser, positive_float) -> None:
     parser.add_argument("--seed", type=int, default=None,
                         help="wave seed (default: the scenario's first_seed)")
     parser.add_argument("--nmea-udp", action="append", default=[], metavar="HOST:PORT",
-                        help="send NMEA 0183 sentences to HOST:PORT over UDP (repeatable)")
+                        help="send NMEA 0183 sentences to HOST:PORT over UDP (repeatable; "
+                             "default: none)")
     parser.add_argument("--nmea-tcp", default=None, metavar="PORT",
-                        help="serve NMEA 0183 on TCP PORT; clients may send sentences too")
+                        help="serve NMEA 0183 on TCP PORT; clients may send sentences too "
+                             "(default: no server)")
     parser.add_argument("--listen-udp", default=None, metavar="PORT",
-                        help="receive NMEA sentences and Signal K PUT messages on UDP PORT")
+                        help="receive NMEA sentences and Signal K PUT messages on UDP PORT "
+                             "(default: none)")
     parser.add_argument("--signalk", default=None, metavar="URL",
                         help="send Signal K delta messages to udp://HOST:PORT or "
-                             "tcp://HOST:PORT (a Signal K server's delta input)")
+                             "tcp://HOST:PORT (a Signal K server's delta input; default: "
+                             "none)")
     parser.add_argument("--signalk-tcp", default=None, metavar="PORT",
                         help="serve seapilot's own Signal K stream (hello, then deltas, one "
-                             "JSON per line) on TCP PORT; clients may send PUT messages")
+                             "JSON per line) on TCP PORT; clients may send PUT messages "
+                             "(default: no server)")
     parser.add_argument("--signalk-http", default=None, metavar="PORT",
                         help="accept Signal K HTTP PUTs of steering.rudderAngle and "
-                             "steering.autopilot.target.headingTrue on PORT")
+                             "steering.autopilot.target.headingTrue on PORT (default: no "
+                             "server)")
     parser.add_argument("--bind", default="127.0.0.1", metavar="ADDRESS",
                         help="address the listening sockets bind to (default 127.0.0.1, "
                              "loopback only; 0.0.0.0 listens on every interface)")
@@ -65,11 +71,14 @@ def add_live_arguments(parser, positive_float) -> None:
     parser.add_argument("--start", default="50.0,-2.0", metavar="LAT,LON",
                         help="start position, deg (default 50.0,-2.0: the English Channel)")
     parser.add_argument("--record", default=None, metavar="FILE",
-                        help="record every received message with its step, for replay")
+                        help="record every received message with its step, for replay "
+                             "(default: no record)")
     parser.add_argument("--out", default=None,
                         help="output folder (default results/live_NAME)")
-    parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    parser.add_argument("--no-report", action="store_true", help="skip report.html")
+    parser.add_argument("--no-figures", action="store_true",
+                        help="skip the PNG figures (default: write them)")
+    parser.add_argument("--no-report", action="store_true",
+                        help="skip report.html (default: write it)")
 
 
 def add_replay_arguments(parser) -> None:
@@ -77,8 +86,10 @@ def add_replay_arguments(parser) -> None:
     parser.add_argument("record", metavar="RECORD", help="a file written by live --record")
     parser.add_argument("--out", default=None,
                         help="output folder (default results/replay_NAME)")
-    parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    parser.add_argument("--no-report", action="store_true", help="skip report.html")
+    parser.add_argument("--no-figures", action="store_true",
+                        help="skip the PNG figures (default: write them)")
+    parser.add_argument("--no-report", action="store_true",
+                        help="skip report.html (default: write it)")
 
 
 def _start(text: str) -> tuple[float, float]:
