@@ -332,7 +332,11 @@ def _hello() -> str:
 def _http_server(bind: str, port: int, out: queue.SimpleQueue) -> ThreadingHTTPServer:
     class Handler(BaseHTTPRequestHandler):
         def do_PUT(self):  # noqa: N802 - http.server API
-            length = min(int(self.headers.get("Content-Length") or 0), MAX_LINE_BYTES)
+            try:
+                length = min(max(int(self.headers.get("Content-Length") or 0), 0),
+                             MAX_LINE_BYTES)
+            except ValueError:
+                length = 0  # the empty body is then counted as malformed by the loop
             body = self.rfile.read(length).decode("latin-1")
             out.put((f"http:{self.client_address[0]}:{self.client_address[1]}",
                      f"PUT {self.path[:200]} {body}"))
@@ -348,6 +352,6 @@ def _http_server(bind: str, port: int, out: queue.SimpleQueue) -> ThreadingHTTPS
 
     server = ThreadingHTTPServer((bind, port), Handler)
     server.daemon_threads = True
-    threading.Thread(target=server.serve_forever, name="seapilot-live-http",
+    threading.Thread(target=server.serve_forever, args=(0.05,), name="seapilot-live-http",
                      daemon=True).start()
     return server
