@@ -225,7 +225,9 @@ def test_timeout_holds_the_rudder_and_raises_the_alarm_until_orders_return(tmp_p
     assert held[80:].all()
 
 
-def test_out_of_range_commands_are_clipped_to_the_steering_limits_and_counted(tmp_path):
+def test_out_of_range_commands_are_clipped_to_the_steering_limits_and_counted(tmp_path,
+                                                                             caplog):
+    caplog.set_level("INFO", logger="seapilot.live")
     s = short(3.0)
     # Signal K's rudder angle is + to starboard: -2 rad is far to port, seapilot's +delta.
     put = json.dumps({"put": {"path": "steering.rudderAngle", "value": -2.0}})
@@ -238,6 +240,7 @@ def test_out_of_range_commands_are_clipped_to_the_steering_limits_and_counted(tm
         -math.radians(3.0))
     assert np.abs(run.batch.signals["rudder_rad"]).max() <= limit
     assert run.counters["clipped"] == 2 and run.counters["rudder_orders"] == 3
+    assert "clipped #2" in caplog.text and "beyond the steering limit 25.0 deg" in caplog.text
     rec = write_record(tmp_path / "h.jsonl", s, "smc", [(0, htc(400.0))])
     assert replay(rec).counters["out_of_range"] == 1
 
