@@ -202,6 +202,22 @@ def test_without_messages_live_is_the_offline_run():
         np.testing.assert_allclose(run.batch.signals[name][0], ref.signals[name], atol=1e-9)
 
 
+@pytest.mark.parametrize("plant", ["yaw1dof", "fourdof"])
+def test_live_components_conform_to_the_protocols(plant):
+    from seapilot import check_component
+    from seapilot.live.session import LiveController, LiveLink, LivePlant
+
+    s = short(5.0).with_overrides(vessel={"plant": plant})
+    for mode, inner in (("own", s.controller("smc_ndo")), ("external", None)):
+        link = LiveLink(0.1, 50, mode, 0.43, speedup=math.inf)
+        assert check_component(LivePlant(s.plant(), link), "plant").ok
+        assert check_component(LiveController(inner, link), "controller").ok
+    run = live_run(s, "smc", speedup=math.inf)  # the 4-DOF ship sways: a real track
+    ref = simulate(s, "smc", seed=0, track=True)
+    for name in ("yaw_rad", "north_m", "east_m"):
+        np.testing.assert_allclose(run.batch.signals[name][0], ref.signals[name], atol=1e-9)
+
+
 def test_pacing_follows_the_wall_clock():
     run = live_run(short(2.0), "smc", speedup=10.0, wire=Wire())
     assert 0.2 <= run.wall_s < 1.0

@@ -387,6 +387,8 @@ class LiveController:
     def update(self, state, r, psi, psi_d):
         """The wrapped update, with the heading target (ticks the link first)."""
         self._tick(psi, np.zeros(1) + self.link.delta_rad)
+        if self.inner is None:
+            return state
         return self.inner.update(state, r, psi, self._reference(psi_d, 0.0, 0.0)[0])
 
     def command(self, r, psi, delta, state, psi_d, r_d, a_d):
@@ -409,12 +411,14 @@ class LiveController:
 
     def state_derivative(self, r, psi, delta, state, psi_d, r_d):
         """The wrapped controller's, with the heading target."""
+        if self.inner is None:
+            return np.zeros_like(state)
         ref = self._reference(psi_d, r_d, 0.0)
         return self.inner.state_derivative(r, psi, delta, state, ref[0], ref[1])
 
     def project(self, state):
-        """The wrapped controller's."""
-        return self.inner.project(state)
+        """The wrapped controller's (external: no state)."""
+        return state if self.inner is None else self.inner.project(state)
 
 
 @dataclass
