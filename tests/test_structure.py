@@ -108,7 +108,7 @@ def test_a_user_controller_that_conforms_runs_on_the_numpy_path():
     assert math.isfinite(b.metrics["yaw_deg"][0]) and "sliding_variable" not in b.signals
 
 
-LAYERS = ("", "sea", "models", "control", "sim", "io", "studies", "cli")
+LAYERS = ("", "sea", "models", "control", "sim", "io", "studies", "envs", "cli")
 """The subpackages in data-flow order ("" is the top-level vocabulary: errors, bounds, units,
 angles, protocols, seeding, jitcache).  A module may import only from its own layer or a
 lower one; README's layout table gives the reasons."""

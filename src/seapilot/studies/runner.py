@@ -20,6 +20,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..io.scenario import Scenario, load_scenario
+from ..protocols import Controller
 from ..seeding import generator
 from ..sim.engine import record_indices, simulate_batch
 from ..sim.results import BatchResult, SimulationResult
@@ -112,8 +113,10 @@ def simulate_scenario(
     ----------
     scenario : Scenario or str
         A scenario, a packaged scenario name or a TOML path.
-    controllers : list of str, optional
-        Subset of the scenario's controllers (default: all, in the scenario's order).
+    controllers : list of str or Controller, optional
+        Subset of the scenario's controllers (default: all, in the scenario's order); an
+        entry may also be a :class:`~seapilot.protocols.Controller` object (such as a
+        :class:`~seapilot.control.policy.PolicyController`), keyed by its ``name``.
     seeds : sequence of int, optional
         Seeds (default: the scenario's).
     record : {"auto", "all", "none"}, int or sequence of int
@@ -144,7 +147,9 @@ def simulate_scenario(
         scenario = load_scenario(scenario)
     names = list(controllers) if controllers is not None else list(scenario.controllers)
     for name in names:
-        if name not in scenario.controllers:
+        if not isinstance(name, str):
+            _check_controller_object(name)
+        elif name not in scenario.controllers:
             raise ConfigError("controller", f"must be one of the scenario's controllers "
                                             f"({', '.join(scenario.controllers)}), got {name!r}")
     if not chunk_seeds >= 1:
@@ -171,9 +176,10 @@ def simulate_scenario(
         with ProcessPoolExecutor(max_workers=workers,
                                  mp_context=multiprocessing.get_context(method)) as pool:
             done = list(pool.map(_run_chunk, jobs))
-    parts = {name: [d[name] for d in done] for name in names}
+    keys = [_controller_key(name) for name in names]
+    parts = {key: [d[key] for d in done] for key in keys}
     out = {}
-    for name in names:
+    for name in keys:
         batch = _concatenate(parts[name], seeds, keep)
         batch.meta["scenario"] = scenario.name
         out[name] = batch
@@ -189,11 +195,24 @@ def _run_chunk(job) -> dict[str, BatchResult]:
     sensors = sensor_model.realise(chunk, sim.n_steps) if sensor_model is not None else None
     plant, steering = scenario.plant(), scenario.steering_machine()
     reference, observer = scenario.reference_signal(), scenario.observer()
-    return {name: simulate_batch(
-        plant, steering, scenario.controller(name), moments, sim.dt_s, sim.n_steps,
+    return {_controller_key(name): simulate_batch(
+        plant, steering, scenario.controller(name) if isinstance(name, str) else name,
+        moments, sim.dt_s, sim.n_steps,
         elevations_m=elevations, seeds=chunk, controller_sampling=sim.controller_sampling,
         reference=reference, sensors=sensors, observer=observer, record=local,
         track=track) for name in names}
+
+
+def _check_controller_object(controller) -> None:
+    if not isinstance(controller, Controller):
+        raise ConfigError("controller", f"must be a controller name or a Controller object "
+                                        f"(seapilot.protocols), got "
+                                        f"{type(controller).__name__}")
+
+
+def _controller_key(controller) -> str:
+    """A controller's key in the results: its scenario name, or the object's ``name``."""
+    return controller if isinstance(controller, str) else str(controller.name)
 
 
 def _concatenate(parts: list[BatchResult], seeds, keep) -> BatchResult:
@@ -209,7 +228,7 @@ def _concatenate(parts: list[BatchResult], seeds, keep) -> BatchResult:
                        recorded=tuple(int(i) for i in keep))
 
 
-def simulate(scenario: Scenario | str = "liu2019", controller: str = "smc_ndo",
+def simulate(scenario: Scenario | str = "liu2019", controller="smc_ndo",
              seed: int = 0, *, seeds: Sequence[int] | None = None, record="auto",
              track: bool = False) -> SimulationResult | BatchResult:
     """Simulate one controller for one wave seed, or for a batch of seeds.
@@ -218,9 +237,11 @@ def simulate(scenario: Scenario | str = "liu2019", controller: str = "smc_ndo",
     ----------
     scenario : Scenario or str
         A scenario, a packaged scenario name or a TOML path.
-    controller : str
+    controller : str or Controller
         A controller name (``"smc_ndo"``, ``"asmc"``, ``"smc"``, ``"pid"``, ``"lqr"``;
-        gains from the scenario, or the defaults).
+        gains from the scenario, or the defaults), or a
+        :class:`~seapilot.protocols.Controller` object (e.g. a
+        :class:`~seapilot.control.policy.PolicyController`).
     seed : int
         Wave seed of the one run.
     seeds : sequence of int, optional
@@ -246,7 +267,9 @@ def simulate(scenario: Scenario | str = "liu2019", controller: str = "smc_ndo",
     """
     if isinstance(scenario, str):
         scenario = load_scenario(scenario)
-    if controller not in scenario.controllers:
+    if not isinstance(controller, str):
+        _check_controller_object(controller)
+    elif controller not in scenario.controllers:
         from dataclasses import replace
 
         from ..control.controllers import CONTROLLERS
@@ -254,8 +277,9 @@ def simulate(scenario: Scenario | str = "liu2019", controller: str = "smc_ndo",
             raise ConfigError("controller", f"must be one of {', '.join(CONTROLLERS)}, "
                                             f"got {controller!r}")
         scenario = replace(scenario, controllers={**scenario.controllers, controller: {}})
+    key = _controller_key(controller)
     if seeds is not None:
         return simulate_scenario(scenario, [controller], list(seeds), record=record,
-                                 track=track)[controller]
+                                 track=track)[key]
     return simulate_scenario(scenario, [controller], [seed], record="all",
-                             track=track)[controller].run(0)
+                             track=track)[key].run(0)

@@ -1,0 +1,346 @@
+"""Any policy as a heading controller: the observation and action of the environments.
+
+A learned policy maps an *observation* to an *action*.  :class:`ObservationSpec` defines
+both, once, for the Gymnasium environments (:mod:`seapilot.envs`) and for
+:class:`PolicyController`, which wraps a policy as a
+:class:`~seapilot.protocols.Controller` so that the engine, the runner's tables and the
+paired comparisons judge it on the same seas as SMC, SMC+NDO and PID.
+
+The observation is five scaled numbers (:data:`OBSERVATION_NAMES`):
+
+====  ==========================  ==============================================
+ 0    ``heading_error``           ``heading_error(psi, psi_d) / heading_limit``
+ 1    ``yaw_rate``                ``r / yaw_rate_scale``
+ 2    ``rudder``                  ``delta / max_rudder``
+ 3    ``reference_rate``          ``r_d / yaw_rate_scale``
+ 4    ``reference_acceleration``  ``a_d / acceleration_scale``
+====  ==========================  ==============================================
+
+``psi`` and ``r`` are what the controller sees: the measured values when the scenario has
+sensor errors, the true ones otherwise.  The heading error is wrapped to ``(-pi, pi]``
+and the yaw rate bounded by the engine's runaway bound, so the observation lies in the
+finite box :meth:`ObservationSpec.bounds`.  The action is one number in ``[-1, 1]``, the
+rudder command as a fraction of the maximum rudder angle: ``delta_c = a max_rudder``;
+the steering machine (rate limit, dead band, servo) acts on it.
+
+Examples
+--------
+>>> from seapilot.models.steering import SteeringMachine
+>>> spec = ObservationSpec.for_steering(SteeringMachine())
+>>> obs = spec.observe(np.radians(3.0), 0.0, np.radians(12.5), 0.0, 0.0)
+>>> [round(float(v), 3) for v in obs]
+[0.1, 0.0, 0.5, 0.0, 0.0]
+>>> round(float(np.degrees(spec.command(np.array([0.5])))[0]), 2)
+12.5
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..angles import heading_error
+from ..bounds import Range, check_ranges
+from ..errors import ConfigError
+from ..protocols import Signal
+
+__all__ = ["OBSERVATION_NAMES", "MAX_YAW_RATE_RAD_S", "ObservationSpec", "PolicyController",
+           "check_actions"]
+
+OBSERVATION_NAMES = ("heading_error", "yaw_rate", "rudder", "reference_rate",
+                     "reference_acceleration")
+"""The entries of an observation, in order."""
+
+MAX_YAW_RATE_RAD_S = 1.0
+"""Bound of the yaw rates an observation can hold, rad/s: the engine's runaway bound
+(:data:`seapilot.sim.engine.MAX_YAW_RATE_RAD_S`, repeated here since the control layer
+sits below the engine)."""
+
+MAX_ACCELERATION_RAD_S2 = 1.0
+"""Bound of the reference accelerations an observation can hold, rad/s^2 (a scenario's
+reference model allows at most 10 deg/s^2)."""
+
+_SPEC_RANGES = {
+    "heading_limit_rad": Range(0.0, math.pi, low_open=True, unit="rad"),
+    "yaw_rate_scale_rad_s": Range(0.0, 10.0, low_open=True, unit="rad/s"),
+    "max_rudder_rad": Range(0.0, math.pi / 2, low_open=True, unit="rad"),
+    "acceleration_scale_rad_s2": Range(0.0, 10.0, low_open=True, unit="rad/s^2"),
+}
+
+
+@dataclass(frozen=True)
+class ObservationSpec:
+    """The scales of the observation and of the action.
+
+    Parameters
+    ----------
+    heading_limit_rad : float
+        Scale of the heading error (an environment ends its episode when the true
+        heading error passes it); ``0 < heading_limit_rad <= pi``.
+    yaw_rate_scale_rad_s : float
+        Scale of the yaw rate and of the reference rate.
+    max_rudder_rad : float
+        The steering machine's rudder limit: scale of the rudder angle and of the action.
+    acceleration_scale_rad_s2 : float
+        Scale of the reference acceleration.
+
+    Examples
+    --------
+    >>> spec = ObservationSpec(math.radians(30), math.radians(5), math.radians(25),
+    ...                        math.radians(0.5))
+    >>> low, high = spec.bounds()
+    >>> [round(float(h), 2) for h in high]
+    [6.0, 11.46, 1.0, 11.46, 114.59]
+    """
+
+    heading_limit_rad: float = math.radians(30.0)
+    yaw_rate_scale_rad_s: float = math.radians(5.0)
+    max_rudder_rad: float = math.radians(25.0)
+    acceleration_scale_rad_s2: float = math.radians(0.5)
+
+    def __post_init__(self) -> None:
+        check_ranges(self, _SPEC_RANGES)
+
+    @classmethod
+    def for_steering(cls, steering, heading_limit_rad: float = math.radians(30.0),
+                     yaw_rate_scale_rad_s: float = math.radians(5.0),
+                     acceleration_scale_rad_s2: float = math.radians(0.5)) -> ObservationSpec:
+        """The spec of a steering machine (its rudder limit scales rudder and action).
+
+        Parameters
+        ----------
+        steering : SteeringMachine
+            The steering machine.
+        heading_limit_rad, yaw_rate_scale_rad_s, acceleration_scale_rad_s2 : float
+            As the class.
+
+        Examples
+        --------
+        >>> from seapilot.models.steering import SteeringMachine
+        >>> round(math.degrees(ObservationSpec.for_steering(SteeringMachine()).max_rudder_rad))
+        25
+        """
+        return cls(heading_limit_rad, yaw_rate_scale_rad_s, float(steering.max_angle_rad),
+                   acceleration_scale_rad_s2)
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Lowest and highest observation (the Gymnasium ``Box``), float64 arrays of 5.
+
+        Examples
+        --------
+        >>> ObservationSpec().bounds()[0].shape
+        (5,)
+        """
+        high = np.array([math.pi / self.heading_limit_rad,
+                         MAX_YAW_RATE_RAD_S / self.yaw_rate_scale_rad_s, 1.0,
+                         MAX_YAW_RATE_RAD_S / self.yaw_rate_scale_rad_s,
+                         MAX_ACCELERATION_RAD_S2 / self.acceleration_scale_rad_s2])
+        return -high, high
+
+    def observe(self, psi_error, r, delta, r_d, a_d) -> np.ndarray:
+        """Observations from the controller's inputs (floats or arrays of ``n`` runs).
+
+        Parameters
+        ----------
+        psi_error : float or ndarray
+            Heading error ``heading_error(psi, psi_d)``, rad.
+        r, delta, r_d, a_d : float or ndarray
+            Yaw rate, rudder angle, reference rate and reference acceleration (SI).
+
+        Returns
+        -------
+        ndarray, shape (..., 5)
+            Clipped to :meth:`bounds` (a runaway beyond them has no meaning anyway).
+
+        Examples
+        --------
+        >>> ObservationSpec().observe(np.zeros(3), 0.0, 0.0, 0.0, 0.0).shape
+        (3, 5)
+        """
+        low, high = self.bounds()
+        obs = np.stack(np.broadcast_arrays(
+            np.asarray(psi_error, dtype=float) / self.heading_limit_rad,
+            np.asarray(r, dtype=float) / self.yaw_rate_scale_rad_s,
+            np.asarray(delta, dtype=float) / self.max_rudder_rad,
+            np.asarray(r_d, dtype=float) / self.yaw_rate_scale_rad_s,
+            np.asarray(a_d, dtype=float) / self.acceleration_scale_rad_s2), axis=-1)
+        return np.minimum(np.maximum(obs, low), high)
+
+    def command(self, action) -> np.ndarray:
+        """Rudder command (rad) of actions in ``[-1, 1]``: ``action * max_rudder``.
+
+        Parameters
+        ----------
+        action : ndarray
+            Actions (any shape).
+
+        Examples
+        --------
+        >>> ObservationSpec().command(np.array([-1.0, 0.0])).round(4).tolist()
+        [-0.4363, 0.0]
+        """
+        return np.asarray(action, dtype=float) * self.max_rudder_rad
+
+
+def check_actions(actions, shape: tuple[int, ...], what: str = "action") -> np.ndarray:
+    """``actions`` as float64 of ``shape``, finite and in ``[-1, 1]``; else a clear error.
+
+    Parameters
+    ----------
+    actions : array_like
+        The actions.
+    shape : tuple of int
+        The shape they must have.
+    what : str
+        Their name in the message.
+
+    Returns
+    -------
+    ndarray
+
+    Raises
+    ------
+    ConfigError
+        Naming ``what``, the shape or range allowed and what was given.
+
+    Examples
+    --------
+    >>> check_actions([0.5], (1,)).tolist()
+    [0.5]
+    >>> check_actions([2.0], (1,))
+    Traceback (most recent call last):
+    ...
+    seapilot.errors.ConfigError: action: must lie in [-1, 1] (a fraction of the ...), got 2
+    """
+    try:
+        a = np.asarray(actions, dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(what, f"must be numbers of shape {shape}, got {actions!r}") from None
+    if a.shape != shape:
+        if a.size == math.prod(shape) and a.ndim <= len(shape) + 1:
+            a = a.reshape(shape)
+        else:
+            raise ConfigError(what, f"must have shape {shape}, got shape {a.shape}")
+    if not np.isfinite(a).all():
+        raise ConfigError(what, f"must be finite, got {a[~np.isfinite(a)].flat[0]}")
+    bad = np.abs(a) > 1.0
+    if bad.any():
+        raise ConfigError(what, f"must lie in [-1, 1] (a fraction of the maximum rudder), "
+                                f"got {a[bad].flat[0]:g}")
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class PolicyController:
+    """A policy (observation to action) as a heading :class:`~seapilot.protocols.Controller`.
+
+    At each sample the controller builds the observation of :class:`ObservationSpec` from
+    what it sees, asks the policy for an action in ``[-1, 1]`` and commands
+    ``action * max_rudder``, held over the step as every controller's command is.  It has
+    no compiled form, so the engine runs it on its numpy path (with a
+    :class:`~seapilot.sim.engine.PurePythonWarning`).
+
+    Parameters
+    ----------
+    policy : callable or object with ``predict``
+        ``policy(obs) -> action``, or a trained model whose ``predict(obs)`` returns
+        ``(action, state)`` (Stable-Baselines3 style; called with ``deterministic=True``).
+        It is given one observation of shape ``(5,)`` at a time and returns an action of
+        shape ``(1,)`` (or a float), unless ``batched``.
+    spec : ObservationSpec
+        Observation and action scales (an environment's ``observation_spec``).
+    batched : bool
+        Hand the policy all runs' observations at once, shape ``(n_runs, 5)``, and expect
+        actions of shape ``(n_runs, 1)`` (faster for a vectorised policy).
+    name : str
+        Name of the controller in results (``BatchResult.controller``).
+
+    Raises
+    ------
+    ConfigError
+        At a sample, if the policy returns an action of the wrong shape, not finite, or
+        outside ``[-1, 1]``.
+
+    Examples
+    --------
+    >>> from seapilot.io.scenario import load_scenario
+    >>> from seapilot.sim.conformance import check_component
+    >>> s = load_scenario("liu2019")
+    >>> spec = ObservationSpec.for_steering(s.steering_machine())
+    >>> hold = PolicyController(lambda obs: -obs[:1], spec)  # rudder against the error
+    >>> check_component(hold, "controller").compiled
+    False
+    """
+
+    policy: Any
+    spec: ObservationSpec = ObservationSpec()
+    batched: bool = False
+    name: str = "policy"
+
+    label = "policy"
+    state_names: tuple[str, ...] = field(default=(), init=False, repr=False)
+    signals: tuple[Signal, ...] = field(default=(), init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if not (callable(self.policy) or callable(getattr(self.policy, "predict", None))):
+            raise ConfigError("policy", f"must be a callable obs -> action or have a predict "
+                                        f"method, got {type(self.policy).__name__}")
+
+    def parameters(self) -> dict[str, Any]:
+        """The policy's type and the observation scales."""
+        return {"policy": type(self.policy).__name__, "batched": self.batched,
+                **{k: getattr(self.spec, k) for k in _SPEC_RANGES}}
+
+    def check_step(self, dt_s: float) -> None:
+        """Any step works: the policy is sampled at the step times."""
+
+    def initial_state(self, n_runs: int) -> np.ndarray:
+        """No state: shape ``(0, n_runs)``."""
+        return np.zeros((0, n_runs))
+
+    def update(self, state, r, psi, psi_d):
+        """No discrete state."""
+        return state
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        """The policy's actions for observations ``obs`` of shape ``(n, 5)``, shape ``(n,)``.
+
+        Parameters
+        ----------
+        obs : ndarray, shape (n, 5)
+            Observations.
+
+        Examples
+        --------
+        >>> PolicyController(lambda o: np.array([0.25])).act(np.zeros((2, 5))).tolist()
+        [0.25, 0.25]
+        """
+        call: Callable = self.policy if callable(self.policy) else None
+        predict = getattr(self.policy, "predict", None)
+        if callable(predict):
+            def call(o):
+                return predict(o, deterministic=True)[0]
+        if self.batched:
+            return check_actions(call(obs), (obs.shape[0], 1), "policy action")[:, 0]
+        return np.array([check_actions(call(o), (1,), "policy action")[0] for o in obs])
+
+    def command(self, r, psi, delta, state, psi_d, r_d, a_d):
+        """Rudder command of the policy's action (no internal signals)."""
+        r = np.atleast_1d(np.asarray(r, dtype=float))
+        n = r.shape[0]
+        obs = self.spec.observe(heading_error(np.asarray(psi, dtype=float), psi_d), r,
+                                np.broadcast_to(delta, (n,)), np.broadcast_to(r_d, (n,)),
+                                np.broadcast_to(a_d, (n,)))
+        return self.spec.command(self.act(obs)), {}
+
+    def state_derivative(self, r, psi, delta, state, psi_d, r_d):
+        """No state."""
+        return np.zeros_like(state)
+
+    def project(self, state):
+        """No state."""
+        return state

@@ -1,0 +1,318 @@
+"""The heading task shared by the single and the vector environments.
+
+:class:`HeadingTask` holds everything an episode needs from a scenario (plant, steering
+machine, reference, sensors, the stepper's parameters) and computes, for arrays of ships,
+the seas of given seeds, the observations and the rewards.  The single environment
+(:mod:`seapilot.envs.heading`) and the vector one (:mod:`seapilot.envs.vector`) call the
+same functions on arrays of one or of ``N`` ships, so that they agree bit for bit.
+
+The sea of seed ``k`` is :func:`seapilot.studies.runner.realise_disturbance` of ``[k]``
+(the ``"waves"`` stream of :func:`seapilot.seeding.generator`), and its sensor errors the
+scenario's :meth:`~seapilot.control.sensors.SensorModel.realise` (the ``"sensors"``
+stream): what :func:`seapilot.simulate` gives the run of seed ``k``.
+
+Reward of the step from ``t_k`` to ``t_{k+1}`` (with ``e`` the true heading error at
+``t_{k+1}`` and ``delta_dot = (delta_{k+1} - delta_k) / dt`` the rudder rate over the
+step, the two quantities of the paper's Table 2)::
+
+    reward = -((e / heading_scale)^2 + w (delta_dot / max_rudder_rate)^2)
+
+and, when the episode is terminated (``|e| > heading_limit``), a penalty of
+``(heading_limit / heading_scale)^2`` for each step left, so that leaving early never pays
+more than staying at the limit.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..angles import heading_error
+from ..control.policy import ObservationSpec
+from ..errors import ConfigError
+from ..io.scenario import Scenario, load_scenario
+from ..sim.stepper import stepper_parameters
+from ..studies.runner import realise_disturbance
+
+__all__ = ["TASKS", "HeadingTask", "Episodes", "episode_seed"]
+
+TASKS = ("keeping", "changing")
+"""``keeping``: hold the scenario's heading; ``changing``: follow its heading changes."""
+
+_SEED_BOUND = 2**31 - 1
+
+
+def episode_seed(rng: np.random.Generator) -> int:
+    """The seed of an episode started without one: drawn from the environment's generator.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        The environment's ``np_random``.
+
+    Examples
+    --------
+    >>> episode_seed(np.random.default_rng(0)) == episode_seed(np.random.default_rng(0))
+    True
+    """
+    return int(rng.integers(0, _SEED_BOUND))
+
+
+@dataclass(frozen=True)
+class Episodes:
+    """The seas of some episodes.
+
+    Attributes
+    ----------
+    seeds : tuple of int
+        Their seeds.
+    moments_Nm : ndarray, shape (n, 2 n_steps + 1)
+        Wave yaw moment every ``dt/2``.
+    elevations_m : ndarray or None
+        Wave elevation on the same grid (for pictures).
+    heading_error_rad, yaw_rate_error_rad_s : ndarray, shape (n, n_steps + 1), or None
+        Compass and gyro errors at the step times (None: perfect sensors).
+    """
+
+    seeds: tuple[int, ...]
+    moments_Nm: np.ndarray
+    elevations_m: np.ndarray | None
+    heading_error_rad: np.ndarray | None
+    yaw_rate_error_rad_s: np.ndarray | None
+
+
+def _check_positive(name: str, value, high: float) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ConfigError(name, f"must be a number, got {value!r}") from None
+    if not (math.isfinite(v) and 0 < v <= high):
+        raise ConfigError(name, f"must be > 0 and <= {high:g}, got {value!r}")
+    return v
+
+
+@dataclass(frozen=True, eq=False)
+class HeadingTask:
+    """A scenario made into a heading task for the environments.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (1-DOF plant, ``step`` sampling, no wave filter).
+    task : {"keeping", "changing"}
+        Course keeping (no heading change ordered) or course changing (at least one).
+    spec : ObservationSpec
+        Observation and action scales.
+    heading_scale_rad : float
+        Heading error that costs 1 per step.
+    rudder_rate_weight : float
+        Weight ``w`` of the rudder-rate term.
+
+    Examples
+    --------
+    >>> t = HeadingTask.build("liu2019")
+    >>> t.n_steps, t.dt_s, t.reference_heading_rad.shape
+    (6000, 0.1, (6001,))
+    """
+
+    scenario: Scenario
+    task: str
+    spec: ObservationSpec
+    heading_scale_rad: float
+    rudder_rate_weight: float
+
+    @classmethod
+    def build(cls, scenario="liu2019", task: str = "keeping", overrides: dict | None = None,
+              heading_limit_deg: float = 30.0, heading_scale_deg: float = 1.0,
+              rudder_rate_weight: float = 1.0) -> HeadingTask:
+        """Load, check and wrap a scenario.
+
+        Parameters
+        ----------
+        scenario : str, Path or Scenario
+            A packaged scenario name, a TOML path or a scenario.
+        task : {"keeping", "changing"}
+            As the class.
+        overrides : dict, optional
+            Sections of fields to replace (``{"simulation": {"duration_s": 60}}``), as
+            :meth:`~seapilot.io.scenario.Scenario.with_overrides`.
+        heading_limit_deg : float
+            Heading error that ends an episode (terminated), deg; in ``(0, 180]``.
+        heading_scale_deg : float
+            Heading error that costs 1 per step, deg.
+        rudder_rate_weight : float
+            Weight of the rudder-rate term (>= 0).
+
+        Raises
+        ------
+        ConfigError
+            For an unknown scenario, a plant, sampling, observer or reference the
+            environments do not take, or a bad scale.
+
+        Examples
+        --------
+        >>> HeadingTask.build("no_such_scenario")
+        Traceback (most recent call last):
+        ...
+        seapilot.errors.ConfigError: scenario: no such file or packaged scenario: ...
+        """
+        if isinstance(scenario, Scenario):
+            s = scenario
+        elif isinstance(scenario, str) or hasattr(scenario, "__fspath__"):
+            s = load_scenario(scenario)
+        else:
+            raise ConfigError("scenario", f"must be a scenario name, a TOML path or a "
+                                          f"Scenario, got {type(scenario).__name__}")
+        if overrides:
+            if not isinstance(overrides, dict):
+                raise ConfigError("overrides", f"must be a dict of sections, got "
+                                               f"{type(overrides).__name__}")
+            s = s.with_overrides(**overrides)
+        if task not in TASKS:
+            raise ConfigError("task", f"must be one of {', '.join(TASKS)}, got {task!r}")
+        if s.vessel.plant != "yaw1dof":
+            raise ConfigError("vessel.plant", f"must be yaw1dof for the environments (the "
+                                              f"stepper integrates the 1-DOF plant), got "
+                                              f"{s.vessel.plant!r}")
+        if s.simulation.controller_sampling != "step":
+            raise ConfigError("simulation.controller_sampling",
+                              "must be step for the environments (the action is held over "
+                              "each step)")
+        if s.sensors.observer != "none":
+            raise ConfigError("sensors.observer", f"must be none for the environments, got "
+                                                  f"{s.sensors.observer!r}")
+        changes = bool(s.reference.heading_changes_deg)
+        if task == "keeping" and changes:
+            raise ConfigError("reference.heading_changes_deg",
+                              "must be empty for CourseKeeping (use CourseChanging)")
+        if task == "changing" and not changes:
+            raise ConfigError("reference.heading_changes_deg",
+                              "must order at least one heading change for CourseChanging")
+        limit = _check_positive("heading_limit_deg", heading_limit_deg, 180.0)
+        scale = _check_positive("heading_scale_deg", heading_scale_deg, 180.0)
+        try:
+            weight = float(rudder_rate_weight)
+        except (TypeError, ValueError):
+            weight = math.nan
+        if not (math.isfinite(weight) and 0 <= weight <= 1e6):
+            raise ConfigError("rudder_rate_weight", f"must be >= 0 and <= 1e6, got "
+                                                    f"{rudder_rate_weight!r}")
+        spec = ObservationSpec.for_steering(s.steering_machine(), math.radians(limit))
+        return cls(s, task, spec, math.radians(scale), weight)
+
+    def __post_init__(self) -> None:
+        s = self.scenario
+        object.__setattr__(self, "plant", s.plant())
+        object.__setattr__(self, "steering", s.steering_machine())
+        object.__setattr__(self, "sensor_model", s.sensor_model())
+        n = s.simulation.n_steps
+        ref = s.reference_signal()
+        zeros = np.zeros(n + 1)
+        heading, rate, accel = ((zeros, zeros, zeros) if ref is None else
+                                (np.asarray(ref.heading_rad, dtype=float),
+                                 np.asarray(ref.rate_rad_s, dtype=float),
+                                 np.asarray(ref.acceleration_rad_s2, dtype=float)))
+        object.__setattr__(self, "reference_heading_rad", heading)
+        object.__setattr__(self, "reference_rate_rad_s", rate)
+        object.__setattr__(self, "reference_acceleration_rad_s2", accel)
+        object.__setattr__(self, "step_parameters", stepper_parameters(
+            self.plant, self.steering, s.simulation.dt_s))
+
+    @property
+    def dt_s(self) -> float:
+        """The step, s."""
+        return self.scenario.simulation.dt_s
+
+    @property
+    def n_steps(self) -> int:
+        """Steps of an episode (the scenario's duration over its step)."""
+        return self.scenario.simulation.n_steps
+
+    def realise(self, seeds, elevation: bool = False) -> Episodes:
+        """The seas (and sensor errors) of episodes of these seeds, realised together.
+
+        Parameters
+        ----------
+        seeds : sequence of int
+            Seeds (>= 0).
+        elevation : bool
+            Also synthesise the wave elevation.
+
+        Examples
+        --------
+        >>> e = HeadingTask.build("liu2019").realise([3, 4])
+        >>> e.moments_Nm.shape, e.heading_error_rad is None
+        ((2, 12001), True)
+        """
+        seeds = tuple(int(s) for s in seeds)
+        moments, elevations = realise_disturbance(self.scenario, seeds, elevation=elevation)
+        moments = np.ascontiguousarray(np.asarray(moments, dtype=float).reshape(len(seeds), -1))
+        if self.sensor_model is None:
+            return Episodes(seeds, moments, elevations, None, None)
+        errors = self.sensor_model.realise(seeds, self.n_steps)
+        return Episodes(seeds, moments, elevations, errors.heading_rad, errors.yaw_rate_rad_s)
+
+    def observe(self, r, psi, delta, k, heading_error_rad=None,
+                yaw_rate_error_rad_s=None) -> np.ndarray:
+        """Observations of ships at step indices ``k``, shape ``(n, 5)``.
+
+        Parameters
+        ----------
+        r, psi, delta : ndarray, shape (n,)
+            True yaw rate, heading and rudder angle.
+        k : ndarray of int, shape (n,)
+            Step index of each ship.
+        heading_error_rad, yaw_rate_error_rad_s : ndarray, shape (n, n_steps + 1), optional
+            Sensor errors of each ship's episode (the observation then holds measured values).
+
+        Examples
+        --------
+        >>> t = HeadingTask.build("liu2019")
+        >>> t.observe(np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2, int)).shape
+        (2, 5)
+        """
+        if heading_error_rad is not None:
+            rows = np.arange(k.shape[0])
+            psi = psi + heading_error_rad[rows, k]
+            r = r + yaw_rate_error_rad_s[rows, k]
+        return self.spec.observe(heading_error(psi, self.reference_heading_rad[k]), r, delta,
+                                 self.reference_rate_rad_s[k],
+                                 self.reference_acceleration_rad_s2[k])
+
+    def reward(self, psi, delta_before, delta_after, k) -> tuple[np.ndarray, np.ndarray]:
+        """Rewards and terminations of the steps that ended at step indices ``k``.
+
+        Parameters
+        ----------
+        psi : ndarray, shape (n,)
+            True heading after the step.
+        delta_before, delta_after : ndarray, shape (n,)
+            Rudder angle before and after the step.
+        k : ndarray of int, shape (n,)
+            Step index after the step.
+
+        Returns
+        -------
+        reward : ndarray of float
+        terminated : ndarray of bool
+
+        Examples
+        --------
+        >>> t = HeadingTask.build("liu2019")
+        >>> rw, done = t.reward(np.radians([1.0, 40.0]), np.zeros(2), np.zeros(2),
+        ...                     np.array([1, 1]))
+        >>> round(float(rw[0]), 9), done.tolist()
+        (-1.0, [False, True])
+        """
+        e = heading_error(psi, self.reference_heading_rad[k])
+        rate = (delta_after - delta_before) / self.dt_s
+        x = e / self.heading_scale_rad
+        y = rate / self.steering.max_rate_rad_s
+        reward = -(x * x + self.rudder_rate_weight * (y * y))
+        terminated = np.abs(e) > self.spec.heading_limit_rad
+        if terminated.any():
+            per_step = (self.spec.heading_limit_rad / self.heading_scale_rad) ** 2
+            reward = np.where(terminated, reward - per_step * (self.n_steps - k), reward)
+        return reward, terminated

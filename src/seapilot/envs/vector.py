@@ -1,0 +1,242 @@
+"""``N`` ships in one Gymnasium ``VectorEnv``, stepped by one compiled call.
+
+:class:`HeadingVectorEnv` is ``N`` copies of :class:`~seapilot.envs.heading.HeadingEnv`
+advanced together: one call of :func:`seapilot.sim.stepper.step_ships` steps every ship,
+the observations and rewards are the same numpy functions
+(:class:`~seapilot.envs.task.HeadingTask`) on arrays of ``N``.  Each episode's wave
+excitation is synthesised once, at its reset, for all the episodes that start at that
+step together (:func:`seapilot.studies.runner.realise_disturbance`, the runner's
+synthesis), so the per-step cost does not include any wave synthesis.
+
+Autoreset: Gymnasium 1.x ``NEXT_STEP`` mode (``metadata["autoreset_mode"]``), as
+``SyncVectorEnv`` does by default.  The step on which sub-environment ``i`` terminates or
+is truncated returns its last observation and reward; on the next step its action is
+ignored, it is reset (a new episode whose seed is drawn from its own generator, as a
+single environment's ``reset()`` draws it), and that step returns the first observation
+of the new episode with reward 0, ``terminated = truncated = False`` and
+``info["seed"]`` (masked by ``info["_seed"]``).
+
+Seeding: ``reset(seed=k)`` seeds sub-environment ``i`` with ``k + i`` (a list gives one
+seed each), as ``SyncVectorEnv`` does; sub-environment ``i`` then equals a
+:class:`~seapilot.envs.heading.HeadingEnv` reset with the same seed, step for step, and
+its first episode's sea is that of ``seapilot.simulate(..., seed=k + i)``.
+
+Examples
+--------
+>>> envs = HeadingVectorEnv(4, overrides={"simulation": {"duration_s": 1.0}})
+>>> obs, info = envs.reset(seed=0)
+>>> obs.shape, info["seed"].tolist()
+((4, 5), [0, 1, 2, 3])
+>>> obs, reward, terminated, truncated, info = envs.step(np.zeros((4, 1)))
+>>> reward.shape, bool(terminated.any())
+((4,), False)
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from ..control.policy import PolicyController, check_actions
+from ..errors import ConfigError
+from ..sim.stepper import step_ships
+from .task import HeadingTask, episode_seed
+
+__all__ = ["HeadingVectorEnv"]
+
+
+class HeadingVectorEnv(VectorEnv):
+    """``num_envs`` ships of one scenario, stepped together (see the module).
+
+    Parameters
+    ----------
+    num_envs : int
+        Number of sub-environments (ships).
+    scenario : str, Path or Scenario
+        As :class:`~seapilot.envs.heading.HeadingEnv`.
+    task : {"keeping", "changing"}
+        Course keeping or course changing.
+    overrides, heading_limit_deg, heading_scale_deg, rudder_rate_weight
+        As :class:`~seapilot.envs.heading.HeadingEnv`.
+    render_mode : None
+        Not supported (render a single environment).
+
+    Examples
+    --------
+    >>> HeadingVectorEnv(8).metadata["autoreset_mode"].name
+    'NEXT_STEP'
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(self, num_envs: int, scenario="liu2019", task: str = "keeping",
+                 overrides: dict | None = None, heading_limit_deg: float = 30.0,
+                 heading_scale_deg: float = 1.0, rudder_rate_weight: float = 1.0,
+                 render_mode: str | None = None) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int | np.integer) \
+                or not 1 <= num_envs <= 1_000_000:
+            raise ConfigError("num_envs", f"must be an integer in [1, 1000000], got "
+                                          f"{num_envs!r}")
+        if render_mode is not None:
+            raise ConfigError("render_mode", "must be None for the vector environment "
+                                             "(render a single one)")
+        self.task = HeadingTask.build(scenario, task, overrides, heading_limit_deg,
+                                      heading_scale_deg, rudder_rate_weight)
+        self.num_envs = n = int(num_envs)
+        self.render_mode = None
+        low, high = self.task.spec.bounds()
+        self.single_observation_space = gym.spaces.Box(low, high, dtype=np.float64)
+        self.single_action_space = gym.spaces.Box(-1.0, 1.0, (1,), dtype=np.float64)
+        self.observation_space = batch_space(self.single_observation_space, n)
+        self.action_space = batch_space(self.single_action_space, n)
+        self._r = np.zeros(n)
+        self._psi = np.zeros(n)
+        self._delta = np.zeros(n)
+        self._k = np.zeros(n, dtype=np.int64)
+        self._seeds = np.zeros(n, dtype=np.int64)
+        self._autoreset = np.zeros(n, dtype=np.bool_)
+        self._rngs: list[np.random.Generator | None] = [None] * n
+        self._moments = None
+        self._sensor_h = None
+        self._sensor_r = None
+
+    @property
+    def observation_spec(self):
+        """The :class:`~seapilot.control.policy.ObservationSpec` of the observations."""
+        return self.task.spec
+
+    def policy_controller(self, policy, **kwargs) -> PolicyController:
+        """``policy`` as a controller with this environment's observation and action.
+
+        Parameters
+        ----------
+        policy : callable or object with ``predict``
+            As :class:`~seapilot.control.policy.PolicyController`.
+        **kwargs
+            Passed on (``batched``, ``name``).
+        """
+        return PolicyController(policy, self.task.spec, **kwargs)
+
+    def _rng(self, i: int) -> np.random.Generator:
+        if self._rngs[i] is None:
+            self._rngs[i] = seeding.np_random(None)[0]
+        return self._rngs[i]
+
+    def _start(self, idx: np.ndarray, seeds: list[int]) -> None:
+        """Start new episodes in sub-environments ``idx`` (their seas realised together)."""
+        episodes = self.task.realise(seeds)
+        n = self.num_envs
+        if self._moments is None:
+            self._moments = np.zeros((n, episodes.moments_Nm.shape[1]))
+            if episodes.heading_error_rad is not None:
+                self._sensor_h = np.zeros((n, self.task.n_steps + 1))
+                self._sensor_r = np.zeros((n, self.task.n_steps + 1))
+        self._moments[idx] = episodes.moments_Nm
+        if self._sensor_h is not None:
+            self._sensor_h[idx] = episodes.heading_error_rad
+            self._sensor_r[idx] = episodes.yaw_rate_error_rad_s
+        self._r[idx] = 0.0
+        self._psi[idx] = 0.0
+        self._delta[idx] = 0.0
+        self._k[idx] = 0
+        self._seeds[idx] = seeds
+
+    def _observe(self) -> np.ndarray:
+        return self.task.observe(self._r, self._psi, self._delta, self._k, self._sensor_h,
+                                 self._sensor_r)
+
+    def reset(self, *, seed: int | list[int | None] | None = None,
+              options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
+        """Start an episode in every sub-environment.
+
+        Parameters
+        ----------
+        seed : int or list, optional
+            ``k`` seeds sub-environment ``i`` with ``k + i``; a list gives each its seed
+            (None: drawn from its generator).
+        options : dict, optional
+            Not used.
+
+        Returns
+        -------
+        observations : ndarray, shape (num_envs, 5)
+        infos : dict
+            ``seed``: each episode's seed (with the mask ``_seed``).
+        """
+        n = self.num_envs
+        if seed is None:
+            seeds: list[int | None] = [None] * n
+        elif isinstance(seed, int | np.integer) and not isinstance(seed, bool):
+            seeds = [int(seed) + i for i in range(n)]
+            self._np_random, self._np_random_seed = seeding.np_random(int(seed))
+        else:
+            seeds = list(seed)
+            if len(seeds) != n:
+                raise ConfigError("seed", f"must be an int or a list of {n} seeds, got "
+                                          f"{len(seeds)}")
+        chosen = []
+        for i, s in enumerate(seeds):
+            if s is not None:
+                self._rngs[i] = seeding.np_random(int(s))[0]
+                chosen.append(int(s))
+            else:
+                chosen.append(episode_seed(self._rng(i)))
+        self._start(np.arange(n), chosen)
+        self._autoreset[:] = False
+        return self._observe(), {"seed": self._seeds.copy(), "_seed": np.ones(n, dtype=bool)}
+
+    def step(self, actions) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+        """Step every ship one step (autoreset ``NEXT_STEP``; see the module).
+
+        Parameters
+        ----------
+        actions : array_like, shape (num_envs, 1)
+            Rudder commands as fractions of the rudder limit, in ``[-1, 1]`` (those of
+            sub-environments being reset are ignored).
+
+        Returns
+        -------
+        observations, rewards, terminations, truncations, infos
+
+        Raises
+        ------
+        ConfigError
+            For actions of the wrong shape, not finite or outside ``[-1, 1]``.
+        """
+        if self._moments is None:
+            raise RuntimeError("call reset() before step()")
+        n = self.num_envs
+        resetting = self._autoreset
+        active = ~resetting
+        try:
+            a = np.asarray(actions, dtype=float)
+        except (TypeError, ValueError):
+            raise ConfigError("actions", f"must be numbers of shape ({n}, 1)") from None
+        if a.shape != (n, 1):
+            if a.shape == (n,):
+                a = a[:, None]
+            else:
+                raise ConfigError("actions", f"must have shape ({n}, 1), got shape {a.shape}")
+        if resetting.any():
+            a = np.where(resetting[:, None], 0.0, a)
+        check_actions(a, (n, 1), "actions")
+        before = self._delta.copy()
+        step_ships(self._r, self._psi, self._delta, self.task.spec.command(a[:, 0]),
+                   self._moments, self._k, active, self.task.step_parameters, self.task.dt_s)
+        reward, terminated = self.task.reward(self._psi, before, self._delta, self._k)
+        truncated = (self._k == self.task.n_steps) & ~terminated
+        infos: dict[str, Any] = {}
+        if resetting.any():
+            idx = np.flatnonzero(resetting)
+            self._start(idx, [episode_seed(self._rng(int(i))) for i in idx])
+            reward[idx] = 0.0
+            terminated[idx] = False
+            truncated[idx] = False
+            infos = {"seed": self._seeds.copy(), "_seed": resetting.copy()}
+        self._autoreset = terminated | truncated
+        return self._observe(), reward, terminated, truncated, infos

@@ -1,0 +1,329 @@
+"""The learning environments: the one-step stepper, the Gymnasium environments, the vector
+environment and its autoreset, and any policy judged as a controller.
+
+The stepper is checked against the engine (the SMC law as a policy reproduces
+``simulate_batch``'s series to 1e-12), the environments against ``seapilot.simulate``
+(the same sea, bit for bit) and against Gymnasium's own ``SyncVectorEnv`` (the vector
+environment, autoreset included), the policy controller against the SMC's Table 2 row.
+"""
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+import seapilot
+from seapilot.control.policy import ObservationSpec, PolicyController, check_actions
+from seapilot.errors import ConfigError
+from seapilot.sim.engine import PurePythonWarning, simulate_batch
+from seapilot.sim.stepper import step_ships, step_ships_reference, stepper_parameters
+from seapilot.studies.runner import realise_disturbance
+
+gym = pytest.importorskip("gymnasium", reason="the environments need the optional gymnasium "
+                                              "package (pip install 'seapilot[gym]')")
+import seapilot.envs  # noqa: E402  (registers the ids; needs gymnasium)
+from seapilot.envs import HeadingEnv, HeadingVectorEnv  # noqa: E402
+
+SCENARIO = seapilot.load_scenario("liu2019")
+SHORT = {"simulation": {"duration_s": 3.0}}
+ONE_CHANGE = {"heading_changes_deg": [10.0], "change_times_s": [1.0]}
+
+
+def smc_policy(spec: ObservationSpec, smc):
+    """The SMC law (eq. 18) read back from an observation: a batched policy."""
+    def policy(obs):
+        obs = np.atleast_2d(obs)
+        e = obs[:, 0] * spec.heading_limit_rad
+        r = obs[:, 1] * spec.yaw_rate_scale_rad_s
+        delta = obs[:, 2] * spec.max_rudder_rad
+        r_d = obs[:, 3] * spec.yaw_rate_scale_rad_s
+        a_d = obs[:, 4] * spec.acceleration_scale_rad_s2
+        # heading_error(psi, psi_d) = e, so psi = e with psi_d = 0 gives the same s.
+        dc, _ = smc.command(r, e, delta, None, 0.0, r_d, a_d)
+        return np.clip(dc / spec.max_rudder_rad, -1.0, 1.0)[:, None]
+
+    return policy
+
+
+# ---------------------------------------------------------------------------------------
+# The stepper
+# ---------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize(("time_constant_s", "rtol"), [(0.8, 1e-12), (0.0, 1e-9)])
+def test_stepping_the_smc_law_reproduces_simulate_batch(time_constant_s, rtol):
+    """Bit for bit the engine's numpy loop; the compiled loop to 1e-12 relative (to 1e-9
+    with the ideal servo, whose dead band turns the engine's own compiled-vs-numpy
+    rounding differences of 1e-16 into about 1e-10 over 120 s)."""
+    s = SCENARIO.with_overrides(simulation={"duration_s": 120.0},
+                                steering={"time_constant_s": time_constant_s})
+    n, dt = s.simulation.n_steps, s.simulation.dt_s
+    seeds = [0, 7]
+    moments, _ = realise_disturbance(s, seeds, elevation=False)
+    plant, steering, smc = s.plant(), s.steering_machine(), s.controller("smc")
+    batch = simulate_batch(plant, steering, smc, moments, dt, n, seeds=seeds)
+    numpy_loop = simulate_batch(plant, steering, smc, moments, dt, n, seeds=seeds,
+                                path="reference")
+    q = stepper_parameters(plant, steering, dt)
+    for step in (step_ships, step_ships_reference):
+        r, psi, delta = np.zeros(2), np.zeros(2), np.zeros(2)
+        k, on = np.zeros(2, dtype=np.int64), np.ones(2, dtype=bool)
+        series = {"yaw_rad": np.zeros((2, n + 1)), "yaw_rate_rad_s": np.zeros((2, n + 1)),
+                  "rudder_rad": np.zeros((2, n + 1))}
+        for i in range(n + 1):
+            series["yaw_rad"][:, i], series["yaw_rate_rad_s"][:, i] = psi, r
+            series["rudder_rad"][:, i] = delta
+            if i < n:
+                dc = smc.command(r, psi, delta, np.zeros((0, 2)), 0.0, 0.0, 0.0)[0]
+                step(r, psi, delta, dc, moments, k, on, q, dt)
+        for name, x in series.items():
+            np.testing.assert_array_equal(x, numpy_loop.signals[name])
+            ref = batch.signals[name]
+            assert np.abs(x - ref).max() <= rtol * np.abs(ref).max(), (step.__name__, name)
+        assert k.tolist() == [n, n]
+
+
+def test_compiled_step_equals_its_numpy_reference_and_leaves_inactive_ships():
+    rng = np.random.default_rng(1)
+    s = SCENARIO.with_overrides(steering={"dead_band_deg": 0.0})
+    q = stepper_parameters(s.plant(), s.steering_machine(), 0.1)
+    n = 64
+    state = [rng.normal(0, 0.05, n), rng.normal(0, 0.3, n), rng.uniform(-0.4, 0.4, n)]
+    exc = rng.normal(0, 5e5, (n, 41))
+    command = rng.uniform(-0.6, 0.6, n)
+    k0 = rng.integers(0, 20, n)
+    active = rng.random(n) < 0.8
+    out = []
+    for step in (step_ships, step_ships_reference):
+        r, psi, delta = (x.copy() for x in state)
+        k = k0.copy()
+        step(r, psi, delta, command, exc, k, active, q, 0.1)
+        out.append((r, psi, delta, k))
+    for a, b in zip(out[0][:3], out[1][:3], strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-15)
+    np.testing.assert_array_equal(out[0][3], k0 + active)
+    np.testing.assert_array_equal(out[0][0][~active], state[0][~active])
+    assert np.all(np.abs(out[0][2]) <= math.radians(25.0))
+
+
+def test_stepper_takes_only_the_one_dof_plant():
+    fourdof = SCENARIO.with_overrides(vessel={"plant": "fourdof"})
+    with pytest.raises(TypeError, match="1-DOF"):
+        stepper_parameters(fourdof.plant(), fourdof.steering_machine(), 0.1)
+
+
+# ---------------------------------------------------------------------------------------
+# The environments
+# ---------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("env_id", seapilot.envs.ENV_IDS)
+def test_env_checker_passes(env_id):
+    from gymnasium.utils.env_checker import check_env
+
+    overrides = {"simulation": {"duration_s": 20.0}}
+    if "Changing" in env_id:
+        overrides["reference"] = ONE_CHANGE
+    env = gym.make(env_id, render_mode="rgb_array", overrides=overrides)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the checker's warnings are failures too
+        check_env(env.unwrapped, skip_render_check=False)
+    frame = env.unwrapped.render()
+    assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8 and frame.std() > 0
+
+
+def test_reset_seed_gives_the_sea_and_the_run_of_simulate():
+    s = SCENARIO.with_overrides(simulation={"duration_s": 60.0})
+    env = HeadingEnv(s)
+    run = seapilot.simulate(s, "smc", seed=11)
+    obs, info = env.reset(seed=11)
+    assert info["seed"] == 11
+    moments = env.unwrapped._episode.moments_Nm[0]
+    np.testing.assert_array_equal(moments[0::2], run.signals["wave_moment_Nm"])
+    policy = smc_policy(env.observation_spec, s.controller("smc"))
+    yaw = [0.0]
+    rewards = []
+    for _ in range(s.simulation.n_steps):
+        obs, reward, terminated, truncated, _ = env.step(policy(obs)[0])
+        yaw.append(obs[0] * env.observation_spec.heading_limit_rad)
+        rewards.append(reward)
+    assert truncated and not terminated
+    ref = run.signals["yaw_rad"]
+    np.testing.assert_allclose(yaw, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+    # The reward is the documented one: minus the squared heading error in units of 1 deg
+    # plus the squared rudder rate over the rate limit.
+    rate = np.diff(run.signals["rudder_rad"]) / 0.1 / math.radians(15.0)
+    expected = -((ref[1:] / math.radians(1.0)) ** 2 + rate**2)
+    np.testing.assert_allclose(rewards, expected, rtol=1e-9, atol=1e-12)
+
+
+def test_the_same_seed_gives_the_same_episode():
+    def episode(seed):
+        env = gym.make("seapilot/CourseChanging-v0",
+                       overrides={**SHORT, "reference": ONE_CHANGE})
+        obs, _ = env.reset(seed=seed)
+        actions = np.random.default_rng(0).uniform(-1, 1, (30, 1))
+        out = [obs]
+        for a in actions:
+            obs, reward, terminated, truncated, _ = env.step(a)
+            out.append(np.append(obs, reward))
+            if terminated or truncated:
+                break
+        return np.concatenate(out)
+
+    np.testing.assert_array_equal(episode(4), episode(4))
+    assert not np.array_equal(episode(4), episode(5))
+
+
+def test_a_reset_without_seed_draws_the_next_sea_from_the_generator():
+    env = HeadingEnv(overrides=SHORT)
+    a = env.reset(seed=2)[1]["seed"], env.reset()[1]["seed"]
+    b = env.reset(seed=2)[1]["seed"], env.reset()[1]["seed"]
+    assert a == b and a[0] == 2 and a[1] != 2
+
+
+def _sync(n, seed, **kwargs):
+    sync = gym.vector.SyncVectorEnv([lambda: HeadingEnv(**kwargs) for _ in range(n)])
+    return sync, sync.reset(seed=seed)
+
+
+def test_vector_env_equals_single_envs_with_gymnasium_autoreset():
+    """N ships stepped together equal Gymnasium's SyncVectorEnv of single environments,
+    through terminations, truncations and NEXT_STEP autoresets."""
+    kwargs = dict(scenario="liu2019", overrides={"simulation": {"duration_s": 2.0}},
+                  heading_limit_deg=0.3)
+    n = 5
+    vec = HeadingVectorEnv(n, **kwargs)
+    sync, (sync_obs, sync_info) = _sync(n, 3, **kwargs)
+    obs, info = vec.reset(seed=3)
+    np.testing.assert_array_equal(info["seed"], [3, 4, 5, 6, 7])
+    np.testing.assert_allclose(obs, sync_obs, rtol=0, atol=1e-12)
+    rng = np.random.default_rng(5)
+    ended = resets = 0
+    for _ in range(70):
+        actions = rng.uniform(-1, 1, (n, 1))
+        got = vec.step(actions)
+        want = sync.step(actions)
+        for a, b in zip(got[:4], want[:4], strict=True):
+            np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
+        ended += int((got[2] | got[3]).sum())
+        if "seed" in got[4]:
+            resets += int(got[4]["_seed"].sum())
+            mask = got[4]["_seed"]
+            assert want[4]["_seed"].tolist() == mask.tolist()
+            np.testing.assert_array_equal(got[4]["seed"][mask], want[4]["seed"][mask])
+    assert got[2].dtype == bool and got[1].dtype == np.float64
+    assert ended >= 2 * n and resets >= n  # both kinds of ends and their resets happened
+
+
+def test_autoreset_follows_next_step_semantics():
+    vec = gym.make_vec("seapilot/CourseKeeping-v0", num_envs=3,
+                       vectorization_mode="vector_entry_point",
+                       overrides={"simulation": {"duration_s": 0.5}})
+    assert vec.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
+    obs0, _ = vec.reset(seed=0)
+    full = np.ones((3, 1))
+    for i in range(5):
+        obs, reward, terminated, truncated, info = vec.step(full)
+        assert not terminated.any() and truncated.tolist() == [i == 4] * 3 and info == {}
+    assert np.all(reward < 0) and np.all(obs[:, 2] > 0)
+    # The next step ignores the actions, starts new seas, and says so.
+    obs, reward, terminated, truncated, info = vec.step(np.full((3, 1), np.nan))
+    np.testing.assert_array_equal(obs, obs0)  # at rest on the course again
+    assert reward.tolist() == [0.0] * 3 and not (terminated | truncated).any()
+    assert info["_seed"].all() and len(set(info["seed"].tolist()) | {0, 1, 2}) == 6
+    obs, reward, *_ = vec.step(full)
+    assert np.all(obs[:, 2] > 0)
+
+
+# ---------------------------------------------------------------------------------------
+# Any policy as a controller
+# ---------------------------------------------------------------------------------------
+
+def test_a_policy_copying_the_smc_reproduces_its_table2_row():
+    s = SCENARIO.with_overrides(simulation={"seeds": 4})
+    spec = ObservationSpec.for_steering(s.steering_machine())
+    policy = PolicyController(smc_policy(spec, s.controller("smc")), spec, batched=True,
+                              name="smc_copy")
+    assert seapilot.check_component(policy, "controller").ok
+    with pytest.warns(PurePythonWarning):
+        copy = seapilot.simulate(s, policy, seeds=s.simulation.seed_list, record="none")
+    smc = seapilot.simulate(s, "smc", seeds=s.simulation.seed_list, record="none")
+    assert copy.controller == "smc_copy"
+    for key in ("yaw_deg", "yaw_rate_deg_s", "rudder_deg", "rudder_rate_deg_s"):
+        np.testing.assert_allclose(copy.metrics[key], smc.metrics[key], rtol=1e-12)
+
+
+class Predictor:
+    """A trained model in the Stable-Baselines3 style: predict returns (action, state)."""
+
+    def predict(self, obs, deterministic=False):
+        assert deterministic
+        return np.clip(3.0 * obs[..., :1] + 2.0 * obs[..., 1:2], -1, 1), None
+
+
+def test_a_model_with_predict_steers_and_is_judged_on_the_same_seeds():
+    s = SCENARIO.with_overrides(simulation={"duration_s": 60.0, "seeds": 2})
+    env = HeadingEnv(s)
+    for batched in (False, True):
+        ctl = env.policy_controller(Predictor(), batched=batched, name="p")
+        with pytest.warns(PurePythonWarning):
+            out = seapilot.simulate_scenario(s, ["smc", ctl], record="none")
+        assert list(out) == ["smc", "p"] and out["p"].seeds == out["smc"].seeds
+        assert np.all(out["p"].metrics["yaw_deg"] < 10.0)
+
+
+# ---------------------------------------------------------------------------------------
+# Bad arguments
+# ---------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize(("kwargs", "field"), [
+    ({"scenario": "no_such_scenario"}, "scenario"),
+    ({"scenario": 3}, "scenario"),
+    ({"overrides": {"vessel": {"plant": "fourdof"}}}, "vessel.plant"),
+    ({"overrides": {"sensors": {"observer": "wave_filter"}}}, "sensors.observer"),
+    ({"scenario": "course_change"}, "reference.heading_changes_deg"),
+    ({"heading_limit_deg": -1.0}, "heading_limit_deg"),
+    ({"rudder_rate_weight": float("nan")}, "rudder_rate_weight"),
+])
+def test_bad_environment_arguments_name_the_field(kwargs, field):
+    with pytest.raises(ConfigError, match=f"^{field}: "):
+        gym.make("seapilot/CourseKeeping-v0", **kwargs)
+    with pytest.raises(ConfigError, match=f"^{field}: "):
+        HeadingVectorEnv(2, **kwargs)
+
+
+def test_bad_render_mode_and_vector_size():
+    with pytest.raises(ConfigError, match="^render_mode: must be None or 'rgb_array'"):
+        HeadingEnv(render_mode="human")
+    with pytest.raises(ConfigError, match=r"^num_envs: must be an integer in \[1, "):
+        HeadingVectorEnv(0)
+
+
+@pytest.mark.parametrize(("action", "message"), [
+    (np.zeros(2), r"action: must have shape \(1,\), got shape \(2,\)"),
+    (np.array([np.nan]), "action: must be finite"),
+    (np.array([1.5]), r"action: must lie in \[-1, 1\]"),
+    ("left", "action: must be numbers"),
+])
+def test_bad_actions_get_a_clear_error(action, message):
+    env = HeadingEnv(overrides=SHORT)
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(np.zeros(1))
+    env.reset(seed=0)
+    with pytest.raises(ConfigError, match=message):
+        env.step(action)
+    vec = HeadingVectorEnv(2, overrides=SHORT)
+    vec.reset(seed=0)
+    with pytest.raises(ConfigError, match=r"actions: must have shape \(2, 1\)"):
+        vec.step(np.zeros((3, 1)))
+    with pytest.raises(ConfigError, match="actions: must be finite"):
+        vec.step(np.array([[0.0], [np.nan]]))
+
+
+def test_a_policy_returning_a_bad_action_is_named():
+    ctl = PolicyController(lambda obs: np.array([3.0]))
+    with pytest.raises(ConfigError, match=r"policy action: must lie in \[-1, 1\]"):
+        ctl.command(np.zeros(2), np.zeros(2), np.zeros(2), None, 0.0, 0.0, 0.0)
+    with pytest.raises(ConfigError, match="policy: must be a callable"):
+        PolicyController(42)
+    assert check_actions(np.array([[0.5]]), (1,)).shape == (1,)
