@@ -13,6 +13,9 @@ SHORT = {
     "simulate_one.py": ["--duration", "20"],
     "compare_controllers.py": ["--seeds", "2", "--duration", "20"],
     "heading_sweep.py": ["--headings", "90", "180", "--seeds", "2", "--duration", "20"],
+    "train_ppo.py": ["--iterations", "2", "--population", "4", "--elite", "2", "--episodes",
+                     "1", "--train-duration", "10", "--eval-seeds", "2",
+                     "--eval-duration", "10"],
 }
 
 
@@ -22,6 +25,8 @@ def test_every_example_has_short_arguments():
 
 @pytest.mark.parametrize("script", EXAMPLES, ids=lambda p: p.name)
 def test_example_runs(script, tmp_path):
+    if script.name == "train_ppo.py":
+        pytest.importorskip("gymnasium", reason="train_ppo.py needs seapilot[gym]")
     env = {**os.environ, "MPLBACKEND": "Agg"}
     src = str(ROOT / "src")
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [src, env.get("PYTHONPATH")]))
@@ -33,5 +38,9 @@ def test_example_runs(script, tmp_path):
         lines = (tmp_path / "results/sweep_heading/sweep_heading.csv").read_text().splitlines()
         assert len(lines) == 1 + 2 * 3
         assert (tmp_path / "results/sweep_heading/report.html").stat().st_size > 10_000
+    if script.name == "train_ppo.py":
+        table = [line for line in proc.stdout.splitlines() if line.startswith("| ")]
+        assert [row.split(" | ")[0] for row in table[1:]] == [
+            "| smc", "| smc_ndo", "| pid", "| cem_linear"], proc.stdout
     if script.name == "simulate_one.py":
         assert (tmp_path / "results/simulate_one.png").stat().st_size > 0
