@@ -112,6 +112,34 @@ def test_stepper_takes_only_the_one_dof_plant():
         stepper_parameters(fourdof.plant(), fourdof.steering_machine(), 0.1)
 
 
+def test_compiled_outcome_equals_the_numpy_observation_and_reward():
+    """Course changing with noisy sensors: the one-pass kernel against the numpy forms."""
+    from seapilot.envs.task import HeadingTask
+
+    task = HeadingTask.build("course_change", "changing",
+                             {"sensors": {"heading_noise_deg": 0.5, "yaw_rate_bias_deg_s": 0.1}},
+                             heading_limit_deg=5.0)
+    rng = np.random.default_rng(2)
+    n = 200
+    episodes = task.realise(range(n))
+    k = rng.integers(1, task.n_steps + 1, n)
+    k[:3] = task.n_steps
+    r = rng.normal(0, 0.02, n)
+    psi = task.reference_heading_rad[k] + rng.normal(0, 0.08, n)
+    psi[:3] = 0.0  # on the last step's order: truncated, not terminated
+    delta, before = rng.uniform(-0.4, 0.4, n), rng.uniform(-0.4, 0.4, n)
+    obs, reward, terminated, truncated = task.outcome(
+        r, psi, delta, before, k, episodes.heading_error_rad, episodes.yaw_rate_error_rad_s)
+    want_obs = task.observe(r, psi, delta, k, episodes.heading_error_rad,
+                            episodes.yaw_rate_error_rad_s)
+    want_reward, want_end = task.reward(psi, before, delta, k)
+    np.testing.assert_allclose(obs, want_obs, rtol=1e-15, atol=1e-15)
+    np.testing.assert_allclose(reward, want_reward, rtol=1e-14)
+    np.testing.assert_array_equal(terminated, want_end)
+    np.testing.assert_array_equal(truncated, (k == task.n_steps) & ~want_end)
+    assert 0 < terminated.sum() < n and truncated.any()
+
+
 # ---------------------------------------------------------------------------------------
 # The environments
 # ---------------------------------------------------------------------------------------

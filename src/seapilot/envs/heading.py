@@ -165,10 +165,13 @@ class HeadingEnv(gym.Env):
             self._record()
         return self._observe(), {"seed": int(s)}
 
-    def _observe(self) -> np.ndarray:
+    def _outcome(self, before, with_reward: bool = True):
         e = self._episode
-        return self.task.observe(self._r, self._psi, self._delta, self._k,
-                                 e.heading_error_rad, e.yaw_rate_error_rad_s)[0]
+        return self.task.outcome(self._r, self._psi, self._delta, before, self._k,
+                                 e.heading_error_rad, e.yaw_rate_error_rad_s, with_reward)
+
+    def _observe(self) -> np.ndarray:
+        return self._outcome(self._delta, with_reward=False)[0][0]
 
     def _record(self) -> None:
         self._history[:, self._k[0]] = self._psi[0], self._delta[0]
@@ -202,13 +205,12 @@ class HeadingEnv(gym.Env):
         step_ships(self._r, self._psi, self._delta, self.task.spec.command(a),
                    self._episode.moments_Nm, self._k, self._on, self.task.step_parameters,
                    self.task.dt_s)
-        reward, terminated = self.task.reward(self._psi, before, self._delta, self._k)
-        terminated = bool(terminated[0])
-        truncated = bool(self._k[0] == self.task.n_steps) and not terminated
+        obs, reward, terminated, truncated = self._outcome(before)
+        terminated, truncated = bool(terminated[0]), bool(truncated[0])
         self._done = terminated or truncated
         if self.render_mode is not None:
             self._record()
-        return self._observe(), float(reward[0]), terminated, truncated, {}
+        return obs[0], float(reward[0]), terminated, truncated, {}
 
     def render(self) -> np.ndarray | None:
         """An RGB picture (``uint8``, 240 x 320 x 3) of the episode so far, or None.

@@ -35,6 +35,7 @@ from ..errors import ConfigError
 from ..io.scenario import Scenario, load_scenario
 from ..sim.stepper import stepper_parameters
 from ..studies.runner import realise_disturbance
+from .outcome import outcome_kernel
 
 __all__ = ["TASKS", "HeadingTask", "Episodes", "episode_seed"]
 
@@ -219,6 +220,8 @@ class HeadingTask:
         object.__setattr__(self, "reference_acceleration_rad_s2", accel)
         object.__setattr__(self, "step_parameters", stepper_parameters(
             self.plant, self.steering, s.simulation.dt_s))
+        object.__setattr__(self, "_with_reward", self.outcome_parameters(True))
+        object.__setattr__(self, "_without_reward", self.outcome_parameters(False))
 
     @property
     def dt_s(self) -> float:
@@ -253,6 +256,73 @@ class HeadingTask:
             return Episodes(seeds, moments, elevations, None, None)
         errors = self.sensor_model.realise(seeds, self.n_steps)
         return Episodes(seeds, moments, elevations, errors.heading_rad, errors.yaw_rate_rad_s)
+
+    def outcome_parameters(self, with_reward: bool) -> tuple[float, ...]:
+        """The parameter tuple of :func:`~seapilot.envs.outcome.outcome_kernel`.
+
+        Parameters
+        ----------
+        with_reward : bool
+            Also compute rewards and episode ends (False at a reset).
+
+        Examples
+        --------
+        >>> len(HeadingTask.build("liu2019").outcome_parameters(True))
+        14
+        """
+        spec = self.spec
+        _, high = spec.bounds()
+        limit = spec.heading_limit_rad
+        return (limit, spec.yaw_rate_scale_rad_s, spec.max_rudder_rad,
+                spec.acceleration_scale_rad_s2, float(high[0]), float(high[1]),
+                float(high[4]), self.heading_scale_rad, self.rudder_rate_weight,
+                float(self.steering.max_rate_rad_s), self.dt_s, float(self.n_steps),
+                1.0 if with_reward else 0.0, (limit / self.heading_scale_rad) ** 2)
+
+    def outcome(self, r, psi, delta, before, k, heading_error_rad=None,
+                yaw_rate_error_rad_s=None, with_reward: bool = True):
+        """Observations, rewards, terminations and truncations, compiled in one pass.
+
+        Parameters
+        ----------
+        r, psi, delta : ndarray, shape (n,)
+            True state after the step.
+        before : ndarray, shape (n,)
+            Rudder angle before the step.
+        k : ndarray of int, shape (n,)
+            Step index after the step.
+        heading_error_rad, yaw_rate_error_rad_s : ndarray, optional
+            Sensor errors, as :meth:`observe`.
+        with_reward : bool
+            False: observations only (the other outputs are zeros).
+
+        Returns
+        -------
+        obs : ndarray, shape (n, 5)
+        reward : ndarray
+        terminated, truncated : ndarray of bool
+
+        Examples
+        --------
+        >>> t = HeadingTask.build("liu2019")
+        >>> z = np.zeros(1)
+        >>> obs, rw, term, trunc = t.outcome(z, np.radians([1.0]), z, z, np.array([1]))
+        >>> round(float(rw[0]), 9), bool(term[0]), bool(trunc[0])
+        (-1.0, False, False)
+        """
+        n = r.shape[0]
+        obs = np.empty((n, 5))
+        reward = np.zeros(n)
+        terminated = np.zeros(n, dtype=np.bool_)
+        truncated = np.zeros(n, dtype=np.bool_)
+        none = np.zeros((0, 0))
+        outcome_kernel(r, psi, delta, before, k, self.reference_heading_rad,
+                       self.reference_rate_rad_s, self.reference_acceleration_rad_s2,
+                       none if heading_error_rad is None else heading_error_rad,
+                       none if yaw_rate_error_rad_s is None else yaw_rate_error_rad_s,
+                       self._with_reward if with_reward else self._without_reward, obs,
+                       reward, terminated, truncated)
+        return obs, reward, terminated, truncated
 
     def observe(self, r, psi, delta, k, heading_error_rad=None,
                 yaw_rate_error_rad_s=None) -> np.ndarray:

@@ -2,8 +2,8 @@
 
 :class:`HeadingVectorEnv` is ``N`` copies of :class:`~seapilot.envs.heading.HeadingEnv`
 advanced together: one call of :func:`seapilot.sim.stepper.step_ships` steps every ship,
-the observations and rewards are the same numpy functions
-(:class:`~seapilot.envs.task.HeadingTask`) on arrays of ``N``.  Each episode's wave
+the observations and rewards one more (:func:`~seapilot.envs.outcome.outcome_kernel`),
+the same calls as a single environment's on arrays of ``N``.  Each episode's wave
 excitation is synthesised once, at its reset, for all the episodes that start at that
 step together (:func:`seapilot.studies.runner.realise_disturbance`, the runner's
 synthesis), so the per-step cost does not include any wave synthesis.
@@ -147,8 +147,8 @@ class HeadingVectorEnv(VectorEnv):
         self._seeds[idx] = seeds
 
     def _observe(self) -> np.ndarray:
-        return self.task.observe(self._r, self._psi, self._delta, self._k, self._sensor_h,
-                                 self._sensor_r)
+        return self.task.outcome(self._r, self._psi, self._delta, self._delta, self._k,
+                                 self._sensor_h, self._sensor_r, with_reward=False)[0]
 
     def reset(self, *, seed: int | list[int | None] | None = None,
               options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
@@ -228,15 +228,19 @@ class HeadingVectorEnv(VectorEnv):
         before = self._delta.copy()
         step_ships(self._r, self._psi, self._delta, self.task.spec.command(a[:, 0]),
                    self._moments, self._k, active, self.task.step_parameters, self.task.dt_s)
-        reward, terminated = self.task.reward(self._psi, before, self._delta, self._k)
-        truncated = (self._k == self.task.n_steps) & ~terminated
         infos: dict[str, Any] = {}
         if resetting.any():
+            # New episodes start at rest (delta = before = 0): their outcome is the first
+            # observation; reward and ends are set below.
             idx = np.flatnonzero(resetting)
             self._start(idx, [episode_seed(self._rng(int(i))) for i in idx])
+            before[idx] = 0.0
+            infos = {"seed": self._seeds.copy(), "_seed": resetting.copy()}
+        obs, reward, terminated, truncated = self.task.outcome(
+            self._r, self._psi, self._delta, before, self._k, self._sensor_h, self._sensor_r)
+        if resetting.any():
             reward[idx] = 0.0
             terminated[idx] = False
             truncated[idx] = False
-            infos = {"seed": self._seeds.copy(), "_seed": resetting.copy()}
         self._autoreset = terminated | truncated
-        return self._observe(), reward, terminated, truncated, infos
+        return obs, reward, terminated, truncated, infos
