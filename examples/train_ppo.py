@@ -29,6 +29,7 @@ import seapilot
 from seapilot.envs import HeadingVectorEnv
 from seapilot.seeding import generator
 from seapilot.sim.engine import PurePythonWarning
+from seapilot.sim.metrics import paired_difference
 
 TRAIN_SEED0 = 100_000
 """First training seed (the evaluation uses the scenario's seeds, from 0)."""
@@ -122,6 +123,12 @@ def main() -> None:
         m = seapilot.table2_metrics(batch)
         print(f"| {name} | {np.mean(m['yaw_deg']):.3f} | {np.mean(m['rudder_deg']):.3f} | "
               f"{np.mean(m['rudder_rate_deg_s']):.3f} |")
+    print("\nPaired yaw RMSE difference, learned minus each (same seeds), deg: "
+          "mean [95 % interval]")
+    mine = results["cem_linear"].metrics["yaw_deg"]
+    for name in ("smc", "smc_ndo", "pid"):
+        d = paired_difference(mine, results[name].metrics["yaw_deg"])
+        print(f"  {name}: {d['mean']:+.4f} [{d['ci95_low']:+.4f}, {d['ci95_high']:+.4f}]")
 
 
 if __name__ == "__main__":
