@@ -25,7 +25,11 @@ Examples
 
 from __future__ import annotations
 
-import gymnasium
+try:
+    import gymnasium
+except ImportError as exc:  # the optional extra is missing: say which one
+    raise ImportError(f"seapilot.envs needs the optional gymnasium package: "
+                      f"pip install 'seapilot[gym]' ({exc})") from exc
 
 from .heading import CourseChangingEnv, CourseKeepingEnv, HeadingEnv
 from .vector import HeadingVectorEnv
