@@ -17,7 +17,14 @@ import seapilot
 from seapilot.control.policy import ObservationSpec, PolicyController, check_actions
 from seapilot.errors import ConfigError
 from seapilot.sim.engine import PurePythonWarning, simulate_batch
-from seapilot.sim.stepper import step_ships, step_ships_reference, stepper_parameters
+from seapilot.sim.stepper import (
+    fourdof_parameters,
+    step_fourdof_ships,
+    step_fourdof_ships_reference,
+    step_ships,
+    step_ships_reference,
+    stepper_parameters,
+)
 from seapilot.studies.runner import realise_disturbance
 
 gym = pytest.importorskip("gymnasium", reason="the environments need the optional gymnasium "
@@ -106,10 +113,40 @@ def test_compiled_step_equals_its_numpy_reference_and_leaves_inactive_ships():
     assert np.all(np.abs(out[0][2]) <= math.radians(25.0))
 
 
-def test_stepper_takes_only_the_one_dof_plant():
-    fourdof = SCENARIO.with_overrides(vessel={"plant": "fourdof"})
-    with pytest.raises(TypeError, match="1-DOF"):
-        stepper_parameters(fourdof.plant(), fourdof.steering_machine(), 0.1)
+def test_stepping_the_fourdof_ship_with_the_smc_law_reproduces_simulate_batch():
+    s = SCENARIO.with_overrides(simulation={"duration_s": 60.0}, vessel={"plant": "fourdof"})
+    n, dt = s.simulation.n_steps, s.simulation.dt_s
+    seeds = [0, 7]
+    moments, _ = realise_disturbance(s, seeds, elevation=False)
+    plant, steering, smc = s.plant(), s.steering_machine(), s.controller("smc")
+    batch = simulate_batch(plant, steering, smc, moments, dt, n, seeds=seeds)
+    numpy_loop = simulate_batch(plant, steering, smc, moments, dt, n, seeds=seeds,
+                                path="reference")
+    q = stepper_parameters(plant, steering, dt)
+    f, m, c = fourdof_parameters(plant)
+    for compiled in (True, False):
+        x, delta = plant.initial_state(2), np.zeros(2)
+        k, on = np.zeros(2, dtype=np.int64), np.ones(2, dtype=bool)
+        yaw, roll = np.zeros((2, n + 1)), np.zeros((2, n + 1))
+        for i in range(n + 1):
+            yaw[:, i], roll[:, i] = x[5], x[4]
+            if i < n:
+                dc = smc.command(x[3], x[5], delta, np.zeros((0, 2)), 0.0, 0.0, 0.0)[0]
+                if compiled:
+                    step_fourdof_ships(x, delta, dc, moments, k, on, f, m, c, q, dt)
+                else:
+                    step_fourdof_ships_reference(x, delta, dc, moments, k, on, plant, q, dt)
+        for name, got in (("yaw_rad", yaw), ("roll_rad", roll)):
+            np.testing.assert_array_equal(got, numpy_loop.signals[name])
+            ref = batch.signals[name]
+            assert np.abs(got - ref).max() <= 1e-12 * np.abs(ref).max(), name
+
+
+def test_stepper_takes_only_the_built_in_plants():
+    with pytest.raises(TypeError, match="YawModel and FourDofModel"):
+        stepper_parameters(object(), SCENARIO.steering_machine(), 0.1)
+    with pytest.raises(TypeError, match="FourDofModel"):
+        fourdof_parameters(SCENARIO.plant())
 
 
 def test_compiled_outcome_equals_the_numpy_observation_and_reward():
@@ -159,14 +196,16 @@ def test_env_checker_passes(env_id):
     assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8 and frame.std() > 0
 
 
-def test_reset_seed_gives_the_sea_and_the_run_of_simulate():
-    s = SCENARIO.with_overrides(simulation={"duration_s": 60.0})
+@pytest.mark.parametrize("plant", ["yaw1dof", "fourdof"])
+def test_reset_seed_gives_the_sea_and_the_run_of_simulate(plant):
+    s = SCENARIO.with_overrides(simulation={"duration_s": 60.0}, vessel={"plant": plant})
     env = HeadingEnv(s)
     run = seapilot.simulate(s, "smc", seed=11)
     obs, info = env.reset(seed=11)
     assert info["seed"] == 11
     moments = env.unwrapped._episode.moments_Nm[0]
-    np.testing.assert_array_equal(moments[0::2], run.signals["wave_moment_Nm"])
+    yaw_moment = moments if moments.ndim == 1 else moments[-1]  # 4-DOF: sway, roll, yaw
+    np.testing.assert_array_equal(yaw_moment[0::2], run.signals["wave_moment_Nm"])
     policy = smc_policy(env.observation_spec, s.controller("smc"))
     yaw = [0.0]
     rewards = []
@@ -214,10 +253,12 @@ def _sync(n, seed, **kwargs):
     return sync, sync.reset(seed=seed)
 
 
-def test_vector_env_equals_single_envs_with_gymnasium_autoreset():
+@pytest.mark.parametrize("plant", ["yaw1dof", "fourdof"])
+def test_vector_env_equals_single_envs_with_gymnasium_autoreset(plant):
     """N ships stepped together equal Gymnasium's SyncVectorEnv of single environments,
     through terminations, truncations and NEXT_STEP autoresets."""
-    kwargs = dict(scenario="liu2019", overrides={"simulation": {"duration_s": 2.0}},
+    kwargs = dict(scenario="liu2019", overrides={"simulation": {"duration_s": 2.0},
+                                                 "vessel": {"plant": plant}},
                   heading_limit_deg=0.3)
     n = 5
     vec = HeadingVectorEnv(n, **kwargs)
@@ -307,7 +348,8 @@ def test_a_model_with_predict_steers_and_is_judged_on_the_same_seeds():
 @pytest.mark.parametrize(("kwargs", "field"), [
     ({"scenario": "no_such_scenario"}, "scenario"),
     ({"scenario": 3}, "scenario"),
-    ({"overrides": {"vessel": {"plant": "fourdof"}}}, "vessel.plant"),
+    ({"overrides": {"simulation": {"controller_sampling": "stage"}}},
+     "simulation.controller_sampling"),
     ({"overrides": {"sensors": {"observer": "wave_filter"}}}, "sensors.observer"),
     ({"scenario": "course_change"}, "reference.heading_changes_deg"),
     ({"heading_limit_deg": -1.0}, "heading_limit_deg"),

@@ -1,8 +1,8 @@
 """Gymnasium environments of a rudder-steered ship in waves: course keeping and changing.
 
 ``CourseKeepingEnv`` (``seapilot/CourseKeeping-v0``) and ``CourseChangingEnv``
-(``seapilot/CourseChanging-v0``) are built from any scenario of the 1-DOF plant:
-the ship, its speed, the sea, the steering machine, the sensors and, for course
+(``seapilot/CourseChanging-v0``) are built from any scenario, of the 1-DOF or the 4-DOF
+plant: the ship, its speed, the sea, the steering machine, the sensors and, for course
 changing, the heading orders through the reference model.
 
 Observation
@@ -52,7 +52,6 @@ import numpy as np
 
 from ..control.policy import PolicyController, check_actions
 from ..errors import ConfigError
-from ..sim.stepper import step_ships
 from .task import HeadingTask, episode_seed
 
 __all__ = ["HeadingEnv", "CourseKeepingEnv", "CourseChangingEnv", "RENDER_SIZE"]
@@ -103,8 +102,7 @@ class HeadingEnv(gym.Env):
         low, high = self.task.spec.bounds()
         self.observation_space = gym.spaces.Box(low, high, dtype=np.float64)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (1,), dtype=np.float64)
-        self._r = np.zeros(1)
-        self._psi = np.zeros(1)
+        self._x = self.task.initial_state(1)
         self._delta = np.zeros(1)
         self._k = np.zeros(1, dtype=np.int64)
         self._on = np.ones(1, dtype=np.bool_)
@@ -155,8 +153,7 @@ class HeadingEnv(gym.Env):
         super().reset(seed=seed)
         s = seed if seed is not None else episode_seed(self.np_random)
         self._episode = self.task.realise([s], elevation=self.render_mode is not None)
-        self._r[:] = 0.0
-        self._psi[:] = 0.0
+        self._x[:] = self.task.initial_state(1)
         self._delta[:] = 0.0
         self._k[:] = 0
         self._done = False
@@ -167,14 +164,15 @@ class HeadingEnv(gym.Env):
 
     def _outcome(self, before, with_reward: bool = True):
         e = self._episode
-        return self.task.outcome(self._r, self._psi, self._delta, before, self._k,
+        ir, ip = self.task.yaw_rows
+        return self.task.outcome(self._x[ir], self._x[ip], self._delta, before, self._k,
                                  e.heading_error_rad, e.yaw_rate_error_rad_s, with_reward)
 
     def _observe(self) -> np.ndarray:
         return self._outcome(self._delta, with_reward=False)[0][0]
 
     def _record(self) -> None:
-        self._history[:, self._k[0]] = self._psi[0], self._delta[0]
+        self._history[:, self._k[0]] = self._x[self.task.yaw_rows[1], 0], self._delta[0]
 
     def step(self, action) -> tuple[np.ndarray, float, bool, bool, dict]:
         """Hold the rudder command ``action * max_rudder`` over one step.
@@ -202,9 +200,8 @@ class HeadingEnv(gym.Env):
             raise RuntimeError("the episode has ended (terminated or truncated): call reset()")
         a = check_actions(action, (1,))
         before = self._delta.copy()
-        step_ships(self._r, self._psi, self._delta, self.task.spec.command(a),
-                   self._episode.moments_Nm, self._k, self._on, self.task.step_parameters,
-                   self.task.dt_s)
+        self.task.step(self._x, self._delta, self.task.spec.command(a),
+                       self._episode.moments_Nm, self._k, self._on)
         obs, reward, terminated, truncated = self._outcome(before)
         terminated, truncated = bool(terminated[0]), bool(truncated[0])
         self._done = terminated or truncated

@@ -33,7 +33,12 @@ from ..angles import heading_error
 from ..control.policy import ObservationSpec
 from ..errors import ConfigError
 from ..io.scenario import Scenario, load_scenario
-from ..sim.stepper import stepper_parameters
+from ..sim.stepper import (
+    fourdof_parameters,
+    step_fourdof_ships,
+    step_ships,
+    stepper_parameters,
+)
 from ..studies.runner import realise_disturbance
 from .outcome import outcome_kernel
 
@@ -69,8 +74,9 @@ class Episodes:
     ----------
     seeds : tuple of int
         Their seeds.
-    moments_Nm : ndarray, shape (n, 2 n_steps + 1)
-        Wave yaw moment every ``dt/2``.
+    moments_Nm : ndarray, shape (n, 2 n_steps + 1) or (n, 3, 2 n_steps + 1)
+        Wave yaw moment every ``dt/2`` (for the 4-DOF plant, sway force, roll moment and
+        yaw moment).
     elevations_m : ndarray or None
         Wave elevation on the same grid (for pictures).
     heading_error_rad, yaw_rate_error_rad_s : ndarray, shape (n, n_steps + 1), or None
@@ -101,7 +107,7 @@ class HeadingTask:
     Parameters
     ----------
     scenario : Scenario
-        The scenario (1-DOF plant, ``step`` sampling, no wave filter).
+        The scenario (1-DOF or 4-DOF plant, ``step`` sampling, no wave filter).
     task : {"keeping", "changing"}
         Course keeping (no heading change ordered) or course changing (at least one).
     spec : ObservationSpec
@@ -149,8 +155,8 @@ class HeadingTask:
         Raises
         ------
         ConfigError
-            For an unknown scenario, a plant, sampling, observer or reference the
-            environments do not take, or a bad scale.
+            For an unknown scenario, a sampling, observer or reference the environments
+            do not take, or a bad scale.
 
         Examples
         --------
@@ -173,10 +179,6 @@ class HeadingTask:
             s = s.with_overrides(**overrides)
         if task not in TASKS:
             raise ConfigError("task", f"must be one of {', '.join(TASKS)}, got {task!r}")
-        if s.vessel.plant != "yaw1dof":
-            raise ConfigError("vessel.plant", f"must be yaw1dof for the environments (the "
-                                              f"stepper integrates the 1-DOF plant), got "
-                                              f"{s.vessel.plant!r}")
         if s.simulation.controller_sampling != "step":
             raise ConfigError("simulation.controller_sampling",
                               "must be step for the environments (the action is held over "
@@ -220,6 +222,11 @@ class HeadingTask:
         object.__setattr__(self, "reference_acceleration_rad_s2", accel)
         object.__setattr__(self, "step_parameters", stepper_parameters(
             self.plant, self.steering, s.simulation.dt_s))
+        fourdof = s.vessel.plant == "fourdof"
+        object.__setattr__(self, "fourdof", fourdof)
+        object.__setattr__(self, "yaw_rows", (3, 5) if fourdof else (0, 1))
+        object.__setattr__(self, "_fourdof_parameters",
+                           fourdof_parameters(self.plant) if fourdof else None)
         object.__setattr__(self, "_with_reward", self.outcome_parameters(True))
         object.__setattr__(self, "_without_reward", self.outcome_parameters(False))
 
@@ -251,7 +258,7 @@ class HeadingTask:
         """
         seeds = tuple(int(s) for s in seeds)
         moments, elevations = realise_disturbance(self.scenario, seeds, elevation=elevation)
-        moments = np.ascontiguousarray(np.asarray(moments, dtype=float).reshape(len(seeds), -1))
+        moments = np.ascontiguousarray(moments, dtype=float)
         if self.sensor_model is None:
             return Episodes(seeds, moments, elevations, None, None)
         errors = self.sensor_model.realise(seeds, self.n_steps)
@@ -323,6 +330,49 @@ class HeadingTask:
                        self._with_reward if with_reward else self._without_reward, obs,
                        reward, terminated, truncated)
         return obs, reward, terminated, truncated
+
+    def initial_state(self, n: int) -> np.ndarray:
+        """The plant state of ``n`` ships at an episode's start, shape ``(n_states, n)``:
+        at rest on the course (the 4-DOF ship at its design speed), as in the engine.
+
+        Parameters
+        ----------
+        n : int
+            Number of ships.
+
+        Examples
+        --------
+        >>> HeadingTask.build("liu2019").initial_state(3).shape
+        (2, 3)
+        """
+        return np.ascontiguousarray(self.plant.initial_state(n), dtype=float)
+
+    def step(self, x, delta, command, moments, k, active) -> None:
+        """Advance ships one step in place: the compiled stepper of the plant.
+
+        Parameters
+        ----------
+        x : ndarray, shape (n_states, n)
+            Plant states (C order; rows are the plant's ``state_names``).
+        delta, command, moments, k, active
+            As :func:`~seapilot.sim.stepper.step_ships` (``moments`` of
+            :meth:`realise`).
+
+        Examples
+        --------
+        >>> t = HeadingTask.build("liu2019")
+        >>> x, delta, k = t.initial_state(1), np.zeros(1), np.zeros(1, dtype=np.int64)
+        >>> t.step(x, delta, np.array([0.1]), np.zeros((1, 3)), k, np.ones(1, dtype=bool))
+        >>> k.tolist(), bool(delta[0] > 0)
+        ([1], True)
+        """
+        if self.fourdof:
+            f, m, c = self._fourdof_parameters
+            step_fourdof_ships(x, delta, command, moments, k, active, f, m, c,
+                               self.step_parameters, self.dt_s)
+        else:
+            step_ships(x[0], x[1], delta, command, moments, k, active, self.step_parameters,
+                       self.dt_s)
 
     def observe(self, r, psi, delta, k, heading_error_rad=None,
                 yaw_rate_error_rad_s=None) -> np.ndarray:

@@ -1,7 +1,8 @@
 """``N`` ships in one Gymnasium ``VectorEnv``, stepped by one compiled call.
 
 :class:`HeadingVectorEnv` is ``N`` copies of :class:`~seapilot.envs.heading.HeadingEnv`
-advanced together: one call of :func:`seapilot.sim.stepper.step_ships` steps every ship,
+advanced together: one call of :func:`seapilot.sim.stepper.step_ships` (or
+:func:`~seapilot.sim.stepper.step_fourdof_ships`) steps every ship,
 the observations and rewards one more (:func:`~seapilot.envs.outcome.outcome_kernel`),
 the same calls as a single environment's on arrays of ``N``.  Each episode's wave
 excitation is synthesised once, at its reset, for all the episodes that start at that
@@ -44,7 +45,6 @@ from gymnasium.vector.utils import batch_space
 
 from ..control.policy import PolicyController, check_actions
 from ..errors import ConfigError
-from ..sim.stepper import step_ships
 from .task import HeadingTask, episode_seed
 
 __all__ = ["HeadingVectorEnv"]
@@ -94,8 +94,7 @@ class HeadingVectorEnv(VectorEnv):
         self.single_action_space = gym.spaces.Box(-1.0, 1.0, (1,), dtype=np.float64)
         self.observation_space = batch_space(self.single_observation_space, n)
         self.action_space = batch_space(self.single_action_space, n)
-        self._r = np.zeros(n)
-        self._psi = np.zeros(n)
+        self._x = self.task.initial_state(n)
         self._delta = np.zeros(n)
         self._k = np.zeros(n, dtype=np.int64)
         self._seeds = np.zeros(n, dtype=np.int64)
@@ -132,7 +131,7 @@ class HeadingVectorEnv(VectorEnv):
         episodes = self.task.realise(seeds)
         n = self.num_envs
         if self._moments is None:
-            self._moments = np.zeros((n, episodes.moments_Nm.shape[1]))
+            self._moments = np.zeros((n, *episodes.moments_Nm.shape[1:]))
             if episodes.heading_error_rad is not None:
                 self._sensor_h = np.zeros((n, self.task.n_steps + 1))
                 self._sensor_r = np.zeros((n, self.task.n_steps + 1))
@@ -140,14 +139,14 @@ class HeadingVectorEnv(VectorEnv):
         if self._sensor_h is not None:
             self._sensor_h[idx] = episodes.heading_error_rad
             self._sensor_r[idx] = episodes.yaw_rate_error_rad_s
-        self._r[idx] = 0.0
-        self._psi[idx] = 0.0
+        self._x[:, idx] = self.task.initial_state(idx.size)
         self._delta[idx] = 0.0
         self._k[idx] = 0
         self._seeds[idx] = seeds
 
     def _observe(self) -> np.ndarray:
-        return self.task.outcome(self._r, self._psi, self._delta, self._delta, self._k,
+        ir, ip = self.task.yaw_rows
+        return self.task.outcome(self._x[ir], self._x[ip], self._delta, self._delta, self._k,
                                  self._sensor_h, self._sensor_r, with_reward=False)[0]
 
     def reset(self, *, seed: int | list[int | None] | None = None,
@@ -226,8 +225,8 @@ class HeadingVectorEnv(VectorEnv):
             a = np.where(resetting[:, None], 0.0, a)
         check_actions(a, (n, 1), "actions")
         before = self._delta.copy()
-        step_ships(self._r, self._psi, self._delta, self.task.spec.command(a[:, 0]),
-                   self._moments, self._k, active, self.task.step_parameters, self.task.dt_s)
+        self.task.step(self._x, self._delta, self.task.spec.command(a[:, 0]), self._moments,
+                       self._k, active)
         infos: dict[str, Any] = {}
         if resetting.any():
             # New episodes start at rest (delta = before = 0): their outcome is the first
@@ -236,8 +235,10 @@ class HeadingVectorEnv(VectorEnv):
             self._start(idx, [episode_seed(self._rng(int(i))) for i in idx])
             before[idx] = 0.0
             infos = {"seed": self._seeds.copy(), "_seed": resetting.copy()}
+        ir, ip = self.task.yaw_rows
         obs, reward, terminated, truncated = self.task.outcome(
-            self._r, self._psi, self._delta, before, self._k, self._sensor_h, self._sensor_r)
+            self._x[ir], self._x[ip], self._delta, before, self._k, self._sensor_h,
+            self._sensor_r)
         if resetting.any():
             reward[idx] = 0.0
             terminated[idx] = False
