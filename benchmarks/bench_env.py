@@ -14,8 +14,10 @@
 (b) The same number of single environments (``HeadingEnv``) in Gymnasium's
     ``SyncVectorEnv`` (``gymnasium.make_vec(..., vectorization_mode="sync")``) and the
     vector environment again, each stepped ``--sync-steps`` steps (default 100) after
-    its reset, with the same actions.  ``sync_ratio`` is the ratio of their step rates
-    (resets excluded from both; their times are printed).
+    its reset, with the same actions, in alternating slices of about 10 steps (so that a
+    shared machine's changing load falls on both alike).  ``sync_ratio`` is the ratio of
+    their step rates in wall time (resets excluded from both; their times are printed,
+    and the ratio in CPU time).
 
 The process is pinned to one CPU and every thread pool (numba, BLAS) is limited to one
 thread.  The last line is ``env_steps_per_s=<X> sync_ratio=<Y>``.
@@ -109,10 +111,9 @@ def main() -> None:
         if autopilot:
             rate = steps * n / wall
 
-    # (b) step rates after a reset: vector env and SyncVectorEnv of single envs
+    # (b) step rates after a reset: vector env and SyncVectorEnv of single envs, timed in
+    # alternating slices so that a shared machine's changing load falls on both alike
     env.reset(seed=0)
-    ours_s, _ = step_for(env, actions, args.sync_steps)
-    ours_rate = args.sync_steps * n / ours_s
     start = time.perf_counter()
     sync = gymnasium.make_vec("seapilot/CourseKeeping-v0", num_envs=n,
                               vectorization_mode="sync", overrides=overrides)
@@ -120,11 +121,25 @@ def main() -> None:
     start = time.perf_counter()
     sync.reset(seed=0)
     sync_reset_s = time.perf_counter() - start
-    sync_s, _ = step_for(sync, actions, args.sync_steps)
+    ours_s = sync_s = ours_cpu = sync_cpu = 0.0
+    slices = max(1, args.sync_steps // 10)
+    for i in range(slices):
+        steps = args.sync_steps // slices + (i < args.sync_steps % slices)
+        for which in ("ours", "sync"):
+            cpu = time.process_time()
+            wall, _ = step_for(env if which == "ours" else sync, actions, steps)
+            cpu = time.process_time() - cpu
+            if which == "ours":
+                ours_s, ours_cpu = ours_s + wall, ours_cpu + cpu
+            else:
+                sync_s, sync_cpu = sync_s + wall, sync_cpu + cpu
+    ours_rate = args.sync_steps * n / ours_s
     sync_rate = args.sync_steps * n / sync_s
-    print(f"(b) {args.sync_steps} steps after reset: vector env {ours_rate:.3e} env-steps/s; "
-          f"SyncVectorEnv {sync_rate:.3e} env-steps/s (built in {build_s:.2f} s, reset "
-          f"{sync_reset_s:.2f} s vs vector env reset {reset_s:.2f} s)")
+    print(f"(b) {args.sync_steps} steps after reset, in {slices} alternating slices: vector "
+          f"env {ours_rate:.3e} env-steps/s; SyncVectorEnv {sync_rate:.3e} env-steps/s; "
+          f"ratio {ours_rate / sync_rate:.1f} in wall time, {sync_cpu / ours_cpu:.1f} in CPU "
+          f"time (SyncVectorEnv built in {build_s:.2f} s, reset {sync_reset_s:.2f} s vs "
+          f"vector env reset {reset_s:.2f} s)")
     sync.close()
     print(f"env_steps_per_s={rate:.4g} sync_ratio={ours_rate / sync_rate:.4g}")
 

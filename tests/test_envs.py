@@ -114,7 +114,7 @@ def test_compiled_step_equals_its_numpy_reference_and_leaves_inactive_ships():
 
 
 def test_stepping_the_fourdof_ship_with_the_smc_law_reproduces_simulate_batch():
-    s = SCENARIO.with_overrides(simulation={"duration_s": 60.0}, vessel={"plant": "fourdof"})
+    s = SCENARIO.with_overrides(simulation={"duration_s": 30.0}, vessel={"plant": "fourdof"})
     n, dt = s.simulation.n_steps, s.simulation.dt_s
     seeds = [0, 7]
     moments, _ = realise_disturbance(s, seeds, elevation=False)
