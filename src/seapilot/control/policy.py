@@ -221,7 +221,8 @@ def check_actions(actions, shape: tuple[int, ...], what: str = "action") -> np.n
     except (TypeError, ValueError):
         raise ConfigError(what, f"must be numbers of shape {shape}, got {actions!r}") from None
     if a.shape != shape:
-        if a.size == math.prod(shape) and a.ndim <= len(shape) + 1:
+        # Unit axes may differ (a float for one action, (n,) for (n, 1)); nothing else.
+        if np.squeeze(a).shape == tuple(d for d in shape if d != 1):
             a = a.reshape(shape)
         else:
             raise ConfigError(what, f"must have shape {shape}, got shape {a.shape}")

@@ -117,6 +117,19 @@ class HeadingTask:
     rudder_rate_weight : float
         Weight ``w`` of the rudder-rate term.
 
+    Attributes
+    ----------
+    plant, steering, sensor_model
+        The scenario's components (``sensor_model`` None for perfect sensors).
+    reference_heading_rad, reference_rate_rad_s, reference_acceleration_rad_s2 : ndarray
+        The reference at the ``n_steps + 1`` step times (zeros for course keeping at 0).
+    step_parameters : tuple
+        :func:`~seapilot.sim.stepper.stepper_parameters` of the plant and steering.
+    fourdof : bool
+        True for the 4-DOF plant.
+    yaw_rows : tuple of int
+        Rows of yaw rate and heading in the plant state.
+
     Examples
     --------
     >>> t = HeadingTask.build("liu2019")
