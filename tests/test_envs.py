@@ -339,6 +339,12 @@ def test_a_model_with_predict_steers_and_is_judged_on_the_same_seeds():
             out = seapilot.simulate_scenario(s, ["smc", ctl], record="none")
         assert list(out) == ["smc", "p"] and out["p"].seeds == out["smc"].seeds
         assert np.all(out["p"].metrics["yaw_deg"] < 10.0)
+    # The Table 2 statistics and the paired comparison take it like any controller.
+    from seapilot.sim.metrics import paired_difference
+    from seapilot.studies.reproduce import spread_csv, table2_from_results
+
+    assert "\nyaw_deg,p," in spread_csv(table2_from_results(out))
+    assert paired_difference(out["p"].metrics["yaw_deg"], out["smc"].metrics["yaw_deg"])["n"] == 2
 
 
 # ---------------------------------------------------------------------------------------
