@@ -196,9 +196,16 @@ def test_env_checker_passes(env_id):
     assert frame.shape == (240, 320, 3) and frame.dtype == np.uint8 and frame.std() > 0
 
 
-@pytest.mark.parametrize("plant", ["yaw1dof", "fourdof"])
-def test_reset_seed_gives_the_sea_and_the_run_of_simulate(plant):
-    s = SCENARIO.with_overrides(simulation={"duration_s": 60.0}, vessel={"plant": plant})
+NOISY = {"heading_noise_deg": 0.5, "yaw_rate_noise_deg_s": 0.1, "heading_bias_deg": 0.2}
+
+
+@pytest.mark.parametrize(("plant", "sensors"), [("yaw1dof", {}), ("fourdof", {}),
+                                                ("yaw1dof", NOISY)])
+def test_reset_seed_gives_the_sea_and_the_run_of_simulate(plant, sensors):
+    """The sea (and sensor errors) of seed k: the SMC law read from the observation
+    steers the episode exactly as seapilot.simulate's SMC does on seed k."""
+    s = SCENARIO.with_overrides(simulation={"duration_s": 60.0}, vessel={"plant": plant},
+                                sensors=sensors)
     env = HeadingEnv(s)
     run = seapilot.simulate(s, "smc", seed=11)
     obs, info = env.reset(seed=11)
@@ -207,15 +214,17 @@ def test_reset_seed_gives_the_sea_and_the_run_of_simulate(plant):
     yaw_moment = moments if moments.ndim == 1 else moments[-1]  # 4-DOF: sway, roll, yaw
     np.testing.assert_array_equal(yaw_moment[0::2], run.signals["wave_moment_Nm"])
     policy = smc_policy(env.observation_spec, s.controller("smc"))
-    yaw = [0.0]
+    limit = env.observation_spec.heading_limit_rad
+    seen = [obs[0] * limit]  # the heading the controller sees: measured with sensors
     rewards = []
     for _ in range(s.simulation.n_steps):
         obs, reward, terminated, truncated, _ = env.step(policy(obs)[0])
-        yaw.append(obs[0] * env.observation_spec.heading_limit_rad)
+        seen.append(obs[0] * limit)
         rewards.append(reward)
     assert truncated and not terminated
+    seen_ref = run.signals["measured_yaw_rad" if sensors else "yaw_rad"]
+    np.testing.assert_allclose(seen, seen_ref, rtol=0, atol=1e-12 * np.abs(seen_ref).max())
     ref = run.signals["yaw_rad"]
-    np.testing.assert_allclose(yaw, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
     # The reward is the documented one: minus the squared heading error in units of 1 deg
     # plus the squared rudder rate over the rate limit.
     rate = np.diff(run.signals["rudder_rad"]) / 0.1 / math.radians(15.0)
