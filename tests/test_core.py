@@ -76,6 +76,34 @@ def test_compiled_equals_reference(plant, controller, variant):
     assert np.all(compiled.metrics["yaw_deg"] > 0)
 
 
+@pytest.mark.parametrize("ship", ["mariner", "container", "tanker"])
+@pytest.mark.parametrize("controller", ["smc", "smc_ndo", "pid", "lqr"])
+@pytest.mark.parametrize("variant", ["plain", "track", "course_change"])
+def test_library_ships_compiled_equal_reference(ship, controller, variant):
+    # The ship library's kernels in the compiled loop (fastengine's plant switch) against
+    # the same kernels run per run as Python on the numpy path.
+    s = load_scenario("liu2019").with_overrides(
+        simulation={"duration_s": 30.0, "seeds": 3}, vessel={"model": ship},
+        sea={"moment": "wave_shaped"})
+    if variant == "course_change":
+        s = s.with_overrides(reference={"heading_changes_deg": [10.0],
+                                        "change_times_s": [2.0]})
+    sim = s.simulation
+    moments, _ = realise_disturbance(s, SEEDS)
+    kwargs = {"seeds": SEEDS, "reference": s.reference_signal(), "track": variant == "track",
+              "record": "all"}
+    args = (s.plant(), s.steering_machine(), s.controller(controller), moments, sim.dt_s,
+            sim.n_steps)
+    compiled = engine.simulate_batch(*args, path="compiled", **kwargs)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        reference = engine.simulate_batch(*args, path="reference", **kwargs)
+    assert engine.engine_path([s.plant()], [s.steering_machine()], [s.controller(controller)],
+                              None) == "compiled"
+    _agree(compiled, reference)
+    assert np.all(compiled.metrics["speed_loss_kn"] != 0)
+
+
 def test_auto_path_is_compiled_for_built_ins_and_numpy_with_a_notice_otherwise():
     s = _scenario("yaw1dof", False)
     sim = s.simulation

@@ -7,9 +7,9 @@ the kernel called once per run, with the wave excitation as the external loads
 ``tau = [0, Y, K, N]``.  The rudder is the engine's steering machine (the library gives
 each ship its source's limits, :mod:`~seapilot.ships.library`), not the kernel.
 
-The kernels are pure scalar code that numba compiles; until the compiled engine's plant
-switch calls them, the plants run on the engine's numpy path (a ``PurePythonWarning``
-says so), calling the kernel as plain Python.
+The kernels are pure scalar code: the compiled engine (:mod:`seapilot.sim.fastengine`)
+calls them compiled, and :meth:`ShipPlant.derivative` (the engine's numpy path, the test
+oracle) calls them per run as plain Python.
 
 Examples
 --------

@@ -38,6 +38,10 @@ from ..jitcache import inline_jit, kernel_jit
 from ..models import fourdof as fd
 from ..models import steering as st
 from ..models import vessel as ve
+from ..ships import container as sc
+from ..ships import mariner as sm
+from ..ships import tanker as sk
+from ..ships.plant import ShipPlant
 from ..units import KNOT_M_S
 from .metrics import RATE_LIMIT_TOLERANCE
 from .results import recorded_signal_names
@@ -68,8 +72,18 @@ integral_state_rate = _inline(bl.integral_state_rate)
 wave_filter_correct = _inline(se.wave_filter_correct)
 wave_filter_predict = _inline(se.wave_filter_predict)
 
+mariner_derivative = _inline(sm.mariner_derivative)
+container_derivative = _inline(sc.container_derivative)
+tanker_derivative = _inline(sk.tanker_derivative)
+
 # Plant kinds and controller kinds of the parameter tables.
-YAW1DOF, FOURDOF = 0, 1
+YAW1DOF, FOURDOF, MARINER, CONTAINER, TANKER = 0, 1, 2, 3, 4
+_SHIP_KERNELS = {sm.mariner_derivative: MARINER, sc.container_derivative: CONTAINER,
+                 sk.tanker_derivative: TANKER}
+# Columns of a plant's layout row: number of states, rows of r, psi, u, v, p, phi and the
+# shaft speed (-1: none), and whether the track uses v cos(phi) (MSS's kinematics).
+NX, IR, IPSI, IU, IV, IP, IPHI, ISHAFT, VCOS = range(9)
+MAX_STATES = 8
 SMC, ASMC, SMCNDO, INTEGRAL, OPEN_LOOP, ZIGZAG = 0, 1, 2, 3, 4, 5
 _PLANTS = {ve.YawModel: YAW1DOF, fd.FourDofModel: FOURDOF}
 _CONTROLLERS = {ctl.SMC: SMC, ctl.ASMC: ASMC, ctl.SMCNDO: SMCNDO, bl.PID: INTEGRAL,
@@ -88,7 +102,8 @@ CATALOGUE = ("yaw_rad", "yaw_rate_rad_s", "rudder_rad", "rudder_command_rad", "w
              "heading_reference_rad", "sliding_variable", "adaptive_gain",
              "disturbance_estimate_Nm", "surge_speed_m_s", "sway_speed_m_s", "roll_rate_rad_s",
              "roll_rad", "measured_yaw_rad", "measured_yaw_rate_rad_s", "controller_yaw_rad",
-             "controller_yaw_rate_rad_s", "wave_heading_estimate_rad", "north_m", "east_m")
+             "controller_yaw_rate_rad_s", "wave_heading_estimate_rad", "north_m", "east_m",
+             "shaft_speed_rps")
 """Signals the compiled loops can record, in the order of their recording array."""
 
 N_SUMS = 10
@@ -114,6 +129,8 @@ def is_compiled(component) -> bool:
     (True, False)
     """
     kind = type(component)
+    if kind is ShipPlant:
+        return component.kernel in _SHIP_KERNELS
     return kind in _PLANTS or kind in _CONTROLLERS or kind in _OTHERS
 
 
@@ -356,11 +373,11 @@ def _project(ckind, q, c):
 
 
 @_jit
-def _derivative(pkind, p, f, m, ckind, q, s, y, nx, nc, track, d_y, d_k, d_n, dc, rate,
-                sensing, seen_r, seen_psi, psi_d, r_d, a_d, per_stage, out):
+def _derivative(pkind, p, f, m, lay, tau, ckind, q, s, y, nx, nc, track, d_y, d_k, d_n, dc,
+                rate, sensing, seen_r, seen_psi, psi_d, r_d, a_d, per_stage, out):
     """Derivative of the whole state ``y`` (plant, rudder, controller, track) into ``out``."""
-    ir = 0 if pkind == YAW1DOF else 3
-    ip = 1 if pkind == YAW1DOF else 5
+    ir = lay[IR]
+    ip = lay[IPSI]
     delta = y[nx]
     c = y[nx + 1] if nc else 0.0
     if per_stage:
@@ -372,6 +389,17 @@ def _derivative(pkind, p, f, m, ckind, q, s, y, nx, nc, track, d_y, d_k, d_n, dc
     if pkind == YAW1DOF:
         out[0] = yaw_acceleration(y[0], delta, d_n, p[0], p[1], p[2], p[3])
         out[1] = y[0]
+    elif pkind >= MARINER:
+        tau[0] = 0.0
+        tau[1] = d_y
+        tau[2] = d_k
+        tau[3] = d_n
+        if pkind == MARINER:
+            mariner_derivative(y[:nx], delta, tau, p, out[:nx])
+        elif pkind == CONTAINER:
+            container_derivative(y[:nx], delta, tau, p, out[:nx])
+        else:
+            tanker_derivative(y[:nx], delta, tau, p, out[:nx])
     else:
         a0, a1, a2, a3 = fourdof_accelerations(y[0], y[1], y[2], y[3], y[4], delta, d_y, d_k,
                                                d_n, f, m, p[0], p[1] > 0.5, p[2], p[3], p[4],
@@ -385,12 +413,14 @@ def _derivative(pkind, p, f, m, ckind, q, s, y, nx, nc, track, d_y, d_k, d_n, dc
         else:
             out[nx + 1] = _control_rate(ckind, q, y[ir], y[ip], delta, c, psi_d, r_d)
     if track:
-        if pkind == YAW1DOF:
+        if lay[IU] < 0:
             u = p[4]
             v = 0.0
         else:
-            u = y[0]
-            v = y[1]
+            u = y[lay[IU]]
+            v = y[lay[IV]]
+            if lay[VCOS]:
+                v = v * math.cos(y[lay[IPHI]])
         cos = math.cos(y[ip])
         sin = math.sin(y[ip])
         out[nx + 1 + nc] = u * cos - v * sin
@@ -398,21 +428,23 @@ def _derivative(pkind, p, f, m, ckind, q, s, y, nx, nc, track, d_y, d_k, d_n, dc
 
 
 @_jit
-def _general(pkinds, pp, ff, mm, pidx, ckinds, cp, cidx, sp, sidx, rows, exc, sens_h, sens_r,
+def _general(pkinds, pp, ff, mm, pl, pe, pidx, ckinds, cp, cidx, sp, sidx, rows, exc, sens_h,
+             sens_r,
              has_sensors, ophi, ogamma, oh, ogain, has_observer, psi_ref, r_ref, a_ref, dt,
              n_steps, per_stage, track, max_r, x0, slots, rec, acc, st_step, st_state,
              st_value):
     """Integrate every run in turn; failures stop their own run only."""
     n_runs = rows.shape[0]
     n_exc = exc.shape[1]
-    y = np.zeros(11)
-    tmp = np.zeros(11)
-    k1 = np.zeros(11)
-    k2 = np.zeros(11)
-    k3 = np.zeros(11)
-    k4 = np.zeros(11)
+    y = np.zeros(MAX_STATES + 4)
+    tmp = np.zeros(MAX_STATES + 4)
+    k1 = np.zeros(MAX_STATES + 4)
+    k2 = np.zeros(MAX_STATES + 4)
+    k3 = np.zeros(MAX_STATES + 4)
+    k4 = np.zeros(MAX_STATES + 4)
     est = np.zeros(5)
     est2 = np.zeros(5)
+    tau = np.zeros(4)
     sensing = has_sensors or has_observer
     half = 0.5 * dt
     sixth = dt / 6.0
@@ -426,22 +458,24 @@ def _general(pkinds, pp, ff, mm, pidx, ckinds, cp, cidx, sp, sidx, rows, exc, se
         s = sp[sidx[j]]
         row = rows[j]
         slot = slots[j]
-        nx = 2 if pkind == YAW1DOF else 6
-        ir = 0 if pkind == YAW1DOF else 3
-        ip = 1 if pkind == YAW1DOF else 5
+        lay = pl[pidx[j]]
+        nx = lay[NX]
+        ir = lay[IR]
+        ip = lay[IPSI]
+        iu = lay[IU]
         nc = 0 if ckind == SMC else 1
         ny = nx + 1 + nc + (2 if track else 0)
         y[:] = 0.0
         if x0.shape[0] == nx:
             y[:nx] = x0
-        elif pkind == FOURDOF:
-            y[0] = p[9]
+        else:
+            y[:nx] = pe[pidx[j], :nx]
         if nc:
             if ckind <= SMCNDO:
                 y[nx + 1] = q[C0]
             elif ckind == ZIGZAG:
                 y[nx + 1] = 1.0
-        u0 = y[0]
+        u0 = y[iu] if iu >= 0 else 0.0
         est[:] = 0.0
         previous_delta = 0.0
         for k in range(n_steps + 1):
@@ -481,16 +515,20 @@ def _general(pkinds, pp, ff, mm, pidx, ckinds, cp, cidx, sp, sidx, rows, exc, se
             acc[j, 4] += d_yaw * d_yaw
             if ckind == SMCNDO:
                 acc[j, 5] += d_hat * d_hat
-            if pkind == FOURDOF:
-                acc[j, 6] += y[4] * y[4]
-                acc[j, 7] += u0 - y[0]
+            if lay[IPHI] >= 0:
+                acc[j, 6] += y[lay[IPHI]] * y[lay[IPHI]]
+            if iu >= 0:
+                acc[j, 7] += u0 - y[iu]
             if slot >= 0:
                 _record(rec, slot, k, psi, r, delta, dc, d_yaw, psi_d, sv, gain, d_hat)
-                if pkind == FOURDOF:
-                    rec[slot, 9, k] = y[0]
-                    rec[slot, 10, k] = y[1]
-                    rec[slot, 11, k] = y[2]
-                    rec[slot, 12, k] = y[4]
+                if iu >= 0:
+                    rec[slot, 9, k] = y[iu]
+                    rec[slot, 10, k] = y[lay[IV]]
+                if lay[IPHI] >= 0:
+                    rec[slot, 11, k] = y[lay[IP]]
+                    rec[slot, 12, k] = y[lay[IPHI]]
+                if lay[ISHAFT] >= 0:
+                    rec[slot, 20, k] = y[lay[ISHAFT]]
                 rec[slot, 13, k] = psi_m
                 rec[slot, 14, k] = r_m
                 rec[slot, 15, k] = psi_c
@@ -513,19 +551,19 @@ def _general(pkinds, pp, ff, mm, pidx, ckinds, cp, cidx, sp, sidx, rows, exc, se
                 y0, kk0, n0 = 0.0, 0.0, exc[row, 0, i0]
                 y1, kk1, n1 = 0.0, 0.0, exc[row, 0, i0 + 1]
                 y2, kk2, n2 = 0.0, 0.0, exc[row, 0, i0 + 2]
-            _derivative(pkind, p, f, m, ckind, q, s, y, nx, nc, track, y0, kk0, n0, dc, rate,
-                        sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k1)
+            _derivative(pkind, p, f, m, lay, tau, ckind, q, s, y, nx, nc, track, y0, kk0, n0,
+                        dc, rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k1)
             for i in range(ny):
                 tmp[i] = y[i] + half * k1[i]
-            _derivative(pkind, p, f, m, ckind, q, s, tmp, nx, nc, track, y1, kk1, n1, dc,
+            _derivative(pkind, p, f, m, lay, tau, ckind, q, s, tmp, nx, nc, track, y1, kk1, n1, dc,
                         rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k2)
             for i in range(ny):
                 tmp[i] = y[i] + half * k2[i]
-            _derivative(pkind, p, f, m, ckind, q, s, tmp, nx, nc, track, y1, kk1, n1, dc,
+            _derivative(pkind, p, f, m, lay, tau, ckind, q, s, tmp, nx, nc, track, y1, kk1, n1, dc,
                         rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k3)
             for i in range(ny):
                 tmp[i] = y[i] + dt * k3[i]
-            _derivative(pkind, p, f, m, ckind, q, s, tmp, nx, nc, track, y2, kk2, n2, dc,
+            _derivative(pkind, p, f, m, lay, tau, ckind, q, s, tmp, nx, nc, track, y2, kk2, n2, dc,
                         rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k4)
             for i in range(ny):
                 y[i] = y[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
@@ -551,19 +589,35 @@ def _general(pkinds, pp, ff, mm, pidx, ckinds, cp, cidx, sp, sidx, rows, exc, se
 # Parameter tables
 # ---------------------------------------------------------------------------------------
 
-def _plant_row(plant) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+def _plant_row(plant):
+    """Kind, parameters, force and inverse mass matrices, layout and initial state."""
     f = np.zeros((4, 22))
     m = np.zeros((4, 4))
     p = np.zeros(10)
+    x0 = np.zeros(MAX_STATES)
     if type(plant) is ve.YawModel:
         c = plant.coefficients
         p[:5] = c.a1, c.a2, c.a3, c.a4, plant.speed_m_s
-        return YAW1DOF, p, f, m
+        return YAW1DOF, p, f, m, np.array([2, 0, 1, -1, -1, -1, -1, -1, 0]), x0
+    if type(plant) is ShipPlant:
+        names = plant.state_names
+
+        def row(name):
+            return names.index(name) if name in names else -1
+
+        layout = np.array([len(names), row("yaw_rate_rad_s"), row("yaw_rad"),
+                           row("surge_speed_m_s"), row("sway_speed_m_s"), row("roll_rate_rad_s"),
+                           row("roll_rad"), row("shaft_speed_rps"),
+                           1 if plant.roll_row is not None else 0])
+        x0[:len(names)] = plant.equilibrium
+        return (_SHIP_KERNELS[plant.kernel], np.asarray(plant.kernel_parameters, dtype=float),
+                f, m, layout, x0)
     force, mass_inv, *rest = plant.kernel_parameters()
     f[:], m[:] = force, mass_inv
     p[:9] = [float(v) for v in rest]
     p[9] = plant.speed_m_s
-    return FOURDOF, p, f, m
+    x0[0] = plant.speed_m_s
+    return FOURDOF, p, f, m, np.array([6, 3, 5, 0, 1, 2, 4, -1, 0]), x0
 
 
 def _controller_row(con) -> tuple[int, np.ndarray]:
@@ -686,13 +740,15 @@ def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, refere
         pp = _stack([r[1] for r in plant_rows])
         ff = np.ascontiguousarray(np.stack([r[2] for r in plant_rows]))
         mm = np.ascontiguousarray(np.stack([r[3] for r in plant_rows]))
+        pl = np.ascontiguousarray(np.stack([r[4] for r in plant_rows]), dtype=np.int64)
+        pe = np.ascontiguousarray(np.stack([r[5] for r in plant_rows]))
         cp = _stack([r[1] for r in con_rows])
         sp = np.stack(steer_rows)
         sub_acc = np.zeros((redo.size, N_SUMS))
         sub_step = np.zeros(redo.size, np.int64)
         sub_state = np.zeros(redo.size, np.int64)
         sub_value = np.zeros(redo.size)
-        _general(pkinds[redo], pp, ff, mm, pidx[redo], ckinds[redo], cp, cidx[redo], sp,
+        _general(pkinds[redo], pp, ff, mm, pl, pe, pidx[redo], ckinds[redo], cp, cidx[redo], sp,
                  sidx[redo], rows[redo], table, sens_h, sens_r, has_sensors, ophi, ogamma, oh,
                  ogain, observer is not None, *ref, float(dt_s), int(n_steps), per_stage,
                  bool(track), float(max_yaw_rate_rad_s),
@@ -700,12 +756,13 @@ def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, refere
                  sub_acc, sub_step, sub_state, sub_value)
         acc[redo] = sub_acc
         step[redo], state[redo], value[redo] = sub_step, sub_state, sub_value
-    metrics = _metrics(acc, pkinds, ckinds, n_steps)
+    layouts = np.array([plant_rows[i][4] for i in pidx], dtype=np.int64)
+    metrics = _metrics(acc, layouts, ckinds, n_steps)
     signals = _signals(rec, plants, controllers, keep, sensors, observer, track)
     return metrics, {"step": step, "state": state, "value": value}, signals
 
 
-def _metrics(acc, pkinds, ckinds, n_steps: int) -> dict[str, np.ndarray]:
+def _metrics(acc, layouts, ckinds, n_steps: int) -> dict[str, np.ndarray]:
     n = n_steps + 1
     out = {
         "yaw_deg": np.degrees(np.sqrt(acc[:, 0] / n)),
@@ -715,10 +772,11 @@ def _metrics(acc, pkinds, ckinds, n_steps: int) -> dict[str, np.ndarray]:
         "wave_moment_Nm": np.sqrt(acc[:, 4] / n),
         "ndo_estimate_Nm": np.where(ckinds == SMCNDO, np.sqrt(acc[:, 5] / n), np.nan),
     }
-    if (pkinds == FOURDOF).any():
-        four = pkinds == FOURDOF
-        out["roll_deg"] = np.where(four, np.degrees(np.sqrt(acc[:, 6] / n)), np.nan)
-        out["speed_loss_kn"] = np.where(four, acc[:, 7] / n / KNOT_M_S, np.nan)
+    rolls, surges = layouts[:, IPHI] >= 0, layouts[:, IU] >= 0
+    if rolls.any():
+        out["roll_deg"] = np.where(rolls, np.degrees(np.sqrt(acc[:, 6] / n)), np.nan)
+    if surges.any():
+        out["speed_loss_kn"] = np.where(surges, acc[:, 7] / n / KNOT_M_S, np.nan)
     out["max_heading_deviation_deg"] = np.degrees(acc[:, 8])
     out["rate_limit_fraction"] = acc[:, 9] / max(n_steps, 1)
     return out

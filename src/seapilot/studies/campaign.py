@@ -231,7 +231,7 @@ def run_chunk(chunk: Chunk) -> np.ndarray:
     --------
     >>> sw = sweep_from_text('[sweep]\\nbase = "liu2019"\\nduration_s = 5\\n[axes]\\nseeds = 2\\n')
     >>> run_chunk(sw.chunks()[0]).shape
-    (3, 2, 8)
+    (3, 2, 10)
     """
     from ..sim.engine import simulate_batch
     from .runner import realise_disturbance, realise_environment
@@ -734,7 +734,7 @@ def tidy_metrics(dataset) -> Any:
     >>> sw = sweep_from_text('[sweep]\\nbase = "liu2019"\\nduration_s = 5\\n[axes]\\nseeds = 2\\n')
     >>> ds = assemble(sw, sw.chunks(), {c.index: run_chunk(c) for c in sw.chunks()})
     >>> tidy_metrics(ds).shape
-    (6, 8)
+    (6, 10)
     """
     return dataset[present_metrics(dataset)].to_dataframe().reset_index()
 
