@@ -1,4 +1,5 @@
-"""Command-line interface: ``seapilot reproduce | run | report | scenarios | manoeuvres``.
+"""Command-line interface: ``seapilot reproduce | run | report | scenarios | manoeuvres |
+hydro``.
 
 Errors a user can fix print one line ``seapilot: error: <field>: <what is allowed>`` on
 stderr and exit with status 2, without a traceback and without partial output.  An
@@ -171,6 +172,10 @@ def build_parser() -> argparse.ArgumentParser:
                           "150 zig-zag)")
     man.add_argument("--no-report", action="store_true",
                      help="skip report.html (default: write it)")
+    from .hydro import add_hydro_arguments
+    add_hydro_arguments(sub.add_parser("hydro", help="wave excitation RAOs of a hull (mesh, "
+                                                     "box or Wigley) with Capytaine, as an "
+                                                     "RAO table; or convert a .nc or .3"))
     from .tune import add_tune_arguments
     add_tune_arguments(sub.add_parser("tune", help="tune a controller's gains (differential "
                                                    "evolution on a documented cost)"),
@@ -290,12 +295,13 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _main(argv: Sequence[str] | None) -> int:
     try:
         args = build_parser().parse_args(argv)
+        from .hydro import hydro_command
         from .tune import cmd_tune
 
         handler = {"reproduce": _cmd_reproduce, "run": _cmd_run,
                    "scenarios": _cmd_scenarios, "manoeuvres": _cmd_manoeuvres,
                    "report": _cmd_report, "tune": cmd_tune,
-                   "sweep": _cmd_sweep}[args.command]
+                   "sweep": _cmd_sweep, "hydro": hydro_command}[args.command]
         return handler(args)
     except (ConfigError, ParameterError) as exc:
         print(f"seapilot: error: {exc}", file=sys.stderr)

@@ -1,0 +1,843 @@
+"""First-order wave excitation RAOs of any hull, by Capytaine's boundary-element solver.
+
+From a mesh file (any format Capytaine or meshio reads) or a parametric hull (a box, a
+Wigley hull), :func:`excitation_raos` computes the first-order wave excitation force and
+moment RAOs (Froude-Krylov plus diffraction) in surge, sway, roll and yaw over frequency
+and wave heading, and :func:`rao_table_text` writes them in the layout of
+``data/naval_vessel_force_rao.csv``, which :class:`~seapilot.sea.waves.RaoTable` reads
+and a scenario uses through ``[sea] rao_file``.  Tables written by other tools are read
+too: Capytaine NetCDF datasets (:func:`read_capytaine_dataset`) and WAMIT ``.3`` files
+(:func:`read_wamit3`).
+
+Capytaine (``pip install "seapilot[bem]"``) is imported inside the functions that solve,
+so the rest of seapilot, and the readers of CSV and WAMIT tables, work without it.
+
+Conventions.  seapilot's axes are Fossen's (x forward, y starboard, z down; roll positive
+starboard down, yaw positive bow to starboard); its wave heading ``chi`` is the direction
+the waves travel, measured from the bow clockwise (0 following, 90 deg travelling to
+starboard, 180 head seas); an RAO ``F`` means a load ``Re(F a e^{i w t})`` for a wave
+elevation ``Re(a e^{i w t})`` at the origin.  Capytaine's (and WAMIT's) axes are x forward,
+y to port, z up, with the wave direction ``beta`` measured counter-clockwise, so
+``beta = -chi``; the y and z axes are reversed, which flips the sign of sway, heave, pitch
+and yaw and keeps surge and roll; and Capytaine's complex amplitudes multiply
+``e^{-i w t}``, so seapilot's RAO is the complex conjugate.  For a hull symmetric port to
+starboard the two sign changes cancel in yaw: the yaw moment at ``beta = chi`` equals
+seapilot's (``tests/test_hydro.py`` checks this against the closed form of
+:mod:`~seapilot.sea.froudekrylov`).
+
+Forward speed.  Capytaine solves at zero speed.  The table therefore holds the zero-speed
+RAO over the *wave* frequency and applies at every ship speed; the scenario maps each wave
+component to its encounter frequency ``w - w^2 U cos(chi) / g`` when it synthesises the
+load, as it does with the naval vessel's strip-theory table.  What this leaves out is the
+change of the hydrodynamic problem itself with speed (the steady flow around the hull and
+its interaction with the waves), which Capytaine does not solve (Capytaine issue 636); at
+the Froude numbers of a course-keeping study (Fn about 0.3) it is an approximation, stated
+as such.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ConfigError
+from .waves import GRAVITY_M_S2, RaoTable
+
+__all__ = ["TABLE_DOFS", "DOF_UNITS", "LENGTH_RANGE_M", "BEM_HINT", "HullSpec", "parse_hull",
+           "wigley_vertices", "hull_mesh", "check_hull", "HullCheck", "ExcitationRaos",
+           "excitation_raos", "rao_table_text", "read_capytaine_dataset", "read_wamit3",
+           "read_rao_table", "raos_from_capytaine"]
+
+TABLE_DOFS = ("surge", "sway", "roll", "yaw")
+"""Degrees of freedom of the tables :func:`excitation_raos` computes by default."""
+
+DOF_UNITS = {"surge": "N/m", "sway": "N/m", "heave": "N/m", "roll": "N*m/m", "pitch": "N*m/m",
+             "yaw": "N*m/m"}
+"""Unit of each degree of freedom's RAO, per metre of wave amplitude."""
+
+_CAPYTAINE_NAMES = {"surge": "Surge", "sway": "Sway", "heave": "Heave", "roll": "Roll",
+                    "pitch": "Pitch", "yaw": "Yaw"}
+_AXIS_SIGN = {"surge": 1.0, "sway": -1.0, "heave": -1.0, "roll": 1.0, "pitch": -1.0,
+              "yaw": -1.0}
+# Port-starboard mirror: how a load at heading chi relates to the load at 360 - chi on a
+# hull symmetric about its centre plane.
+_MIRROR_SIGN = {"surge": 1.0, "sway": -1.0, "heave": 1.0, "roll": -1.0, "pitch": 1.0,
+                "yaw": -1.0}
+_WAMIT_INDEX = {1: "surge", 2: "sway", 3: "heave", 4: "roll", 5: "pitch", 6: "yaw"}
+
+LENGTH_RANGE_M = (0.5, 600.0)
+"""Accepted waterline lengths: from a towing-tank model to the largest ship afloat.  A mesh
+outside is almost surely in other units (millimetres, centimetres, kilometres)."""
+
+BEM_HINT = 'needs Capytaine, the optional extra: pip install "seapilot[bem]"'
+"""The one line a missing extra gets."""
+
+_ANY_SPEED_M_S = 100.0  # a zero-speed table applies at every speed (module docstring)
+
+
+def _capytaine():
+    """The capytaine module, or the one-line :class:`ConfigError` telling how to get it."""
+    try:
+        import capytaine
+    except ImportError:
+        raise ConfigError("hydro", BEM_HINT) from None
+    return capytaine
+
+
+# ---------------------------------------------------------------------------------------
+# Hulls
+# ---------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class HullSpec:
+    """What ``seapilot hydro`` was given: a parametric hull or a mesh file.
+
+    Attributes
+    ----------
+    kind : {"box", "wigley", "mesh"}
+        Parametric box, parametric Wigley hull, or a mesh file.
+    dimensions_m : tuple of float
+        ``(L, B, T)`` of a parametric hull (empty for a mesh).
+    path : str
+        The mesh file (empty for a parametric hull).
+    """
+
+    kind: str
+    dimensions_m: tuple[float, ...] = ()
+    path: str = ""
+
+    @property
+    def name(self) -> str:
+        """A short name for files and headers: ``box_51.5x8.6x2.3`` or the file's stem."""
+        if self.kind == "mesh":
+            return Path(self.path).stem
+        return f"{self.kind}_" + "x".join(f"{d:g}" for d in self.dimensions_m)
+
+
+def parse_hull(text: str, field_name: str = "HULL") -> HullSpec:
+    """Read ``box:L,B,T``, ``wigley:L,B,T`` (metres) or a mesh file name.
+
+    Parameters
+    ----------
+    text : str
+        The hull argument.
+    field_name : str
+        Name used in errors.
+
+    Returns
+    -------
+    HullSpec
+
+    Raises
+    ------
+    ConfigError
+        A parametric hull with other than three positive numbers, or dimensions outside
+        :data:`LENGTH_RANGE_M`; a mesh file that does not exist.
+
+    Examples
+    --------
+    >>> parse_hull("wigley:51.5,8.6,2.3")
+    HullSpec(kind='wigley', dimensions_m=(51.5, 8.6, 2.3), path='')
+    >>> parse_hull("box:51.5,8.6,2.3").name
+    'box_51.5x8.6x2.3'
+    """
+    kind, sep, rest = text.partition(":")
+    if sep and kind.lower() in ("box", "wigley"):
+        try:
+            dims = tuple(float(v) for v in rest.split(","))
+        except ValueError:
+            dims = ()
+        if len(dims) != 3 or not all(math.isfinite(d) and d > 0 for d in dims):
+            raise ConfigError(field_name, f"{kind.lower()} needs three positive lengths in m, "
+                                          f"{kind.lower()}:L,B,T, got {text!r}")
+        length, beam, draft = dims
+        _check_length(field_name, length)
+        if not (beam < length and draft < length):
+            raise ConfigError(field_name, f"beam and draft must be smaller than the length, "
+                                          f"got L {length:g}, B {beam:g}, T {draft:g} m")
+        return HullSpec(kind.lower(), dims)
+    path = Path(text)
+    if not path.is_file():
+        raise ConfigError(field_name, f"no such mesh file {text!r} (or give box:L,B,T or "
+                                      f"wigley:L,B,T in metres)")
+    return HullSpec("mesh", (), str(path))
+
+
+def _check_length(field_name: str, length_m: float) -> None:
+    lo, hi = LENGTH_RANGE_M
+    if not lo <= length_m <= hi:
+        raise ConfigError(field_name, f"waterline length {length_m:.4g} m is outside "
+                                      f"[{lo:g}, {hi:g}] m: is the mesh in metres?")
+
+
+def _grid_counts(sizes, n_panels: int):
+    """Panel counts along each side so that the whole surface has about ``n_panels``."""
+    length, beam, draft = sizes
+    area = length * beam + 2.0 * (length + beam) * draft
+    h = math.sqrt(area / n_panels)
+    return tuple(max(1, math.ceil(s / h)) for s in sizes)
+
+
+def wigley_vertices(length_m: float, beam_m: float, draft_m: float, nx: int = 30,
+                    nz: int = 6):
+    """Vertices and quadrilateral faces of the immersed Wigley hull, in Capytaine's axes.
+
+    The hull ``|y| = (B/2) (1 - (2x/L)^2) (1 - (z/T)^2)``, ``-L/2 <= x <= L/2``,
+    ``-T <= z <= 0`` (x forward, y to port, z up, waterline at z = 0).  Port and starboard
+    sides share the stem, stern and keel vertices, so the surface is closed below the
+    waterline; the normals point out of the hull.  No Capytaine needed.
+
+    Parameters
+    ----------
+    length_m, beam_m, draft_m : float
+        Main dimensions.
+    nx, nz : int
+        Panels along the length and down the draft, per side.
+
+    Returns
+    -------
+    vertices : ndarray, shape (n, 3)
+    faces : ndarray of int, shape (4 nx nz, 3)
+
+    Examples
+    --------
+    >>> v, f = wigley_vertices(100.0, 10.0, 6.25, nx=4, nz=2)
+    >>> f.shape, float(v[:, 1].max()), float(v[:, 2].min())
+    ((32, 3), 5.0, -6.25)
+    """
+    x = np.linspace(-0.5 * length_m, 0.5 * length_m, nx + 1)
+    z = np.linspace(-draft_m, 0.0, nz + 1)
+    xx, zz = np.meshgrid(x, z, indexing="ij")
+    half = 0.5 * beam_m * (1.0 - (2.0 * xx / length_m) ** 2) * (1.0 - (zz / draft_m) ** 2)
+    on_centre = np.isclose(half, 0.0, atol=1e-12 * beam_m)
+    index = np.full((2, nx + 1, nz + 1), -1, dtype=int)
+    points = []
+    for side, sign in enumerate((1.0, -1.0)):  # port, starboard
+        for i in range(nx + 1):
+            for j in range(nz + 1):
+                if side == 1 and on_centre[i, j]:
+                    index[1, i, j] = index[0, i, j]
+                    continue
+                index[side, i, j] = len(points)
+                points.append((xx[i, j], sign * half[i, j], zz[i, j]))
+    faces = []
+    # Triangles: the curved surface would make quadrilaterals non-planar.  The diagonal
+    # runs towards the nearer end, so that no triangle of a keel-end cell (three of its
+    # corners on the centre plane) lies flat in the centre plane.
+    for i in range(nx):
+        aft = i < nx / 2
+        for j in range(nz):
+            a, b = index[0, i, j], index[0, i + 1, j]
+            c, d = index[0, i + 1, j + 1], index[0, i, j + 1]
+            # port: outward normal to +y
+            faces += [(a, d, c), (a, c, b)] if aft else [(a, d, b), (d, c, b)]
+            a, b = index[1, i, j], index[1, i + 1, j]
+            c, d = index[1, i + 1, j + 1], index[1, i, j + 1]
+            # starboard: to -y
+            faces += [(a, b, c), (a, c, d)] if aft else [(a, b, d), (b, c, d)]
+    return np.array(points, dtype=float), np.array(faces, dtype=int)
+
+
+def hull_mesh(hull: HullSpec, n_panels: int = 600, draft_m: float | None = None):
+    """The immersed hull as a Capytaine mesh (parametric, or a file translated to a draft).
+
+    Parameters
+    ----------
+    hull : HullSpec
+        From :func:`parse_hull`.
+    n_panels : int
+        About how many panels a parametric hull gets (a mesh file keeps its own).
+    draft_m : float, optional
+        For a mesh file: translate it vertically so that its lowest point lies ``draft_m``
+        below the waterline (default: as given, waterline at z = 0).
+
+    Returns
+    -------
+    capytaine.Mesh
+        The part below the waterline.
+
+    Raises
+    ------
+    ConfigError
+        Capytaine missing, an unreadable file, or a hull that fails :func:`check_hull`.
+    """
+    cpt = _capytaine()
+    if hull.kind == "box":
+        length, beam, draft = hull.dimensions_m
+        nx, ny, nz = _grid_counts(hull.dimensions_m, n_panels)
+        mesh = cpt.mesh_parallelepiped(size=(length, beam, draft), center=(0, 0, -draft / 2),
+                                       resolution=(nx, ny, nz), missing_sides={"top"},
+                                       name=hull.name)
+    elif hull.kind == "wigley":
+        length, beam, draft = hull.dimensions_m
+        # two sides, no ends or bottom: L x T per side
+        nx = max(4, round(math.sqrt(0.25 * n_panels * length / draft)))
+        nz = max(2, round(0.25 * n_panels / nx))  # two triangles per cell
+        vertices, faces = wigley_vertices(length, beam, draft, nx, nz)
+        mesh = cpt.Mesh(vertices, faces, name=hull.name)
+    else:
+        try:
+            mesh = cpt.load_mesh(hull.path)
+        except Exception as exc:  # noqa: BLE001 - any reader failure is the file's fault
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            raise ConfigError("MESH", f"cannot read {hull.path!r} as a mesh: {first}") from None
+        if mesh.nb_faces == 0:
+            raise ConfigError("MESH", f"{hull.path!r} holds no faces")
+        if draft_m is not None:
+            if not (math.isfinite(draft_m) and draft_m > 0):
+                raise ConfigError("--draft", f"must be > 0 m, got {draft_m!r}")
+            mesh = mesh.translated_z(-draft_m - float(mesh.vertices[:, 2].min()))
+    immersed = mesh.immersed_part()
+    check_hull(immersed, "MESH" if hull.kind == "mesh" else "HULL")
+    return immersed
+
+
+@dataclass(frozen=True)
+class HullCheck:
+    """What :func:`check_hull` measured on an immersed mesh.
+
+    Attributes
+    ----------
+    n_panels : int
+        Faces below the waterline.
+    length_m, beam_m, draft_m : float
+        Extent of the immersed part.
+    volume_m3 : float
+        Displaced volume (divergence theorem over the wetted surface and the waterplane).
+    open_edges : int
+        Edges below the waterline used by a single face (0 for a closed hull).
+    """
+
+    n_panels: int
+    length_m: float
+    beam_m: float
+    draft_m: float
+    volume_m3: float
+    open_edges: int
+
+
+def check_hull(mesh, field_name: str = "MESH") -> HullCheck:
+    """Check an immersed mesh is a hull in metres, closed below the waterline, outward.
+
+    Parameters
+    ----------
+    mesh : capytaine.Mesh
+        The immersed part (z <= 0).
+    field_name : str
+        Name used in errors.
+
+    Returns
+    -------
+    HullCheck
+
+    Raises
+    ------
+    ConfigError
+        No immersed part; a length outside :data:`LENGTH_RANGE_M`; a hole (an edge below
+        the waterline used by one face only); normals pointing into the hull.
+    """
+    if mesh.nb_faces == 0:
+        raise ConfigError(field_name, "no part of the mesh lies below the waterline z = 0 "
+                                      "(z up; give --draft to sink it)")
+    vertices = np.asarray(mesh.vertices, dtype=float)
+    faces = [np.asarray(f) for f in mesh.faces]
+    used = np.unique(np.concatenate(faces))
+    pts = vertices[used]
+    length, beam = (float(np.ptp(pts[:, 0])), float(np.ptp(pts[:, 1])))
+    draft = float(-pts[:, 2].min())
+    _check_length(field_name, length)
+    if not draft > 1e-6 * length:
+        raise ConfigError(field_name, f"the immersed part has no depth (draft {draft:.3g} m)")
+    # Holes: merge vertices closer than a millionth of the length (STL repeats them), then
+    # count edges used once; edges on the waterline are the cut, not a hole.
+    tol = 1e-6 * length
+    keys = np.round(vertices / tol).astype(np.int64)
+    _, merged = np.unique(keys, axis=0, return_inverse=True)
+    merged = merged.reshape(-1)
+    counts: dict[tuple[int, int], int] = {}
+    for face in faces:
+        ids = [int(merged[i]) for i in face]
+        ring = [v for k, v in enumerate(ids) if v != ids[k - 1]]  # drop repeated corners
+        for k, a in enumerate(ring):
+            b = ring[(k + 1) % len(ring)]
+            edge = (a, b) if a < b else (b, a)
+            counts[edge] = counts.get(edge, 0) + 1
+    representative = np.zeros((merged.max() + 1, 3))
+    representative[merged] = vertices
+    open_edges = sum(1 for (a, b), n in counts.items() if n == 1
+                     and not (abs(representative[a, 2]) < tol and abs(representative[b, 2]) < tol))
+    if open_edges:
+        raise ConfigError(field_name, f"the hull is open: {open_edges} edges below the "
+                                      f"waterline belong to one panel only (a hole, or a "
+                                      f"half hull; close it or mirror it)")
+    normals = np.asarray(mesh.faces_normals)
+    areas = np.asarray(mesh.faces_areas)
+    centres = np.asarray(mesh.faces_centers)
+    # V = int z n_z dS over the wetted surface, normals out of the hull (the waterplane
+    # closing it adds nothing at z = 0)
+    volume = float(np.sum(centres[:, 2] * normals[:, 2] * areas))
+    if volume <= 0:
+        raise ConfigError(field_name, "the normals point into the hull (displaced volume "
+                                      f"{volume:.4g} m^3); reverse the faces' orientation")
+    return HullCheck(mesh.nb_faces, length, beam, draft, volume, open_edges)
+
+
+# ---------------------------------------------------------------------------------------
+# RAOs
+# ---------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class ExcitationRaos:
+    """Excitation RAOs on a (degree of freedom, heading, frequency) grid, seapilot axes.
+
+    Attributes
+    ----------
+    omegas_rad_s : ndarray
+        Wave frequencies.
+    headings_deg : ndarray
+        Wave headings ``chi`` (0 following, 180 head seas).
+    dofs : tuple of str
+        Degrees of freedom (surge, sway, heave, roll, pitch, yaw).
+    total, froude_krylov : ndarray, complex, shape (n_dof, n_heading, n_omega)
+        Excitation (Froude-Krylov plus diffraction) and its Froude-Krylov part, per metre
+        of wave amplitude, in seapilot's axes and phase convention (module docstring).
+    metadata : dict of str to str
+        Where the values come from (solver, mesh, rotation centre, density), for headers.
+    """
+
+    omegas_rad_s: np.ndarray
+    headings_deg: np.ndarray
+    dofs: tuple[str, ...]
+    total: np.ndarray
+    froude_krylov: np.ndarray
+    metadata: dict = field(default_factory=dict)
+
+    @property
+    def diffraction(self) -> np.ndarray:
+        """The diffraction part, ``total - froude_krylov``."""
+        return self.total - self.froude_krylov
+
+    def values(self, dof: str, component: str = "total") -> np.ndarray:
+        """One degree of freedom's RAO, shape (n_heading, n_omega)."""
+        if dof not in self.dofs:
+            raise ConfigError("dof", f"must be one of {', '.join(self.dofs)}, got {dof!r}")
+        source = {"total": self.total, "froude_krylov": self.froude_krylov,
+                  "diffraction": self.diffraction}[component]
+        return source[self.dofs.index(dof)]
+
+    def table(self, dof: str, component: str = "total") -> RaoTable:
+        """A :class:`~seapilot.sea.waves.RaoTable` of one degree of freedom, any speed."""
+        v = self.values(dof, component)
+        return RaoTable([0.0, _ANY_SPEED_M_S], self.headings_deg, self.omegas_rad_s,
+                        np.stack([v, v]))
+
+
+def _seapilot_from_capytaine(dof: str, value, conjugate: bool = True):
+    """A load in Capytaine's axes and ``e^{-i w t}`` convention, in seapilot's."""
+    value = _AXIS_SIGN[dof] * np.asarray(value)
+    return np.conj(value) if conjugate else value
+
+
+def excitation_raos(mesh, omegas_rad_s, headings_deg, rotation_centre=(0.0, 0.0, 0.0),
+                    rho_kg_m3: float = 1025.0, dofs=TABLE_DOFS, water_depth_m: float = math.inf,
+                    lid: bool = True, gravity_m_s2: float = GRAVITY_M_S2) -> ExcitationRaos:
+    """Solve the diffraction problems of a hull and return its excitation RAOs.
+
+    Parameters
+    ----------
+    mesh : capytaine.Mesh
+        The immersed hull (:func:`hull_mesh`), Capytaine's axes, waterline at z = 0.
+    omegas_rad_s : array_like
+        Wave frequencies (> 0).
+    headings_deg : array_like
+        Wave headings ``chi`` in seapilot's convention (0 following, 90 travelling to
+        starboard, 180 head seas).
+    rotation_centre : 3 floats
+        Point (mesh axes: x forward, y port, z up) about which roll and yaw moments are
+        taken: the centre of gravity.
+    rho_kg_m3 : float
+        Water density.
+    dofs : sequence of str
+        Degrees of freedom to compute.
+    water_depth_m : float
+        Water depth (default deep water).
+    lid : bool
+        Add Capytaine's internal lid, which removes the irregular frequencies of the
+        boundary integral equation from the computed range.
+    gravity_m_s2 : float
+        Gravity.
+
+    Returns
+    -------
+    ExcitationRaos
+    """
+    cpt = _capytaine()
+    import xarray as xr
+
+    omegas = np.asarray(omegas_rad_s, dtype=float)
+    headings = np.asarray(headings_deg, dtype=float)
+    unknown = [d for d in dofs if d not in _CAPYTAINE_NAMES]
+    if unknown:
+        raise ConfigError("dofs", f"must be among {', '.join(_CAPYTAINE_NAMES)}, got {unknown}")
+    all_dofs = cpt.rigid_body_dofs(rotation_center=tuple(float(c) for c in rotation_centre))
+    body_dofs = {_CAPYTAINE_NAMES[d]: all_dofs[_CAPYTAINE_NAMES[d]] for d in dofs}
+    lid_mesh = None
+    if lid:
+        with np.errstate(invalid="ignore"):
+            z_lid = float(mesh.lowest_lid_position(omega_max=float(omegas.max()),
+                                                   g=gravity_m_s2))
+        # NaN: the first irregular frequency lies above the range whatever the lid, none needed
+        if math.isfinite(z_lid):
+            lid_mesh = mesh.generate_lid(z=z_lid)
+            if lid_mesh.nb_faces == 0:  # Capytaine found no interior to cover
+                lid_mesh = None
+    body = cpt.FloatingBody(mesh=mesh, dofs=body_dofs, lid_mesh=lid_mesh, name="hull")
+    # Capytaine's wave direction is seapilot's heading with the sign reversed (y to port)
+    betas = np.radians(-headings)
+    matrix = xr.Dataset(coords={"omega": omegas, "wave_direction": betas, "rho": rho_kg_m3,
+                                "g": gravity_m_s2, "water_depth": water_depth_m})
+    ds = cpt.BEMSolver().fill_dataset(matrix, body, progress_bar=False, hydrostatics=False)
+    raos = raos_from_capytaine(ds, dofs=dofs, mirror=False)
+    meta = {"solver": f"Capytaine {cpt.__version__} (BEM, first order, zero speed)",
+            "panels": str(mesh.nb_faces) + (f" + {lid_mesh.nb_faces} lid" if lid_mesh is not
+                                            None and lid_mesh.nb_faces else ""),
+            "rotation_centre_m": ", ".join(f"{c:g}" for c in rotation_centre),
+            "rho_kg_m3": f"{rho_kg_m3:g}",
+            "water_depth_m": "infinite" if math.isinf(water_depth_m) else f"{water_depth_m:g}"}
+    return ExcitationRaos(raos.omegas_rad_s, raos.headings_deg, raos.dofs, raos.total,
+                          raos.froude_krylov, meta)
+
+
+def raos_from_capytaine(dataset, dofs=None, mirror: bool = True) -> ExcitationRaos:
+    """Excitation RAOs, seapilot axes, from a Capytaine dataset (as solved or as read).
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        With ``excitation_force`` (and ``Froude_Krylov_force``) over ``omega`` (or another
+        frequency dimension carrying an ``omega`` coordinate), ``wave_direction`` and
+        ``influenced_dof``; complex values, or Capytaine's NetCDF layout with a
+        ``complex`` dimension (re, im).
+    dofs : sequence of str, optional
+        Degrees of freedom to keep (default: those of :data:`TABLE_DOFS` present).
+    mirror : bool
+        Fill headings in [0, 180] deg that the dataset lacks from their port-starboard
+        mirror ``360 - chi`` (a hull symmetric about its centre plane).
+
+    Returns
+    -------
+    ExcitationRaos
+        Headings sorted in [0, 180] deg.
+    """
+    ds = dataset
+    if "complex" in ds.dims:
+        merged = {}
+        for name in ("excitation_force", "Froude_Krylov_force", "diffraction_force"):
+            if name in ds and "complex" in ds[name].dims:
+                da = ds[name]
+                merged[name] = da.sel(complex="re") + 1j * da.sel(complex="im")
+        ds = ds.drop_vars([n for n in merged] + ["complex"]).assign(merged)
+    if "excitation_force" not in ds:
+        if "Froude_Krylov_force" in ds and "diffraction_force" in ds:
+            ds = ds.assign(excitation_force=ds["Froude_Krylov_force"] + ds["diffraction_force"])
+        else:
+            raise ConfigError("rao_file", "the dataset has no excitation_force (nor "
+                                          "Froude_Krylov_force + diffraction_force)")
+    force = ds["excitation_force"]
+    freq_dims = [d for d in force.dims if d not in ("wave_direction", "influenced_dof")]
+    if len(freq_dims) != 1 or "omega" not in ds.coords:
+        raise ConfigError("rao_file", f"the dataset's excitation_force must have one frequency "
+                                      f"dimension with an omega coordinate, got dims "
+                                      f"{list(force.dims)}")
+    names = {str(v): str(v) for v in ds["influenced_dof"].values}
+    wanted = [d for d in (dofs or TABLE_DOFS) if _CAPYTAINE_NAMES[d] in names]
+    if not wanted:
+        raise ConfigError("rao_file", f"the dataset has none of {', '.join(dofs or TABLE_DOFS)} "
+                                      f"(influenced_dof: {', '.join(names)})")
+    order = np.argsort(np.asarray(ds["omega"].values, dtype=float))
+    omegas = np.asarray(ds["omega"].values, dtype=float)[order]
+    betas = np.asarray(ds["wave_direction"].values, dtype=float)
+    chis = np.round(np.degrees(-betas) % 360.0, 9)
+    fk_da = ds["Froude_Krylov_force"] if "Froude_Krylov_force" in ds else None
+
+    def grab(da, dof):
+        arr = da.sel(influenced_dof=_CAPYTAINE_NAMES[dof]).transpose(
+            "wave_direction", freq_dims[0]).values
+        return _seapilot_from_capytaine(dof, np.asarray(arr, dtype=complex)[:, order])
+
+    tot = {d: grab(force, d) for d in wanted}
+    fk = {d: grab(fk_da, d) if fk_da is not None else np.full_like(tot[d], np.nan)
+          for d in wanted}
+    table: dict[float, int] = {}
+    signs: dict[float, float] = {}
+    for k, chi in enumerate(chis):
+        if chi <= 180.0 + 1e-9:
+            table[min(chi, 180.0)] = k
+            signs[min(chi, 180.0)] = 1.0
+    if mirror:
+        for k, chi in enumerate(chis):
+            mirrored = round(360.0 - chi, 9) if chi > 180.0 else None
+            if mirrored is not None and mirrored not in table:
+                table[mirrored] = k
+                signs[mirrored] = -1.0  # marks "from the mirror"
+    headings = np.array(sorted(table))
+    total = np.empty((len(wanted), headings.size, omegas.size), dtype=complex)
+    froude = np.empty_like(total)
+    for i, d in enumerate(wanted):
+        for j, chi in enumerate(headings):
+            k = table[float(chi)]
+            s = _MIRROR_SIGN[d] if signs[float(chi)] < 0 else 1.0
+            total[i, j] = s * tot[d][k]
+            froude[i, j] = s * fk[d][k]
+    meta = {"solver": f"Capytaine dataset (capytaine_version "
+                      f"{ds.attrs.get('capytaine_version', 'unknown')})"}
+    if "rho" in ds.coords:
+        meta["rho_kg_m3"] = f"{float(ds['rho'].values):g}"
+    if "rotation_center" in ds.coords:
+        meta["rotation_centre_m"] = ", ".join(f"{c:g}" for c in ds["rotation_center"].values)
+    return ExcitationRaos(omegas, headings, tuple(wanted), total, froude, meta)
+
+
+def read_capytaine_dataset(path: str | Path, dofs=None) -> ExcitationRaos:
+    """Read a Capytaine NetCDF dataset (``cpt.export_dataset(..., ".nc")``).
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.nc`` file.
+    dofs : sequence of str, optional
+        Degrees of freedom to keep.
+
+    Returns
+    -------
+    ExcitationRaos
+    """
+    import xarray as xr
+
+    try:
+        with xr.open_dataset(path) as ds:
+            ds = ds.load()
+    except (OSError, ValueError) as exc:
+        raise ConfigError("rao_file", f"cannot read {str(path)!r} as NetCDF: "
+                                      f"{str(exc).splitlines()[0] if str(exc) else exc}") from None
+    return raos_from_capytaine(ds, dofs=dofs)
+
+
+def read_wamit3(path_or_text, length_scale_m: float = 1.0, rho_kg_m3: float = 1025.0,
+                gravity_m_s2: float = GRAVITY_M_S2, dofs=None) -> ExcitationRaos:
+    """Read a WAMIT ``.3`` excitation file (``PER BETA I |F| phase Re Im``).
+
+    WAMIT writes forces non-dimensionalised by ``rho g A ULEN^2`` and moments by
+    ``rho g A ULEN^3``, periods in s, ``BETA`` in degrees counter-clockwise (y to port),
+    and complex amplitudes of ``e^{i w t}`` (seapilot's phase convention).  Periods <= 0
+    (WAMIT's zero and infinite frequencies) are skipped.
+
+    Parameters
+    ----------
+    path_or_text : str or Path
+        The file, or its text.
+    length_scale_m : float
+        WAMIT's ``ULEN``, m.
+    rho_kg_m3, gravity_m_s2 : float
+        To restore dimensions.
+    dofs : sequence of str, optional
+        Degrees of freedom to keep (default: those of :data:`TABLE_DOFS` present).
+
+    Returns
+    -------
+    ExcitationRaos
+        ``froude_krylov`` is NaN (a ``.3`` file holds the total only).
+
+    Examples
+    --------
+    >>> text = '''  6.2832  180.0  2  0.5  0.0  0.5  0.0
+    ...   6.2832    0.0  2  0.5  0.0  0.5  0.0'''
+    >>> r = read_wamit3(text, rho_kg_m3=1000.0, gravity_m_s2=10.0, dofs=["sway"])
+    >>> r.headings_deg.tolist(), r.omegas_rad_s.round(4).tolist(), r.total[0, :, 0].real.tolist()
+    ([0.0, 180.0], [1.0], [-5000.0, -5000.0])
+    """
+    if isinstance(path_or_text, str) and "\n" in path_or_text:
+        text = path_or_text
+    else:
+        try:
+            text = Path(path_or_text).read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ConfigError("rao_file", f"cannot read {str(path_or_text)!r}: {exc}") from None
+    records: dict[tuple[float, float, str], complex] = {}
+    for n, line in enumerate(text.splitlines(), 1):
+        parts = line.split()
+        if not parts:
+            continue
+        try:
+            period, beta, index = float(parts[0]), float(parts[1]), int(parts[2])
+            re_, im_ = float(parts[5]), float(parts[6])
+        except (ValueError, IndexError):
+            raise ConfigError("rao_file", f"line {n} of the WAMIT .3 file is not "
+                                          f"'PER BETA I |F| phase Re Im': {line.strip()!r}"
+                              ) from None
+        if period <= 0 or index not in _WAMIT_INDEX:
+            continue
+        dof = _WAMIT_INDEX[index]
+        scale = rho_kg_m3 * gravity_m_s2 * length_scale_m ** (2 if index <= 3 else 3)
+        omega = round(2.0 * math.pi / period, 12)
+        records[(omega, beta, dof)] = scale * complex(re_, im_)
+    present = {d for _, _, d in records}
+    wanted = [d for d in (dofs or TABLE_DOFS) if d in present]
+    if not wanted:
+        raise ConfigError("rao_file", f"the WAMIT file has none of "
+                                      f"{', '.join(dofs or TABLE_DOFS)}")
+    omegas = np.array(sorted({w for w, _, _ in records}))
+    betas = np.array(sorted({b for _, b, _ in records}))
+    values = np.full((len(wanted), betas.size, omegas.size), np.nan, dtype=complex)
+    for (w, b, d), v in records.items():
+        if d in wanted:
+            values[wanted.index(d), np.searchsorted(betas, b), np.searchsorted(omegas, w)] = v
+    if np.isnan(values).any():
+        raise ConfigError("rao_file", "the WAMIT file is not a full period x heading grid")
+    # WAMIT: e^{+i w t} already; only the axes differ.  Reuse the dataset path for the
+    # heading mapping (beta -> chi) and the mirror.
+    import xarray as xr
+
+    caps = [_CAPYTAINE_NAMES[d] for d in wanted]
+    # undo the conjugation raos_from_capytaine applies
+    cap_values = np.conj(values)
+    ds = xr.Dataset({"excitation_force": (("influenced_dof", "wave_direction", "omega"),
+                                          cap_values)},
+                    coords={"omega": omegas, "wave_direction": np.radians(betas),
+                            "influenced_dof": caps})
+    raos = raos_from_capytaine(ds, dofs=wanted)
+    meta = {"solver": "WAMIT .3 file", "rho_kg_m3": f"{rho_kg_m3:g}",
+            "ULEN_m": f"{length_scale_m:g}"}
+    return ExcitationRaos(raos.omegas_rad_s, raos.headings_deg, raos.dofs, raos.total,
+                          np.full_like(raos.total, np.nan), meta)
+
+
+# ---------------------------------------------------------------------------------------
+# Tables
+# ---------------------------------------------------------------------------------------
+
+def rao_table_text(raos: ExcitationRaos, description: str = "", component: str = "total") -> str:
+    """The RAOs as a CSV table in the layout of ``data/naval_vessel_force_rao.csv``.
+
+    Columns ``dof,unit,speed_m_s,heading_deg,omega_rad_s,amplitude,phase_rad``; one speed,
+    0 (the zero-speed BEM solution, which scenarios apply at every speed, mapped to the
+    encounter frequency); phases in radians, wrapped to (-pi, pi].
+
+    Parameters
+    ----------
+    raos : ExcitationRaos
+        The RAOs.
+    description : str
+        First header line (what hull, which command).
+    component : {"total", "froude_krylov", "diffraction"}
+        Which part to write.
+
+    Returns
+    -------
+    str
+    """
+    part = {"total": "Froude-Krylov plus diffraction", "froude_krylov": "Froude-Krylov only",
+            "diffraction": "diffraction only"}[component]
+    header = [description or "First-order wave excitation RAOs",
+              f"Component: {component} ({part}).",
+              *(f"{k}: {v}" for k, v in raos.metadata.items()),
+              "Amplitude per metre of wave amplitude (unit column); phase in RADIANS: the load "
+              "is amplitude * a * cos(w t + phase) for a wave elevation a cos(w t) at the origin.",
+              "Axes x forward, y starboard, z down (roll positive starboard down, yaw positive "
+              "bow to starboard). Heading chi in degrees: the direction the waves travel, from "
+              "the bow clockwise: 0 = following seas, 90 = travelling to starboard, 180 = head "
+              "seas.",
+              "Zero forward speed: seapilot applies the table at every speed, each wave "
+              "component at its encounter frequency."]
+    lines = [f"# {line}" for line in header]
+    lines.append("dof,unit,speed_m_s,heading_deg,omega_rad_s,amplitude,phase_rad")
+    for dof in raos.dofs:
+        v = raos.values(dof, component)
+        for j, chi in enumerate(raos.headings_deg):
+            for k, w in enumerate(raos.omegas_rad_s):
+                f = v[j, k]
+                lines.append(f"{dof},{DOF_UNITS[dof]},0,{chi:g},{w:.6g},{abs(f):.7g},"
+                             f"{math.atan2(f.imag, f.real):.7g}")
+    return "\n".join(lines) + "\n"
+
+
+def read_rao_table(path: str | Path, dof: str = "yaw", field_name: str = "sea.rao_file"
+                   ) -> RaoTable:
+    """One degree of freedom of an RAO table file, as a :class:`RaoTable` (cached).
+
+    A ``.csv`` in seapilot's layout (:func:`rao_table_text`, or the naval vessel's files:
+    with a ``dof`` column, or the yaw-only layout with ``amplitude_N_m_per_m``) or a
+    Capytaine ``.nc`` dataset.  A table at a single speed applies at every speed.  Its
+    headings must span 0 to 180 deg (the reader mirrors the other half).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file (relative to the current folder).
+    dof : str
+        Degree of freedom.
+    field_name : str
+        Name used in errors (the scenario key).
+
+    Returns
+    -------
+    RaoTable
+    """
+    p = Path(path)
+    try:
+        stat = p.stat()
+    except OSError:
+        raise ConfigError(field_name, f"no such RAO table file {str(path)!r}") from None
+    if not p.is_file():
+        raise ConfigError(field_name, f"{str(path)!r} is not a file")
+    try:
+        return _read_rao_table(str(p.resolve()), stat.st_mtime_ns, stat.st_size, dof)
+    except ConfigError as exc:
+        raise ConfigError(field_name, f"{str(path)!r}: {exc.message}") from None
+
+
+@lru_cache(maxsize=32)
+def _read_rao_table(path: str, mtime_ns: int, size: int, dof: str) -> RaoTable:
+    if path.endswith(".nc"):
+        return _usable(read_capytaine_dataset(path, dofs=[dof]).table(dof))
+    if path.endswith(".3"):
+        raise ConfigError("rao_file", "a WAMIT .3 file needs its ULEN: convert it first with "
+                                      "seapilot hydro FILE.3 --ulen L --out table.csv")
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError("rao_file", f"cannot read it: {exc}") from None
+    first = next((ln for ln in text.splitlines() if ln and not ln.startswith("#")), "")
+    columns = first.split(",")
+    try:
+        if "dof" in columns:
+            if f"\n{dof}," not in "\n" + text:
+                raise ConfigError("rao_file", f"has no {dof} rows")
+            table = RaoTable.from_csv(text, amplitude_column="amplitude", dof=dof)
+        elif dof == "yaw" and "amplitude_N_m_per_m" in columns:
+            table = RaoTable.from_csv(text)
+        else:
+            raise ConfigError("rao_file", f"is not a seapilot RAO table (columns {columns})")
+    except (KeyError, ValueError) as exc:
+        if isinstance(exc, ConfigError):
+            raise
+        raise ConfigError("rao_file", f"malformed table: {exc}") from None
+    if table.speeds_m_s.size == 1:
+        v = table.values
+        table = RaoTable([table.speeds_m_s[0], _ANY_SPEED_M_S], table.headings_deg,
+                         table.omegas_rad_s, np.concatenate([v, v]))
+    return _usable(table)
+
+
+def _usable(table: RaoTable) -> RaoTable:
+    h = table.headings_deg
+    if h.size < 2 or h[0] > 1e-9 or h[-1] < 180.0 - 1e-9:
+        raise ConfigError("rao_file", f"headings must span 0 to 180 deg, got "
+                                      f"{h.min():g} to {h.max():g}")
+    if table.omegas_rad_s.size < 2:
+        raise ConfigError("rao_file", "needs at least two frequencies")
+    return table
