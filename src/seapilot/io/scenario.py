@@ -28,6 +28,7 @@ from ..models.fourdof import NAVAL_VESSEL_4DOF, FourDofModel, FourDofWaveForces
 from ..models.steering import SteeringMachine
 from ..models.vessel import NAVAL_VESSEL, VesselParticulars, YawModel
 from ..sea.froudekrylov import FroudeKrylovRao
+from ..sea.hydro import read_rao_table
 from ..sea.waves import (
     ConstantMoment,
     NoDisturbance,
@@ -168,6 +169,11 @@ class SeaConfig:
         "frequency), wave_shaped (the wave spectrum's shape scaled to rms_moment_Nm), or "
         "froude_krylov (incident-wave pressure on the particulars' box, scaled by C_b: for "
         "any hull)", choices=("rao", "wave_shaped", "froude_krylov")))
+    rao_file: str = field(default="", metadata=_opt(
+        "RAO table of moment = rao: a CSV written by seapilot hydro (any hull, docs/own-hull.md) "
+        "or a Capytaine NetCDF dataset, relative to the current folder; its yaw rows (and sway "
+        "and roll with vessel.plant = fourdof) at encounter frequency. Empty: the naval "
+        "vessel's table"))
     spectrum: str = field(default="ittc_t1", metadata=_opt(
         "Wave spectrum", choices=WaveSpectrum.KINDS))
     # Lower bounds: a centimetre and a second; below them the spectra underflow to zero
@@ -430,6 +436,9 @@ class Scenario:
             # excitation on a rolling ship would be a silently different sea.
             raise ConfigError("sea.moment", f"must be rao with vessel.plant = fourdof (sway, "
                                             f"roll and yaw from the RAOs), got {sea.moment!r}")
+        if sea.rao_file and sea.disturbance == "irregular" and sea.moment != "rao":
+            raise ConfigError("sea.rao_file", f"applies with moment = rao only (the table is "
+                                              f"the hull's RAO), got moment = {sea.moment!r}")
         if sea.disturbance == "none":
             return NoDisturbance()
         if sea.disturbance == "constant":
@@ -439,11 +448,20 @@ class Scenario:
         spectrum = WaveSpectrum(sea.spectrum, sea.hs_m, sea.period_s, sea.gamma)
         heading = math.radians(sea.heading_deg)
         if fourdof:
+            if sea.rao_file:
+                raos = {f"{dof}_rao": read_rao_table(sea.rao_file, dof)
+                        for dof in ("sway", "roll", "yaw")}
+                return FourDofWaveForces(spectrum, heading, self.vessel.speed_m_s,
+                                         sea.n_components, **raos)
             return FourDofWaveForces(spectrum, heading, self.vessel.speed_m_s, sea.n_components)
         if sea.moment == "rao":
+            if sea.rao_file:
+                return RaoWaveMoment(spectrum, heading, self.vessel.speed_m_s,
+                                     read_rao_table(sea.rao_file, "yaw"), sea.n_components)
             if self.particulars.hull_changed():
                 raise ConfigError("sea.moment", "rao is the naval vessel's hull; with other "
-                                                "particulars use froude_krylov or wave_shaped")
+                                                "particulars give sea.rao_file (seapilot hydro) "
+                                                "or use froude_krylov or wave_shaped")
             return RaoWaveMoment(spectrum, heading, self.vessel.speed_m_s, naval_vessel_yaw_rao(),
                                  sea.n_components)
         if sea.moment == "froude_krylov":
@@ -954,6 +972,8 @@ def applies(scenario: Scenario, section: str, key: str) -> bool:
                 return sea.spectrum == "jonswap"
             if key == "rms_moment_Nm":
                 return sea.moment == "wave_shaped"
+            if key == "rao_file":
+                return sea.moment == "rao" and sea.rao_file != ""
             return key not in ("moment_Nm", "frequency_rad_s")
         if sea.disturbance == "constant":
             return key == "moment_Nm"

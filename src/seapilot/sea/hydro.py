@@ -38,6 +38,7 @@ as such.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -280,11 +281,7 @@ def hull_mesh(hull: HullSpec, n_panels: int = 600, draft_m: float | None = None)
         vertices, faces = wigley_vertices(length, beam, draft, nx, nz)
         mesh = cpt.Mesh(vertices, faces, name=hull.name)
     else:
-        try:
-            mesh = cpt.load_mesh(hull.path)
-        except Exception as exc:  # noqa: BLE001 - any reader failure is the file's fault
-            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-            raise ConfigError("MESH", f"cannot read {hull.path!r} as a mesh: {first}") from None
+        mesh = _read_mesh_file(cpt, hull.path)
         if mesh.nb_faces == 0:
             raise ConfigError("MESH", f"{hull.path!r} holds no faces")
         if draft_m is not None:
@@ -292,8 +289,29 @@ def hull_mesh(hull: HullSpec, n_panels: int = 600, draft_m: float | None = None)
                 raise ConfigError("--draft", f"must be > 0 m, got {draft_m!r}")
             mesh = mesh.translated_z(-draft_m - float(mesh.vertices[:, 2].min()))
     immersed = mesh.immersed_part()
+    if immersed.nb_faces:
+        # A deck (or a lid) lying in the waterplane is not wetted: drop it.
+        immersed, _ = immersed.extract_lid(z=0.0)
     check_hull(immersed, "MESH" if hull.kind == "mesh" else "HULL")
     return immersed
+
+
+def _read_mesh_file(cpt, path: str):
+    """Capytaine's reader, then meshio's for the formats Capytaine does not name alike."""
+    try:
+        with warnings.catch_warnings():
+            # meshio's STL sniffing overflows a 32-bit count on ASCII files, harmlessly
+            warnings.filterwarnings("ignore", category=RuntimeWarning, module="meshio")
+            return cpt.load_mesh(path)
+    except Exception as first:  # noqa: BLE001 - any reader failure is the file's fault
+        try:
+            import meshio
+
+            return cpt.load_mesh(meshio.read(path))
+        except Exception:  # noqa: BLE001
+            text = str(first).strip()
+            why = text.splitlines()[0] if text else type(first).__name__
+            raise ConfigError("MESH", f"cannot read {path!r} as a mesh: {why}") from None
 
 
 @dataclass(frozen=True)
