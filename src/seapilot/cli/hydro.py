@@ -58,7 +58,7 @@ def add_hydro_arguments(parser) -> None:
     parser.add_argument("--component", default="total",
                         choices=("total", "froude_krylov", "diffraction"),
                         help="what to write: total (Froude-Krylov plus diffraction, default), "
-                             "froude_krylov or diffraction")
+                             "froude_krylov (no BEM solve: seconds) or diffraction")
     parser.add_argument("--ulen", default="1",
                         help="WAMIT .3 input only: the length ULEN its values are "
                              "non-dimensionalised with, m (default 1)")
@@ -184,15 +184,19 @@ def hydro_command(args) -> int:
         _quiet_capytaine()
         mesh = hydro.hull_mesh(spec, panels, draft)
         check = hydro.check_hull(mesh, "MESH" if spec.kind == "mesh" else "HULL")
-        raos = hydro.excitation_raos(mesh, omegas, headings, cog, rho, lid=not args.no_lid)
+        solve = component != "froude_krylov"  # Froude-Krylov needs no solve
+        raos = hydro.excitation_raos(mesh, omegas, headings, cog, rho, lid=not args.no_lid,
+                                     diffraction=solve)
         name = spec.name
         what = f"seapilot hydro {source}"
         lines = [f"hull {name}: {raos.metadata['panels']} panels, immersed L "
                  f"{check.length_m:.4g} m, B {check.beam_m:.4g} m, T {check.draft_m:.4g} m, "
                  f"displaced volume {check.volume_m3:.4g} m^3",
-                 f"solved {omegas.size} frequencies x {headings.size} headings "
-                 f"({omegas.size * headings.size} diffraction problems) with "
-                 f"{raos.metadata['solver'].split(' (')[0]}"]
+                 (f"solved {omegas.size} frequencies x {headings.size} headings "
+                  f"({omegas.size * headings.size} diffraction problems) with "
+                  if solve else f"integrated the incident-wave pressure at {omegas.size} "
+                                f"frequencies x {headings.size} headings with ")
+                 + raos.metadata['solver'].split(' (')[0]]
     out = Path(args.out) if args.out else Path("results") / f"hydro_{name}.csv"
     if out.exists() and out.is_dir():
         raise ConfigError("--out", f"{str(out)!r} is a folder; give a file name")

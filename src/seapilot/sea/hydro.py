@@ -462,7 +462,8 @@ def _seapilot_from_capytaine(dof: str, value, conjugate: bool = True):
 
 def excitation_raos(mesh, omegas_rad_s, headings_deg, rotation_centre=(0.0, 0.0, 0.0),
                     rho_kg_m3: float = 1025.0, dofs=TABLE_DOFS, water_depth_m: float = math.inf,
-                    lid: bool = True, gravity_m_s2: float = GRAVITY_M_S2) -> ExcitationRaos:
+                    lid: bool = True, gravity_m_s2: float = GRAVITY_M_S2,
+                    diffraction: bool = True) -> ExcitationRaos:
     """Solve the diffraction problems of a hull and return its excitation RAOs.
 
     Parameters
@@ -488,6 +489,10 @@ def excitation_raos(mesh, omegas_rad_s, headings_deg, rotation_centre=(0.0, 0.0,
         boundary integral equation from the computed range.
     gravity_m_s2 : float
         Gravity.
+    diffraction : bool
+        Solve the diffraction problems (default).  False integrates the incident-wave
+        pressure only: the Froude-Krylov part, in a fraction of the time (``total`` and
+        ``diffraction`` are then NaN).
 
     Returns
     -------
@@ -518,9 +523,27 @@ def excitation_raos(mesh, omegas_rad_s, headings_deg, rotation_centre=(0.0, 0.0,
     betas = np.radians(-headings)
     matrix = xr.Dataset(coords={"omega": omegas, "wave_direction": betas, "rho": rho_kg_m3,
                                 "g": gravity_m_s2, "water_depth": water_depth_m})
-    ds = cpt.BEMSolver().fill_dataset(matrix, body, progress_bar=False, hydrostatics=False)
+    if diffraction:
+        ds = cpt.BEMSolver().fill_dataset(matrix, body, progress_bar=False, hydrostatics=False)
+    else:
+        from capytaine.bem.airy_waves import froude_krylov_force
+
+        names = [_CAPYTAINE_NAMES[d] for d in dofs]
+        fk = np.empty((omegas.size, betas.size, len(names)), dtype=complex)
+        for i, w in enumerate(omegas):
+            for j, beta in enumerate(betas):
+                pb = cpt.DiffractionProblem(body=body, omega=float(w), wave_direction=float(beta),
+                                            rho=rho_kg_m3, g=gravity_m_s2,
+                                            water_depth=water_depth_m)
+                forces = froude_krylov_force(pb)
+                fk[i, j] = [forces[n] for n in names]
+        dims = ("omega", "wave_direction", "influenced_dof")
+        ds = xr.Dataset({"Froude_Krylov_force": (dims, fk),
+                         "diffraction_force": (dims, np.full_like(fk, np.nan))},
+                        coords={"omega": omegas, "wave_direction": betas, "influenced_dof": names})
     raos = raos_from_capytaine(ds, dofs=dofs, mirror=False)
-    meta = {"solver": f"Capytaine {cpt.__version__} (BEM, first order, zero speed)",
+    method = "BEM, first order, zero speed" if diffraction else "Froude-Krylov only, no solve"
+    meta = {"solver": f"Capytaine {cpt.__version__} ({method})",
             "panels": str(mesh.nb_faces) + (f" + {lid_mesh.nb_faces} lid" if lid_mesh is not
                                             None and lid_mesh.nb_faces else ""),
             "rotation_centre_m": ", ".join(f"{c:g}" for c in rotation_centre),
