@@ -37,12 +37,16 @@ Directives: an HTML comment directly above the opening fence,
 * ``before: COMMAND``: a shell command run first;
 * ``expect-fail``: every command must fail with exit status 2 and one line
   ``seapilot: error: ...`` on stderr;
-* ``run``: run as written, without :data:`TINY`.
+* ``run``: run as written, without :data:`TINY`;
+* ``requires: MODULE``: the block needs an optional extra (``capytaine``): it is skipped,
+  naming the module, when the module is not installed (and fails in CI, where
+  ``CI=true``, so that it is never skipped silently).
 """
 
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import io
 import os
 import re
@@ -142,7 +146,7 @@ def _parse_directives(text: str) -> list[tuple[str, str]]:
         key, _, value = part.partition(":")
         key, value = key.strip(), value.strip()
         if key not in {"skip", "skip-line", "args", "args-line", "replace", "before",
-                       "expect-fail", "run"}:
+                       "expect-fail", "run", "requires"}:
             raise ValueError(f"unknown docs-test directive {key!r}")
         if key in {"skip", "skip-line"} and not value:
             raise ValueError(f"docs-test directive {key!r} needs a reason")
@@ -329,6 +333,11 @@ def _run_block(block: Block, cwd: Path) -> None:
             assert status == 0, f"{block.name}: {line!r} exited {status}:\n{out[-2000:]}\n{err}"
 
 
+def _missing(block: Block) -> list[str]:
+    """The modules a block ``requires`` that are not installed."""
+    return [m for m in block.get("requires") if importlib.util.find_spec(m) is None]
+
+
 @pytest.fixture(scope="module")
 def pages(tmp_path_factory):
     """Per page: its working directory and how many of its blocks have run."""
@@ -340,6 +349,11 @@ def test_block_runs_and_writes_nothing_into_the_repository(block, pages, tmp_pat
     reason = block.get("skip")
     if reason:
         pytest.skip(reason[0])
+    missing = _missing(block)
+    if missing:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"{block.name} needs {', '.join(missing)}, not installed")
+        pytest.skip(f"needs {', '.join(missing)} (an optional extra), not installed")
     state = pages.setdefault(block.page, {"cwd": tmp_path_factory.mktemp(block.page.stem),
                                           "done": set()})
     before = _repo_state()
@@ -347,7 +361,7 @@ def test_block_runs_and_writes_nothing_into_the_repository(block, pages, tmp_pat
     for earlier in RUNNABLE:
         if earlier.page != block.page or earlier.line >= block.line:
             continue
-        if earlier.line not in state["done"] and not earlier.get("skip"):
+        if earlier.line not in state["done"] and not earlier.get("skip") and not _missing(earlier):
             _run_block(earlier, state["cwd"])
             state["done"].add(earlier.line)
     _run_block(block, state["cwd"])

@@ -6,8 +6,10 @@ are tested without it.  Coarse meshes keep every BEM test to a few seconds.
 """
 
 import contextlib
+import importlib.util
 import io
 import math
+import os
 import sys
 
 import numpy as np
@@ -167,6 +169,8 @@ def test_bad_options_are_one_line(argv, words, tmp_path, monkeypatch):
 
 @pytest.fixture(scope="module")
 def cpt():
+    if os.environ.get("CI") == "true" and importlib.util.find_spec("capytaine") is None:
+        pytest.fail('capytaine is not installed (.ci/run installs ".[bem]")')
     return pytest.importorskip("capytaine", reason='needs the extra: pip install "seapilot[bem]"')
 
 
@@ -181,7 +185,7 @@ def box_raos(cpt):
 
 
 def test_froude_krylov_yaw_of_a_box_equals_the_closed_form(box_raos):
-    """Mesh error 0.11 % at 720 panels (0.69 % at 176, 0.14 % at 608: see the report)."""
+    """Mesh error at most 0.13 % at 720 panels (48 x 8 x 3); 0.30 % at 272, 1.2 % at 128."""
     for j, chi in enumerate(box_raos.headings_deg):
         ref = box_yaw_moment_rao(box_raos.omegas_rad_s, L, B, T, math.radians(chi), RHO)
         got = box_raos.values("yaw", "froude_krylov")[j]
