@@ -393,6 +393,14 @@ def test_directives_parse_and_every_skip_has_a_reason():
                 f"{block.name}: {line!r} must be marked skip or skip-line")
 
 
+def test_a_block_that_requires_a_missing_module_is_skipped(tmp_path):
+    page = tmp_path / "page.md"
+    page.write_text("<!-- docs-test: requires: no_such_module_xyz -->\n```bash\nfalse\n```\n"
+                    "<!-- docs-test: requires: json -->\n```bash\ntrue\n```\n")
+    missing, present = blocks_of(page)
+    assert _missing(missing) == ["no_such_module_xyz"] and _missing(present) == []
+
+
 def test_a_block_that_writes_into_the_repository_is_caught(tmp_path):
     page = tmp_path / "page.md"
     # An ignored folder, so that even output git does not track counts as a write.

@@ -189,7 +189,7 @@ def hydro_command(args) -> int:
                                      diffraction=solve)
         name = spec.name
         what = f"seapilot hydro {source}"
-        lines = [f"hull {name}: {raos.metadata['panels']} panels, immersed L "
+        lines = [f"{source}: panels {raos.metadata['panels']}; immersed L "
                  f"{check.length_m:.4g} m, B {check.beam_m:.4g} m, T {check.draft_m:.4g} m, "
                  f"displaced volume {check.volume_m3:.4g} m^3",
                  (f"solved {omegas.size} frequencies x {headings.size} headings "

@@ -514,10 +514,13 @@ def excitation_raos(mesh, omegas_rad_s, headings_deg, rotation_centre=(0.0, 0.0,
             z_lid = float(mesh.lowest_lid_position(omega_max=float(omegas.max()),
                                                    g=gravity_m_s2))
         # NaN: the first irregular frequency lies above the range whatever the lid, none needed
-        if math.isfinite(z_lid):
-            lid_mesh = mesh.generate_lid(z=z_lid)
-            if lid_mesh.nb_faces == 0:  # Capytaine found no interior to cover
-                lid_mesh = None
+        # A lid anywhere between that depth and the waterline does; a narrow hull may
+        # leave no room at the deepest for the lid's panels, so move it up until it fits.
+        for z in (z_lid, 0.5 * z_lid, 0.25 * z_lid) if math.isfinite(z_lid) else ():
+            lid_mesh = mesh.generate_lid(z=z)
+            if lid_mesh.nb_faces:
+                break
+            lid_mesh = None
     body = cpt.FloatingBody(mesh=mesh, dofs=body_dofs, lid_mesh=lid_mesh, name="hull")
     # Capytaine's wave direction is seapilot's heading with the sign reversed (y to port)
     betas = np.radians(-headings)
@@ -544,8 +547,9 @@ def excitation_raos(mesh, omegas_rad_s, headings_deg, rotation_centre=(0.0, 0.0,
     raos = raos_from_capytaine(ds, dofs=dofs, mirror=False)
     method = "BEM, first order, zero speed" if diffraction else "Froude-Krylov only, no solve"
     meta = {"solver": f"Capytaine {cpt.__version__} ({method})",
-            "panels": str(mesh.nb_faces) + (f" + {lid_mesh.nb_faces} lid" if lid_mesh is not
-                                            None and lid_mesh.nb_faces else ""),
+            "panels": str(mesh.nb_faces) + ("" if lid_mesh is None else
+                                            f" + {lid_mesh.nb_faces} lid at z = "
+                                            f"{float(lid_mesh.vertices[:, 2].mean()):.3g} m"),
             "rotation_centre_m": ", ".join(f"{c:g}" for c in rotation_centre),
             "rho_kg_m3": f"{rho_kg_m3:g}",
             "water_depth_m": "infinite" if math.isinf(water_depth_m) else f"{water_depth_m:g}"}
