@@ -240,7 +240,9 @@ def test_phases_follow_the_elevation_at_the_origin(cpt):
 
 def test_capytaine_netcdf_and_wamit_files_read_back(cpt, tmp_path):
     import xarray as xr
-    from capytaine.io.wamit import export_wamit_3
+
+    export_wamit_3 = pytest.importorskip(
+        "capytaine.io.wamit", reason="Capytaine < 3 writes no WAMIT files").export_wamit_3
 
     mesh = hydro.hull_mesh(hydro.parse_hull("wigley:40,6,2.5"), n_panels=120)
     body = cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=(0, 0, 0)))

@@ -37,6 +37,7 @@ as such.
 
 from __future__ import annotations
 
+import inspect
 import math
 import warnings
 from dataclasses import dataclass, field
@@ -279,7 +280,8 @@ def hull_mesh(hull: HullSpec, n_panels: int = 600, draft_m: float | None = None)
         nx = max(4, round(math.sqrt(0.25 * n_panels * length / draft)))
         nz = max(2, round(0.25 * n_panels / nx))  # two triangles per cell
         vertices, faces = wigley_vertices(length, beam, draft, nx, nz)
-        mesh = cpt.Mesh(vertices, faces, name=hull.name)
+        # triangles as quadrilaterals with a repeated corner, which every Capytaine reads
+        mesh = cpt.Mesh(vertices, np.column_stack([faces, faces[:, 2]]), name=hull.name)
     else:
         mesh = _read_mesh_file(cpt, hull.path)
         if mesh.nb_faces == 0:
@@ -288,10 +290,17 @@ def hull_mesh(hull: HullSpec, n_panels: int = 600, draft_m: float | None = None)
             if not (math.isfinite(draft_m) and draft_m > 0):
                 raise ConfigError("--draft", f"must be > 0 m, got {draft_m!r}")
             mesh = mesh.translated_z(-draft_m - float(mesh.vertices[:, 2].min()))
+    if float(np.asarray(mesh.vertices)[:, 2].min()) >= 0.0:
+        check_hull(mesh.extract_faces([]), "MESH" if hull.kind == "mesh" else "HULL")
     immersed = mesh.immersed_part()
     if immersed.nb_faces:
         # A deck (or a lid) lying in the waterplane is not wetted: drop it.
-        immersed, _ = immersed.extract_lid(z=0.0)
+        z = np.asarray(immersed.faces_centers)[:, 2]
+        nz = np.asarray(immersed.faces_normals)[:, 2]
+        deck = (np.abs(z) < 1e-9 * max(1.0, float(np.ptp(np.asarray(immersed.vertices)[:, 0]))))
+        deck &= np.abs(np.abs(nz) - 1.0) < 1e-6
+        if deck.any() and not deck.all():
+            immersed = immersed.extract_faces(np.flatnonzero(~deck))
     check_hull(immersed, "MESH" if hull.kind == "mesh" else "HULL")
     return immersed
 
@@ -506,8 +515,6 @@ def excitation_raos(mesh, omegas_rad_s, headings_deg, rotation_centre=(0.0, 0.0,
     unknown = [d for d in dofs if d not in _CAPYTAINE_NAMES]
     if unknown:
         raise ConfigError("dofs", f"must be among {', '.join(_CAPYTAINE_NAMES)}, got {unknown}")
-    all_dofs = cpt.rigid_body_dofs(rotation_center=tuple(float(c) for c in rotation_centre))
-    body_dofs = {_CAPYTAINE_NAMES[d]: all_dofs[_CAPYTAINE_NAMES[d]] for d in dofs}
     lid_mesh = None
     if lid:
         with np.errstate(invalid="ignore"):
@@ -521,17 +528,25 @@ def excitation_raos(mesh, omegas_rad_s, headings_deg, rotation_centre=(0.0, 0.0,
             if lid_mesh.nb_faces:
                 break
             lid_mesh = None
-    body = cpt.FloatingBody(mesh=mesh, dofs=body_dofs, lid_mesh=lid_mesh, name="hull")
+    body = cpt.FloatingBody(mesh=mesh, lid_mesh=lid_mesh, name="hull", dofs=cpt.rigid_body_dofs(
+        rotation_center=tuple(float(c) for c in rotation_centre)))
+    names = [_CAPYTAINE_NAMES[d] for d in dofs]
+    if hasattr(body, "with_only_dofs"):  # Capytaine 3
+        body = body.with_only_dofs(names)
+    else:  # Capytaine 2
+        body.keep_only_dofs(names)
     # Capytaine's wave direction is seapilot's heading with the sign reversed (y to port)
     betas = np.radians(-headings)
     matrix = xr.Dataset(coords={"omega": omegas, "wave_direction": betas, "rho": rho_kg_m3,
                                 "g": gravity_m_s2, "water_depth": water_depth_m})
     if diffraction:
-        ds = cpt.BEMSolver().fill_dataset(matrix, body, progress_bar=False, hydrostatics=False)
+        solver = cpt.BEMSolver()
+        quiet = ({"progress_bar": False} if "progress_bar" in
+                 inspect.signature(solver.fill_dataset).parameters else {})
+        ds = solver.fill_dataset(matrix, body, hydrostatics=False, **quiet)
     else:
         from capytaine.bem.airy_waves import froude_krylov_force
 
-        names = [_CAPYTAINE_NAMES[d] for d in dofs]
         fk = np.empty((omegas.size, betas.size, len(names)), dtype=complex)
         for i, w in enumerate(omegas):
             for j, beta in enumerate(betas):
