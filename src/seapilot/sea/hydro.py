@@ -799,6 +799,15 @@ def rao_table_text(raos: ExcitationRaos, description: str = "", component: str =
     Returns
     -------
     str
+
+    Examples
+    --------
+    >>> w, chi = np.array([0.5, 1.0]), np.array([0.0, 180.0])
+    >>> values = np.array([[[1e5, 2e5j], [-1e5, 3e5]]])
+    >>> raos = ExcitationRaos(w, chi, ("yaw",), values, values)
+    >>> text = rao_table_text(raos, "two headings")
+    >>> text.splitlines()[-1]
+    'yaw,N*m/m,0,180,1,300000,0'
     """
     part = {"total": "Froude-Krylov plus diffraction", "froude_krylov": "Froude-Krylov only",
             "diffraction": "diffraction only"}[component]
@@ -820,8 +829,8 @@ def rao_table_text(raos: ExcitationRaos, description: str = "", component: str =
         for j, chi in enumerate(raos.headings_deg):
             for k, w in enumerate(raos.omegas_rad_s):
                 f = v[j, k]
-                lines.append(f"{dof},{DOF_UNITS[dof]},0,{chi:g},{w:.6g},{abs(f):.7g},"
-                             f"{math.atan2(f.imag, f.real):.7g}")
+                lines.append(f"{dof},{DOF_UNITS[dof]},0,{chi:g},{w:.9g},{abs(f):.8g},"
+                             f"{math.atan2(f.imag, f.real):.9g}")
     return "\n".join(lines) + "\n"
 
 
@@ -846,6 +855,19 @@ def read_rao_table(path: str | Path, dof: str = "yaw", field_name: str = "sea.ra
     Returns
     -------
     RaoTable
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> w, chi = np.array([0.5, 1.0]), np.array([0.0, 180.0])
+    >>> values = np.array([[[1e5, 2e5j], [-1e5, 3e5]]])
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = Path(tmp) / "t.csv"
+    ...     _ = path.write_text(rao_table_text(ExcitationRaos(w, chi, ("yaw",), values, values)))
+    ...     table = read_rao_table(path, "yaw")
+    >>> f = table(np.array([1.0]), 7.7, 0.0)[0]  # at any speed
+    >>> round(float(abs(f)), 3), round(float(np.angle(f)), 6)
+    (200000.0, 1.570796)
     """
     p = Path(path)
     try:
