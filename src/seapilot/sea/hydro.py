@@ -25,14 +25,17 @@ starboard the two sign changes cancel in yaw: the yaw moment at ``beta = chi`` e
 seapilot's (``tests/test_hydro.py`` checks this against the closed form of
 :mod:`~seapilot.sea.froudekrylov`).
 
-Forward speed.  Capytaine solves at zero speed.  The table therefore holds the zero-speed
-RAO over the *wave* frequency and applies at every ship speed; the scenario maps each wave
-component to its encounter frequency ``w - w^2 U cos(chi) / g`` when it synthesises the
-load, as it does with the naval vessel's strip-theory table.  What this leaves out is the
-change of the hydrodynamic problem itself with speed (the steady flow around the hull and
-its interaction with the waves), which Capytaine does not solve (Capytaine issue 636); at
-the Froude numbers of a course-keeping study (Fn about 0.3) it is an approximation, stated
-as such.
+Forward speed.  seapilot solves Capytaine's problems at zero speed.  The table therefore
+holds the zero-speed RAO over the *wave* frequency and applies at every ship speed; the
+scenario maps each wave component to its encounter frequency ``w - w^2 U cos(chi) / g``
+when it synthesises the load, as it does with the naval vessel's strip-theory table.  What
+this leaves out is the change of the hydrodynamic problem itself with speed (the steady
+flow around the hull and its interaction with the waves).  Capytaine's own answer to
+forward speed (its issue 636, "RAO with forward speed") is an approximate model for small
+speeds (``forward_speed`` in its problems: a Doppler-shifted Green function and a
+``rho U d phi / dx`` pressure term; no wake, no drag), which seapilot does not use yet; at
+the Froude numbers of a course-keeping study (Fn about 0.3) the zero-speed table is an
+approximation, stated as such.
 """
 
 from __future__ import annotations
