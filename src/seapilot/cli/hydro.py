@@ -51,8 +51,9 @@ def add_hydro_arguments(parser) -> None:
                              "m below the waterline (default: as given, waterline z = 0)")
     parser.add_argument("--cog", default="0,0,0",
                         help="X,Y,Z of the centre of gravity, m, in the mesh's axes (x "
-                             "forward, y port, z up): roll and yaw moments are taken about it "
-                             "(default 0,0,0: amidships on the waterline for box and wigley)")
+                             "forward, y port, z up from the waterline, after --draft): roll "
+                             "and yaw moments are taken about it (default 0,0,0: amidships on "
+                             "the waterline for box and wigley)")
     parser.add_argument("--rho", default="1025",
                         help="water density, kg/m^3, in [990, 1050] (default 1025)")
     parser.add_argument("--component", default="total",

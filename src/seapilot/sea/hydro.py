@@ -523,10 +523,10 @@ def excitation_raos(mesh, omegas_rad_s, headings_deg, rotation_centre=(0.0, 0.0,
         with np.errstate(invalid="ignore"):
             z_lid = float(mesh.lowest_lid_position(omega_max=float(omegas.max()),
                                                    g=gravity_m_s2))
-        # NaN: the first irregular frequency lies above the range whatever the lid, none needed
+        # NaN or 0: the first irregular frequency lies above the range anyway, no lid needed
         # A lid anywhere between that depth and the waterline does; a narrow hull may
         # leave no room at the deepest for the lid's panels, so move it up until it fits.
-        for z in (z_lid, 0.5 * z_lid, 0.25 * z_lid) if math.isfinite(z_lid) else ():
+        for z in (z_lid, 0.5 * z_lid, 0.25 * z_lid) if z_lid < 0.0 else ():
             lid_mesh = mesh.generate_lid(z=z)
             if lid_mesh.nb_faces:
                 break
