@@ -238,6 +238,24 @@ def test_phases_follow_the_elevation_at_the_origin(cpt):
     assert moved.values("yaw")[0, 0] == pytest.approx(expected, rel=1e-6)
 
 
+def test_forward_speed_keeps_the_convention(cpt):
+    """At speed the incident-wave (Froude-Krylov) load is the zero-speed one, also where the
+    encounter frequency is negative (Capytaine turns the wave round: following seas at
+    1.8 rad/s and 7.7 m/s, w_e = -0.74 rad/s); and a small speed changes little."""
+    mesh = hydro.hull_mesh(hydro.parse_hull("wigley:40,6,2.5"), n_panels=120)
+    w, chis = [0.6, 1.2, 1.8], [0.0, 60.0, 135.0, 180.0]
+    still = hydro.excitation_raos(mesh, w, chis, diffraction=False)
+    moving = hydro.excitation_raos(mesh, w, chis, diffraction=False, speed_m_s=7.7)
+    for dof in still.dofs:
+        a, b = still.values(dof, "froude_krylov"), moving.values(dof, "froude_krylov")
+        np.testing.assert_allclose(b, a, atol=1e-12 * np.abs(a).max())
+    slow = hydro.excitation_raos(mesh, [0.8], [45.0, 135.0], dofs=("yaw",), speed_m_s=0.05,
+                                 lid=False)
+    zero = hydro.excitation_raos(mesh, [0.8], [45.0, 135.0], dofs=("yaw",), lid=False)
+    np.testing.assert_allclose(slow.values("yaw"), zero.values("yaw"), rtol=0.02)
+    assert moving.speed_m_s == 7.7 and moving.metadata["forward_speed_m_s"] == "7.7"
+
+
 def test_capytaine_netcdf_and_wamit_files_read_back(cpt, tmp_path):
     import xarray as xr
 
@@ -283,6 +301,16 @@ def test_cli_end_to_end_on_a_tiny_box(cpt, tmp_path, monkeypatch):
     table = hydro.read_rao_table(tmp_path / "tables" / "box.csv", "roll")
     np.testing.assert_allclose(table(direct.omegas_rad_s, 3.0, math.pi / 2),
                                direct.values("roll")[1], rtol=1e-6)
+    # several speeds: a table interpolated in speed, refusing speeds beyond it
+    argv = ["hydro", "box:20,4,1.5", "--frequencies", "0.5:1.5:0.5", "--headings", "0:180:90",
+            "--panels", "80", "--speeds", "0,10", "--component", "froude_krylov",
+            "--out", "speeds.csv"]
+    status, out, err = _cli(argv, tmp_path, monkeypatch)
+    assert status == 0, err
+    table = hydro.read_rao_table(tmp_path / "speeds.csv", "yaw")
+    assert table.speeds_m_s.tolist() == pytest.approx([0.0, 10 * 1852 / 3600])
+    with pytest.raises(ConfigError, match="covers 0.0-10.0 kn"):
+        table(np.array([1.0]), 6.0, 1.0)
     # and a scenario runs on it
     (tmp_path / "s.toml").write_text('[simulation]\nseeds = 1\nduration_s = 10.0\n'
                                      '[sea]\nrao_file = "tables/box.csv"\n', encoding="utf-8")

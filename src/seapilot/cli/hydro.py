@@ -20,6 +20,7 @@ import numpy as np
 from ..errors import ConfigError, one_line
 from ..io.outputs import write_text_atomic
 from ..sea import hydro
+from ..units import KNOT_M_S
 
 __all__ = ["add_hydro_arguments", "parse_grid", "hydro_command"]
 
@@ -43,6 +44,11 @@ def add_hydro_arguments(parser) -> None:
                         help="wave headings, deg, from 0 (following) to 180 (head seas), both "
                              f"included: START:STOP:STEP or a comma list (default "
                              f"{DEFAULT_HEADINGS})")
+    parser.add_argument("--speeds", default="0",
+                        help="forward speeds, kn, in [0, 40], comma list (default 0: the "
+                             "zero-speed table, applied at every speed); above 0, Capytaine's "
+                             "approximate forward-speed model (small speeds), one solve per "
+                             "speed, and the table is interpolated in speed")
     parser.add_argument("--panels", default="600",
                         help="about how many panels a parametric hull gets, 20 to 20000 "
                              "(default 600; a mesh file keeps its own)")
@@ -161,6 +167,7 @@ def hydro_command(args) -> int:
                                              f"use --component total")
         name = Path(source).stem
         what = f"converted {source}"
+        sets = [raos]
         lines = [f"read {source}: {raos.omegas_rad_s.size} frequencies x "
                  f"{raos.headings_deg.size} headings, {', '.join(raos.dofs)}"]
     else:
@@ -186,29 +193,34 @@ def hydro_command(args) -> int:
         mesh = hydro.hull_mesh(spec, panels, draft)
         check = hydro.check_hull(mesh, "MESH" if spec.kind == "mesh" else "HULL")
         solve = component != "froude_krylov"  # Froude-Krylov needs no solve
-        raos = hydro.excitation_raos(mesh, omegas, headings, cog, rho, lid=not args.no_lid,
-                                     diffraction=solve)
+        speeds_kn = parse_grid(args.speeds, "--speeds", 0.0, 40.0, "kn")
+        sets = [hydro.excitation_raos(mesh, omegas, headings, cog, rho, lid=not args.no_lid,
+                                      diffraction=solve, speed_m_s=float(kn) * KNOT_M_S)
+                for kn in speeds_kn]
+        raos = sets[0]
         name = spec.name
         what = f"seapilot hydro {source}"
         lines = [f"{source}: panels {raos.metadata['panels']}; immersed L "
                  f"{check.length_m:.4g} m, B {check.beam_m:.4g} m, T {check.draft_m:.4g} m, "
                  f"displaced volume {check.volume_m3:.4g} m^3",
-                 (f"solved {omegas.size} frequencies x {headings.size} headings "
-                  f"({omegas.size * headings.size} diffraction problems) with "
+                 (f"solved {omegas.size} frequencies x {headings.size} headings"
+                  + (f" x {speeds_kn.size} speeds" if speeds_kn.size > 1 else "")
+                  + f" ({omegas.size * headings.size * speeds_kn.size} diffraction problems) with "
                   if solve else f"integrated the incident-wave pressure at {omegas.size} "
                                 f"frequencies x {headings.size} headings with ")
                  + raos.metadata['solver'].split(' (')[0]]
     out = Path(args.out) if args.out else Path("results") / f"hydro_{name}.csv"
     if out.exists() and out.is_dir():
         raise ConfigError("--out", f"{str(out)!r} is a folder; give a file name")
-    text = hydro.rao_table_text(raos, f"Wave excitation RAOs of {name} ({what})", component)
+    text = hydro.rao_table_text(sets, f"Wave excitation RAOs of {name} ({what})", component)
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
         write_text_atomic(out, text)
     except OSError as exc:
         raise ConfigError("--out", f"cannot write {str(out)!r}: {exc.strerror or exc}") from None
     print("\n".join(lines))
-    print(f"{component} excitation RAOs, per metre of wave amplitude:")
+    print(f"{component} excitation RAOs at {raos.speed_m_s / KNOT_M_S:.3g} kn, per metre of "
+          f"wave amplitude:")
     print("\n".join(_summary(raos, component)))
     print(f"wrote {out} in {time.perf_counter() - start:.1f} s")
     return 0

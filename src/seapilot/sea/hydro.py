@@ -25,17 +25,18 @@ starboard the two sign changes cancel in yaw: the yaw moment at ``beta = chi`` e
 seapilot's (``tests/test_hydro.py`` checks this against the closed form of
 :mod:`~seapilot.sea.froudekrylov`).
 
-Forward speed.  seapilot solves Capytaine's problems at zero speed.  The table therefore
-holds the zero-speed RAO over the *wave* frequency and applies at every ship speed; the
-scenario maps each wave component to its encounter frequency ``w - w^2 U cos(chi) / g``
-when it synthesises the load, as it does with the naval vessel's strip-theory table.  What
-this leaves out is the change of the hydrodynamic problem itself with speed (the steady
-flow around the hull and its interaction with the waves).  Capytaine's own answer to
-forward speed (its issue 636, "RAO with forward speed") is an approximate model for small
-speeds (``forward_speed`` in its problems: a Doppler-shifted Green function and a
-``rho U d phi / dx`` pressure term; no wake, no drag), which seapilot does not use yet; at
-the Froude numbers of a course-keeping study (Fn about 0.3) the zero-speed table is an
-approximation, stated as such.
+Forward speed.  By default seapilot solves Capytaine's problems at zero speed.  The table
+then holds the zero-speed RAO over the *wave* frequency and applies at every ship speed;
+the scenario maps each wave component to its encounter frequency
+``w - w^2 U cos(chi) / g`` when it synthesises the load, as it does with the naval vessel's
+strip-theory table.  What this leaves out is the change of the hydrodynamic problem itself
+with speed (the steady flow around the hull and its interaction with the waves), which
+Capytaine issue 636 ("RAO with forward speed") asks about.  ``speed_m_s`` (``seapilot
+hydro --speeds``) uses Capytaine's answer, its approximate forward-speed model for small
+speeds (a Doppler-shifted Green function and a ``rho U d phi / dx`` pressure term; no wake,
+no drag): the table then has one block per speed, still over the wave frequency, and is
+interpolated in speed.  Where the encounter frequency is negative (a ship overtaking short
+following waves) Capytaine turns the wave round; the conversion accounts for it.
 """
 
 from __future__ import annotations
@@ -50,6 +51,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError
+from ..units import KNOT_M_S
 from .waves import GRAVITY_M_S2, RaoTable
 
 __all__ = ["TABLE_DOFS", "DOF_UNITS", "LENGTH_RANGE_M", "BEM_HINT", "HullSpec", "parse_hull",
@@ -437,6 +439,8 @@ class ExcitationRaos:
         of wave amplitude, in seapilot's axes and phase convention (module docstring).
     metadata : dict of str to str
         Where the values come from (solver, mesh, rotation centre, density), for headers.
+    speed_m_s : float
+        Forward speed of the solution (0: Capytaine's zero-speed problem).
     """
 
     omegas_rad_s: np.ndarray
@@ -445,6 +449,7 @@ class ExcitationRaos:
     total: np.ndarray
     froude_krylov: np.ndarray
     metadata: dict = field(default_factory=dict)
+    speed_m_s: float = 0.0
 
     @property
     def diffraction(self) -> np.ndarray:
@@ -475,7 +480,7 @@ def _seapilot_from_capytaine(dof: str, value, conjugate: bool = True):
 def excitation_raos(mesh, omegas_rad_s, headings_deg, rotation_centre=(0.0, 0.0, 0.0),
                     rho_kg_m3: float = 1025.0, dofs=TABLE_DOFS, water_depth_m: float = math.inf,
                     lid: bool = True, gravity_m_s2: float = GRAVITY_M_S2,
-                    diffraction: bool = True) -> ExcitationRaos:
+                    diffraction: bool = True, speed_m_s: float = 0.0) -> ExcitationRaos:
     """Solve the diffraction problems of a hull and return its excitation RAOs.
 
     Parameters
@@ -505,6 +510,10 @@ def excitation_raos(mesh, omegas_rad_s, headings_deg, rotation_centre=(0.0, 0.0,
         Solve the diffraction problems (default).  False integrates the incident-wave
         pressure only: the Froude-Krylov part, in a fraction of the time (``total`` and
         ``diffraction`` are then NaN).
+    speed_m_s : float
+        Forward speed, m/s (x forward): Capytaine's approximate forward-speed model
+        (small speeds; no wake, no drag).  The RAO stays a function of the wave frequency;
+        the load acts at the encounter frequency.
 
     Returns
     -------
@@ -540,8 +549,11 @@ def excitation_raos(mesh, omegas_rad_s, headings_deg, rotation_centre=(0.0, 0.0,
         body.keep_only_dofs(names)
     # Capytaine's wave direction is seapilot's heading with the sign reversed (y to port)
     betas = np.radians(-headings)
+    if not (math.isfinite(speed_m_s) and speed_m_s >= 0.0):
+        raise ConfigError("speed_m_s", f"must be >= 0 m/s, got {speed_m_s!r}")
     matrix = xr.Dataset(coords={"omega": omegas, "wave_direction": betas, "rho": rho_kg_m3,
-                                "g": gravity_m_s2, "water_depth": water_depth_m})
+                                "g": gravity_m_s2, "water_depth": water_depth_m,
+                                "forward_speed": float(speed_m_s)})
     if diffraction:
         solver = cpt.BEMSolver()
         quiet = ({"progress_bar": False} if "progress_bar" in
@@ -555,15 +567,20 @@ def excitation_raos(mesh, omegas_rad_s, headings_deg, rotation_centre=(0.0, 0.0,
             for j, beta in enumerate(betas):
                 pb = cpt.DiffractionProblem(body=body, omega=float(w), wave_direction=float(beta),
                                             rho=rho_kg_m3, g=gravity_m_s2,
-                                            water_depth=water_depth_m)
+                                            water_depth=water_depth_m,
+                                            forward_speed=float(speed_m_s))
                 forces = froude_krylov_force(pb)
                 fk[i, j] = [forces[n] for n in names]
         dims = ("omega", "wave_direction", "influenced_dof")
         ds = xr.Dataset({"Froude_Krylov_force": (dims, fk),
                          "diffraction_force": (dims, np.full_like(fk, np.nan))},
-                        coords={"omega": omegas, "wave_direction": betas, "influenced_dof": names})
+                        coords={"omega": omegas, "wave_direction": betas, "influenced_dof": names,
+                                "forward_speed": float(speed_m_s), "g": gravity_m_s2})
     raos = raos_from_capytaine(ds, dofs=dofs, mirror=False)
-    method = "BEM, first order, zero speed" if diffraction else "Froude-Krylov only, no solve"
+    filled = _fill_unsolved(raos.total) if diffraction else 0
+    method = "Froude-Krylov only, no solve" if not diffraction else (
+        "BEM, first order, zero speed" if speed_m_s == 0 else
+        "BEM, first order, approximate forward-speed model")
     meta = {"solver": f"Capytaine {cpt.__version__} ({method})",
             "panels": str(mesh.nb_faces) + ("" if lid_mesh is None else
                                             f" + {lid_mesh.nb_faces} lid at z = "
@@ -571,8 +588,33 @@ def excitation_raos(mesh, omegas_rad_s, headings_deg, rotation_centre=(0.0, 0.0,
             "rotation_centre_m": ", ".join(f"{c:g}" for c in rotation_centre),
             "rho_kg_m3": f"{rho_kg_m3:g}",
             "water_depth_m": "infinite" if math.isinf(water_depth_m) else f"{water_depth_m:g}"}
+    if speed_m_s:
+        meta["forward_speed_m_s"] = f"{speed_m_s:g}"
+    if filled:
+        meta["interpolated"] = (f"{filled} values along frequency, where Capytaine could not "
+                                f"solve (encounter frequency zero)")
     return ExcitationRaos(raos.omegas_rad_s, raos.headings_deg, raos.dofs, raos.total,
-                          raos.froude_krylov, meta)
+                          raos.froude_krylov, meta, float(speed_m_s))
+
+
+def _fill_unsolved(values: np.ndarray) -> int:
+    """Interpolate, along frequency and in place, the NaN of problems Capytaine could not
+    solve (a zero encounter frequency); returns how many.  A row without any solved value
+    is an error."""
+    bad = ~np.isfinite(values)
+    if not bad.any():
+        return 0
+    rows = values.reshape(-1, values.shape[-1])
+    for row in rows:
+        ok = np.isfinite(row)
+        if not ok.any():
+            raise ConfigError("hydro", "Capytaine solved none of a heading's frequencies")
+        if not ok.all():
+            idx = np.arange(row.size)
+            row[~ok] = (np.interp(idx[~ok], idx[ok], row[ok].real)
+                        + 1j * np.interp(idx[~ok], idx[ok], row[ok].imag))
+    values[...] = rows.reshape(values.shape)
+    return int(bad.sum())
 
 
 def raos_from_capytaine(dataset, dofs=None, mirror: bool = True) -> ExcitationRaos:
@@ -604,6 +646,9 @@ def raos_from_capytaine(dataset, dofs=None, mirror: bool = True) -> ExcitationRa
                 da = ds[name]
                 merged[name] = da.sel(complex="re") + 1j * da.sel(complex="im")
         ds = ds.drop_vars([n for n in merged] + ["complex"]).assign(merged)
+    for extra in ("forward_speed", "rho", "g", "water_depth"):
+        if extra in ds.dims and ds.sizes[extra] == 1:  # a one-value axis of the test matrix
+            ds = ds.isel({extra: 0})
     if "excitation_force" not in ds:
         if "Froude_Krylov_force" in ds and "diffraction_force" in ds:
             ds = ds.assign(excitation_force=ds["Froude_Krylov_force"] + ds["diffraction_force"])
@@ -627,10 +672,24 @@ def raos_from_capytaine(dataset, dofs=None, mirror: bool = True) -> ExcitationRa
     chis = np.round(np.degrees(-betas) % 360.0, 9)
     fk_da = ds["Froude_Krylov_force"] if "Froude_Krylov_force" in ds else None
 
+    speed = float(ds["forward_speed"].values) if "forward_speed" in ds.coords else 0.0
+    if "wavenumber" in ds.coords and ds["wavenumber"].dims == ds["omega"].dims:
+        k = np.asarray(ds["wavenumber"].values, dtype=float)[order]
+    else:
+        g = float(ds["g"].values) if "g" in ds.coords else GRAVITY_M_S2
+        k = omegas**2 / g
+    # Capytaine's amplitudes multiply exp(-i |w_e| t): seapilot's RAO is their conjugate
+    # where the encounter frequency w - k U cos(beta) is positive; where it is negative
+    # (a ship overtaking short following waves) Capytaine turns the wave round and the
+    # amplitude already is seapilot's.
+    ahead = (omegas[None, :] - k[None, :] * speed * np.cos(betas)[:, None]) >= 0.0
+
     def grab(da, dof):
         arr = da.sel(influenced_dof=_CAPYTAINE_NAMES[dof]).transpose(
             "wave_direction", freq_dims[0]).values
-        return _seapilot_from_capytaine(dof, np.asarray(arr, dtype=complex)[:, order])
+        value = _seapilot_from_capytaine(dof, np.asarray(arr, dtype=complex)[:, order],
+                                         conjugate=False)
+        return np.where(ahead, np.conj(value), value)
 
     tot = {d: grab(force, d) for d in wanted}
     fk = {d: grab(fk_da, d) if fk_da is not None else np.full_like(tot[d], np.nan)
@@ -662,7 +721,7 @@ def raos_from_capytaine(dataset, dofs=None, mirror: bool = True) -> ExcitationRa
         meta["rho_kg_m3"] = f"{float(ds['rho'].values):g}"
     if "rotation_center" in ds.coords:
         meta["rotation_centre_m"] = ", ".join(f"{c:g}" for c in ds["rotation_center"].values)
-    return ExcitationRaos(omegas, headings, tuple(wanted), total, froude, meta)
+    return ExcitationRaos(omegas, headings, tuple(wanted), total, froude, meta, speed)
 
 
 def read_capytaine_dataset(path: str | Path, dofs=None) -> ExcitationRaos:
@@ -783,17 +842,19 @@ def read_wamit3(path_or_text, length_scale_m: float = 1.0, rho_kg_m3: float = 10
 # Tables
 # ---------------------------------------------------------------------------------------
 
-def rao_table_text(raos: ExcitationRaos, description: str = "", component: str = "total") -> str:
+def rao_table_text(raos, description: str = "", component: str = "total") -> str:
     """The RAOs as a CSV table in the layout of ``data/naval_vessel_force_rao.csv``.
 
-    Columns ``dof,unit,speed_m_s,heading_deg,omega_rad_s,amplitude,phase_rad``; one speed,
-    0 (the zero-speed BEM solution, which scenarios apply at every speed, mapped to the
-    encounter frequency); phases in radians, wrapped to (-pi, pi].
+    Columns ``dof,unit,speed_m_s,heading_deg,omega_rad_s,amplitude,phase_rad``; phases in
+    radians, wrapped to (-pi, pi].  A table at one speed (the zero-speed BEM solution) is
+    applied by scenarios at every speed; a table at several speeds is interpolated in speed.
+    Either way the RAO is a function of the wave frequency and each wave component acts at
+    its encounter frequency.
 
     Parameters
     ----------
-    raos : ExcitationRaos
-        The RAOs.
+    raos : ExcitationRaos or sequence of ExcitationRaos
+        The RAOs, one per speed (same frequencies, headings and degrees of freedom).
     description : str
         First header line (what hull, which command).
     component : {"total", "froude_krylov", "diffraction"}
@@ -812,28 +873,45 @@ def rao_table_text(raos: ExcitationRaos, description: str = "", component: str =
     >>> text.splitlines()[-1]
     'yaw,N*m/m,0,180,1,300000,0'
     """
+    sets = [raos] if isinstance(raos, ExcitationRaos) else list(raos)
+    first = sets[0]
+    for other in sets[1:]:
+        if (other.dofs != first.dofs or not np.array_equal(other.omegas_rad_s, first.omegas_rad_s)
+                or not np.array_equal(other.headings_deg, first.headings_deg)):
+            raise ConfigError("raos", "every speed needs the same frequencies, headings and dofs")
+    speeds = [r.speed_m_s for r in sets]
+    if len(set(speeds)) != len(speeds):
+        raise ConfigError("raos", f"speeds must differ, got {speeds}")
     part = {"total": "Froude-Krylov plus diffraction", "froude_krylov": "Froude-Krylov only",
             "diffraction": "diffraction only"}[component]
+    if len(sets) == 1:
+        speed_line = (f"One forward speed ({speeds[0]:g} m/s): seapilot applies the table at "
+                      "every speed, each wave component at its encounter frequency.")
+    else:
+        speed_line = ("Forward speeds " + ", ".join(f"{v:.6g}" for v in sorted(speeds))
+                      + " m/s (" + ", ".join(f"{v / KNOT_M_S:.4g}" for v in sorted(speeds))
+                      + " kn), Capytaine's approximate forward-speed model: interpolated in "
+                        "speed; each wave component acts at its encounter frequency.")
     header = [description or "First-order wave excitation RAOs",
               f"Component: {component} ({part}).",
-              *(f"{k}: {v}" for k, v in raos.metadata.items()),
+              *(f"{k}: {v}" for k, v in first.metadata.items()),
               "Amplitude per metre of wave amplitude (unit column); phase in RADIANS: the load "
               "is amplitude * a * cos(w t + phase) for a wave elevation a cos(w t) at the origin.",
               "Axes x forward, y starboard, z down (roll positive starboard down, yaw positive "
               "bow to starboard). Heading chi in degrees: the direction the waves travel, from "
               "the bow clockwise: 0 = following seas, 90 = travelling to starboard, 180 = head "
               "seas.",
-              "Zero forward speed: seapilot applies the table at every speed, each wave "
-              "component at its encounter frequency."]
+              speed_line]
     lines = [f"# {line}" for line in header]
     lines.append("dof,unit,speed_m_s,heading_deg,omega_rad_s,amplitude,phase_rad")
-    for dof in raos.dofs:
-        v = raos.values(dof, component)
-        for j, chi in enumerate(raos.headings_deg):
-            for k, w in enumerate(raos.omegas_rad_s):
-                f = v[j, k]
-                lines.append(f"{dof},{DOF_UNITS[dof]},0,{chi:g},{w:.9g},{abs(f):.8g},"
-                             f"{math.atan2(f.imag, f.real):.9g}")
+    for dof in first.dofs:
+        for r in sorted(sets, key=lambda r: r.speed_m_s):
+            v = r.values(dof, component)
+            for j, chi in enumerate(r.headings_deg):
+                for k, w in enumerate(r.omegas_rad_s):
+                    f = v[j, k]
+                    lines.append(f"{dof},{DOF_UNITS[dof]},{r.speed_m_s:g},{chi:g},{w:.9g},"
+                                 f"{abs(f):.8g},{math.atan2(f.imag, f.real):.9g}")
     return "\n".join(lines) + "\n"
 
 
@@ -843,7 +921,8 @@ def read_rao_table(path: str | Path, dof: str = "yaw", field_name: str = "sea.ra
 
     A ``.csv`` in seapilot's layout (:func:`rao_table_text`, or the naval vessel's files:
     with a ``dof`` column, or the yaw-only layout with ``amplitude_N_m_per_m``) or a
-    Capytaine ``.nc`` dataset.  A table at a single speed applies at every speed.  Its
+    Capytaine ``.nc`` dataset.  A table at a single speed applies at every speed; one at
+    several speeds is interpolated in speed (and refuses speeds beyond it).  Its
     headings must span 0 to 180 deg (the reader mirrors the other half).
 
     Parameters
@@ -911,10 +990,10 @@ def _read_rao_table(path: str, mtime_ns: int, size: int, dof: str) -> RaoTable:
         if isinstance(exc, ConfigError):
             raise
         raise ConfigError("rao_file", f"malformed table: {exc}") from None
-    if table.speeds_m_s.size == 1:
+    if table.speeds_m_s.size == 1:  # one speed: applies at every speed
         v = table.values
-        table = RaoTable([table.speeds_m_s[0], _ANY_SPEED_M_S], table.headings_deg,
-                         table.omegas_rad_s, np.concatenate([v, v]))
+        table = RaoTable([0.0, _ANY_SPEED_M_S], table.headings_deg, table.omegas_rad_s,
+                         np.concatenate([v, v]))
     return _usable(table)
 
 
