@@ -1,5 +1,5 @@
 """Command-line interface: ``seapilot reproduce | run | report | scenarios | manoeuvres |
-verdict | ships`` (and ``tune``, ``sweep``, ``live``, ``replay``).
+verdict | ships | hydro`` (and ``tune``, ``sweep``, ``live``, ``replay``).
 
 Errors a user can fix print one line ``seapilot: error: <field>: <what is allowed>`` on
 stderr and exit with status 2, without a traceback and without partial output.  An
@@ -176,6 +176,10 @@ def build_parser() -> argparse.ArgumentParser:
     from .ships import add_ships_arguments
     add_ships_arguments(sub.add_parser("ships", help="list the ship library: particulars, "
                                                      "source, steering limits"))
+    from .hydro import add_hydro_arguments
+    add_hydro_arguments(sub.add_parser("hydro", help="wave excitation RAOs of a hull (mesh, "
+                                                     "box or Wigley) with Capytaine, as an "
+                                                     "RAO table; or convert a .nc or .3"))
     from .tune import add_tune_arguments
     add_tune_arguments(sub.add_parser("tune", help="tune a controller's gains (differential "
                                                    "evolution on a documented cost)"),
@@ -311,6 +315,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _main(argv: Sequence[str] | None) -> int:
     try:
         args = build_parser().parse_args(argv)
+        from .hydro import hydro_command
         from .live import cmd_live, cmd_replay
         from .tune import cmd_tune
         from .verdict import cmd_verdict
@@ -319,7 +324,7 @@ def _main(argv: Sequence[str] | None) -> int:
                    "scenarios": _cmd_scenarios, "manoeuvres": _cmd_manoeuvres,
                    "report": _cmd_report, "tune": cmd_tune,
                    "sweep": _cmd_sweep, "verdict": cmd_verdict, "ships": _cmd_ships,
-                   "live": cmd_live, "replay": cmd_replay}[args.command]
+                   "live": cmd_live, "replay": cmd_replay, "hydro": hydro_command}[args.command]
         return handler(args)
     except (ConfigError, ParameterError) as exc:
         print(f"seapilot: error: {exc}", file=sys.stderr)
