@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from seapilot.cli import main
-from seapilot.errors import ConfigError
+from seapilot.errors import ConfigError, ParameterError
 from seapilot.io.scenario import scenario_from_dict
 from seapilot.sea import hydro
 from seapilot.sea.froudekrylov import FroudeKrylovRao, box_yaw_moment_rao
@@ -309,7 +309,7 @@ def test_cli_end_to_end_on_a_tiny_box(cpt, tmp_path, monkeypatch):
     assert status == 0, err
     table = hydro.read_rao_table(tmp_path / "speeds.csv", "yaw")
     assert table.speeds_m_s.tolist() == pytest.approx([0.0, 10 * 1852 / 3600])
-    with pytest.raises(ConfigError, match="covers 0.0-10.0 kn"):
+    with pytest.raises(ParameterError, match=r"RaoTable.speed_m_s: .*\(0.0-10.0 kn\)"):
         table(np.array([1.0]), 6.0, 1.0)
     # and a scenario runs on it
     (tmp_path / "s.toml").write_text('[simulation]\nseeds = 1\nduration_s = 10.0\n'
