@@ -165,3 +165,36 @@ def test_failed_run_leaves_existing_output_untouched(tmp_path, capsys, monkeypat
     assert (out_dir / "table2.csv").read_text() == "old results\n"
     assert sorted(p.name for p in out_dir.iterdir()) == ["table2.csv"]
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+def test_run_judges_a_policy_beside_the_scenario_controllers(tmp_path, monkeypatch, capsys):
+    # seapilot run --policy MODULE:NAME: the policy's rows in metrics.csv are those of
+    # simulate_scenario with the same PolicyController, on the same seeds.
+    import csv
+
+    import numpy as np
+
+    from seapilot import load_scenario, simulate_scenario
+    from seapilot.control.policy import ObservationSpec, PolicyController
+
+    (tmp_path / "mypolicy.py").write_text(
+        "import numpy as np\n\ndef hold(obs):\n"
+        "    return np.clip(2.0 * obs[:1] + obs[1:2], -1.0, 1.0)\n", encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    args = ["run", "liu2019", "--seeds", "2", "--duration", "20", "--policy", "mypolicy:hold",
+            "--out", "out", "--no-figures", "--no-report"]
+    assert main(args) == 0
+    assert "hold" in capsys.readouterr().out
+    rows = [r for r in csv.DictReader(open(tmp_path / "out" / "metrics.csv"))
+            if r["controller"] == "hold"]
+    import mypolicy
+
+    s = load_scenario("liu2019").with_overrides(simulation={"seeds": 2, "duration_s": 20.0})
+    ctl = PolicyController(mypolicy.hold, ObservationSpec.for_steering(s.steering_machine()),
+                           name="hold")
+    with pytest.warns(Warning):
+        expected = simulate_scenario(s, [ctl])["hold"].metrics["yaw_deg"]
+    assert np.allclose([float(r["yaw_deg"]) for r in rows], expected, rtol=1e-7)
+    assert main(["run", "liu2019", "--policy", "mypolicy"]) == 2
+    assert "--policy: must be MODULE:NAME" in capsys.readouterr().err

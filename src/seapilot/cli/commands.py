@@ -135,6 +135,11 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--workers", type=_positive_int("--workers"), default=1,
                      help="processes integrating chunks of seeds at once (default 1; 2 uses "
                           "both cores of a 2-core machine; results do not change)")
+    run.add_argument("--policy", metavar="MODULE:NAME", default=None,
+                     help="also judge a policy (a callable from observation to action, or a "
+                          "model with predict; see docs/learning.md) beside the scenario's "
+                          "controllers, on the same seeds; MODULE is imported from the "
+                          "current folder or the Python path")
 
     rpt = sub.add_parser("report", help="write DIR/report.html from an output folder")
     rpt.add_argument("dir", metavar="DIR", help="output folder of a seapilot command (one "
@@ -229,11 +234,46 @@ def _cmd_run(args) -> int:
             scenario = scenario.with_overrides(simulation=overrides)
     out = Path(args.out) if args.out else Path("results") / f"run_{scenario.name}"
     start = time.perf_counter()
+    results = None
+    if args.policy is not None:
+        from ..sim.engine import PurePythonWarning
+        from ..studies.runner import simulate_scenario
+
+        controllers = [*scenario.controllers, _policy_controller(args.policy, scenario)]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", PurePythonWarning)  # a policy runs as Python
+            results = simulate_scenario(scenario, controllers, workers=args.workers)
     summary, files = run_scenario_files(scenario, out, figures=not args.no_figures,
-                                        report=not args.no_report, workers=args.workers)
+                                        report=not args.no_report, workers=args.workers,
+                                        results=results)
     print(summary)
     print(f"\nwrote {len(files)} files to {out} in {time.perf_counter() - start:.1f} s")
     return 0
+
+
+def _policy_controller(spec_text: str, scenario):
+    """``--policy MODULE:NAME`` as a :class:`~seapilot.control.policy.PolicyController`."""
+    import importlib
+
+    from ..control.policy import ObservationSpec, PolicyController
+
+    module_name, _, attr = spec_text.partition(":")
+    if not module_name or not attr:
+        raise ConfigError("--policy", f"must be MODULE:NAME, got {spec_text!r}")
+    if "" not in sys.path and "." not in sys.path:
+        sys.path.insert(0, "")  # a module in the current folder, as python -m does
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise ConfigError("--policy", f"cannot import {module_name!r}: {exc}") from None
+    policy = getattr(module, attr, None)
+    if policy is None or not (callable(policy) or hasattr(policy, "predict")):
+        raise ConfigError("--policy", f"{module_name}.{attr} must be a callable or have "
+                                      f"predict, got {type(policy).__name__}")
+    if attr in scenario.controllers:
+        raise ConfigError("--policy", f"name {attr!r} is one of the scenario's controllers")
+    return PolicyController(policy, ObservationSpec.for_steering(scenario.steering_machine()),
+                            name=attr)
 
 
 def _cmd_report(args) -> int:
