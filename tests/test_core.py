@@ -76,7 +76,7 @@ def test_compiled_equals_reference(plant, controller, variant):
     assert np.all(compiled.metrics["yaw_deg"] > 0)
 
 
-@pytest.mark.parametrize("ship", ["mariner", "container", "tanker"])
+@pytest.mark.parametrize("ship", ["mariner", "container", "tanker", "kvlcc2"])
 @pytest.mark.parametrize("controller", ["smc", "smc_ndo", "pid", "lqr"])
 @pytest.mark.parametrize("variant", ["plain", "track", "course_change"])
 def test_library_ships_compiled_equal_reference(ship, controller, variant):

@@ -44,7 +44,8 @@ __all__ = ["KERNEL_MODULES", "ENV_VAR", "source_hash", "cache_root", "cache_dir"
 KERNEL_MODULES = ("angles", "models.vessel", "models.fourdof", "models.steering",
                   "control.controllers", "control.baselines", "control.sensors", "sea.waves",
                   "sim.fastengine", "sim.stepper", "envs.outcome", "jitcache", "sea.wind",
-                  "sea.current", "ships.mariner", "ships.container", "ships.tanker")
+                  "sea.current", "ships.mariner", "ships.container", "ships.tanker",
+                  "ships.kvlcc2")
 """Modules of :mod:`seapilot` whose source keys the cache: every module that defines a
 compiled function or a kernel that one inlines."""
 

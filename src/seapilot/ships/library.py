@@ -10,7 +10,9 @@ plant factory and the autopilot design model:
   (:class:`~seapilot.models.fourdof.FourDofModel`), designed on the paper's eq. (6)
   coefficients, as before the library existed;
 * ``mariner``, ``container``, ``tanker``: the MSS ships (:mod:`~seapilot.ships.plant`),
-  designed on :func:`~seapilot.ships.design.design_model` of their own linearisation.
+  designed on :func:`~seapilot.ships.design.design_model` of their own linearisation;
+* ``kvlcc2``: the MMG standard model of KVLCC2 (:mod:`~seapilot.ships.kvlcc2`), full
+  scale, its steering the paper's model tests' 35 deg and 2.34 deg/s (full scale).
 
 The steering machines of the MSS ships are MSS's rudder: ``delta_dot = delta_c - delta``
 (a 1 s servo) limited in rate, with the command limited in angle, no dead band.
@@ -24,7 +26,7 @@ Examples
 ... except ConfigError as error:
 ...     print(*str(error).split("; "), sep="\n")
 vessel.model: unknown ship 'ferry'
-known: naval_vessel, naval_vessel_4dof, mariner, container, tanker
+known: naval_vessel, naval_vessel_4dof, mariner, container, tanker, kvlcc2
 """
 
 from __future__ import annotations
@@ -41,10 +43,18 @@ from ..models.vessel import NAVAL_VESSEL, YawCoefficients, YawModel
 from ..units import KNOT_M_S, knots_to_m_s
 from .container import CONTAINER_LENGTH_M, CONTAINER_SERVICE_SPEED_M_S
 from .design import DesignModel, design_model
+from .kvlcc2 import (
+    KVLCC2_BEAM_M,
+    KVLCC2_DRAFT_M,
+    KVLCC2_LENGTH_M,
+    KVLCC2_SERVICE_SPEED_M_S,
+    KVLCC2_VOLUME_M3,
+)
 from .mariner import MARINER_LENGTH_M, MARINER_NOMINAL_SPEED_M_S
 from .plant import (
     container_plant,
     container_shaft_speed_for,
+    kvlcc2_plant,
     mariner_plant,
     tanker_plant,
     tanker_shaft_speed_for,
@@ -203,6 +213,10 @@ def _tanker(speed_m_s, depth_m):
     return tanker_plant(shaft, depth, math.radians(10.0))
 
 
+def _kvlcc2(speed_m_s, depth_m):
+    return kvlcc2_plant(speed_m_s, math.radians(35.0))
+
+
 _KN15 = knots_to_m_s(15.0)
 _NAVAL = ("Perez & Blanke (2002), Blanke & Christensen (1993); Liu (2019); MSS navalvessel.m")
 
@@ -229,6 +243,12 @@ SHIPS: dict[str, ShipEntry] = {e.name: e for e in (
               TANKER_DRAFT_M, TANKER_MASS_KG / 1e3, tanker_plant(80.0).nominal_speed_m_s,
               "Van Berlekom & Goddard (1972); MSS CRAFT/SHIP/models/tanker.m", 10.0, 2.33, 1.0,
               0.0, _tanker, 0.03, shallow_water=True),
+    ShipEntry("kvlcc2", "KVLCC2 very large crude carrier (MMG standard method)",
+              "3-DOF surge-sway-yaw (MMG), constant propeller revolutions", KVLCC2_LENGTH_M,
+              KVLCC2_BEAM_M, KVLCC2_DRAFT_M, 1.025 * KVLCC2_VOLUME_M3,
+              KVLCC2_SERVICE_SPEED_M_S,
+              "Yasukawa & Yoshimura (2015), J. Mar. Sci. Technol. 20:37-52, Tables 1-3",
+              35.0, 2.34, 1.0, 0.0, _kvlcc2, 0.02),
 )}
 """Every ship, by name."""
 

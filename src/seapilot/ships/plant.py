@@ -40,11 +40,13 @@ from .container import (
     container_parameters,
 )
 from .design import DesignModel, design_model
+from .kvlcc2 import KVLCC2_SERVICE_SPEED_M_S, kvlcc2_derivative, kvlcc2_parameters
 from .mariner import MARINER_NOMINAL_SPEED_M_S, mariner_derivative, mariner_parameters
 from .tanker import TANKER_MIN_DEPTH_M, tanker_derivative, tanker_parameters
 
 __all__ = ["ShipPlant", "mariner_plant", "container_plant", "tanker_plant",
-           "container_shaft_speed_for", "tanker_shaft_speed_for"]
+           "container_shaft_speed_for", "tanker_shaft_speed_for", "kvlcc2_plant",
+           "kvlcc2_propeller_speed_for"]
 
 _SURGE = Signal("surge_speed_m_s", "m/s", "surge speed u")
 _SWAY = Signal("sway_speed_m_s", "m/s", "sway speed v")
@@ -317,3 +319,46 @@ def tanker_shaft_speed_for(speed_m_s: float, depth_m: float = 1e6) -> float:
         return _surge_acceleration(tanker_derivative, p, [speed_m_s, 0.0, 0.0, 0.0, n_rps])
 
     return 60.0 * brentq(surge, 0.05, 4.0, xtol=1e-12)
+
+
+def kvlcc2_propeller_speed_for(speed_m_s: float = KVLCC2_SERVICE_SPEED_M_S) -> float:
+    """Propeller revolutions (rev/s) at which KVLCC2 holds ``speed_m_s`` straight ahead.
+
+    Examples
+    --------
+    >>> round(kvlcc2_propeller_speed_for(), 4)  # at 15.5 kn
+    1.7502
+    """
+    p = kvlcc2_parameters(1.0).tolist()
+
+    def surge(n_rps):
+        p[0] = n_rps
+        return _surge_acceleration(kvlcc2_derivative, p, [speed_m_s, 0.0, 0.0, 0.0])
+
+    return brentq(surge, 0.05, 20.0, xtol=1e-12)
+
+
+def kvlcc2_plant(speed_m_s: float = KVLCC2_SERVICE_SPEED_M_S,
+                 design_rudder_rad: float = math.radians(35.0), *,
+                 propeller_rps: float | None = None) -> ShipPlant:
+    """KVLCC2 (MMG standard, full scale) at ``speed_m_s``: state ``[u, v_m, r, psi]``.
+
+    Parameters
+    ----------
+    speed_m_s : float
+        Initial straight-ahead speed, m/s, in ``(0.5, 12]`` (default 15.5 kn, the paper's
+        approach speed); the propeller revolutions are those that hold it
+        (:func:`kvlcc2_propeller_speed_for`) unless ``propeller_rps`` is given.
+    propeller_rps : float, optional
+        Constant propeller revolutions, rev/s, instead.
+    """
+    if not (math.isfinite(speed_m_s) and 0.5 < speed_m_s <= 12.0):
+        raise ParameterError("kvlcc2_plant", "speed_m_s", f"must be in (0.5, 12] m/s, got "
+                                                          f"{speed_m_s!r}", "(0.5, 12] m/s")
+    n = kvlcc2_propeller_speed_for(speed_m_s) if propeller_rps is None else float(propeller_rps)
+    if not (math.isfinite(n) and n > 0):
+        raise ParameterError("kvlcc2_plant", "propeller_rps", f"must be > 0, got {n!r}", "> 0")
+    return ShipPlant("kvlcc2", kvlcc2_derivative, kvlcc2_parameters(n),
+                     ("surge_speed_m_s", "sway_speed_m_s", "yaw_rate_rad_s", "yaw_rad"),
+                     (float(speed_m_s), 0.0, 0.0, 0.0), (_SURGE, _SWAY),
+                     design_rudder_rad=design_rudder_rad)

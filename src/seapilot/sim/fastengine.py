@@ -39,6 +39,7 @@ from ..models import fourdof as fd
 from ..models import steering as st
 from ..models import vessel as ve
 from ..ships import container as sc
+from ..ships import kvlcc2 as sv
 from ..ships import mariner as sm
 from ..ships import tanker as sk
 from ..ships.plant import ShipPlant
@@ -75,11 +76,13 @@ wave_filter_predict = _inline(se.wave_filter_predict)
 mariner_derivative = _inline(sm.mariner_derivative)
 container_derivative = _inline(sc.container_derivative)
 tanker_derivative = _inline(sk.tanker_derivative)
+kvlcc2_derivative = _inline(sv.kvlcc2_derivative)
 
 # Plant kinds and controller kinds of the parameter tables.
 YAW1DOF, FOURDOF, MARINER, CONTAINER, TANKER = 0, 1, 2, 3, 4
+KVLCC2 = 5
 _SHIP_KERNELS = {sm.mariner_derivative: MARINER, sc.container_derivative: CONTAINER,
-                 sk.tanker_derivative: TANKER}
+                 sk.tanker_derivative: TANKER, sv.kvlcc2_derivative: KVLCC2}
 # Columns of a plant's layout row: number of states, rows of r, psi, u, v, p, phi and the
 # shaft speed (-1: none), and whether the track uses v cos(phi) (MSS's kinematics).
 NX, IR, IPSI, IU, IV, IP, IPHI, ISHAFT, VCOS = range(9)
@@ -398,6 +401,8 @@ def _derivative(pkind, p, f, m, lay, tau, ckind, q, s, y, nx, nc, track, d_y, d_
             mariner_derivative(y[:nx], delta, tau, p, out[:nx])
         elif pkind == CONTAINER:
             container_derivative(y[:nx], delta, tau, p, out[:nx])
+        elif pkind == KVLCC2:
+            kvlcc2_derivative(y[:nx], delta, tau, p, out[:nx])
         else:
             tanker_derivative(y[:nx], delta, tau, p, out[:nx])
     else:

@@ -1,0 +1,230 @@
+"""KVLCC2, the MMG standard method (Yasukawa & Yoshimura 2015), 3-DOF: surge, sway, yaw.
+
+The MMG standard model of the KVLCC2 tanker as Yasukawa & Yoshimura give it in
+"Introduction of MMG standard method for ship maneuvering predictions" (J. Mar. Sci.
+Technol. 20:37-52, 2015): the motion equations about midship (their eq. (4)), the hull
+forces as polynomials in ``v'_m`` and ``r'`` non-dimensional on ``rho/2 L d U^2`` (their
+eq. (8)), the propeller thrust from ``K_T(J_P)`` with the wake changing with the
+propeller's drift angle ``beta_P = beta - x'_P r'`` (their eqs. (10)-(16)), and the rudder
+normal force with the flow-straightening ``gamma_R`` and the propeller race factor ``kappa``
+(their eqs. (17)-(31)).  The coefficients are their Tables 1-3 (the L = 7 m model tested at
+Osaka University / NMRI), used here at **full scale, L = 320 m**: the non-dimensional model
+is the model test's, Froude-scaled (no scale-effect correction of the resistance or the
+wake), so full-scale manoeuvres in ship lengths are the model-scale ones.
+
+Kernel
+------
+``kvlcc2_derivative(x, delta, tau, p, out) -> U``
+
+x : float64[4]
+    ``[u, v_m, r, psi]``: surge speed (m/s), sway speed *at midship* (m/s; the MMG
+    standard's ``v_m``, whose origin is midship, not the centre of gravity, which lies
+    ``x_G = 11.2 m`` ahead), yaw rate (rad/s), heading (rad).
+delta : float
+    Actual rudder angle, rad, in the project's convention (positive: positive sway force,
+    negative yaw moment, as for the naval vessel).  The paper's ``delta`` (positive to
+    starboard, turning the ship to starboard) is its negative.
+tau : float64[4]
+    External loads ``[X, Y, K, N]`` in N and N m about midship (``K`` ignored).
+p : float64[:]
+    :func:`kvlcc2_parameters`, names in :data:`KVLCC2_PARAMETER_NAMES`.  The propeller
+    revolutions ``n_P`` are a parameter (``p[0]``, rev/s), held constant through a
+    manoeuvre as in the paper's free-running tests, not a state.
+out : float64[4]
+    Written with ``[u_dot, v_m_dot, r_dot, psi_dot]``.
+
+Returns the speed ``U = sqrt(u^2 + v_m^2)`` (m/s).  Pure scalar code; it compiles with numba
+(``register_jitable``) and runs as plain Python.
+
+Two switches reproduce the variant the ``shipmmg`` package (0.0.11) integrates, for the
+cross-check only (docs/ships.md): ``wake_model = 1`` takes the wake as
+``w_P0 exp(-4 beta_P^2)`` (the older Kijima-type form) instead of the standard's
+``1 - w_P = (1 - w_P0)(1 + (1 - exp(-C_1 |beta_P|))(C_2 - 1))``, and ``drift_point_m``
+evaluates ``U`` and ``beta`` with the sway speed at ``x = -drift_point_m`` (``shipmmg``:
+``v - x_G r``) instead of at midship.  Both are 0 in the standard model.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba.extending import register_jitable
+
+__all__ = ["KVLCC2_LENGTH_M", "KVLCC2_BEAM_M", "KVLCC2_DRAFT_M", "KVLCC2_VOLUME_M3",
+           "KVLCC2_SERVICE_SPEED_M_S", "KVLCC2_PARAMETER_NAMES", "kvlcc2_parameters",
+           "kvlcc2_derivative"]
+
+KVLCC2_LENGTH_M = 320.0
+"""Length between perpendiculars (full scale), m."""
+
+KVLCC2_BEAM_M = 58.0
+"""Breadth, m."""
+
+KVLCC2_DRAFT_M = 20.8
+"""Draft, m."""
+
+KVLCC2_VOLUME_M3 = 312_600.0
+"""Displacement volume, m^3."""
+
+KVLCC2_SERVICE_SPEED_M_S = 15.5 * 1852.0 / 3600.0
+"""The approach speed of the paper's free-running tests, 15.5 kn full scale, m/s."""
+
+# Yasukawa & Yoshimura (2015) Tables 1-3, KVLCC2.  Lengths in L, as tabulated.
+_PARTICULARS = (
+    ("xG_L", 11.2 / 320.0), ("DP_m", 9.86), ("HR_m", 15.80), ("AR_m2", 112.5),
+    ("mx", 0.022), ("my", 0.223), ("Jz", 0.011), ("kzz_L", 0.25),
+)
+_PROPELLER_RUDDER = (
+    ("tP", 0.220), ("wP0", 0.40), ("xP_L", -0.48), ("k0", 0.2931), ("k1", -0.2753),
+    ("k2", -0.1385), ("C1", 2.0), ("C2_plus", 1.6), ("C2_minus", 1.1),
+    ("tR", 0.387), ("aH", 0.312), ("xH_L", -0.464), ("xR_L", -0.5),
+    ("gammaR_minus", 0.395), ("gammaR_plus", 0.640), ("lR_L", -0.710), ("epsilon", 1.09),
+    ("kappa", 0.50), ("f_alpha", 2.747),
+)
+_HULL = (
+    ("R0", 0.022), ("Xvv", -0.040), ("Xvr", 0.002), ("Xrr", 0.011), ("Xvvvv", 0.771),
+    ("Yv", -0.315), ("Yr", 0.083), ("Yvvv", -1.607), ("Yvvr", 0.379), ("Yvrr", -0.391),
+    ("Yrrr", 0.008),
+    ("Nv", -0.137), ("Nr", -0.049), ("Nvvv", -0.030), ("Nvvr", -0.294), ("Nvrr", 0.055),
+    ("Nrrr", -0.013),
+)
+
+KVLCC2_PARAMETER_NAMES = (
+    ("nP_rps", "L_m", "d_m", "rho_kg_m3", "mass_kg", "wake_model", "drift_point_m")
+    + tuple(n for n, _ in _PARTICULARS + _PROPELLER_RUDDER + _HULL))
+"""Names of the entries of the kernel's parameter array, in order."""
+
+
+def kvlcc2_parameters(propeller_rps: float, rho_kg_m3: float = 1025.0, *,
+                      wake_model: int = 0, drift_point_m: float = 0.0) -> np.ndarray:
+    """The kernel's parameter array at propeller revolutions ``propeller_rps`` (rev/s).
+
+    The mass is ``rho`` times the displacement volume (312,600 m^3: 320,415 t at 1025
+    kg/m^3); the hull, propeller and rudder forces scale with ``rho`` too, so ``rho``
+    changes nothing but the response to the external loads.  ``wake_model`` and
+    ``drift_point_m`` select the ``shipmmg`` variant (module docstring); leave them at 0.
+
+    Examples
+    --------
+    >>> p = kvlcc2_parameters(1.5)
+    >>> float(p[0]), float(p[1]), round(float(p[4]) / 1e3)
+    (1.5, 320.0, 320415)
+    """
+    values = [propeller_rps, KVLCC2_LENGTH_M, KVLCC2_DRAFT_M, rho_kg_m3,
+              rho_kg_m3 * KVLCC2_VOLUME_M3, float(wake_model), drift_point_m]
+    values += [v for _, v in _PARTICULARS + _PROPELLER_RUDDER + _HULL]
+    return np.array(values, dtype=np.float64)
+
+
+@register_jitable
+def kvlcc2_derivative(x, delta, tau, p, out):
+    """``[u_dot, v_m_dot, r_dot, psi_dot]`` of KVLCC2 into ``out``; returns ``U`` (m/s)."""
+    nP = p[0]
+    L = p[1]
+    d = p[2]
+    rho = p[3]
+    m = p[4]
+    wake_model = p[5]
+    drift_point = p[6]
+    xG = p[7] * L
+    DP = p[8]
+    HR = p[9]
+    AR = p[10]
+    half_rho_Ld = 0.5 * rho * L * d
+    mx = p[11] * half_rho_Ld * L
+    my = p[12] * half_rho_Ld * L
+    Jz = p[13] * half_rho_Ld * L * L * L
+    IzG = m * (p[14] * L) ** 2
+    tP = p[15]
+    wP0 = p[16]
+    xP = p[17]
+    k0 = p[18]
+    k1 = p[19]
+    k2 = p[20]
+    C1 = p[21]
+    C2_plus = p[22]
+    C2_minus = p[23]
+    tR = p[24]
+    aH = p[25]
+    xH = p[26] * L
+    xR = p[27] * L
+    gammaR_minus = p[28]
+    gammaR_plus = p[29]
+    lR = p[30]
+    epsilon = p[31]
+    kappa = p[32]
+    f_alpha = p[33]
+    R0 = p[34]
+    Xvv = p[35]
+    Xvr = p[36]
+    Xrr = p[37]
+    Xvvvv = p[38]
+    Yv = p[39]
+    Yr = p[40]
+    Yvvv = p[41]
+    Yvvr = p[42]
+    Yvrr = p[43]
+    Yrrr = p[44]
+    Nv = p[45]
+    Nr = p[46]
+    Nvvv = p[47]
+    Nvvr = p[48]
+    Nvrr = p[49]
+    Nrrr = p[50]
+
+    u = x[0]
+    vm = x[1]
+    r = x[2]
+    dl = -delta  # the paper's rudder angle: positive to starboard
+    v_drift = vm - drift_point * r
+    U = math.sqrt(u * u + v_drift * v_drift)
+    beta = math.atan2(-v_drift, u)
+    v = vm / U
+    rr = r * L / U
+
+    # Hull forces (eq. 8).
+    q = half_rho_Ld * U * U
+    XH = q * (-R0 + Xvv * v * v + Xvr * v * rr + Xrr * rr * rr + Xvvvv * v * v * v * v)
+    YH = q * (Yv * v + Yr * rr + Yvvv * v * v * v + Yvvr * v * v * rr + Yvrr * v * rr * rr
+              + Yrrr * rr * rr * rr)
+    NH = q * L * (Nv * v + Nr * rr + Nvvv * v * v * v + Nvvr * v * v * rr
+                  + Nvrr * v * rr * rr + Nrrr * rr * rr * rr)
+
+    # Propeller (eqs. 10-16): the wake at the propeller's own drift angle.
+    betaP = beta - xP * rr
+    if wake_model == 0.0:
+        C2 = C2_plus if betaP > 0.0 else C2_minus
+        one_minus_wP = (1.0 - wP0) * (1.0 + (1.0 - math.exp(-C1 * abs(betaP))) * (C2 - 1.0))
+    else:
+        one_minus_wP = 1.0 - wP0 * math.exp(-4.0 * betaP * betaP)
+    JP = u * one_minus_wP / (nP * DP)
+    KT = k0 + k1 * JP + k2 * JP * JP
+    XP = (1.0 - tP) * rho * KT * nP * nP * DP * DP * DP * DP
+
+    # Rudder (eqs. 17-31).
+    eta = DP / HR
+    race = 1.0 + kappa * (math.sqrt(1.0 + 8.0 * KT / (math.pi * JP * JP)) - 1.0)
+    uR = epsilon * u * one_minus_wP * math.sqrt(eta * race * race + 1.0 - eta)
+    betaR = beta - lR * rr
+    gammaR = gammaR_minus if betaR < 0.0 else gammaR_plus
+    vR = U * gammaR * betaR
+    alphaR = dl - math.atan2(vR, uR)
+    FN = 0.5 * rho * AR * (uR * uR + vR * vR) * f_alpha * math.sin(alphaR)
+    XR = -(1.0 - tR) * FN * math.sin(dl)
+    YR = -(1.0 + aH) * FN * math.cos(dl)
+    NR = -(xR + aH * xH) * FN * math.cos(dl)
+
+    # Motion about midship (eq. 4), solved for the accelerations.
+    X = XH + XR + XP + tau[0]
+    Y = YH + YR + tau[1]
+    N = NH + NR + tau[3]
+    Iz = IzG + xG * xG * m + Jz
+    ay = Y - (m + mx) * u * r
+    an = N - xG * m * u * r
+    det = (m + my) * Iz - xG * xG * m * m
+    out[0] = (X + (m + my) * vm * r + xG * m * r * r) / (m + mx)
+    out[1] = (Iz * ay - xG * m * an) / det
+    out[2] = ((m + my) * an - xG * m * ay) / det
+    out[3] = r
+    return U
