@@ -157,7 +157,7 @@ class VesselConfig:
         choices=PLANTS))
     model: str = field(default="naval_vessel", metadata=_opt(
         "Ship of the library (`seapilot ships`, docs/ships.md): naval_vessel (the paper's, "
-        "on vessel.plant), naval_vessel_4dof, mariner, container or tanker; a library ship "
+        "on vessel.plant), naval_vessel_4dof, mariner, container, tanker or kvlcc2; a library ship "
         "runs at speed_kn through its shaft speed and, while [steering] keeps its defaults, "
         "with its source's steering limits", choices=SHIP_NAMES))
     water_depth_m: float = field(default=0.0, metadata=_opt(

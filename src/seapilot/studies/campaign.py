@@ -1,4 +1,4 @@
-"""Campaigns: grids of runs over sea states, headings, speeds, controllers, gains and seeds.
+"""Campaigns: grids of runs over sea states, headings, speeds, ships, controllers, gains, seeds.
 
 A sweep file names a base scenario and the axes to vary::
 
@@ -48,12 +48,14 @@ from ..errors import ConfigError
 from ..io.scenario import (
     PACKAGED,
     Scenario,
+    SteeringConfig,
     canonical_controller,
     controller_fields,
     load_scenario,
     read_packaged_or_file,
     scenario_to_toml,
 )
+from ..ships.library import SHIP_NAMES
 from ..sim.metrics import COURSE_KEEPING_ROWS, PLANT_ROWS, TABLE2_ROWS, summarise
 
 __all__ = ["SEA_AXES", "METRICS", "UNITS", "LONG_NAMES", "PLANT_KEYS", "present_metrics",
@@ -64,9 +66,13 @@ __all__ = ["SEA_AXES", "METRICS", "UNITS", "LONG_NAMES", "PLANT_KEYS", "present_
 
 SEA_AXES = {"hs_m": "sea", "period_s": "sea", "heading_deg": "sea", "speed_kn": "vessel",
             "wind.speed_m_s": "wind", "wind.direction_deg": "wind",
-            "current.speed_m_s": "current", "current.direction_deg": "current"}
+            "current.speed_m_s": "current", "current.direction_deg": "current",
+            "ship": "vessel"}
 """Axes that change the sea a run sees, and the scenario section each sets (a dotted axis
-names its section and key)."""
+names its section and key; ``ship`` sets ``vessel.model``, so each ship is its own sea
+point with its own plant, design model and default gains)."""
+
+_AXIS_KEYS = {"ship": "model"}
 
 METRICS = tuple(key for key, _, _ in (*TABLE2_ROWS, *PLANT_ROWS, *COURSE_KEEPING_ROWS))
 """Metrics a chunk computes; the plant rows (roll, speed loss) are NaN for the 1-DOF plant
@@ -90,14 +96,14 @@ SWEEP_KEYS = {
     "seeds_per_chunk": "seeds per checkpointed chunk (default 50)",
 }
 
-PACKAGED_SWEEPS = {"headings": "headings.toml", "wind": "wind.toml"}
+PACKAGED_SWEEPS = {"headings": "headings.toml", "wind": "wind.toml", "ships": "ships.toml"}
 """Sweep files shipped with the package."""
 
 CONNECT_TIMEOUT_S = 10.0
 """How long to wait for a Dask scheduler given with ``--scheduler``."""
 
 ALLOWED_AXES = ("hs_m, period_s, heading_deg, speed_kn, wind.speed_m_s, wind.direction_deg, "
-                "current.speed_m_s, current.direction_deg, controller, "
+                "current.speed_m_s, current.direction_deg, ship, controller, "
                 "controllers.<name>.<gain>, seeds")
 
 
@@ -204,7 +210,13 @@ class Chunk:
 def _sea_scenario(base: Scenario, values: dict[str, Any]) -> Scenario:
     sections: dict[str, dict[str, Any]] = {}
     for name, value in values.items():
-        sections.setdefault(SEA_AXES[name], {})[name.rpartition(".")[2]] = value
+        key = _AXIS_KEYS.get(name, name.rpartition(".")[2])
+        sections.setdefault(SEA_AXES[name], {})[key] = value
+    if values.get("ship", base.vessel.model) != base.vessel.model:
+        # The base's gains and steering machine are its own ship's: another ship takes its
+        # own default gains and its source's steering limits (gain axes still apply).
+        base = replace(base, controllers={n: {} for n in base.controllers},
+                       steering=SteeringConfig())
     return base.with_overrides(**sections) if sections else base
 
 
@@ -294,6 +306,16 @@ def _check_axis(base: Scenario, name: str, raw: Any) -> tuple:
             if v not in CONTROLLERS:
                 raise ConfigError(field, f"must name controllers among {', '.join(CONTROLLERS)}, "
                                          f"got {v!r}")
+        if len(set(raw)) != len(raw):
+            raise ConfigError(field, f"has repeated values: {raw!r}")
+        return tuple(raw)
+    if name == "ship":
+        if not isinstance(raw, list) or not raw or not all(isinstance(v, str) for v in raw):
+            raise ConfigError(field, f"must be a non-empty list of ship names "
+                                     f"({', '.join(SHIP_NAMES)}), got {raw!r}")
+        for v in raw:
+            if v not in SHIP_NAMES:
+                raise ConfigError(field, f"unknown ship {v!r}; known: {', '.join(SHIP_NAMES)}")
         if len(set(raw)) != len(raw):
             raise ConfigError(field, f"has repeated values: {raw!r}")
         return tuple(raw)
@@ -816,7 +838,7 @@ def _axis_text(axis: str, value: Any) -> str:
                "heading_deg": "wave heading {:g} deg", "controller": "{}",
                "wind.speed_m_s": "wind {:g} m/s", "wind.direction_deg": "wind from {:g} deg",
                "current.speed_m_s": "current {:g} m/s",
-               "current.direction_deg": "current towards {:g} deg"}
+               "current.direction_deg": "current towards {:g} deg", "ship": "{}"}
     text = formats.get(axis, axis + " {}")
     return text.format(controller_label(str(value)) if axis == "controller" else value)
 
