@@ -49,7 +49,7 @@ def shipmmg_params():
 
     from seapilot.ships.kvlcc2 import KVLCC2_PARAMETER_NAMES
 
-    k = dict(zip(KVLCC2_PARAMETER_NAMES, kvlcc2_parameters(1.0).tolist()))
+    k = dict(zip(KVLCC2_PARAMETER_NAMES, kvlcc2_parameters(1.0).tolist(), strict=True))
     L, d, rho, m = k["L_m"], k["d_m"], k["rho_kg_m3"], k["mass_kg"]
     q = 0.5 * rho * L * L * d
     basic = Mmg3DofBasicParams(
@@ -138,6 +138,7 @@ def main(argv=None) -> int:
     parser.add_argument("--out", type=Path, default=OUT)
     args = parser.parse_args(argv)
     from importlib.metadata import version
+
     from shipmmg.mmg_3dof import simulate_mmg_3dof, zigzag_test_mmg_3dof
 
     basic, manoeuvring = shipmmg_params()

@@ -23,13 +23,16 @@ from seapilot.control.controllers import CONTROLLERS
 from seapilot.control.reference import ReferenceModel
 from seapilot.models.vessel import YawModel
 from seapilot.ships import mss
+from seapilot.ships.kvlcc2 import kvlcc2_derivative, kvlcc2_parameters
 from seapilot.ships.library import SHIPS, ship
-from seapilot.ships.plant import container_plant
+from seapilot.ships.plant import ShipPlant, container_plant
 from seapilot.sim.engine import PurePythonWarning, simulate_batch
 from seapilot.studies.shiptrials import turning_circle_trial, zigzag_trial
 
 DATA = Path(__file__).resolve().parents[1] / "tests" / "data" / "mss"
 SHIPS_3 = ("mariner", "container", "tanker")
+LIBRARY = (*SHIPS_3, "kvlcc2")
+KVLCC2_REF = DATA.parent / "kvlcc2" / "shipmmg_reference.json"
 
 
 def mss_functions() -> None:
@@ -71,7 +74,7 @@ def design_models() -> None:
           f"a1 {c.a1:.4g}, a2 {c.a2:.4g}, a3 {c.a3:.4g}, a4 {c.a4:.4g}; Nomoto T "
           f"{-1 / c.a1:.4g} s, K {-c.a3 / c.a1:.4g} 1/s.")
     print("\n| ship | SMC | ASMC | SMC+NDO | PID |\n|---|---|---|---|---|")
-    for name in SHIPS_3:
+    for name in LIBRARY:
         g = ship(name).default_gains()
 
         def fmt(d):
@@ -126,17 +129,52 @@ def trials() -> None:
               f"{ref['second_overshoot_deg']:.2f} | {rev} |")
 
 
+def kvlcc2() -> None:
+    """KVLCC2 beside shipmmg (scripts/kvlcc2_shipmmg.py wrote the reference)."""
+    ref = json.loads(KVLCC2_REF.read_text())
+    entry = ship("kvlcc2")
+    std = entry.plant()
+    p = kvlcc2_parameters(ref["propeller_rps"], wake_model=1, drift_point_m=11.2)
+    variant = ShipPlant("kvlcc2", kvlcc2_derivative, p, std.state_names, std.equilibrium,
+                        std.signals)
+    print(f"\nKVLCC2, 15.5 kn ({ref['speed_m_s']:.3f} m/s), n_P {ref['propeller_rps']:.4f} "
+          f"rev/s, rudder 2.34 deg/s; seapilot RK4 dt 0.1 s, servo 1 s:")
+    print("\n| model | advance 90 deg (m) | transfer 90 deg (m) | tactical diameter (m) "
+          "| 10/10 first overshoot (deg) | second overshoot (deg) | reversals (s) |\n"
+          "|---|---|---|---|---|---|---|")
+    steering = entry.steering_machine()
+    for label, plant in (("seapilot, the paper's equations", std),
+                         ("seapilot, shipmmg's equations", variant)):
+        tc = turning_circle_trial(plant, steering, math.radians(-35.0), 1510.0, dt_s=0.1,
+                                  approach_s=10.0)
+        z = zigzag_trial(plant, steering, math.radians(10.0), math.radians(10.0), 600.0,
+                         dt_s=0.1, first_side=-1.0)
+        rev = ", ".join(f"{t:.1f}" for t in z.reversal_times_s[:3])
+        print(f"| {label} | {tc.advance_90_m:.1f} ({tc.advance_90_m / 320:.2f} L) "
+              f"| {tc.transfer_90_m:.1f} | {tc.tactical_diameter_m:.1f} "
+              f"({tc.tactical_diameter_m / 320:.2f} L) | {math.degrees(z.first_overshoot_rad):.2f} "
+              f"| {math.degrees(z.second_overshoot_rad):.2f} | {rev} |")
+    t, z = ref["turning_35"], ref["zigzag_10_10"]
+    own = ref["zigzag_10_10_zigzag_test_mmg_3dof_default_tolerance"]
+    for label, zz in (("shipmmg 0.0.11, rtol 1e-8", z),
+                      ("shipmmg's zigzag_test_mmg_3dof (rtol 1e-3)", own)):
+        rev = ", ".join(f"{v:.1f}" for v in zz["reversal_times_s"])
+        print(f"| {label} | {t['advance_90_m']:.1f} | {t['transfer_90_m']:.1f} "
+              f"| {t['tactical_diameter_m']:.1f} | {zz['first_overshoot_deg']:.2f} "
+              f"| {zz['second_overshoot_deg']:.2f} | {rev} |")
+
+
 def closed_loops() -> None:
     print("\n10 deg heading change (reference model: w_b, damping 1, 0.5 deg/s, 0.05 deg/s^2), "
           "calm water, default gains, RK4 dt 0.5 s: heading error at the end (deg) and "
           "largest rudder (deg):")
     print("\n| ship | run (s) | " + " | ".join(CONTROLLERS) + " |\n|---|---|"
           + "---|" * len(CONTROLLERS))
-    for name in SHIPS_3:
+    for name in LIBRARY:
         entry = ship(name)
         plant, steering = entry.plant(), entry.steering_machine()
         design, gains = entry.coefficients(), entry.default_gains()
-        dt, n = 0.5, 1800 if name == "tanker" else 1200
+        dt, n = 0.5, {"tanker": 1800, "kvlcc2": 2400}.get(name, 1200)
         ref = ReferenceModel(entry.heading_bandwidth_rad_s, 1.0, math.radians(0.5),
                              math.radians(0.05)).generate([math.radians(10.0)], [10.0], dt, n)
         cells = []
@@ -156,6 +194,7 @@ def main() -> None:
     mss_functions()
     design_models()
     trials()
+    kvlcc2()
     closed_loops()
 
 
