@@ -85,3 +85,11 @@ def test_parameter_names_match_the_kernels_indices():
     assert len(container.container_parameters()) == 84
     assert len(tanker.tanker_parameters()) == 48
     assert len(mariner.mariner_parameters()) == 51
+
+
+def test_the_mss_wind_functions_are_served_from_ships_mss_too():
+    # issue: seapilot.ships.mss.isherwood72 / blendermann94, implemented once in sea.wind
+    from seapilot.sea import wind
+    from seapilot.ships import mss
+
+    assert mss.isherwood72 is wind.isherwood72 and mss.blendermann94 is wind.blendermann94

@@ -11,6 +11,10 @@ exactly as MSS does.  The seapilot plants leave that to the steering machine.
 
 ``xdot`` is a 1-D array in MSS's state order; ``U`` is the speed in m/s.
 
+The wind models ``isherwood72`` and ``blendermann94`` (MSS's
+``LIBRARY/environment/*.m``, same signatures and outputs) are here too, from
+:mod:`seapilot.sea.wind` where they are implemented, so that one import serves a port.
+
 Examples
 --------
 >>> xdot, U = mariner([0.0] * 7, 0.0)
@@ -24,11 +28,12 @@ import math
 
 import numpy as np
 
+from ..sea.wind import blendermann94, isherwood72
 from .container import container_derivative, container_parameters
 from .mariner import MARINER_NOMINAL_SPEED_M_S, mariner_derivative, mariner_parameters
 from .tanker import TANKER_MIN_DEPTH_M, tanker_derivative, tanker_parameters
 
-__all__ = ["mariner", "container", "tanker"]
+__all__ = ["mariner", "container", "tanker", "isherwood72", "blendermann94"]
 
 _NO_LOADS = np.zeros(4)
 
