@@ -12,11 +12,23 @@ figures are reported as positive distances and angles whatever the side.
 
 * Turning circle: advance and transfer at 90 deg heading change, tactical diameter at
   180 deg (the lateral displacement there), steady turning diameter ``2 U / |r|`` and the
-  steady speed loss ``1 - U / u0`` (``U = sqrt(u^2 + v^2)``) at the end of the run.
+  steady speed loss ``1 - U / u0`` (``U = sqrt(u^2 + v^2)``) at the end of the run.  Two
+  definitions of where they are measured (``definition``): ``"imo"``, MSC/Circ.1053 and
+  ISO 13643 (the heading change from the heading at the rudder order, interpolated between
+  samples; distances of the midship point from its position at the order, along and across
+  the original course), and ``"mss"``, what MSS's ``LIBRARY/maneuvering/turncircle.m``
+  prints (:data:`TURNING_DEFINITIONS`).  Both are computed from the same run.
 * Zig-zag ``rudder / heading``: the rudder is put over to ``+rudder``; each time the heading
   change reaches ``heading`` on the side the rudder drives it, the rudder is reversed.  The
   n-th overshoot is the largest heading change beyond ``heading`` after the n-th reversal,
-  before the heading comes back through ``heading`` on that side.
+  before the heading comes back through ``heading`` on that side.  An optional straight
+  approach (MSS's ``zigzag.m`` waits 10 s) and a first rudder to either side (``first_side``)
+  give MSS's cases.
+
+One implementation: :mod:`seapilot.studies.verdict` (the IMO verdict) and the MSS
+comparisons (``tests/test_ships.py``, ``scripts/ship_validation.py``) call the same
+:func:`turning_circle` and :func:`zigzag`; :mod:`seapilot.studies.shiptrials` is a thin
+alias kept for its old names.
 """
 
 from __future__ import annotations
@@ -39,7 +51,23 @@ from ..units import KNOT_M_S
 __all__ = ["OpenLoopRun", "simulate_open_loop", "nomoto_step_fit", "TurningCircle",
            "turning_circle", "Zigzag", "zigzag", "manoeuvre_table", "write_manoeuvre_report",
            "first_crossing", "midship_track", "InitialTurning", "initial_turning",
-           "draw_turning_circle", "draw_zigzag"]
+           "draw_turning_circle", "draw_zigzag", "TURNING_DEFINITIONS"]
+
+TURNING_DEFINITIONS = ("imo", "mss")
+"""Where :func:`turning_circle` measures its figures.
+
+``"imo"``: MSC.137(76) 4.2 / MSC/Circ.1053 / ISO 13643.  The heading change counts from
+the heading at the rudder order and its 90 and 180 deg instants are interpolated between
+samples; advance and transfer are the midship point's displacement from its position at
+the order, along and across the original course (the heading at the order).
+
+``"mss"``: MSS ``turncircle.m``.  The heading is the absolute heading (from ``psi = 0`` at
+the start of the run, the approach's drift included), rounded to whole degrees, and the
+figures are those of the first *sample* whose rounded heading reaches 90 or 180 deg (about
+half a degree early); the advance counts along the initial axis from the position at the
+rudder order, the transfer across it from the initial track line (the approach's drift
+included); maximum advance and transfer over the run likewise.
+"""
 
 
 @dataclass(frozen=True)
@@ -236,9 +264,9 @@ class TurningCircle:
     rudder_rad : float
         Commanded rudder angle.
     advance_m, transfer_m : float
-        Displacement along and across the initial course at 90 deg heading change.
+        Displacement along and across the original course at 90 deg heading change.
     tactical_diameter_m : float
-        Displacement across the initial course at 180 deg heading change.
+        Displacement across the original course at 180 deg heading change.
     steady_diameter_m : float
         Steady turning diameter ``2 U / |r|`` at the end of the run.
     steady_speed_m_s : float
@@ -249,7 +277,7 @@ class TurningCircle:
         Steady ``|r|``, roll angle (signed: positive to starboard) and drift angle
         ``atan2(v, u)`` (signed).
     lpp_m : float
-        Ship length, for expressing the distances in ship lengths.
+        Ship length, for expressing the distances in ship lengths (NaN if not known).
     run : OpenLoopRun
         The time series.
     heading_rad : ndarray, shape (n,), optional
@@ -258,6 +286,13 @@ class TurningCircle:
     midship_x_m : float
         Where the distances were measured: the midship point, this far forward of the
         plant's origin (:func:`midship_track`).
+    max_advance_m, max_transfer_m : float
+        Largest advance (ahead of the position at the rudder order) and largest transfer
+        over the run (NaN when not computed).
+    approach_s : float
+        Straight run before the rudder order, s (the rudder is ordered at this time).
+    definition : str
+        Where the figures were measured (:data:`TURNING_DEFINITIONS`).
     """
 
     rudder_rad: float
@@ -274,6 +309,32 @@ class TurningCircle:
     run: OpenLoopRun
     heading_rad: np.ndarray | None = None
     midship_x_m: float = 0.0
+    max_advance_m: float = math.nan
+    max_transfer_m: float = math.nan
+    approach_s: float = 0.0
+    definition: str = "imo"
+
+    @property
+    def steady_radius_m(self) -> float:
+        """Steady turning radius ``U / |r|`` at the end of the run, m."""
+        return 0.5 * self.steady_diameter_m
+
+
+def _rudder_command(rudder_rad: float, approach_s: float):
+    """A constant rudder from ``t = 0``, or from ``approach_s`` after a straight approach."""
+    if approach_s < 0 or not math.isfinite(approach_s):
+        raise ConfigError("manoeuvre.approach_s", f"must be a finite number >= 0 s, got "
+                                                  f"{approach_s!r}")
+    if approach_s == 0:
+        return rudder_rad
+    return OpenLoop((0.0, float(approach_s)), (0.0, float(rudder_rad)))
+
+
+def _length(model, length_m: float | None) -> float:
+    if length_m is not None:
+        return float(length_m)
+    vessel = getattr(model, "vessel", None)
+    return float(vessel.lpp_m) if vessel is not None else math.nan
 
 
 def turning_circle(
@@ -285,14 +346,19 @@ def turning_circle(
     steering: SteeringMachine | None = None,
     length_m: float | None = None,
     midship_x_m: float = 0.0,
+    approach_s: float = 0.0,
+    initial_state: np.ndarray | None = None,
+    definition: str = "imo",
 ) -> TurningCircle:
     """Turning circle from a straight course at the design speed.
 
-    Advance, transfer and tactical diameter follow MSC/Circ.1053 and ISO 13643: the
-    displacement of the midship point (:func:`midship_track`) from its position when the
-    rudder is ordered (``t = 0``; the rudder then moves through the steering machine),
-    along the original course for the advance and across it for the transfer, at 90 deg
-    of heading change; across it at 180 deg for the tactical diameter.
+    With the default ``definition="imo"``, advance, transfer and tactical diameter follow
+    MSC/Circ.1053 and ISO 13643: the displacement of the midship point
+    (:func:`midship_track`) from its position when the rudder is ordered (``t =
+    approach_s``; the rudder then moves through the steering machine), along the original
+    course for the advance and across it for the transfer, at 90 deg of heading change;
+    across it at 180 deg for the tactical diameter.  ``definition="mss"`` measures what
+    MSS's ``turncircle.m`` prints instead (:data:`TURNING_DEFINITIONS`), from the same run.
 
     Parameters
     ----------
@@ -301,37 +367,84 @@ def turning_circle(
         ``velocity``, ``yaw_rate`` and ``heading`` are used; the heel is its
         ``roll_rad`` state, 0 for a plant without one).
     rudder_deg : float
-        Rudder angle, deg (the naval vessel's limit and stall angle is 25 deg; a 35 deg
-        command is accepted, and its effective angle is held at stall).
+        Rudder angle, deg (positive: a turn to port; the naval vessel's limit and stall
+        angle is 25 deg; a 35 deg command is accepted, and its effective angle is held at
+        stall).
     duration_s : float
-        Length of the run; must reach 180 deg of heading change and a steady turn.
+        Length of the run, approach included; must reach 180 deg of heading change.
     dt_s : float
         RK4 step.
     steering : SteeringMachine, optional
-        Default: limit ``max(25 deg, rudder)``, 15 deg/s, ``t_c`` = 1 s, no dead band.
+        Default: limit ``max(25 deg, rudder)``, 15 deg/s, ``t_c`` = 1 s, no dead band.  A
+        command beyond its limit is refused unless ``definition="mss"`` (MSS's ships
+        clip their command, as the steering machine does).
     length_m : float, optional
-        Ship length for the distances in ship lengths (default ``model.vessel.lpp_m``).
+        Ship length for the distances in ship lengths (default ``model.vessel.lpp_m``,
+        NaN for a plant without one).
     midship_x_m : float
         Midship point forward of the plant's origin, m (default 0).
+    approach_s : float
+        Straight run with the rudder amidships before the order, s (default 0: the order
+        at ``t = 0`` from the initial state).
+    initial_state : ndarray, optional
+        Plant state at ``t = 0`` (default ``model.initial_state``).
+    definition : {"imo", "mss"}
+        Where the figures are measured (:data:`TURNING_DEFINITIONS`).
 
     Returns
     -------
     TurningCircle
+
+    Examples
+    --------
+    >>> tc = turning_circle(FourDofModel(), 25.0)
+    >>> round(tc.advance_m / tc.lpp_m, 2), round(tc.tactical_diameter_m / tc.lpp_m, 2)
+    (3.56, 5.2)
     """
+    if definition not in TURNING_DEFINITIONS:
+        raise ConfigError("manoeuvre.definition", f"must be one of "
+                                                  f"{', '.join(TURNING_DEFINITIONS)}, got "
+                                                  f"{definition!r}")
     rudder = math.radians(rudder_deg)
-    steering = _steering_for(rudder, steering)
-    run = simulate_open_loop(model, rudder, duration_s, steering=steering, dt_s=dt_s)
+    steering = (_steering_for(rudder, steering) if definition == "imo" or steering is None
+                else steering)
+    run = simulate_open_loop(model, _rudder_command(rudder, approach_s), duration_s,
+                             steering=steering, dt_s=dt_s, initial_state=initial_state)
     side = -math.copysign(1.0, rudder)  # positive rudder turns to port
     heading = np.asarray(model.heading(run.states), dtype=float)
-    turned = side * heading
-    t90, t180 = _crossing(run.time_s, turned, math.pi / 2), _crossing(run.time_s, turned, math.pi)
-    if math.isnan(t180):
-        raise ConfigError("manoeuvre.duration_s",
-                          f"the run of {duration_s} s does not reach 180 deg of heading change")
     north, east = midship_track(run, heading, midship_x_m)
+    time_s = run.time_s
 
     def at(t, values):
-        return float(np.interp(t, run.time_s, values))
+        return float(np.interp(t, time_s, values))
+
+    after = time_s >= approach_s - 1e-9
+    if definition == "imo":
+        psi0 = at(approach_s, heading)
+        # Along and across the original course, from the position at the rudder order.
+        dn, de = north - at(approach_s, north), east - at(approach_s, east)
+        along = dn * math.cos(psi0) + de * math.sin(psi0)
+        across = -dn * math.sin(psi0) + de * math.cos(psi0)
+        turned = side * (heading - psi0)
+        t90, t180 = _crossing(time_s, turned, math.pi / 2), _crossing(time_s, turned, math.pi)
+        if math.isnan(t180):
+            raise ConfigError("manoeuvre.duration_s", f"the run of {duration_s} s does not "
+                                                      "reach 180 deg of heading change")
+        advance, transfer, tactical = at(t90, along), at(t90, across), at(t180, across)
+        max_advance = float(np.max(along[after]))
+        max_transfer = float(np.max(np.abs(across[after])))
+    else:
+        # MSS: the first sample whose |psi|, rounded to a whole degree, reaches the level.
+        rounded = np.round(np.degrees(np.abs(heading)))
+        i90, i180 = np.flatnonzero(rounded >= 90.0), np.flatnonzero(rounded >= 180.0)
+        if i180.size == 0:
+            raise ConfigError("manoeuvre.duration_s", f"the run of {duration_s} s does not "
+                                                      "reach 180 deg of heading change")
+        north_order = at(approach_s, north)
+        advance, transfer = north[i90[0]] - north_order, east[i90[0]]
+        tactical = east[i180[0]]
+        max_advance = float(np.max(np.abs(north)) - north_order)
+        max_transfer = float(np.max(np.abs(east)))
 
     last = run.states[:, -1:]
     u, v = (float(np.ravel(c)[0]) for c in model.velocity(last))
@@ -343,19 +456,23 @@ def turning_circle(
     speed = math.hypot(u, v)
     return TurningCircle(
         rudder_rad=rudder,
-        advance_m=abs(at(t90, north)),
-        transfer_m=abs(at(t90, east)),
-        tactical_diameter_m=abs(at(t180, east)),
+        advance_m=abs(float(advance)),
+        transfer_m=abs(float(transfer)),
+        tactical_diameter_m=abs(float(tactical)),
         steady_diameter_m=float(2.0 * speed / abs(r)),
         steady_speed_m_s=speed,
         speed_loss=1.0 - speed / approach,
         steady_yaw_rate_rad_s=abs(r),
         steady_heel_rad=phi,
         steady_drift_rad=math.atan2(v, u),
-        lpp_m=float(length_m) if length_m is not None else model.vessel.lpp_m,
+        lpp_m=_length(model, length_m),
         run=run,
         heading_rad=heading,
         midship_x_m=float(midship_x_m),
+        max_advance_m=max_advance,
+        max_transfer_m=max_transfer,
+        approach_s=float(approach_s),
+        definition=definition,
     )
 
 
@@ -449,7 +566,7 @@ def initial_turning(
         time_s=t_x,
         track_m=float(np.interp(t_x, run.time_s, run_m)),
         advance_m=float(np.interp(t_x, run.time_s, north)),
-        lpp_m=float(length_m) if length_m is not None else model.vessel.lpp_m,
+        lpp_m=_length(model, length_m),
         run=run,
     )
 
@@ -473,6 +590,10 @@ class Zigzag:
         absent).
     overshoot_times_s : tuple of float
         When the first and the second overshoot peak.
+    approach_s : float
+        Straight run before the first execute, s (not part of ``run``).
+    first_side : float
+        Side of the first rudder: ``+1`` port, ``-1`` starboard.
     """
 
     rudder_rad: float
@@ -483,6 +604,16 @@ class Zigzag:
     run: OpenLoopRun
     psi_rad: np.ndarray | None = None
     overshoot_times_s: tuple[float, ...] = ()
+    approach_s: float = 0.0
+    first_side: float = 1.0
+
+
+class _ZigZagFrom(ZigZag):
+    """:class:`ZigZag` whose first rudder is to starboard (it runs on the numpy path)."""
+
+    def initial_state(self, n_runs: int) -> np.ndarray:
+        """The rudder starts on the negative side (a turn to starboard)."""
+        return -np.ones((1, n_runs))
 
 
 def zigzag(
@@ -493,8 +624,18 @@ def zigzag(
     duration_s: float = 150.0,
     dt_s: float = 0.1,
     steering: SteeringMachine | None = None,
+    approach_s: float = 0.0,
+    first_side: float = 1.0,
+    initial_state: np.ndarray | None = None,
 ) -> Zigzag:
     """Zig-zag manoeuvre ``rudder_deg / heading_deg`` from a straight course.
+
+    After an optional straight approach of ``approach_s`` with the rudder amidships (MSS's
+    ``zigzag.m`` puts the rudder over at 9.5 s), the rudder goes to ``first_side *
+    rudder_deg`` (``+1``: to port, the IMO first execute of this module; ``-1``: to
+    starboard, MSS's) and is reversed each time the heading reaches ``heading_deg`` on the
+    side the rudder drives it.  Headings are those of the plant (``psi = 0`` at the start
+    of the run, the approach's drift included, as in MSS).
 
     Parameters
     ----------
@@ -503,20 +644,45 @@ def zigzag(
     rudder_deg, heading_deg : float
         Rudder angle and heading change that triggers each reversal, deg.
     duration_s : float
-        Length of the run; must include three reversals.
+        Length of the zig-zag after the approach; must include three reversals.
     dt_s : float
         RK4 step (the reversal is decided once per step).
     steering : SteeringMachine, optional
         As :func:`turning_circle`.
+    approach_s : float
+        Straight run before the first execute, s.
+    first_side : {1.0, -1.0}
+        Side of the first rudder (``-1`` runs on the engine's numpy path).
+    initial_state : ndarray, optional
+        Plant state at the start of the approach.
 
     Returns
     -------
     Zigzag
+        ``reversal_times_s`` and ``overshoot_times_s`` count from the first execute (the
+        start of ``run``); add ``approach_s`` for times from the start of the approach.
+
+    Examples
+    --------
+    >>> zz = zigzag(FourDofModel(), 10.0, 10.0)
+    >>> round(math.degrees(zz.first_overshoot_rad), 2)
+    3.72
     """
     rudder, heading = math.radians(rudder_deg), math.radians(heading_deg)
+    if first_side not in (1.0, -1.0):
+        raise ConfigError("manoeuvre.first_side", f"must be 1 (port) or -1 (starboard), "
+                                                  f"got {first_side!r}")
     steering = _steering_for(rudder, steering)
-    run = simulate_open_loop(model, ZigZag(rudder, heading), duration_s, steering=steering,
-                             dt_s=dt_s)
+    x0 = initial_state
+    if approach_s > 0:
+        straight = simulate_open_loop(model, _rudder_command(0.0, 0.0), approach_s,
+                                      steering=steering, dt_s=dt_s, initial_state=x0)
+        x0 = straight.states[:, -1]
+    elif approach_s < 0 or not math.isfinite(approach_s):
+        _rudder_command(0.0, approach_s)  # the one error message
+    controller = ZigZag(rudder, heading) if first_side > 0 else _ZigZagFrom(rudder, heading)
+    run = simulate_open_loop(model, controller, duration_s, steering=steering, dt_s=dt_s,
+                             initial_state=x0)
     flips = np.flatnonzero(np.diff(np.sign(run.rudder_command_rad)) != 0) + 1
     if flips.size < 3:
         raise ConfigError("manoeuvre.duration_s",
@@ -538,6 +704,8 @@ def zigzag(
         run=run,
         psi_rad=psi,
         overshoot_times_s=tuple(peaks),
+        approach_s=float(approach_s),
+        first_side=float(first_side),
     )
 
 
