@@ -221,7 +221,7 @@ def run_cli(args, capsys):
 
 def test_verdict_command_end_to_end(tmp_path, capsys):
     out_dir = tmp_path / "v"
-    status, out, err = run_cli(["verdict", "naval_vessel", "--out", str(out_dir), "--seeds",
+    status, out, err = run_cli(["verdict", "naval_vessel_4dof", "--out", str(out_dir), "--seeds",
                                 "3", "--duration", "30"], capsys)
     assert status == 0, err  # computed; the tactical diameter fails, but not --strict
     assert "turning_tactical_diameter_L" in out and "fail" in out

@@ -13,8 +13,8 @@ from pathlib import Path
 
 from ..errors import ConfigError
 from ..io.outputs import staged_output
+from ..ships.library import SHIP_NAMES
 from ..studies.verdict import (
-    KNOWN_SHIPS,
     CourseKeepingThresholds,
     lookup_subject,
     run_verdict,
@@ -31,7 +31,8 @@ EXIT_FAILED_CRITERION = 3
 def add_verdict_arguments(parser, positive_int, positive_float) -> None:
     """Options of ``seapilot verdict`` (kept here so the CLI module stays small)."""
     parser.add_argument("subject", metavar="SCENARIO|SHIP",
-                        help=f"a ship ({', '.join(KNOWN_SHIPS)}), a packaged scenario or a "
+                        help=f"a ship of `seapilot ships` ({', '.join(SHIP_NAMES)}), a packaged "
+                             "scenario or a "
                              "scenario TOML file (its vessel, plant, steering machine and "
                              "speed are judged, its sea and seeds give the course keeping)")
     parser.add_argument("--out", default=None,

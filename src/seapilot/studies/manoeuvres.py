@@ -135,7 +135,10 @@ def simulate_open_loop(
     if isinstance(command, int | float):
         command = OpenLoop((0.0,), (float(command),))
     n_steps = int(round(duration_s / dt_s))
-    run = simulate_batch(model, steering, command, np.zeros((1, 2 * n_steps + 1)), dt_s,
+    # Calm water: zero excitation, one row per excited DOF of the plant (yaw, or sway, roll
+    # and yaw), which the numpy path of a 4-DOF plant needs.
+    rows = 3 if getattr(model, "n_excitation", 1) == 3 else 1
+    run = simulate_batch(model, steering, command, np.zeros((1, rows, 2 * n_steps + 1)), dt_s,
                          n_steps, track=True, initial_state=initial_state)
     # Every state of a built-in plant is a recorded signal of the same name.
     states = np.stack([run.signals[name][0] for name in model.state_names])

@@ -86,10 +86,10 @@ from .manoeuvres import (
     zigzag,
 )
 
-__all__ = ["IMO_CRITERIA", "SOLAS_CRITERION", "KNOWN_SHIPS", "CSV_COLUMNS", "VerdictRow",
+__all__ = ["IMO_CRITERIA", "SOLAS_CRITERION", "CSV_COLUMNS", "COURSE_KEEPING_SEA", "VerdictRow",
            "ShipUnderTest", "Subject", "overshoot_limits_deg", "binomial_interval",
            "steering_gear_time", "steering_gear_time_analytic", "steering_gear_verdict",
-           "trial_steering",
+           "trial_steering", "mirror_symmetric",
            "stopping_track_reach", "ManoeuvreVerdict", "imo_manoeuvres",
            "CourseKeepingThresholds", "CourseKeepingVerdict", "course_keeping_verdict",
            "ship_from_scenario", "lookup_subject", "Verdict", "run_verdict",
@@ -106,9 +106,6 @@ SOLAS_CRITERION = "steering_gear_35_30_s"
 
 CSV_COLUMNS = ("criterion", "value", "limit", "unit", "pass", "margin")
 """Columns of ``verdict.csv``."""
-
-KNOWN_SHIPS = ("naval_vessel",)
-"""Ships :func:`lookup_subject` knows by name (the ship library adds its own)."""
 
 _MAX_TURNING_RUDDER_DEG = 35.0
 _SOLAS_FROM_DEG, _SOLAS_TO_DEG, _SOLAS_LIMIT_S = 35.0, 30.0, 28.0
@@ -196,6 +193,11 @@ class ShipUnderTest:
         One line about the model.
     notes : tuple of str
         Caveats of the model that every manoeuvre row inherits (e.g. a 1-DOF plant).
+    no_stopping_reason : str
+        Why the stopping test does not apply, when ``astern_plant`` is None (default: a
+        model without propulsion).
+    stopping_note : str
+        What the stopping run assumes, when ``astern_plant`` is given.
     """
 
     name: str
@@ -207,6 +209,8 @@ class ShipUnderTest:
     astern_plant: Any = None
     description: str = ""
     notes: tuple[str, ...] = ()
+    no_stopping_reason: str = ""
+    stopping_note: str = ""
 
     @property
     def l_over_v_s(self) -> float:
@@ -508,9 +512,19 @@ class ManoeuvreVerdict:
     l_over_v_s : float
         ``L / V`` of the overshoot limits.
     circle : TurningCircle
+        The turning circle of the side judged for the tactical diameter (the worse).
     initial : InitialTurning or None
+        The initial turning of the side judged.
     zigzag_10, zigzag_20 : Zigzag or None
-        None when the steering machine cannot put the rudder to the test's angle.
+        The zig-zags of the side judged for the first overshoot; None when the steering
+        machine cannot put the rudder to the test's angle.
+    sides : dict
+        Every run by test and side: ``sides["turning"]["port"]`` etc. (tests
+        ``"turning"``, ``"initial"``, ``"zigzag_10"``, ``"zigzag_20"``; sides ``"port"``,
+        ``"starboard"``).
+    symmetric : bool
+        True when the plant is port-starboard symmetric (:func:`mirror_symmetric`): its
+        starboard runs are the mirror images of the port ones and were not run again.
     """
 
     rows: list
@@ -520,6 +534,49 @@ class ManoeuvreVerdict:
     initial: InitialTurning | None
     zigzag_10: Zigzag | None
     zigzag_20: Zigzag | None
+    sides: dict = field(default_factory=dict)
+    symmetric: bool = False
+
+
+_MIRRORED_STATES = ("sway_speed_m_s", "roll_rate_rad_s", "yaw_rate_rad_s", "roll_rad",
+                    "yaw_rad")
+"""States that change sign in the mirror image of a manoeuvre (port <-> starboard)."""
+
+
+def mirror_symmetric(plant, *, n_states: int = 8) -> bool:
+    """True if the plant's equations are port-starboard symmetric.
+
+    The mirror ``M`` negates sway, roll rate, yaw rate, roll and heading
+    (:data:`_MIRRORED_STATES`) and the rudder; the plant is symmetric when ``f(M x, -delta)
+    = M f(x, delta)`` (relative 1e-9) at ``n_states`` spread states about its initial
+    state.  A symmetric ship's starboard turn is then the mirror image of its port turn,
+    so :func:`imo_manoeuvres` runs one side only.  The Mariner's ``Y0, N0`` terms and the
+    tanker's propeller side force and moment (``YT``, ``NT``) break the symmetry; the naval
+    vessel's models and the container ship's are symmetric.
+
+    Examples
+    --------
+    >>> from seapilot.models.fourdof import FourDofModel
+    >>> from seapilot.ships.library import ship
+    >>> mirror_symmetric(FourDofModel()), mirror_symmetric(ship("mariner").plant())
+    (True, False)
+    """
+    names = tuple(plant.state_names)
+    sign = np.array([-1.0 if n in _MIRRORED_STATES else 1.0 for n in names])
+    x0 = np.asarray(plant.initial_state(1), dtype=float)[:, 0]
+    scale = np.where(sign < 0, 0.05, 0.02 * np.maximum(np.abs(x0), 1.0))
+    # Deterministic, well-spread states (no random draw): sines of incommensurate phases.
+    phase = np.outer(np.arange(1, len(names) + 1), np.arange(1, n_states + 1)) * 2.399963
+    x = x0[:, None] + scale[:, None] * np.sin(phase)
+    delta = 0.3 * np.sin(1.618034 * np.arange(1, n_states + 1))
+    rows = 3 if getattr(plant, "n_excitation", 1) == 3 else 1
+    zero = np.zeros((rows, n_states)) if rows == 3 else np.zeros(n_states)
+    with np.errstate(all="ignore"):
+        f = np.asarray(plant.derivative(x, delta, zero), dtype=float)
+        g = np.asarray(plant.derivative(sign[:, None] * x, -delta, zero), dtype=float)
+    if not (np.all(np.isfinite(f)) and np.all(np.isfinite(g))):
+        return False
+    return bool(np.allclose(g, sign[:, None] * f, rtol=1e-9, atol=1e-12 * np.max(np.abs(f))))
 
 
 def _until_long_enough(run, duration_s: float, tries: int = 4):
@@ -555,16 +612,52 @@ def trial_steering(steering):
     return steering
 
 
+def trial_steering(steering):
+    """The steering machine of a manoeuvring trial: the ship's, without its dead band.
+
+    A dead band stops the rudder short of the order by up to its width (a 10 deg order
+    reaches 9.5 deg with the naval vessel's 0.5 deg): right for an autopilot loop, where it
+    stops the rudder hunting, wrong for a trial, whose rudder angle the standard fixes.
+    Angle limit, rate limit and servo time constant are kept.  A steering gear without a
+    ``dead_band_rad`` field is returned as it is.
+
+    Examples
+    --------
+    >>> from seapilot.models.steering import SteeringMachine
+    >>> trial_steering(SteeringMachine()).dead_band_rad
+    0.0
+    """
+    if dataclasses.is_dataclass(steering) and "dead_band_rad" in {
+            f.name for f in dataclasses.fields(steering)}:
+        return dataclasses.replace(steering, dead_band_rad=0.0)
+    return steering
+
+
+def _worse(criterion: str, values: dict, limit: float, unit: str, note: str,
+           extra: dict) -> VerdictRow:
+    """The row of the worse side (the larger value), both sides in its note and extra."""
+    side = max(values, key=lambda k: values[k])
+    both = ", ".join(f"{k} {v:.4g}" for k, v in values.items())
+    text = f"{note}; {both} {unit}" + (f": the {side} side judged" if len(values) > 1 else "")
+    return VerdictRow.judge(criterion, values[side], limit, unit, note=text,
+                            extra={**extra, "side": side,
+                                   **{f"{k}_{unit}": v for k, v in values.items()}})
+
+
 def imo_manoeuvres(ship: ShipUnderTest, *, dt_s: float = 0.1) -> ManoeuvreVerdict:
     """The MSC.137(76) manoeuvres of a ship and their verdict rows.
 
     Turning circle at 35 deg rudder, or the ship's maximum if lower; initial turning
     (10 deg rudder, 10 deg heading change); 10/10 and 20/20 zig-zags; the stopping test
-    when the model has propulsion.  The steering machine is the ship's without its dead
-    band (:func:`trial_steering`).  Each run is the engine's
-    (:func:`seapilot.studies.manoeuvres.simulate_open_loop`), calm deep water, the
-    ship's steering machine; run lengths grow with ``L / V`` and are doubled until the
-    manoeuvre completes.
+    when the model has propulsion.  Each test is run to port and to starboard (MSC.137(76)
+    4.2.2 asks it of the turning circle; the zig-zags start to port and to starboard) and
+    the worse side is judged; a port-starboard symmetric plant (:func:`mirror_symmetric`)
+    runs one side, its mirror image being the other.  The steering machine is the ship's
+    without its dead band (:func:`trial_steering`).  Each run is the engine's
+    (:func:`seapilot.studies.manoeuvres.turning_circle`, :func:`~seapilot.studies.
+    manoeuvres.initial_turning`, :func:`~seapilot.studies.manoeuvres.zigzag`, the
+    standard's definitions), calm deep water; run lengths grow with ``L / V`` and are
+    doubled until the manoeuvre completes.
 
     Parameters
     ----------
@@ -579,7 +672,7 @@ def imo_manoeuvres(ship: ShipUnderTest, *, dt_s: float = 0.1) -> ManoeuvreVerdic
 
     Examples
     --------
-    >>> subject = lookup_subject("naval_vessel")
+    >>> subject = lookup_subject("naval_vessel_4dof")
     >>> mv = imo_manoeuvres(subject.ship)
     >>> [(r.criterion, r.status) for r in mv.rows][:2]
     [('turning_advance_L', 'pass'), ('turning_tactical_diameter_L', 'fail')]
@@ -590,74 +683,96 @@ def imo_manoeuvres(ship: ShipUnderTest, *, dt_s: float = 0.1) -> ManoeuvreVerdic
     turn_deg = min(_MAX_TURNING_RUDDER_DEG, max_deg)
     turn_note = ("35 deg rudder" if turn_deg >= _MAX_TURNING_RUDDER_DEG - 1e-9 else
                  f"{turn_deg:g} deg rudder, the ship's maximum (< 35 deg)")
+    symmetric = mirror_symmetric(plant)
+    # Positive rudder turns to port; the first zig-zag rudder goes to first_side.
+    sides = {"port": 1.0} if symmetric else {"port": 1.0, "starboard": -1.0}
+    mirrored = "; port-starboard symmetric model, the starboard runs mirror the port ones"
     common = {"dt_s": dt_s, "steering": steering, "length_m": L, "midship_x_m": mid}
-    circle = _until_long_enough(
-        lambda d: turning_circle(plant, turn_deg, duration_s=d, **common), max(300.0, 60 * lv))
+    circles = {side: _until_long_enough(
+        lambda d, s=s: turning_circle(plant, s * turn_deg, duration_s=d, **common),
+        max(300.0, 60 * lv)) for side, s in sides.items()}
+    note = turn_note + (mirrored if symmetric else "")
     rows = [
-        VerdictRow.judge("turning_advance_L", circle.advance_m / L, 4.5, "L", note=turn_note,
-                         extra={"advance_m": circle.advance_m, "rudder_deg": turn_deg}),
-        VerdictRow.judge("turning_tactical_diameter_L", circle.tactical_diameter_m / L, 5.0,
-                         "L", note=turn_note,
-                         extra={"tactical_diameter_m": circle.tactical_diameter_m,
-                                "rudder_deg": turn_deg,
-                                "steady_diameter_L": circle.steady_diameter_m / L}),
+        _worse("turning_advance_L", {k: c.advance_m / L for k, c in circles.items()}, 4.5,
+               "L", note, {"rudder_deg": turn_deg}),
+        _worse("turning_tactical_diameter_L",
+               {k: c.tactical_diameter_m / L for k, c in circles.items()}, 5.0, "L", note,
+               {"rudder_deg": turn_deg,
+                **{f"steady_diameter_L_{k}": c.steady_diameter_m / L
+                   for k, c in circles.items()}}),
     ]
+    circle = circles[rows[1].extra["side"]]
+    runs = {"turning": circles}
 
     def too_small(angle_deg, criterion, limit, unit):
-        return VerdictRow(criterion, None, limit, unit, False, True,
-                          f"the steering machine's limit {max_deg:g} deg is below the "
-                          f"test's {angle_deg:g} deg rudder")
+        # The standard gives no substitute angle (as it does for the turning test): the
+        # model cannot run the test, which says nothing of the ship.
+        return VerdictRow(criterion, None, limit, unit, None, True,
+                          f"not applicable: the steering machine's limit {max_deg:g} deg is "
+                          f"below the test's {angle_deg:g} deg rudder")
 
     initial = None
     if max_deg >= 10.0 - 1e-9:
-        initial = _until_long_enough(
-            lambda d: initial_turning(plant, 10.0, 10.0, duration_s=d, **common),
-            max(60.0, 20 * lv))
-        rows.append(VerdictRow.judge(
-            "initial_turning_track_L", initial.track_m / L, 2.5, "L",
-            note=f"10 deg rudder; 10 deg heading change after {initial.time_s:.1f} s",
-            extra={"track_m": initial.track_m, "time_s": initial.time_s}))
+        initials = {side: _until_long_enough(
+            lambda d, s=s: initial_turning(plant, s * 10.0, 10.0, duration_s=d, **common),
+            max(60.0, 20 * lv)) for side, s in sides.items()}
+        runs["initial"] = initials
+        row = _worse("initial_turning_track_L", {k: i.track_m / L for k, i in initials.items()},
+                     2.5, "L", "10 deg rudder" + (mirrored if symmetric else ""),
+                     {f"time_s_{k}": i.time_s for k, i in initials.items()})
+        initial = initials[row.extra["side"]]
+        rows.append(dataclasses.replace(
+            row, note=row.note + f"; 10 deg heading change after {initial.time_s:.1f} s"))
     else:
         rows.append(too_small(10.0, "initial_turning_track_L", 2.5, "L"))
     first_limit, second_limit = overshoot_limits_deg(lv)
-    zz_common = {"dt_s": dt_s, "steering": steering}
-    band = f"L/V = {lv:.2f} s"
+    band = f"L/V = {lv:.2f} s; first rudder to each side" + (mirrored if symmetric else "")
+
+    def zigzags(angle):
+        return {side: _until_long_enough(
+            lambda d, s=s: zigzag(plant, angle, angle, duration_s=d, dt_s=dt_s,
+                                  steering=steering, first_side=s), max(150.0, 30 * lv))
+            for side, s in sides.items()}
+
     zz10 = zz20 = None
     if max_deg >= 10.0 - 1e-9:
-        zz10 = _until_long_enough(lambda d: zigzag(plant, 10.0, 10.0, duration_s=d,
-                                                   **zz_common), max(150.0, 30 * lv))
-        rows += [VerdictRow.judge("zigzag_10_first_overshoot_deg",
-                                  math.degrees(zz10.first_overshoot_rad), first_limit, "deg",
-                                  note=band),
-                 VerdictRow.judge("zigzag_10_second_overshoot_deg",
-                                  math.degrees(zz10.second_overshoot_rad), second_limit, "deg",
-                                  note=band)]
+        runs["zigzag_10"] = z10 = zigzags(10.0)
+        first = _worse("zigzag_10_first_overshoot_deg",
+                       {k: math.degrees(z.first_overshoot_rad) for k, z in z10.items()},
+                       first_limit, "deg", band, {})
+        second = _worse("zigzag_10_second_overshoot_deg",
+                        {k: math.degrees(z.second_overshoot_rad) for k, z in z10.items()},
+                        second_limit, "deg", band, {})
+        zz10 = z10[first.extra["side"]]
+        rows += [first, second]
     else:
         rows += [too_small(10.0, "zigzag_10_first_overshoot_deg", first_limit, "deg"),
                  too_small(10.0, "zigzag_10_second_overshoot_deg", second_limit, "deg")]
     if max_deg >= 20.0 - 1e-9:
-        zz20 = _until_long_enough(lambda d: zigzag(plant, 20.0, 20.0, duration_s=d,
-                                                   **zz_common), max(150.0, 30 * lv))
-        rows.append(VerdictRow.judge("zigzag_20_first_overshoot_deg",
-                                     math.degrees(zz20.first_overshoot_rad), 25.0, "deg",
-                                     note=f"L/V = {lv:.2f} s"))
+        runs["zigzag_20"] = z20 = zigzags(20.0)
+        first = _worse("zigzag_20_first_overshoot_deg",
+                       {k: math.degrees(z.first_overshoot_rad) for k, z in z20.items()},
+                       25.0, "deg", band, {})
+        zz20 = z20[first.extra["side"]]
+        rows.append(first)
     else:
         rows.append(too_small(20.0, "zigzag_20_first_overshoot_deg", 25.0, "deg"))
     if ship.astern_plant is None:
         rows.append(VerdictRow("stopping_track_reach_L", None, 15.0, "L", None, True,
-                               "not applicable: the model has no propulsion to reverse "
-                               "(its thrust is a constant)"))
+                               "not applicable: " + (ship.no_stopping_reason or
+                                                     "the model has no propulsion to reverse "
+                                                     "(its thrust is a constant)")))
     else:
         reach_m, _ = _until_long_enough(
             lambda d: stopping_track_reach(ship.astern_plant, midship_x_m=mid, duration_s=d,
                                            dt_s=dt_s), max(600.0, 200 * lv))
         reach = reach_m / L
-        note = "full astern at t = 0, rudder amidships"
+        note = ship.stopping_note or "full astern at t = 0, rudder amidships"
         if 15.0 < reach <= 20.0:
             note += "; within 20 L, acceptable only by dispensation of the Administration"
         rows.append(VerdictRow.judge("stopping_track_reach_L", reach, 15.0, "L", note=note,
                                      extra={"track_reach_m": reach_m}))
-    return ManoeuvreVerdict(rows, turn_deg, lv, circle, initial, zz10, zz20)
+    return ManoeuvreVerdict(rows, turn_deg, lv, circle, initial, zz10, zz20, runs, symmetric)
 
 
 # -- course keeping -----------------------------------------------------------------------
@@ -864,18 +979,85 @@ def ship_from_scenario(scenario: Scenario, name: str | None = None) -> ShipUnder
     )
 
 
+_NO_CRASH_STOP = {
+    "container": "container.m (Son & Nomoto 1982) has no astern propeller: MSS refuses a "
+                 "shaft speed <= 0 ('The propeller RPM must be greater than zero'), the "
+                 "kernel divides by n, and its thrust coefficient KT = 0.527 - 0.455 J is the "
+                 "ahead quadrant's (extrapolated to -80 rpm it pushes astern with 6.6 times "
+                 "the service thrust). With the shaft stopped instead, the hull's quadratic "
+                 "resistance alone never stops the ship in the water (docs/verdicts.md)",
+    "tanker": "tanker.m (Van Berlekom & Goddard 1972) cannot reverse its shaft: the rudder "
+              "inflow c = sqrt(cun u n + cnn n^2) is not real for -cun u / cnn < n < 0, so "
+              "the shaft cannot pass through zero to astern, and u must stay > 0. With the "
+              "shaft stopped instead, the hull's quadratic resistance alone never stops the "
+              "ship in the water (docs/verdicts.md)",
+}
+"""Why the stopping test does not apply to a library ship with a shaft (by ship name)."""
+
+COURSE_KEEPING_SEA = "liu2019"
+"""Packaged scenario whose sea, seeds and run length the course keeping of a ship uses."""
+
+
+def _ship_subject(name: str, speed_kn: float | None) -> Subject:
+    """A ship of the library (:mod:`seapilot.ships.library`) as a subject.
+
+    Its plant, steering machine and design come from the scenario ``liu2019`` with
+    ``vessel.model = name`` (so the manoeuvres and the course keeping share one plant);
+    a library ship other than the naval vessel gets ``sea.moment = "wave_shaped"`` (the
+    RAO and the Froude-Krylov box are the naval vessel's hull) and its own default
+    gains (the scenario's naval-vessel gains are dropped).
+    """
+    from ..ships.library import ship as library_ship
+
+    entry = library_ship(name)
+    scenario = load_scenario(COURSE_KEEPING_SEA)
+    vessel: dict = {"model": name}
+    if speed_kn is not None:
+        vessel["speed_kn"] = speed_kn
+    elif name not in ("naval_vessel", "naval_vessel_4dof"):
+        vessel["speed_kn"] = entry.nominal_speed_m_s / KNOT_M_S
+    if name in ("naval_vessel", "naval_vessel_4dof"):
+        scenario = scenario.with_overrides(vessel=vessel)
+    else:
+        scenario = scenario.with_overrides(vessel=vessel, sea={"moment": "wave_shaped"})
+        scenario = dataclasses.replace(scenario, controllers={n: {} for n in
+                                                              scenario.controllers})
+    plant = scenario.plant()
+    speed = getattr(plant, "nominal_speed_m_s", None) or scenario.vessel.speed_m_s
+    notes = []
+    if entry.model.startswith("1-DOF"):
+        notes.append("1-DOF yaw plant: no sway, no speed loss, the track runs at constant "
+                     "speed along the heading (naval_vessel_4dof for the 4-DOF model)")
+    if entry.max_rudder_deg < _MAX_TURNING_RUDDER_DEG and scenario.vessel.library_ship:
+        notes.append(f"the rudder stops at {entry.max_rudder_deg:g} deg, the limit of its "
+                     f"source ({entry.source.split(';')[-1].strip()})")
+    names = tuple(plant.state_names)
+    reason = ""
+    if "shaft_speed_rps" in names:
+        reason = _NO_CRASH_STOP.get(name, "the model's propeller has no astern model")
+    ship = ShipUnderTest(
+        name=name, plant=plant, steering=scenario.steering_machine(),
+        length_m=float(entry.length_m), speed_m_s=float(speed),
+        description=f"{entry.title}, {entry.model}, {speed / KNOT_M_S:.4g} kn",
+        notes=tuple(notes), no_stopping_reason=reason)
+    return Subject(ship, scenario, "ship")
+
+
 def lookup_subject(name: str, speed_kn: float | None = None) -> Subject:
     """``SCENARIO|SHIP`` of ``seapilot verdict``: the ship under test and its sea.
 
-    A name in :data:`KNOWN_SHIPS` is a ship; anything else a scenario (packaged name or
-    TOML file), whose vessel, plant, steering machine and speed are the ship under test
-    and whose sea, seeds and controllers are the course-keeping runs.  This is the one
-    place that knows the ships: the ship library replaces it.
+    A name of the ship library (:data:`seapilot.ships.library.SHIP_NAMES`, what
+    ``seapilot ships`` lists) is a ship; anything else a scenario (packaged name or TOML
+    file), whose vessel, plant, steering machine and speed are the ship under test and
+    whose sea, seeds and controllers are the course-keeping runs.
 
-    * ``naval_vessel``: the 4-DOF model of the 51.5 m naval vessel
-      (:class:`~seapilot.models.fourdof.FourDofModel`) with the scenario default steering
-      machine (25 deg, 15 deg/s, dead band 0.5 deg, ``t_c`` 0.8 s); its course keeping is
-      run in the sea of ``liu2019`` on the same plant.
+    A ship is judged on its library plant and steering machine at its nominal speed (or
+    ``speed_kn``); its course keeping runs in the sea of ``liu2019`` (ITTC, Hs 1.5 m,
+    T1 7.5 s, waves from 135 deg, 40 seeds x 600 s) on the same plant.  The naval vessel
+    (``naval_vessel``, the 1-DOF model; ``naval_vessel_4dof``) takes that sea's RAO yaw
+    moment and the paper's gains; every other ship the ``wave_shaped`` yaw moment of the
+    same spectrum (its RMS the scenario's 0.713 MN m, the naval vessel's: not scaled to
+    the hull) and its own default gains (``ShipEntry.default_gains``).
 
     Parameters
     ----------
@@ -892,29 +1074,29 @@ def lookup_subject(name: str, speed_kn: float | None = None) -> Subject:
     Raises
     ------
     ConfigError
-        ``SCENARIO|SHIP`` for an unknown name; the scenario's own errors otherwise.
+        ``SCENARIO|SHIP`` for an unknown name (listing the ships and the packaged
+        scenarios); the scenario's own errors otherwise.
 
     Examples
     --------
-    >>> s = lookup_subject("naval_vessel", 12.0)
+    >>> s = lookup_subject("naval_vessel_4dof", 12.0)
     >>> s.kind, s.ship.plant.name, round(s.ship.speed_m_s / KNOT_M_S, 6)
     ('ship', 'fourdof', 12.0)
+    >>> t = lookup_subject("tanker")
+    >>> t.scenario.sea.moment, round(t.ship.speed_m_s, 3), math.degrees(t.ship.max_rudder_rad)
+    ('wave_shaped', 8.226, 10.0)
     """
-    speed = {} if speed_kn is None else {"speed_kn": speed_kn}
-    if name == "naval_vessel":
-        scenario = load_scenario("liu2019").with_overrides(vessel={"plant": "fourdof", **speed})
-        ship = dataclasses.replace(
-            ship_from_scenario(scenario, "naval_vessel"),
-            description=f"51.5 m naval vessel, 4-DOF model (Blanke & Christensen 1993, "
-                        f"Perez & Blanke 2002), {scenario.vessel.speed_kn:g} kn")
-        return Subject(ship, scenario, "ship")
+    from ..ships.library import SHIP_NAMES
+
+    if name in SHIP_NAMES:
+        return _ship_subject(name, speed_kn)
     if name not in PACKAGED and not Path(name).is_file():
-        raise ConfigError("SCENARIO|SHIP", f"must be a ship ({', '.join(KNOWN_SHIPS)}), a "
+        raise ConfigError("SCENARIO|SHIP", f"must be a ship ({', '.join(SHIP_NAMES)}), a "
                                            f"packaged scenario ({', '.join(PACKAGED)}) or a "
                                            f"scenario TOML file, got {name!r}")
     scenario = load_scenario(name)
-    if speed:
-        scenario = scenario.with_overrides(vessel=speed)
+    if speed_kn is not None:
+        scenario = scenario.with_overrides(vessel={"speed_kn": speed_kn})
     return Subject(ship_from_scenario(scenario), scenario, "scenario")
 
 
