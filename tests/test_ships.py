@@ -1,14 +1,12 @@
 """The ship library: plants, design models, closed loops, scenarios and turning circles.
 
-The MSS comparison of the kernels themselves is in test_ships_mss.py; here the turning
-circles of the seapilot plants (RK4, the engine, the steering machine) are compared with
-the figures MSS's own turncircle.m printed (tests/data/mss/mss_turncircle.json).
+The MSS comparison of the kernels themselves is in test_ships_mss.py; the turning circles
+and zig-zags of the seapilot plants against MSS's own turncircle.m and zigzag.m
+(tests/data/mss/) are in test_verdict.py, on the verdict's manoeuvres.
 """
 
-import json
 import math
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -26,11 +24,8 @@ from seapilot.ships.design import design_model, steady_turn
 from seapilot.ships.library import SHIP_NAMES, SHIPS, ship
 from seapilot.ships.plant import container_plant
 from seapilot.sim.engine import PurePythonWarning, simulate_batch
-from seapilot.studies.shiptrials import turning_circle_trial, zigzag_trial
 
 LIBRARY_SHIPS = ("mariner", "container", "tanker")
-TURNCIRCLE = json.loads((Path(__file__).parent / "data" / "mss" / "mss_turncircle.json")
-                        .read_text())["ships"]
 
 
 @pytest.mark.parametrize("name", SHIP_NAMES)
@@ -201,57 +196,6 @@ def test_cli_lists_the_ships_and_rejects_an_unknown_one(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "mariner, container, tanker" in err
     assert not (tmp_path / "out").exists()
-
-
-@pytest.mark.filterwarnings("ignore::seapilot.sim.engine.PurePythonWarning")
-@pytest.mark.parametrize("name", LIBRARY_SHIPS)
-def test_turning_circle_equals_mss_turncircle(name):
-    ref = TURNCIRCLE[name]
-    entry = ship(name)
-    x0 = None
-    plant = entry.plant()
-    if name == "container":  # exTurnCircle.m: u = 8 m/s, n = 70 rpm, n_c = 80 rpm
-        plant = container_plant(80.0)
-        x0 = np.array([8.0, 0, 0, 0, 0, 0, 70 / 60])
-    # MSS's command -35 deg; its rudder sign for mariner.m is the opposite of the state's,
-    # for container.m the opposite of the project's.
-    rudder = {"mariner": 35.0, "container": 35.0, "tanker": -35.0}[name]
-    tc = turning_circle_trial(plant, entry.steering_machine(), math.radians(rudder),
-                              ref["t_final_s"], dt_s=0.5, approach_s=ref["t_rudderexecute_s"],
-                              initial_state=x0)
-    # MSS prints whole metres and triggers on the heading rounded to a degree (about 0.5 deg
-    # early): the 90 deg figures differ by up to 1.2 %, the others by < 0.3 %.
-    for key, tol in (("tactical_diameter_m", 0.002), ("max_transfer_m", 0.002),
-                     ("steady_radius_m", 0.002), ("max_advance_m", 0.005),
-                     ("advance_90_m", 0.01), ("transfer_90_m", 0.015)):
-        assert getattr(tc, key) == pytest.approx(ref[key], rel=tol, abs=1.0), key
-
-
-ZIGZAG = json.loads((Path(__file__).parent / "data" / "mss" / "mss_zigzag.json")
-                    .read_text())["ships"]
-
-
-@pytest.mark.filterwarnings("ignore::seapilot.sim.engine.PurePythonWarning")
-@pytest.mark.parametrize("name", LIBRARY_SHIPS)
-def test_zigzag_equals_mss_zigzag(name):
-    ref = ZIGZAG[name]
-    entry = ship(name)
-    plant, x0 = entry.plant(), None
-    if name == "container":  # exZigZag.m: u = 8 m/s, n = 70 rpm, n_c = 80 rpm
-        plant, x0 = container_plant(80.0), np.array([8.0, 0, 0, 0, 0, 0, 70 / 60])
-    rudder_deg, heading_deg = abs(ref["manoeuvre_deg"][0]), ref["manoeuvre_deg"][1]
-    rudder_deg = min(rudder_deg, entry.max_rudder_deg)  # container.m limits 20 deg to 10
-    # MSS starts every zig-zag with the heading growing (a turn to starboard, the project's
-    # negative rudder), at t = 9.5 s (its round(t) == 10).
-    z = zigzag_trial(plant, entry.steering_machine(), math.radians(rudder_deg),
-                     math.radians(heading_deg), ref["t_final_s"] - 9.5, dt_s=0.5,
-                     approach_s=9.5, first_side=-1.0, initial_state=x0)
-    # RK4 at 0.5 s decides each reversal up to one step late: up to |r| dt = 0.35 deg.
-    assert math.degrees(z.first_overshoot_rad) == pytest.approx(ref["first_overshoot_deg"],
-                                                                abs=0.35)
-    assert math.degrees(z.second_overshoot_rad) == pytest.approx(ref["second_overshoot_deg"],
-                                                                 abs=0.35)
-    np.testing.assert_allclose(z.reversal_times_s[:3], ref["reversal_times_s"], atol=1.6)
 
 
 def test_seapilot_run_on_a_library_ship_leaves_out_the_naval_vessels_moment_figures(

@@ -7,21 +7,28 @@ command end to end, ``--strict`` and bad input.
 """
 
 import csv
+import dataclasses
 import json
 import math
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from seapilot.cli import main
-from seapilot.io.scenario import load_scenario
+from seapilot.control.controllers import CONTROLLERS
+from seapilot.errors import SimulationError
+from seapilot.io.scenario import PACKAGED, load_scenario
 from seapilot.models.fourdof import FourDofModel
 from seapilot.models.steering import SteeringMachine
 from seapilot.models.vessel import YawModel
 from seapilot.protocols import Signal
+from seapilot.ships.library import SHIP_NAMES, ship
+from seapilot.ships.plant import container_plant
 from seapilot.sim.engine import PurePythonWarning
-from seapilot.studies.manoeuvres import turning_circle
+from seapilot.studies.manoeuvres import simulate_open_loop, turning_circle, zigzag
+from seapilot.studies.shiptrials import turning_circle_trial
 from seapilot.studies.verdict import (
     CSV_COLUMNS,
     IMO_CRITERIA,
@@ -31,7 +38,10 @@ from seapilot.studies.verdict import (
     binomial_interval,
     course_keeping_verdict,
     imo_manoeuvres,
+    lookup_subject,
+    mirror_symmetric,
     overshoot_limits_deg,
+    run_verdict,
     steering_gear_time,
     steering_gear_time_analytic,
     steering_gear_verdict,
@@ -304,3 +314,148 @@ def test_figures_draw_the_limits_and_mark_the_overshoots():
     limit_lines = [line for line in ax.get_lines() if line.get_linestyle() == "--"
                    and line.get_color() == "#d62728"]
     assert sorted(abs(float(line.get_ydata()[0])) for line in limit_lines) == [20.0, 35.0]
+
+
+# -- every library ship, and the MSS comparison (issue 11, item 6) -------------------------
+
+MSS_DATA = Path(__file__).parent / "data" / "mss"
+MSS_TURNCIRCLE = json.loads((MSS_DATA / "mss_turncircle.json").read_text())["ships"]
+MSS_ZIGZAG = json.loads((MSS_DATA / "mss_zigzag.json").read_text())["ships"]
+MSS_SHIPS = ("mariner", "container", "tanker")
+
+
+def _mss_case(name):
+    """The plant and initial state of MSS's example for a ship (exTurnCircle.m, exZigZag.m:
+    the container ship from 8 m/s and 70 rpm with 80 rpm commanded)."""
+    entry = ship(name)
+    if name == "container":
+        return entry, container_plant(80.0), np.array([8.0, 0, 0, 0, 0, 0, 70 / 60])
+    return entry, entry.plant(), None
+
+
+@pytest.mark.parametrize("name", MSS_SHIPS)
+def test_turning_circle_equals_mss_turncircle_within_2_percent(name):
+    # MSS's turncircle.m, Euler h = 0.1 s, command -35 deg after 100 s (its rudder is on
+    # from t = 99.5 s, round(t) >= 100); the seapilot rudder of the same turn is +35 deg
+    # (mariner.m's and container.m's rudder signs are the opposite of the project's) and
+    # -35 deg for the tanker; the container ship and the tanker stop at 10 deg.  The
+    # verdict's turning_circle with MSS's definitions, RK4 at 0.5 s (measured: within
+    # 0.5 % of MSS at 0.5 s and at 0.1 s; 1.0 % at 1 s).
+    ref = MSS_TURNCIRCLE[name]
+    entry, plant, x0 = _mss_case(name)
+    rudder = -35.0 if name == "tanker" else 35.0
+    tc = turning_circle(plant, rudder, duration_s=ref["t_final_s"], dt_s=0.5,
+                        steering=entry.steering_machine(), approach_s=99.5, initial_state=x0,
+                        definition="mss")
+    for key, value in (("advance_90_m", tc.advance_m), ("transfer_90_m", tc.transfer_m),
+                       ("tactical_diameter_m", tc.tactical_diameter_m),
+                       ("max_advance_m", tc.max_advance_m),
+                       ("max_transfer_m", tc.max_transfer_m),
+                       ("steady_radius_m", tc.steady_radius_m)):
+        # MSS prints whole metres: 0.5 m of rounding on top of the 2 %.
+        assert value == pytest.approx(ref[key], rel=0.02, abs=0.5), key
+        assert value == pytest.approx(ref[key], rel=0.006, abs=0.5), key  # what it is
+    # The old name is the same computation.
+    trial = turning_circle_trial(plant, entry.steering_machine(), math.radians(rudder),
+                                 ref["t_final_s"], dt_s=0.5, approach_s=99.5,
+                                 initial_state=x0)
+    assert trial.advance_90_m == tc.advance_m and trial.steady_radius_m == tc.steady_radius_m
+
+
+# Runs end 10 s after MSS's third reversal (all the overshoots need).
+_ZIGZAG_END_S = {"mariner": 260.0, "container": 225.0, "tanker": 560.0}
+
+
+@pytest.mark.parametrize("name", MSS_SHIPS)
+def test_zigzag_equals_mss_zigzag_within_2_percent(name):
+    # MSS's zigzag.m, Euler h = 0.1 s, rudder over at 9.5 s, first to starboard (the
+    # heading grows); the tanker's 10/10 (run in MSS as -10 deg, its rudder turning the
+    # other way), the Mariner's 20/20, the container ship's 20/10 with its rudder stopping
+    # at 10 deg.  The verdict's zigzag at RK4 0.1 s: a reversal is decided once per step,
+    # so the step must be MSS's (at 0.5 s the Mariner's first overshoot is 4 % off).
+    ref = MSS_ZIGZAG[name]
+    entry, plant, x0 = _mss_case(name)
+    rudder_deg = min(abs(ref["manoeuvre_deg"][0]), entry.max_rudder_deg)
+    z = zigzag(plant, rudder_deg, ref["manoeuvre_deg"][1], duration_s=_ZIGZAG_END_S[name] - 9.5,
+               dt_s=0.1, steering=entry.steering_machine(), approach_s=9.5, first_side=-1.0,
+               initial_state=x0)
+    assert math.degrees(z.first_overshoot_rad) == pytest.approx(ref["first_overshoot_deg"],
+                                                                rel=0.02)
+    assert math.degrees(z.second_overshoot_rad) == pytest.approx(ref["second_overshoot_deg"],
+                                                                 rel=0.02)
+    np.testing.assert_allclose([9.5 + t for t in z.reversal_times_s[:3]],
+                               ref["reversal_times_s"], atol=0.8)
+
+
+@pytest.mark.parametrize(("name", "symmetric"), [
+    ("naval_vessel", True), ("naval_vessel_4dof", True), ("mariner", False),
+    ("container", True), ("tanker", False)])
+def test_mirror_symmetry_of_the_library_plants(name, symmetric):
+    plant = ship(name).plant()
+    assert mirror_symmetric(plant) is symmetric
+    if symmetric and name == "container":
+        # What the verdict then skips: the starboard turn is the port turn's mirror image.
+        sm = ship(name).steering_machine()
+        port, starboard = (turning_circle(plant, s * 10.0, duration_s=900.0, dt_s=0.5,
+                                          steering=sm, length_m=175.0) for s in (1, -1))
+        assert starboard.advance_m == pytest.approx(port.advance_m, rel=1e-9)
+        assert starboard.tactical_diameter_m == pytest.approx(port.tactical_diameter_m,
+                                                              rel=1e-9)
+
+
+def test_verdict_of_every_library_ship_with_every_controller():
+    # Every registry entry is a subject (a new entry needs no code here), its manoeuvres
+    # and steering gear are judged and every controller keeps its course in its sea.
+    assert set(SHIP_NAMES) >= {"naval_vessel", "naval_vessel_4dof", *MSS_SHIPS}
+    seen = {}
+    for i, name in enumerate(SHIP_NAMES):
+        subject = lookup_subject(name)
+        assert subject.kind == "ship" and subject.ship.length_m == ship(name).length_m
+        library = name not in ("naval_vessel", "naval_vessel_4dof")
+        assert subject.scenario.sea.moment == ("wave_shaped" if library else "rao")
+        controller = list(CONTROLLERS)[i % len(CONTROLLERS)]
+        v = run_verdict(subject, controller=controller, seeds=2, duration_s=30.0, dt_s=0.5)
+        rows = {r.criterion: r for r in v.rows}
+        assert list(rows)[:8] == [*IMO_CRITERIA, SOLAS_CRITERION]
+        assert len(v.course_keeping.rows) == 5 and v.course_keeping.controller == controller
+        seen[name] = rows
+        for c in CONTROLLERS:  # every controller on every ship
+            ck = course_keeping_verdict(subject.scenario, c, seeds=range(2))
+            assert np.all(np.isfinite(ck.per_seed["yaw_rmse_deg"]))
+    # 10 deg rudders (their MSS sources): turning at 10 deg, no 20/20 zig-zag.
+    for name in ("container", "tanker"):
+        assert seen[name]["turning_advance_L"].extra["rudder_deg"] == 10.0
+        assert seen[name]["zigzag_20_first_overshoot_deg"].status == "n/a"
+        stop = seen[name]["stopping_track_reach_L"]
+        assert stop.status == "n/a" and "astern" in stop.note
+    assert seen["mariner"]["turning_advance_L"].extra["rudder_deg"] == 35.0
+    # The Mariner is asymmetric: both sides run, the worse judged.
+    adv = seen["mariner"]["turning_advance_L"].extra
+    assert adv["side"] == "port" and adv["port_L"] > adv["starboard_L"]
+
+
+def test_the_container_ship_and_tanker_models_cannot_crash_stop():
+    # The n/a of their stopping rows, checked: the tanker's shaft cannot pass through zero
+    # (the run of a reversed command breaks down), and with the shaft stopped both coast
+    # on for an hour, still moving (quadratic resistance alone never stops them).
+    for name, states in (("tanker", 5), ("container", 7)):
+        entry = ship(name)
+        plant = entry.plant()
+        k = np.array(plant.kernel_parameters, dtype=float)
+        k[0] = 0.0  # the commanded shaft speed
+        coast = simulate_open_loop(dataclasses.replace(plant, kernel_parameters=k), 0.0,
+                                   3600.0, steering=entry.steering_machine(), dt_s=1.0)
+        u = coast.states[0]
+        assert coast.states.shape[0] == states
+        assert np.all(u > 0.5) and u[-1] < 0.3 * u[0]
+    k[0] = -80.0 / 60.0
+    with pytest.raises(SimulationError):
+        simulate_open_loop(dataclasses.replace(ship("tanker").plant(), kernel_parameters=k),
+                           0.0, 600.0, steering=ship("tanker").steering_machine(), dt_s=1.0)
+
+
+def test_unknown_subject_lists_the_ships_and_the_scenarios(tmp_path, capsys):
+    status, _, err = run_cli(["verdict", "ferry", "--out", str(tmp_path / "x")], capsys)
+    assert status == 2 and err.count("\n") == 1
+    for name in (*SHIP_NAMES, *PACKAGED):
+        assert name in err

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import csv
 import math
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -683,9 +684,17 @@ def zigzag(
         x0 = straight.states[:, -1]
     elif approach_s < 0 or not math.isfinite(approach_s):
         _rudder_command(0.0, approach_s)  # the one error message
-    controller = ZigZag(rudder, heading) if first_side > 0 else _ZigZagFrom(rudder, heading)
-    run = simulate_open_loop(model, controller, duration_s, steering=steering, dt_s=dt_s,
-                             initial_state=x0)
+    if first_side > 0:
+        run = simulate_open_loop(model, ZigZag(rudder, heading), duration_s,
+                                 steering=steering, dt_s=dt_s, initial_state=x0)
+    else:
+        from ..sim.engine import PurePythonWarning
+
+        with warnings.catch_warnings():
+            # Known and accepted: the starboard-first rudder has no compiled form.
+            warnings.simplefilter("ignore", PurePythonWarning)
+            run = simulate_open_loop(model, _ZigZagFrom(rudder, heading), duration_s,
+                                     steering=steering, dt_s=dt_s, initial_state=x0)
     flips = np.flatnonzero(np.diff(np.sign(run.rudder_command_rad)) != 0) + 1
     if flips.size < 3:
         raise ConfigError("manoeuvre.duration_s",

@@ -612,27 +612,6 @@ def trial_steering(steering):
     return steering
 
 
-def trial_steering(steering):
-    """The steering machine of a manoeuvring trial: the ship's, without its dead band.
-
-    A dead band stops the rudder short of the order by up to its width (a 10 deg order
-    reaches 9.5 deg with the naval vessel's 0.5 deg): right for an autopilot loop, where it
-    stops the rudder hunting, wrong for a trial, whose rudder angle the standard fixes.
-    Angle limit, rate limit and servo time constant are kept.  A steering gear without a
-    ``dead_band_rad`` field is returned as it is.
-
-    Examples
-    --------
-    >>> from seapilot.models.steering import SteeringMachine
-    >>> trial_steering(SteeringMachine()).dead_band_rad
-    0.0
-    """
-    if dataclasses.is_dataclass(steering) and "dead_band_rad" in {
-            f.name for f in dataclasses.fields(steering)}:
-        return dataclasses.replace(steering, dead_band_rad=0.0)
-    return steering
-
-
 def _worse(criterion: str, values: dict, limit: float, unit: str, note: str,
            extra: dict) -> VerdictRow:
     """The row of the worse side (the larger value), both sides in its note and extra."""
