@@ -26,7 +26,7 @@ from seapilot.ships import mss
 from seapilot.ships.library import SHIPS, ship
 from seapilot.ships.plant import container_plant
 from seapilot.sim.engine import PurePythonWarning, simulate_batch
-from seapilot.studies.shiptrials import turning_circle_trial, zigzag_trial
+from seapilot.studies.manoeuvres import turning_circle, zigzag
 
 DATA = Path(__file__).resolve().parents[1] / "tests" / "data" / "mss"
 SHIPS_3 = ("mariner", "container", "tanker")
@@ -87,8 +87,8 @@ def trials() -> None:
     keys = ("advance_90_m", "transfer_90_m", "tactical_diameter_m", "max_advance_m",
             "max_transfer_m", "steady_radius_m")
     print("\nTurning circles (MSS command -35 deg: the Mariner's rudder 35 deg, the container "
-          "ship's and the tanker's limited to 10 deg), seapilot RK4 dt 0.1 s / MSS Euler "
-          "h 0.1 s, m:")
+          "ship's and the tanker's limited to 10 deg), seapilot RK4 dt 0.1 s with MSS's "
+          "definitions / MSS Euler h 0.1 s, m:")
     print("\n| ship | " + " | ".join(keys) + " |\n|---|" + "---|" * len(keys))
     for name in SHIPS_3:
         entry, ref = ship(name), circles[name]
@@ -96,13 +96,18 @@ def trials() -> None:
         if name == "container":
             plant, x0 = container_plant(80.0), np.array([8.0, 0, 0, 0, 0, 0, 70 / 60])
         rudder = {"mariner": 35.0, "container": 35.0, "tanker": -35.0}[name]
-        tc = turning_circle_trial(plant, entry.steering_machine(), math.radians(rudder),
-                                  ref["t_final_s"], dt_s=0.1, approach_s=100.0,
-                                  initial_state=x0)
-        cells = [f"{getattr(tc, k):.1f} / {ref[k]:.0f}" for k in keys]
+        # MSS's rudder is on from t = 99.5 s (round(t) >= 100); MSS's definitions.
+        tc = turning_circle(plant, rudder, duration_s=ref["t_final_s"], dt_s=0.1,
+                            steering=entry.steering_machine(), approach_s=99.5,
+                            initial_state=x0, definition="mss")
+        values = {"advance_90_m": tc.advance_m, "transfer_90_m": tc.transfer_m,
+                  "tactical_diameter_m": tc.tactical_diameter_m,
+                  "max_advance_m": tc.max_advance_m, "max_transfer_m": tc.max_transfer_m,
+                  "steady_radius_m": tc.steady_radius_m}
+        cells = [f"{values[k]:.1f} / {ref[k]:.0f}" for k in keys]
         print(f"| {name} | " + " | ".join(cells) + " |")
         lpp = entry.length_m
-        print("|  (in L) | " + " | ".join(f"{getattr(tc, k) / lpp:.2f}" for k in keys) + " |")
+        print("|  (in L) | " + " | ".join(f"{values[k] / lpp:.2f}" for k in keys) + " |")
     print("\nZig-zags (MSS's exZigZag.m cases; tanker 10/10), seapilot RK4 dt 0.1 s / MSS:")
     print("\n| ship | manoeuvre | first overshoot (deg) | second overshoot (deg) | "
           "reversals (s) |\n|---|---|---|---|---|")
@@ -113,10 +118,10 @@ def trials() -> None:
             plant, x0 = container_plant(80.0), np.array([8.0, 0, 0, 0, 0, 0, 70 / 60])
         rudder = min(abs(ref["manoeuvre_deg"][0]), entry.max_rudder_deg)
         heading = ref["manoeuvre_deg"][1]
-        z = zigzag_trial(plant, entry.steering_machine(), math.radians(rudder),
-                         math.radians(heading), ref["t_final_s"] - 9.5, dt_s=0.1,
-                         approach_s=9.5, first_side=-1.0, initial_state=x0)
-        rev = ", ".join(f"{a:.1f}/{b:.1f}" for a, b in zip(z.reversal_times_s[:3],
+        z = zigzag(plant, rudder, heading, duration_s=ref["t_final_s"] - 9.5, dt_s=0.1,
+                   steering=entry.steering_machine(), approach_s=9.5, first_side=-1.0,
+                   initial_state=x0)
+        rev = ", ".join(f"{9.5 + a:.1f}/{b:.1f}" for a, b in zip(z.reversal_times_s[:3],
                                                            ref["reversal_times_s"], strict=True))
         label = f"{abs(ref['manoeuvre_deg'][0]):g}/{heading:g}"
         if rudder < abs(ref["manoeuvre_deg"][0]):
