@@ -30,9 +30,15 @@ pass, margin):
     path from the full-astern order to the point where the ship stops in the water (the
     surge speed reaches zero); ``<= 15 L`` (20 L by dispensation of the Administration).
     Only for models with propulsion (:attr:`ShipUnderTest.astern_plant`); a model whose
-    thrust is a constant (the naval vessel's) has no crash stop to simulate, and its row
-    is *not applicable*: ``value`` empty, ``pass`` = ``n/a``, ``margin`` empty in
-    ``verdict.csv``; ``null`` and ``"status": "n/a"`` in ``verdict.json``.
+    thrust is a constant (the naval vessel's, the Mariner's) or whose propeller cannot go
+    astern (the container ship's and the tanker's, :attr:`ShipUnderTest.no_stopping_reason`)
+    has no crash stop to simulate, and its row is *not applicable*: ``value`` empty,
+    ``pass`` = ``n/a``, ``margin`` empty in ``verdict.csv``; ``null`` and ``"status":
+    "n/a"`` in ``verdict.json``.  So is a zig-zag whose rudder angle the steering machine
+    cannot reach (the 20/20 of a 10 deg rudder).
+
+  Each test is run to port and to starboard and the worse side is judged (one side for a
+  port-starboard symmetric model, :func:`mirror_symmetric`).
 
 * **Steering gear, SOLAS II-1/29.3.2**: from 35 deg on one side to 30 deg on the other
   in at most 28 s (:func:`steering_gear_time`, the steering machine's own rate law
@@ -49,7 +55,8 @@ The *margin* of a row is ``limit - value`` in the row's unit for an upper limit 
 and SOLAS rows), ``value - limit`` for a lower limit (the probabilities): positive passes.
 
 The subjects: :func:`lookup_subject` turns ``SCENARIO|SHIP`` into a
-:class:`ShipUnderTest` and the scenario of its course-keeping runs.  Any plant of the
+:class:`ShipUnderTest` and the scenario of its course-keeping runs; a ship is any entry of
+the ship library (:mod:`seapilot.ships.library`).  Any plant of the
 engine with a track (``velocity`` and ``heading``, see :mod:`seapilot.protocols`), a
 steering gear whose ``parameters()`` name ``max_angle_rad`` and ``max_rate_rad_s``, a
 length and a speed is a ship under test.
@@ -961,9 +968,9 @@ def ship_from_scenario(scenario: Scenario, name: str | None = None) -> ShipUnder
 _NO_CRASH_STOP = {
     "container": "container.m (Son & Nomoto 1982) has no astern propeller: MSS refuses a "
                  "shaft speed <= 0 ('The propeller RPM must be greater than zero'), the "
-                 "kernel divides by n, and its thrust coefficient KT = 0.527 - 0.455 J is the "
-                 "ahead quadrant's (extrapolated to -80 rpm it pushes astern with 6.6 times "
-                 "the service thrust). With the shaft stopped instead, the hull's quadratic "
+                 "kernel divides by n, and its thrust coefficient KT = 0.527 - 0.455 J is a "
+                 "fit of the ahead quadrant (extrapolated to a reversed shaft the ship runs "
+                 "away astern). With the shaft stopped instead, the hull's quadratic "
                  "resistance alone never stops the ship in the water (docs/verdicts.md)",
     "tanker": "tanker.m (Van Berlekom & Goddard 1972) cannot reverse its shaft: the rudder "
               "inflow c = sqrt(cun u n + cnn n^2) is not real for -cun u / cnn < n < 0, so "
