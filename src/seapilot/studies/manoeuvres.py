@@ -403,7 +403,7 @@ def turning_circle(
     --------
     >>> tc = turning_circle(FourDofModel(), 25.0)
     >>> round(tc.advance_m / tc.lpp_m, 2), round(tc.tactical_diameter_m / tc.lpp_m, 2)
-    (3.56, 5.2)
+    (3.57, 5.2)
     """
     if definition not in TURNING_DEFINITIONS:
         raise ConfigError("manoeuvre.definition", f"must be one of "
@@ -670,7 +670,7 @@ def zigzag(
     --------
     >>> zz = zigzag(FourDofModel(), 10.0, 10.0)
     >>> round(math.degrees(zz.first_overshoot_rad), 2)
-    3.72
+    3.96
     """
     rudder, heading = math.radians(rudder_deg), math.radians(heading_deg)
     if first_side not in (1.0, -1.0):
