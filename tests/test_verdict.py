@@ -2,8 +2,10 @@
 
 Validation against hand-checkable answers (a steady turn's radius is U / r; a 1-DOF steady
 turn rate from its quadratic; the steering gear's closed form; a constant-deceleration
-stop; the midship-point offset), binomial intervals against published values, and the
-command end to end, ``--strict`` and bad input.
+stop; the midship-point offset), binomial intervals against published values, the
+command end to end, ``--strict`` and bad input; every library ship with every controller,
+and the verdict's turning circles and zig-zags against MSS's own turncircle.m and zigzag.m
+(tests/data/mss/, issue 11 item 6).
 """
 
 import csv
