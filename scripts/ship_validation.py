@@ -28,6 +28,7 @@ from seapilot.ships.library import SHIPS, ship
 from seapilot.ships.plant import ShipPlant, container_plant
 from seapilot.sim.engine import PurePythonWarning, simulate_batch
 from seapilot.studies.manoeuvres import turning_circle, zigzag
+from seapilot.studies.shiptrials import turning_circle_trial, zigzag_trial
 
 DATA = Path(__file__).resolve().parents[1] / "tests" / "data" / "mss"
 SHIPS_3 = ("mariner", "container", "tanker")
