@@ -198,3 +198,22 @@ def test_run_judges_a_policy_beside_the_scenario_controllers(tmp_path, monkeypat
     assert np.allclose([float(r["yaw_deg"]) for r in rows], expected, rtol=1e-7)
     assert main(["run", "liu2019", "--policy", "mypolicy"]) == 2
     assert "--policy: must be MODULE:NAME" in capsys.readouterr().err
+
+
+def test_verdict_judges_a_policy_s_course_keeping(tmp_path, monkeypatch, capsys):
+    import json
+
+    (tmp_path / "pol.py").write_text(
+        "import numpy as np\n\ndef hold(obs):\n"
+        "    return np.clip(2.0 * obs[:1] + obs[1:2], -1.0, 1.0)\n", encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    base = ["verdict", "liu2019", "--seeds", "2", "--duration", "20", "--no-figures",
+            "--no-report"]
+    assert main([*base, "--policy", "pol:hold", "--out", "v"]) == 0
+    capsys.readouterr()
+    data = json.loads((tmp_path / "v" / "verdict.json").read_text())
+    assert data["course_keeping"]["controller"] == "hold"
+    assert main([*base, "--policy", "pol:hold", "--controller", "smc", "--out", "w"]) == 2
+    assert "give --policy or --controller, not both" in capsys.readouterr().err
+    assert not (tmp_path / "w").exists()

@@ -238,8 +238,9 @@ def _cmd_run(args) -> int:
     if args.policy is not None:
         from ..sim.engine import PurePythonWarning
         from ..studies.runner import simulate_scenario
+        from .policy import policy_controller
 
-        controllers = [*scenario.controllers, _policy_controller(args.policy, scenario)]
+        controllers = [*scenario.controllers, policy_controller(args.policy, scenario)]
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", PurePythonWarning)  # a policy runs as Python
             results = simulate_scenario(scenario, controllers, workers=args.workers)
@@ -249,31 +250,6 @@ def _cmd_run(args) -> int:
     print(summary)
     print(f"\nwrote {len(files)} files to {out} in {time.perf_counter() - start:.1f} s")
     return 0
-
-
-def _policy_controller(spec_text: str, scenario):
-    """``--policy MODULE:NAME`` as a :class:`~seapilot.control.policy.PolicyController`."""
-    import importlib
-
-    from ..control.policy import ObservationSpec, PolicyController
-
-    module_name, _, attr = spec_text.partition(":")
-    if not module_name or not attr:
-        raise ConfigError("--policy", f"must be MODULE:NAME, got {spec_text!r}")
-    if "" not in sys.path and "." not in sys.path:
-        sys.path.insert(0, "")  # a module in the current folder, as python -m does
-    try:
-        module = importlib.import_module(module_name)
-    except ImportError as exc:
-        raise ConfigError("--policy", f"cannot import {module_name!r}: {exc}") from None
-    policy = getattr(module, attr, None)
-    if policy is None or not (callable(policy) or hasattr(policy, "predict")):
-        raise ConfigError("--policy", f"{module_name}.{attr} must be a callable or have "
-                                      f"predict, got {type(policy).__name__}")
-    if attr in scenario.controllers:
-        raise ConfigError("--policy", f"name {attr!r} is one of the scenario's controllers")
-    return PolicyController(policy, ObservationSpec.for_steering(scenario.steering_machine()),
-                            name=attr)
 
 
 def _cmd_report(args) -> int:

@@ -21,6 +21,7 @@ from ..studies.verdict import (
     verdict_table,
     write_verdict_files,
 )
+from .policy import POLICY_HELP, policy_controller
 
 __all__ = ["EXIT_FAILED_CRITERION", "add_verdict_arguments", "parse_thresholds", "cmd_verdict"]
 
@@ -56,6 +57,9 @@ def add_verdict_arguments(parser, positive_int, positive_float) -> None:
                                                    "required_probability"))
                              + "; method=clopper-pearson|wilson. Engineering practice, "
                                "not a standard")
+    parser.add_argument("--policy", metavar="MODULE:NAME", default=None,
+                        help="judge a policy's course keeping instead of --controller: "
+                             + POLICY_HELP)
     parser.add_argument("--strict", action="store_true",
                         help="exit with status 3 when a criterion fails (default: 0 "
                              "whenever the verdict was computed)")
@@ -122,8 +126,16 @@ def cmd_verdict(args) -> int:
                 subject, scenario=subject.scenario.with_overrides(simulation=overrides))
         out = Path(args.out) if args.out else Path("results") / f"verdict_{subject.ship.name}"
         # The output folder is checked before anything is computed; files land together.
+        controller = args.controller
+        if args.policy is not None:
+            if args.controller is not None:
+                raise ConfigError("--policy", "give --policy or --controller, not both")
+            if subject.scenario is None:
+                raise ConfigError("--policy", "needs a subject with a sea (a scenario or a "
+                                              "ship), for its course-keeping runs")
+            controller = policy_controller(args.policy, subject.scenario)
         with staged_output(out) as stage:
-            verdict = run_verdict(subject, controller=args.controller, thresholds=thresholds)
+            verdict = run_verdict(subject, controller=controller, thresholds=thresholds)
             names = [p.name for p in write_verdict_files(
                 verdict, stage, figures=not args.no_figures, report=not args.no_report,
                 label=str(out))]

@@ -69,6 +69,7 @@ import dataclasses
 import io
 import json
 import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -78,6 +79,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..io.scenario import PACKAGED, Scenario, load_scenario
+from ..sim.engine import PurePythonWarning
 from ..units import KNOT_M_S
 from .manoeuvres import (
     InitialTurning,
@@ -850,7 +852,7 @@ def _with_controller(scenario: Scenario, controller: str) -> Scenario:
     return dataclasses.replace(scenario, controllers={**scenario.controllers, controller: {}})
 
 
-def course_keeping_verdict(scenario: Scenario, controller: str | None = None,
+def course_keeping_verdict(scenario: Scenario, controller: str | Any | None = None,
                            seeds: Sequence[int] | None = None,
                            thresholds: CourseKeepingThresholds | None = None, *,
                            chunk_seeds: int = 64) -> CourseKeepingVerdict:
@@ -871,9 +873,10 @@ def course_keeping_verdict(scenario: Scenario, controller: str | None = None,
     ----------
     scenario : Scenario
         The sea, ship, steering machine and controller gains.
-    controller : str, optional
+    controller : str or Controller, optional
         Controller name (default: the scenario's first; one not in the scenario runs
-        with its default gains).
+        with its default gains), or a controller object such as a
+        :class:`~seapilot.control.policy.PolicyController` (results under its ``name``).
     seeds : sequence of int, optional
         Default: the scenario's.
     thresholds : CourseKeepingThresholds, optional
@@ -896,7 +899,11 @@ def course_keeping_verdict(scenario: Scenario, controller: str | None = None,
 
     thresholds = thresholds or CourseKeepingThresholds()
     controller = controller or next(iter(scenario.controllers))
-    scenario = _with_controller(scenario, controller)
+    if isinstance(controller, str):
+        scenario = _with_controller(scenario, controller)
+        key = controller
+    else:  # a Controller object, e.g. a PolicyController
+        key = str(controller.name)
     seeds = tuple(int(s) for s in (seeds if seeds is not None
                                    else scenario.simulation.seed_list))
     if not seeds:
@@ -904,7 +911,9 @@ def course_keeping_verdict(scenario: Scenario, controller: str | None = None,
     values: dict[str, list] = {name: [] for name in thresholds.MEASURES}
     for start in range(0, len(seeds), chunk_seeds):
         chunk = list(seeds[start:start + chunk_seeds])
-        batch = simulate_scenario(scenario, [controller], chunk, record="none")[controller]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", PurePythonWarning)  # a policy runs as Python
+            batch = simulate_scenario(scenario, [controller], chunk, record="none")[key]
         values["yaw_rmse_deg"].append(batch.metrics["yaw_deg"])
         values["rudder_rms_deg"].append(batch.metrics["rudder_deg"])
         values["rudder_rate_rms_deg_s"].append(batch.metrics["rudder_rate_deg_s"])
@@ -935,7 +944,7 @@ def course_keeping_verdict(scenario: Scenario, controller: str | None = None,
                    "ci_low": low, "ci_high": high, "confidence": thresholds.confidence,
                    "method": thresholds.method, "mean": float(np.mean(v)),
                    "max": float(np.max(v))}))
-    return CourseKeepingVerdict(rows, controller, seeds, per_seed, thresholds)
+    return CourseKeepingVerdict(rows, key, seeds, per_seed, thresholds)
 
 
 # -- subjects -----------------------------------------------------------------------------
@@ -1117,7 +1126,7 @@ class Verdict:
         return [r for r in self.rows if r.passed is False]
 
 
-def run_verdict(subject: Subject, *, controller: str | None = None,
+def run_verdict(subject: Subject, *, controller: str | Any | None = None,
                 seeds: int | None = None, duration_s: float | None = None,
                 thresholds: CourseKeepingThresholds | None = None,
                 dt_s: float = 0.1) -> Verdict:
@@ -1127,8 +1136,9 @@ def run_verdict(subject: Subject, *, controller: str | None = None,
     ----------
     subject : Subject
         From :func:`lookup_subject`.
-    controller : str, optional
-        Course-keeping controller (default: the scenario's first).
+    controller : str or Controller, optional
+        Course-keeping controller: a name (default: the scenario's first) or a controller
+        object, such as a :class:`~seapilot.control.policy.PolicyController`.
     seeds : int, optional
         Number of course-keeping seeds (default: the scenario's).
     duration_s : float, optional
@@ -1150,7 +1160,7 @@ def run_verdict(subject: Subject, *, controller: str | None = None,
         if duration_s is not None:
             overrides["duration_s"] = duration_s
         scenario = scenario.with_overrides(simulation=overrides)
-    if scenario is not None and controller is not None:
+    if scenario is not None and isinstance(controller, str):
         scenario = _with_controller(scenario, controller)
     manoeuvres = imo_manoeuvres(subject.ship, dt_s=dt_s)
     gear = steering_gear_verdict(subject.ship.steering)
