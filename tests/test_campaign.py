@@ -545,3 +545,30 @@ def test_unreadable_or_misshapen_checkpoints_are_recomputed(tmp_path):
     res = campaign.run_sweep(sw, out, quiet=True, plots=False)
     assert res.resumed_chunks == 0
     assert_runs_equal_runner(res.dataset, sw, sea_points=[{"heading_deg": 135.0}])
+
+
+def test_a_policy_is_a_controller_of_a_sweep(tmp_path, monkeypatch):
+    # axes.controller = ["smc", "MODULE:NAME"]: the policy's runs equal simulate_scenario's
+    # with the same PolicyController, on the same seeds.
+    import warnings
+
+    from seapilot.control.policy import load_policy
+    from seapilot.errors import ConfigError
+
+    (tmp_path / "sweeppol.py").write_text(
+        "import numpy as np\n\ndef hold(obs):\n"
+        "    return np.clip(2.0 * obs[:1] + obs[1:2], -1.0, 1.0)\n", encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    sw = campaign.sweep_from_text('[sweep]\nbase = "liu2019"\nduration_s = 20\n'
+                                  '[axes]\nseeds = 2\ncontroller = ["smc", "sweeppol:hold"]\n')
+    got = campaign.run_chunk(sw.chunks()[0])  # (controllers, seeds, metrics)
+    s = sw.base.with_overrides(simulation={"duration_s": 20.0})
+    ctl = load_policy("sweeppol:hold", s.steering_machine())
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ref = runner.simulate_scenario(s, [ctl], list(sw.seeds))["hold"]
+    yaw = campaign.METRICS.index("yaw_deg")
+    np.testing.assert_allclose(got[1, :, yaw], ref.metrics["yaw_deg"], rtol=1e-9, atol=0)
+    with pytest.raises(ConfigError, match=r"axes.controller: cannot import 'nosuch'"):
+        campaign.sweep_from_text('[sweep]\nbase = "liu2019"\n[axes]\ncontroller = ["nosuch:x"]\n')

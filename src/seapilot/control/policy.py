@@ -49,7 +49,7 @@ from ..errors import ConfigError
 from ..protocols import Signal
 
 __all__ = ["OBSERVATION_NAMES", "MAX_YAW_RATE_RAD_S", "ObservationSpec", "PolicyController",
-           "check_actions"]
+           "check_actions", "load_policy"]
 
 OBSERVATION_NAMES = ("heading_error", "yaw_rate", "rudder", "reference_rate",
                      "reference_acceleration")
@@ -345,3 +345,40 @@ class PolicyController:
     def project(self, state):
         """No state."""
         return state
+
+
+def load_policy(spec_text: str, steering, field: str = "--policy") -> PolicyController:
+    """A policy named ``MODULE:NAME`` as a :class:`PolicyController`.
+
+    ``NAME`` (a callable from observation to action, or a model with ``predict``) is
+    imported from ``MODULE`` (the current folder first, then the Python path) and wrapped
+    with the observation and action of ``steering`` (the ship's steering machine); the
+    controller's name is ``NAME``.  Errors name ``field`` (the option or the sweep axis).
+
+    Examples
+    --------
+    >>> from seapilot.models.steering import SteeringMachine
+    >>> load_policy("math:tanh", SteeringMachine()).name
+    'tanh'
+    >>> load_policy("math", SteeringMachine())
+    Traceback (most recent call last):
+    ...
+    seapilot.errors.ConfigError: --policy: must be MODULE:NAME, got 'math'
+    """
+    import importlib
+    import sys
+
+    module_name, _, attr = spec_text.partition(":")
+    if not module_name or not attr:
+        raise ConfigError(field, f"must be MODULE:NAME, got {spec_text!r}")
+    if "" not in sys.path and "." not in sys.path:
+        sys.path.insert(0, "")  # a module in the current folder, as python -m does
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise ConfigError(field, f"cannot import {module_name!r}: {exc}") from None
+    policy = getattr(module, attr, None)
+    if policy is None or not (callable(policy) or hasattr(policy, "predict")):
+        raise ConfigError(field, f"{module_name}.{attr} must be a callable or have predict, "
+                                 f"got {type(policy).__name__}")
+    return PolicyController(policy, ObservationSpec.for_steering(steering), name=attr)

@@ -36,6 +36,7 @@ import os
 import sys
 import tempfile
 import tomllib
+import warnings
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -44,6 +45,7 @@ import numpy as np
 
 from .. import __version__
 from ..control.controllers import CONTROLLERS
+from ..control.policy import load_policy
 from ..errors import ConfigError
 from ..io.scenario import (
     PACKAGED,
@@ -245,7 +247,7 @@ def run_chunk(chunk: Chunk) -> np.ndarray:
     >>> run_chunk(sw.chunks()[0]).shape
     (3, 2, 10)
     """
-    from ..sim.engine import simulate_batch
+    from ..sim.engine import PurePythonWarning, simulate_batch
     from .runner import realise_disturbance, realise_environment
 
     s = chunk.scenario
@@ -255,7 +257,9 @@ def run_chunk(chunk: Chunk) -> np.ndarray:
     controllers = []
     for combo in chunk.combos:
         name, scenario = _combo_scenario(s, chunk.control_names, combo)
-        controllers += [scenario.controller(name)] * len(chunk.seeds)
+        controller = (load_policy(name, s.steering_machine(), "axes.controller") if ":" in name
+                      else scenario.controller(name))
+        controllers += [controller] * len(chunk.seeds)
     n_seeds = len(chunk.seeds)
     rows = np.tile(np.arange(n_seeds), len(chunk.combos))
     model = s.sensor_model()
@@ -264,12 +268,15 @@ def run_chunk(chunk: Chunk) -> np.ndarray:
         errors = model.realise(chunk.seeds, sim.n_steps)
         sensors = type(errors)(np.tile(errors.heading_rad, (len(chunk.combos), 1)),
                                np.tile(errors.yaw_rate_rad_s, (len(chunk.combos), 1)))
-    batch = simulate_batch(s.plant(), s.steering_machine(), controllers, moments, sim.dt_s,
-                           sim.n_steps, wave_rows=rows, reference=s.reference_signal(),
-                           controller_sampling=sim.controller_sampling, sensors=sensors,
-                           observer=s.observer(), seeds=[chunk.seeds[i] for i in rows],
-                           record="none", on_divergence="nan",
-                           environment=realise_environment(s, chunk.seeds))
+    with warnings.catch_warnings():
+        # A policy runs on the numpy path: the sweep says so once, not every chunk.
+        warnings.simplefilter("ignore", PurePythonWarning)
+        batch = simulate_batch(s.plant(), s.steering_machine(), controllers, moments, sim.dt_s,
+                               sim.n_steps, wave_rows=rows, reference=s.reference_signal(),
+                               controller_sampling=sim.controller_sampling, sensors=sensors,
+                               observer=s.observer(), seeds=[chunk.seeds[i] for i in rows],
+                               record="none", on_divergence="nan",
+                               environment=realise_environment(s, chunk.seeds))
     nan = np.full(len(controllers), np.nan)
     out = np.stack([batch.metrics.get(key, nan) for key in METRICS], axis=-1)
     return out.reshape(len(chunk.combos), n_seeds, len(METRICS))
@@ -301,11 +308,14 @@ def _check_axis(base: Scenario, name: str, raw: Any) -> tuple:
     if name == "controller":
         if not isinstance(raw, list) or not raw or not all(isinstance(v, str) for v in raw):
             raise ConfigError(field, f"must be a non-empty list of controller names, got {raw!r}")
-        raw = [canonical_controller(v, field) for v in raw]
+        # MODULE:NAME is a policy (control.policy.load_policy), loaded here to check it.
+        raw = [v if ":" in v else canonical_controller(v, field) for v in raw]
         for v in raw:
-            if v not in CONTROLLERS:
-                raise ConfigError(field, f"must name controllers among {', '.join(CONTROLLERS)}, "
-                                         f"got {v!r}")
+            if ":" in v:
+                load_policy(v, base.steering_machine(), field)
+            elif v not in CONTROLLERS:
+                raise ConfigError(field, f"must name controllers among {', '.join(CONTROLLERS)}"
+                                         f" or a policy MODULE:NAME, got {v!r}")
         if len(set(raw)) != len(raw):
             raise ConfigError(field, f"has repeated values: {raw!r}")
         return tuple(raw)
@@ -462,6 +472,8 @@ def _check_grid(sweep: Sweep) -> None:
             raise ConfigError("axes", f"the point {', '.join(where)} is invalid: {exc}") from None
         for combo in combos:
             controller, s = _combo_scenario(scenario, names, combo)
+            if ":" in controller:  # a policy: checked when the axis was read
+                continue
             try:
                 s.controller(controller)
             except ConfigError as exc:
