@@ -1,5 +1,6 @@
 """The simulation core: compiled and numpy paths agree for every combination of built-ins."""
 
+import functools
 import math
 import warnings
 
@@ -10,8 +11,9 @@ from seapilot.control.controllers import OpenLoop
 from seapilot.control.sensors import SensorModel
 from seapilot.errors import SimulationError
 from seapilot.io.scenario import load_scenario
+from seapilot.sea.environment import RealisedEnvironment
 from seapilot.sim import engine
-from seapilot.studies.runner import realise_disturbance
+from seapilot.studies.runner import realise_disturbance, realise_environment
 
 SEEDS = (0, 1, 2)
 CONTROLLERS = ("smc", "asmc", "smc_ndo", "pid", "lqr", "open_loop")
@@ -102,6 +104,54 @@ def test_library_ships_compiled_equal_reference(ship, controller, variant):
                               None) == "compiled"
     _agree(compiled, reference)
     assert np.all(compiled.metrics["speed_loss_kn"] != 0)
+
+
+ENVIRONMENTS = {
+    "wind": {"wind": {"speed_m_s": 15.0, "direction_deg": 60.0}},
+    "gusts": {"wind": {"speed_m_s": 15.0, "direction_deg": 60.0, "gusts": "norsok"}},
+    "current": {"current": {"speed_m_s": 1.0, "direction_deg": 120.0}},
+    "wind_current": {"wind": {"speed_m_s": 20.0, "direction_deg": 300.0, "gusts": "norsok",
+                              "model": "isherwood72"},
+                     "current": {"speed_m_s": 1.5, "direction_deg": 45.0}},
+}
+
+
+@functools.cache
+def _environment_case(plant, environment):
+    vessel = {"plant": plant} if plant in ("yaw1dof", "fourdof") else {"model": plant}
+    sea = {} if "plant" in vessel else {"sea": {"moment": "wave_shaped"}}
+    s = load_scenario("liu2019").with_overrides(
+        simulation={"duration_s": 30.0, "seeds": 2}, vessel=vessel, **sea,
+        **ENVIRONMENTS[environment])
+    return s, realise_disturbance(s, SEEDS[:2])[0], realise_environment(s, SEEDS[:2])
+
+
+@pytest.mark.parametrize("plant", ["yaw1dof", "fourdof", "mariner", "container"])
+@pytest.mark.parametrize("environment", list(ENVIRONMENTS))
+@pytest.mark.parametrize("controller", ["smc_ndo", "pid"])
+def test_wind_and_current_compiled_equal_reference(plant, environment, controller):
+    # The wind kernels and the current's drift in the compiled general loop against the
+    # numpy path's RealisedEnvironment.loads at every stage, the track on.
+    s, moments, env = _environment_case(plant, environment)
+    sim = s.simulation
+    args = (s.plant(), s.steering_machine(), s.controller(controller), moments, sim.dt_s,
+            sim.n_steps)
+    kwargs = {"seeds": SEEDS[:2], "track": True, "environment": env}
+    assert engine.engine_path([args[0]], [args[1]], [args[2]], None, env) == "compiled"
+    compiled = engine.simulate_batch(*args, path="compiled", **kwargs)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        reference = engine.simulate_batch(*args, path="reference", **kwargs)
+    _agree(compiled, reference)
+    wind = "wind" in ENVIRONMENTS[environment]
+    assert np.any(compiled.signals["wind_yaw_moment_Nm"] != 0) == wind
+    if "current" in ENVIRONMENTS[environment]:
+        # The drift is in the track: the same run without the current ends elsewhere.
+        still = engine.simulate_batch(*args, path="compiled", seeds=SEEDS[:2], track=True,
+                                      environment=RealisedEnvironment(
+                                          env.wind, None, env.wind_speed_m_s, env.step_s))
+        assert np.all(np.abs(still.signals["east_m"][:, -1]
+                             - compiled.signals["east_m"][:, -1]) > 1.0)
 
 
 def test_auto_path_is_compiled_for_built_ins_and_numpy_with_a_notice_otherwise():

@@ -16,10 +16,10 @@ from seapilot.models.steering import SteeringMachine
 from seapilot.models.vessel import YawModel
 from seapilot.sea import wind as w
 from seapilot.sea.current import UniformCurrent, relative_velocity
-from seapilot.sea.environment import Environment
+from seapilot.sea.environment import Environment, RealisedEnvironment
 from seapilot.seeding import generator
 from seapilot.sim.conformance import check_component
-from seapilot.sim.engine import simulate_batch
+from seapilot.sim.engine import PurePythonWarning, engine_path, simulate_batch
 
 DATA = Path(__file__).parent / "data" / "mss_wind"
 
@@ -264,9 +264,27 @@ def test_environment_conforms_and_path_rules():
     assert check_component(env, "environment").ok
     real = env.realise(0.05, 5, [0, 1])
     plant = YawModel()
-    with pytest.raises(ValueError, match="does not take an environment"):
+    # The built-in wind and current are compiled; an EnvironmentLoad of one's own is not.
+    assert engine_path([plant], [SteeringMachine()], [OpenLoop()], None, real) == "compiled"
+
+    class MyEnvironment(RealisedEnvironment):
+        pass
+
+    mine = MyEnvironment(real.wind, real.current, real.wind_speed_m_s, real.step_s)
+    assert engine_path([plant], [SteeringMachine()], [OpenLoop()], None, mine) == "reference"
+    with pytest.raises(ValueError, match="takes a RealisedEnvironment of the built-in"):
         simulate_batch(plant, SteeringMachine(), OpenLoop(), np.zeros((2, 5)), 0.1, 2,
-                       environment=real, path="compiled")
+                       environment=mine, path="compiled")
+    with pytest.warns(PurePythonWarning, match="MyEnvironment has no compiled form"):
+        slow = simulate_batch(plant, SteeringMachine(), OpenLoop(), np.zeros((2, 5)), 0.1, 2,
+                              environment=mine)
+    fast = simulate_batch(plant, SteeringMachine(), OpenLoop(), np.zeros((2, 5)), 0.1, 2,
+                          environment=real, path="compiled")
+    np.testing.assert_allclose(fast.signals["wind_yaw_moment_Nm"],
+                               slow.signals["wind_yaw_moment_Nm"], rtol=1e-12)
+    with pytest.raises(ValueError, match="2 n_steps \\+ 1 samples"):
+        simulate_batch(plant, SteeringMachine(), OpenLoop(), np.zeros((2, 7)), 0.1, 3,
+                       environment=real)
     with pytest.raises(ValueError, match="one realisation per row"):
         simulate_batch(plant, SteeringMachine(), OpenLoop(), np.zeros((3, 5)), 0.1, 2,
                        environment=real)

@@ -69,10 +69,12 @@ class PurePythonWarning(UserWarning):
     """A component without a compiled form: the batch runs on the slower numpy path."""
 
 
-def engine_path(plants, steerings, controllers, observer=None) -> str:
+def engine_path(plants, steerings, controllers, observer=None, environment=None) -> str:
     """``"compiled"`` if every component has a compiled form, else ``"reference"``.
 
-    This is the one place where the engine is chosen.
+    This is the one place where the engine is chosen.  An environment (wind, current) is
+    compiled when it is a :class:`~seapilot.sea.environment.RealisedEnvironment` of the
+    built-in wind and current.
 
     Examples
     --------
@@ -81,7 +83,8 @@ def engine_path(plants, steerings, controllers, observer=None) -> str:
     >>> engine_path([s.plant()], [s.steering_machine()], [s.controller("lqr")])
     'compiled'
     """
-    parts = [*plants, *steerings, *controllers] + ([observer] if observer is not None else [])
+    parts = [*plants, *steerings, *controllers] + [c for c in (observer, environment)
+                                                   if c is not None]
     return "compiled" if all(fastengine.is_compiled(c) for c in parts) else "reference"
 
 
@@ -221,7 +224,10 @@ def simulate_batch(
         the excitation at every stage (``N`` for a 1-DOF plant, ``Y, K, N`` for one
         excited in sway, roll and yaw; ``X`` is not applied), the plant's velocities being
         read as velocities through the water, and the current's drift is added to the
-        track.  It runs on the numpy path (the compiled loop does not take it yet).
+        track.  The compiled path takes a
+        :class:`~seapilot.sea.environment.RealisedEnvironment` of the built-in wind and
+        current; any other :class:`~seapilot.protocols.EnvironmentLoad` runs on the numpy
+        path.
 
     With sensors or an observer the controller's own state (ASMC gain, NDO) is driven by
     the values the controller sees, held over the step; both need ``"step"`` sampling.
@@ -283,23 +289,28 @@ def simulate_batch(
             if initial_state.size != len(p.state_names):
                 raise ValueError(f"initial_state: need {len(p.state_names)} values "
                                  f"({', '.join(p.state_names)}), got {initial_state.size}")
-    chosen = engine_path(plants, steerings, controllers, observer) if path == "auto" else path
+    chosen = (engine_path(plants, steerings, controllers, observer, environment)
+              if path == "auto" else path)
     if environment is not None:
         if environment.n_runs != table.shape[0]:
             raise ValueError(f"environment: need one realisation per row of moments_Nm "
                              f"({table.shape[0]}), got {environment.n_runs}")
-        if path == "compiled":
-            raise ValueError("path='compiled' does not take an environment (wind, current) "
-                             "yet; use 'auto' or 'reference'")
-        chosen = "reference"
+        if path == "compiled" and not fastengine.is_compiled(environment):
+            raise ValueError(f"path='compiled' takes a RealisedEnvironment of the built-in "
+                             f"wind and current, got {type(environment).__name__}; use "
+                             f"'auto' or 'reference'")
+        if chosen == "compiled" and environment.wind_speed_m_s.shape[-1] < 2 * n_steps + 1:
+            raise ValueError("environment: its wind speed must hold 2 n_steps + 1 samples "
+                             "per run")
     args = (plants, steerings, controllers, table, rows, dt_s, n_steps, reference,
             controller_sampling, max_yaw_rate_rad_s, sensors, observer, keep, track,
             initial_state)
     if chosen == "compiled":
-        metrics, status, signals = fastengine.integrate(*args)
+        metrics, status, signals = fastengine.integrate(*args, environment)
     else:
-        if path == "auto" and environment is None:
-            slow = [type(c).__name__ for c in (*plants, *steerings, *controllers, observer)
+        if path == "auto":
+            slow = [type(c).__name__ for c in (*plants, *steerings, *controllers, observer,
+                                               environment)
                     if c is not None and not fastengine.is_compiled(c)]
             warnings.warn(f"{', '.join(sorted(set(slow)))} has no compiled form: running "
                           "on the numpy path (slower)", PurePythonWarning, stacklevel=3)

@@ -38,13 +38,18 @@ from ..jitcache import inline_jit, kernel_jit
 from ..models import fourdof as fd
 from ..models import steering as st
 from ..models import vessel as ve
+from ..sea import current as cu
+from ..sea import wind as wi
+from ..sea.current import UniformCurrent
+from ..sea.environment import RealisedEnvironment
+from ..sea.wind import WindField
 from ..ships import container as sc
 from ..ships import mariner as sm
 from ..ships import tanker as sk
 from ..ships.plant import ShipPlant
 from ..units import KNOT_M_S
 from .metrics import RATE_LIMIT_TOLERANCE
-from .results import recorded_signal_names
+from .results import ENVIRONMENT_SIGNALS, recorded_signal_names
 
 __all__ = ["LANES", "CATALOGUE", "is_compiled", "integrate"]
 
@@ -75,6 +80,8 @@ wave_filter_predict = _inline(se.wave_filter_predict)
 mariner_derivative = _inline(sm.mariner_derivative)
 container_derivative = _inline(sc.container_derivative)
 tanker_derivative = _inline(sk.tanker_derivative)
+wind_loads = _inline(wi.wind_loads)
+current_body = _inline(cu.current_body)
 
 # Plant kinds and controller kinds of the parameter tables.
 YAW1DOF, FOURDOF, MARINER, CONTAINER, TANKER = 0, 1, 2, 3, 4
@@ -103,8 +110,14 @@ CATALOGUE = ("yaw_rad", "yaw_rate_rad_s", "rudder_rad", "rudder_command_rad", "w
              "disturbance_estimate_Nm", "surge_speed_m_s", "sway_speed_m_s", "roll_rate_rad_s",
              "roll_rad", "measured_yaw_rad", "measured_yaw_rate_rad_s", "controller_yaw_rad",
              "controller_yaw_rate_rad_s", "wave_heading_estimate_rad", "north_m", "east_m",
-             "shaft_speed_rps")
+             "shaft_speed_rps", "wind_sway_force_N", "wind_roll_moment_Nm",
+             "wind_yaw_moment_Nm")
 """Signals the compiled loops can record, in the order of their recording array."""
+
+# The environment (wind and current) of the general loop: a row of scalars, the wind's
+# parameter vector (sea.wind.WIND_PARAMETERS) and each table row's wind speed series.
+ENV_MODEL, ENV_FROM, ENV_C_SPEED, ENV_C_TOWARDS, ENV_C_NORTH, ENV_C_EAST = range(6)
+REC_WIND = CATALOGUE.index("wind_sway_force_N")
 
 N_SUMS = 10
 """Accumulated per run: e^2, r^2, delta^2, rate^2, d^2, d_hat^2, phi^2, u0 - u, max |e|
@@ -129,6 +142,10 @@ def is_compiled(component) -> bool:
     (True, False)
     """
     kind = type(component)
+    if kind is RealisedEnvironment:
+        # The compiled loop reads the wind and current's numbers, not their methods.
+        return (type(component.wind) in (WindField, type(None))
+                and type(component.current) in (UniformCurrent, type(None)))
     if kind is ShipPlant:
         return component.kernel in _SHIP_KERNELS
     return kind in _PLANTS or kind in _CONTROLLERS or kind in _OTHERS
@@ -372,12 +389,50 @@ def _project(ckind, q, c):
     return c
 
 
+@_inline
+def _body_velocity(lay, p, y):
+    """The plant's ``(u, v)`` as its ``velocity`` gives them (through the water)."""
+    if lay[IU] < 0:
+        return p[4], 0.0
+    v = y[lay[IV]]
+    if lay[VCOS]:
+        v = v * math.cos(y[lay[IPHI]])
+    return y[lay[IU]], v
+
+
+@_inline
+def _environment_loads(lay, p, y, env, wp, wind_speed):
+    """Wind loads ``(X, Y, K, N)`` at the state ``y`` (RealisedEnvironment.loads).
+
+    The plant's velocities are through the water; the relative wind sees them over
+    ground, i.e. plus the current's velocity in body axes.
+    """
+    if env[ENV_MODEL] == 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    u, v = _body_velocity(lay, p, y)
+    psi = y[lay[IPSI]]
+    u_c, v_c = current_body(psi, env[ENV_C_SPEED], env[ENV_C_TOWARDS])
+    return wind_loads(u + u_c, v + v_c, psi, wind_speed, env[ENV_FROM], int(env[ENV_MODEL]),
+                      wp)
+
+
 @_jit
 def _derivative(pkind, p, f, m, lay, tau, ckind, q, s, y, nx, nc, track, d_y, d_k, d_n, dc,
-                rate, sensing, seen_r, seen_psi, psi_d, r_d, a_d, per_stage, out):
-    """Derivative of the whole state ``y`` (plant, rudder, controller, track) into ``out``."""
+                rate, sensing, seen_r, seen_psi, psi_d, r_d, a_d, per_stage, out, has_env, env,
+                wp, wind_speed):
+    """Derivative of the whole state ``y`` (plant, rudder, controller, track) into ``out``.
+
+    With an environment (``has_env``) its wind loads at ``y`` are added to the wave
+    excitation ``d_y, d_k, d_n`` (the surge force is not applied, as on the numpy path)
+    and the current's drift to the track.
+    """
     ir = lay[IR]
     ip = lay[IPSI]
+    if has_env:
+        _, w_y, w_k, w_n = _environment_loads(lay, p, y, env, wp, wind_speed)
+        d_y = d_y + w_y
+        d_k = d_k + w_k
+        d_n = d_n + w_n
     delta = y[nx]
     c = y[nx + 1] if nc else 0.0
     if per_stage:
@@ -425,6 +480,9 @@ def _derivative(pkind, p, f, m, lay, tau, ckind, q, s, y, nx, nc, track, d_y, d_
         sin = math.sin(y[ip])
         out[nx + 1 + nc] = u * cos - v * sin
         out[nx + 2 + nc] = u * sin + v * cos
+        if has_env:
+            out[nx + 1 + nc] += env[ENV_C_NORTH]
+            out[nx + 2 + nc] += env[ENV_C_EAST]
 
 
 @_jit
@@ -432,8 +490,12 @@ def _general(pkinds, pp, ff, mm, pl, pe, pidx, ckinds, cp, cidx, sp, sidx, rows,
              sens_r,
              has_sensors, ophi, ogamma, oh, ogain, has_observer, psi_ref, r_ref, a_ref, dt,
              n_steps, per_stage, track, max_r, x0, slots, rec, acc, st_step, st_state,
-             st_value):
-    """Integrate every run in turn; failures stop their own run only."""
+             st_value, has_env, env, wp, wind):
+    """Integrate every run in turn; failures stop their own run only.
+
+    ``wind`` is the wind speed of each row of ``exc`` on the same grid (used when
+    ``has_env``).
+    """
     n_runs = rows.shape[0]
     n_exc = exc.shape[1]
     y = np.zeros(MAX_STATES + 4)
@@ -537,6 +599,11 @@ def _general(pkinds, pp, ff, mm, pl, pe, pidx, ckinds, cp, cidx, sp, sidx, rows,
                 if track:
                     rec[slot, 18, k] = y[nx + 1 + nc]
                     rec[slot, 19, k] = y[nx + 2 + nc]
+                if has_env:
+                    _, w_y, w_k, w_n = _environment_loads(lay, p, y, env, wp, wind[row, 2 * k])
+                    rec[slot, REC_WIND, k] = w_y
+                    rec[slot, REC_WIND + 1, k] = w_k
+                    rec[slot, REC_WIND + 2, k] = w_n
             if k == n_steps:
                 break
             rate = 0.0
@@ -551,20 +618,27 @@ def _general(pkinds, pp, ff, mm, pl, pe, pidx, ckinds, cp, cidx, sp, sidx, rows,
                 y0, kk0, n0 = 0.0, 0.0, exc[row, 0, i0]
                 y1, kk1, n1 = 0.0, 0.0, exc[row, 0, i0 + 1]
                 y2, kk2, n2 = 0.0, 0.0, exc[row, 0, i0 + 2]
+            w0 = w1 = w2 = 0.0
+            if has_env:
+                w0, w1, w2 = wind[row, i0], wind[row, i0 + 1], wind[row, i0 + 2]
             _derivative(pkind, p, f, m, lay, tau, ckind, q, s, y, nx, nc, track, y0, kk0, n0,
-                        dc, rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k1)
+                        dc, rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k1,
+                        has_env, env, wp, w0)
             for i in range(ny):
                 tmp[i] = y[i] + half * k1[i]
             _derivative(pkind, p, f, m, lay, tau, ckind, q, s, tmp, nx, nc, track, y1, kk1, n1, dc,
-                        rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k2)
+                        rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k2,
+                        has_env, env, wp, w1)
             for i in range(ny):
                 tmp[i] = y[i] + half * k2[i]
             _derivative(pkind, p, f, m, lay, tau, ckind, q, s, tmp, nx, nc, track, y1, kk1, n1, dc,
-                        rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k3)
+                        rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k3,
+                        has_env, env, wp, w1)
             for i in range(ny):
                 tmp[i] = y[i] + dt * k3[i]
             _derivative(pkind, p, f, m, lay, tau, ckind, q, s, tmp, nx, nc, track, y2, kk2, n2, dc,
-                        rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k4)
+                        rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k4,
+                        has_env, env, wp, w2)
             for i in range(ny):
                 y[i] = y[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
             y[nx] = rudder_stop(y[nx], s[0])
@@ -674,9 +748,32 @@ def _stack(rows: list[np.ndarray]) -> np.ndarray:
     return out
 
 
+def _environment_arrays(environment):
+    """``has_env``, the scalars row, the wind parameters and the wind speed table."""
+    if environment is None:
+        return False, np.zeros(6), np.zeros(len(wi.WIND_PARAMETERS)), np.zeros((0, 0))
+    env = np.zeros(6)
+    wind, current = environment.wind, environment.current
+    if wind is not None:
+        env[ENV_MODEL], env[ENV_FROM] = wind.model_code, wind.from_rad
+        wp = np.ascontiguousarray(wind.parameter_vector(), dtype=float)
+    else:
+        wp = np.zeros(len(wi.WIND_PARAMETERS))
+    if current is not None:
+        env[ENV_C_SPEED], env[ENV_C_TOWARDS] = current.speed_m_s, current.towards_rad
+    env[ENV_C_NORTH], env[ENV_C_EAST] = (environment.current_north_m_s,
+                                         environment.current_east_m_s)
+    return (True, env, wp,
+            np.ascontiguousarray(environment.wind_speed_m_s, dtype=float))
+
+
 def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, reference,
-              sampling, max_yaw_rate_rad_s, sensors, observer, keep, track, initial_state):
+              sampling, max_yaw_rate_rad_s, sensors, observer, keep, track, initial_state,
+              environment=None):
     """Run the compiled loops (arguments as prepared by :func:`seapilot.sim.engine.simulate_batch`).
+
+    ``environment`` is a :class:`~seapilot.sea.environment.RealisedEnvironment` with one
+    realisation per row of ``table`` (or None); its runs take the general loop.
 
     Returns
     -------
@@ -704,7 +801,8 @@ def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, refere
     ckinds = np.array([con_rows[i][0] for i in cidx], dtype=np.int64)
     rows = np.asarray(rows, dtype=np.int64)
     lane = ((pkinds == YAW1DOF) & (ckinds <= SMCNDO) & (sensors is None)
-            & (observer is None) & (not track) & (initial_state is None))
+            & (observer is None) & (not track) & (initial_state is None)
+            & (environment is None))
     if lane.any():
         idx = np.flatnonzero(lane)
         params = np.empty((idx.size, N_LANE_PARAMS))
@@ -753,12 +851,15 @@ def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, refere
                  ogain, observer is not None, *ref, float(dt_s), int(n_steps), per_stage,
                  bool(track), float(max_yaw_rate_rad_s),
                  np.zeros(0) if initial_state is None else initial_state, slots[redo], rec,
-                 sub_acc, sub_step, sub_state, sub_value)
+                 sub_acc, sub_step, sub_state, sub_value, *_environment_arrays(environment))
         acc[redo] = sub_acc
         step[redo], state[redo], value[redo] = sub_step, sub_state, sub_value
     layouts = np.array([plant_rows[i][4] for i in pidx], dtype=np.int64)
     metrics = _metrics(acc, layouts, ckinds, n_steps)
     signals = _signals(rec, plants, controllers, keep, sensors, observer, track)
+    if environment is not None and keep.size:
+        signals.update({sig.name: np.ascontiguousarray(rec[:, CATALOGUE.index(sig.name), :])
+                        for sig in ENVIRONMENT_SIGNALS})
     return metrics, {"step": step, "state": state, "value": value}, signals
 
 

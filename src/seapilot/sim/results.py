@@ -47,7 +47,7 @@ ENVIRONMENT_SIGNALS = (
     Signal("wind_roll_moment_Nm", "N m", "wind roll moment K"),
     Signal("wind_yaw_moment_Nm", "N m", "wind yaw moment N"),
 )
-"""Signals recorded when an environment (wind, current) acts (numpy path), at the state of
+"""Signals recorded when an environment (wind, current) acts (both paths), at the state of
 each step; the surge force is not recorded, since no plant applies it."""
 
 
