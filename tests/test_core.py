@@ -132,6 +132,14 @@ def _environment_case(plant, environment):
 def test_wind_and_current_compiled_equal_reference(plant, environment, controller):
     # The wind kernels and the current's drift in the compiled general loop against the
     # numpy path's RealisedEnvironment.loads at every stage, the track on.
+    _check_environment_case(plant, environment, controller)
+
+
+def test_tanker_in_wind_and_current_compiled_equals_reference():
+    _check_environment_case("tanker", "wind_current", "smc_ndo")
+
+
+def _check_environment_case(plant, environment, controller):
     s, moments, env = _environment_case(plant, environment)
     sim = s.simulation
     args = (s.plant(), s.steering_machine(), s.controller(controller), moments, sim.dt_s,
