@@ -177,7 +177,10 @@ def test_every_emitted_sentence_parses_with_pynmea2_and_says_the_state():
     for datagram in got:
         msg = pynmea2.parse(datagram.strip())  # raises on a bad checksum or format
         kinds.setdefault(msg.sentence_type, []).append(msg)
-    assert set(kinds) == {"HDT", "HDG", "ROT", "RSA", "RMC", "VTG", "GGA", "TXT"}
+    assert set(kinds) == {"HDT", "HDG", "ROT", "RSA", "RMC", "VTG", "GGA", "MWV", "TXT"}
+    # No [wind]: calm air, the apparent wind is the ship's own speed from dead ahead.
+    assert {(m.reference, m.wind_speed_units, m.status) for m in kinds["MWV"]} == {("R", "N", "A")}
+    assert [float(m.wind_speed) for m in kinds["MWV"]] == [15.0] * 5
     n = run.batch.signals["yaw_rad"].shape[1]
     assert len(kinds["HDT"]) == n and len(kinds["GGA"]) == 5  # every step; every 1 s
     sig = {k: v[0] for k, v in run.batch.signals.items()}
@@ -192,6 +195,41 @@ def test_every_emitted_sentence_parses_with_pynmea2_and_says_the_state():
                                           abs=1e-6)
     assert float(kinds["VTG"][-1].spd_over_grnd_kts) == pytest.approx(15.0, abs=0.01)
     assert "TIMEOUT" in kinds["TXT"][-1].text and run.counters["order_timeouts"] == 1
+
+
+def test_mwv_gives_the_apparent_wind_and_rmc_the_current_s_set():
+    pynmea2 = pytest.importorskip("pynmea2", reason="pynmea2 (test extra) not installed")
+    port, close = collector()
+    wire = Wire([("127.0.0.1", port)])
+    s = short(4.0).with_overrides(wind={"speed_m_s": 10.0, "direction_deg": 90.0},
+                                  current={"speed_m_s": 1.0, "direction_deg": 270.0})
+    try:
+        run = live_run(s, "smc_ndo", speedup=40.0, wire=wire)
+    finally:
+        wire.close()
+    kinds: dict[str, list] = {}
+    for datagram in close():
+        msg = pynmea2.parse(datagram.strip())
+        kinds.setdefault(msg.sentence_type, []).append(msg)
+    # By hand at t = 0 (heading 0, 15 kn through the water, set 1 m/s west, wind 10 m/s from
+    # the east): over ground (7.7167, -1) m/s, relative air (7.7167, 9) m/s from starboard.
+    first = kinds["MWV"][0]
+    assert first.data == ["49.4", "R", "23.0", "N", "A"]
+    assert float(kinds["RMC"][0].spd_over_grnd) == pytest.approx(15.126, abs=0.006)
+    assert float(kinds["RMC"][0].true_course) == pytest.approx(352.62, abs=0.006)
+    # Every second: the same from the recorded heading (the 1-DOF plant: no sway).
+    psi = run.batch.signals["yaw_rad"][0, ::10]
+    u_g = 15.0 * 0.514444 + np.cos(1.5 * np.pi - psi)
+    v_g = np.sin(1.5 * np.pi - psi)
+    u_rw, v_rw = u_g + 10.0 * np.cos(0.5 * np.pi - psi), v_g + 10.0 * np.sin(0.5 * np.pi - psi)
+    assert len(kinds["MWV"]) == psi.size == 5
+    np.testing.assert_allclose([float(m.wind_angle) for m in kinds["MWV"]],
+                               np.degrees(np.arctan2(v_rw, u_rw)) % 360.0, atol=0.051)
+    np.testing.assert_allclose([float(m.wind_speed) for m in kinds["MWV"]],
+                               np.hypot(u_rw, v_rw) / 0.514444, atol=0.051)
+    # The wind acts on the ship (the engine's loads), and the track drifts west.
+    assert np.all(run.batch.signals["wind_yaw_moment_Nm"][0] != 0.0)
+    assert run.batch.signals["east_m"][0, -1] == pytest.approx(-4.0, abs=0.1)
 
 
 def test_without_messages_live_is_the_offline_run():

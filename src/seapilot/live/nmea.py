@@ -2,11 +2,12 @@
 
 Out (talker in brackets): HDT (HE) true heading, HDG (HC) heading with zero deviation and
 variation, ROT (TI) rate of turn, RSA (II) rudder angle, RMC/VTG/GGA (GP) position,
-course and speed over ground, TXT (II) alarms.  In: ROR (rudder order), HTC (heading to
-steer), APB (autopilot sentence B, its heading to steer) and HSC (heading steering
-command).  Angles on the wire are degrees; NMEA's rudder and rate-of-turn sign is ``-``
-for "bow to port", the opposite of seapilot's rudder angle (a positive ``delta`` turns the
-bow to port, ``docs/model.md``) and the same as its yaw rate.
+course and speed over ground, MWV (WI) apparent wind angle and speed, TXT (II) alarms.
+In: ROR (rudder order), HTC (heading to steer), APB (autopilot sentence B, its heading to
+steer) and HSC (heading steering command).  Angles on the wire are degrees; NMEA's rudder
+and rate-of-turn sign is ``-`` for "bow to port", the opposite of seapilot's rudder angle
+(a positive ``delta`` turns the bow to port, ``docs/model.md``) and the same as its yaw
+rate.
 
 Every sentence written carries its checksum; every sentence read must carry a correct
 one (a sentence without it is rejected, as an autopilot must not act on a corrupted
@@ -31,7 +32,7 @@ import math
 __all__ = [
     "MAX_SENTENCE_CHARS", "TALKERS", "SENTENCES_IN", "SENTENCES_OUT", "NmeaRejected",
     "checksum", "sentence", "parse", "command_from_sentence",
-    "hdt", "hdg", "rot", "rsa", "rmc", "vtg", "gga", "txt",
+    "hdt", "hdg", "rot", "rsa", "rmc", "vtg", "gga", "mwv", "txt",
 ]
 
 MAX_SENTENCE_CHARS = 82
@@ -48,7 +49,7 @@ is rejected as ``unknown_talker``.  ``P`` (proprietary) sentences are ``unknown_
 SENTENCES_IN = ("ROR", "HTC", "APB", "HSC")
 """Sentences that steer the ship."""
 
-SENTENCES_OUT = ("HDT", "HDG", "ROT", "RSA", "RMC", "VTG", "GGA", "TXT")
+SENTENCES_OUT = ("HDT", "HDG", "ROT", "RSA", "RMC", "VTG", "GGA", "MWV", "TXT")
 """Sentences the ship publishes."""
 
 
@@ -216,6 +217,22 @@ def gga(time_s: float, lat_deg: float, lon_deg: float, talker: str = "GP") -> st
     """Fix: quality 8 (simulation mode), 12 satellites, HDOP 1.0, at sea level."""
     return sentence(talker, "GGA", [_hms(time_s), *_lat(lat_deg), *_lon(lon_deg), "8", "12",
                                     "1.0", "0.0", "M", "0.0", "M", "", ""])
+
+
+def mwv(angle_rad: float, speed_m_s: float, reference: str = "R", talker: str = "WI") -> str:
+    """Wind angle and speed: the angle the wind comes from, clockwise from the bow, deg in
+    [0, 360) (90 on the starboard beam), reference ``R`` (relative, i.e. apparent) or ``T``
+    (true), speed in knots, status A.
+
+    Examples
+    --------
+    >>> mwv(math.radians(90.0), 10.0)
+    '$WIMWV,90.0,R,19.4,N,A*26'
+    """
+    angle = f"{_deg360(angle_rad):.1f}"
+    if angle == "360.0":  # rounding just below 360
+        angle = "0.0"
+    return sentence(talker, "MWV", [angle, reference, f"{speed_m_s / 0.514444:.1f}", "N", "A"])
 
 
 def txt(text: str, talker: str = "II") -> str:

@@ -45,9 +45,10 @@ from ..angles import heading_error
 from ..errors import ConfigError
 from ..io.scenario import Scenario, scenario_from_dict
 from ..protocols import Signal
+from ..sea.wind import relative_wind
 from ..sim.engine import simulate_batch
 from ..sim.results import BatchResult
-from ..studies.runner import realise_disturbance
+from ..studies.runner import realise_disturbance, realise_environment
 from . import nmea, signalk
 from .nmea import NmeaRejected
 from .signalk import SignalKRejected
@@ -71,7 +72,7 @@ HEADING_PERIOD_S = 0.1
 """Simulated period of HDT, HDG, ROT, RSA and the Signal K delta (every step at the
 scenarios' 0.1 s step); on the wire the rate is ``speedup / period``."""
 POSITION_PERIOD_S = 1.0
-"""Simulated period of RMC, VTG, GGA (and TXT while the alarm is raised)."""
+"""Simulated period of RMC, VTG, GGA, MWV (and TXT while the alarm is raised)."""
 LAG_WARN_S = 0.25
 """Lag behind the wall clock past which a warning is logged (again each time it doubles)."""
 LATE_S = 0.020
@@ -238,8 +239,12 @@ class LiveLink:
 
     # -- the wire ---------------------------------------------------------------------
     def publish(self, k: int, heading_rad, yaw_rate_rad_s, u_m_s, v_m_s, north_m,
-                east_m) -> None:
-        """Send the ship's state at step ``k`` at the documented rates."""
+                east_m, wind=(0.0, 0.0)) -> None:
+        """Send the ship's state at step ``k`` at the documented rates.
+
+        ``u_m_s, v_m_s`` are the velocities over ground; ``wind`` is the apparent wind's
+        angle (rad, where it comes from, clockwise from the bow) and speed (m/s).
+        """
         wire = self.wire
         if wire is None or k % self.every_heading:
             return
@@ -260,12 +265,16 @@ class LiveLink:
                 + stamp.microsecond * 1e-6
             date = stamp.strftime("%d%m%y")
             sentences += [nmea.rmc(day, lat, lon, sog, cog, date), nmea.vtg(sog, cog),
-                          nmea.gga(day, lat, lon)]
+                          nmea.gga(day, lat, lon), nmea.mwv(*wind)]
             if self.holding:
                 sentences.append(nmea.txt("ALARM RUDDER ORDER TIMEOUT - RUDDER HELD"))
             values.update({"navigation.position": {"latitude": lat, "longitude": lon},
                            "navigation.courseOverGroundTrue": cog % (2 * math.pi),
-                           "navigation.speedOverGround": sog})
+                           "navigation.speedOverGround": sog,
+                           # Signal K: (-pi, pi], negative to port.
+                           "environment.wind.angleApparent":
+                               math.pi - (math.pi - wind[0]) % (2 * math.pi),
+                           "environment.wind.speedApparent": wind[1]})
             if self.target_rad is not None:
                 values["steering.autopilot.target.headingTrue"] = \
                     self.target_rad % (2 * math.pi)
@@ -282,12 +291,16 @@ class LivePlant:
     """The scenario's plant with the track (``north_m``, ``east_m``) added to its state.
 
     The engine integrates the track with the plant (RK4, same step), from the plant's
-    body velocities and heading, as its own ``track=True`` does; :meth:`record`, called
-    once per step, also publishes the state through the link.
+    body velocities and heading plus the current's drift, as its own ``track=True`` does;
+    :meth:`record`, called once per step, also publishes the state through the link, with
+    the apparent wind from ``environment`` (a
+    :class:`~seapilot.sea.environment.RealisedEnvironment` of one run, or None: calm air,
+    still water).
     """
 
-    def __init__(self, plant, link: LiveLink):
+    def __init__(self, plant, link: LiveLink, environment=None):
         self.plant, self.link = plant, link
+        self.environment = environment
         self.n = len(plant.state_names)
         self.name = plant.name
         self.state_names = (*plant.state_names, "north_m", "east_m")
@@ -310,8 +323,12 @@ class LivePlant:
         u, v = self.plant.velocity(xp)
         psi = self.plant.heading(xp)
         cos, sin = np.cos(psi), np.sin(psi)
+        env = self.environment
+        drift = ((env.current_north_m_s, env.current_east_m_s) if env is not None
+                 else (0.0, 0.0))
         return np.concatenate([self.plant.derivative(xp, delta, d),
-                               np.stack([u * cos - v * sin, u * sin + v * cos])])
+                               np.stack([u * cos - v * sin + drift[0],
+                                         u * sin + v * cos + drift[1]])])
 
     def yaw_rate(self, x):
         """The plant's yaw rate."""
@@ -331,13 +348,35 @@ class LivePlant:
         out = dict(self.plant.record(xp))
         out["north_m"], out["east_m"] = x[self.n], x[self.n + 1]
         if self.link.wire is not None:
+            psi = float(self.plant.heading(xp)[0])
             u, v = self.plant.velocity(xp)
-            self.link.publish(self._k, self.plant.heading(xp)[0], self.plant.yaw_rate(xp)[0],
-                              float(np.asarray(u).reshape(-1)[0]),
-                              float(np.asarray(v).reshape(-1)[0]),
-                              float(x[self.n][0]), float(x[self.n + 1][0]))
+            u = float(np.asarray(u).reshape(-1)[0])
+            v = float(np.asarray(v).reshape(-1)[0])
+            self.link.publish(self._k, psi, self.plant.yaw_rate(xp)[0],
+                              *self.over_ground(u, v, psi), float(x[self.n][0]),
+                              float(x[self.n + 1][0]), self.apparent_wind(self._k, u, v, psi))
         self._k += 1
         return out
+
+    def over_ground(self, u: float, v: float, psi: float) -> tuple[float, float]:
+        """Velocity over ground (body axes) from the plant's velocity through the water."""
+        if self.environment is None:
+            return u, v
+        u_g, v_g = self.environment.over_ground(u, v, psi)
+        return float(u_g), float(v_g)
+
+    def apparent_wind(self, k: int, u: float, v: float, psi: float) -> tuple[float, float]:
+        """Apparent wind at step ``k``: angle it comes from, clockwise from the bow (rad,
+        ``[0, 2 pi)``, the NMEA MWV convention), and speed (m/s), from the true wind (mean
+        plus gusts) and the ship's velocity over ground; calm air without a wind."""
+        env = self.environment
+        wind = env.wind if env is not None else None
+        speed = float(env.wind_speed_m_s[0, 2 * k]) if wind is not None else 0.0
+        u_g, v_g = self.over_ground(u, v, psi)
+        speed_r, gamma_r = relative_wind(u_g, v_g, psi, speed,
+                                         wind.from_rad if wind is not None else 0.0)
+        # gamma_r is MSS's angle (+ from port); MWV's is clockwise from the bow.
+        return float(-gamma_r) % (2.0 * math.pi), float(speed_r)
 
 
 class LiveController:
@@ -474,12 +513,14 @@ def _simulate(scenario: Scenario, controller: str, seed: int, link: LiveLink) ->
     sensor_model = scenario.sensor_model()
     sensors = sensor_model.realise([seed], sim.n_steps) if sensor_model is not None else None
     inner = None if controller == "external" else scenario.controller(controller)
+    environment = realise_environment(scenario, [seed])
     batch = simulate_batch(
-        LivePlant(scenario.plant(), link), scenario.steering_machine(),
+        LivePlant(scenario.plant(), link, environment), scenario.steering_machine(),
         LiveController(inner, link), moments, sim.dt_s, sim.n_steps,
         elevations_m=elevations, seeds=[seed], controller_sampling="step",
         reference=scenario.reference_signal(), sensors=sensors,
-        observer=scenario.observer(), record="all", path="reference")
+        observer=scenario.observer(), record="all", path="reference",
+        environment=environment)
     batch.meta["scenario"] = scenario.name
     return batch
 
