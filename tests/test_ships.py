@@ -115,7 +115,9 @@ def test_step_response_follows_the_nomoto_model():
 
     steering = SteeringMachine(max_angle_rad=0.1, max_rate_rad_s=1e3, dead_band_rad=0.0,
                                time_constant_s=0.0)
-    with pytest.warns(PurePythonWarning):
+    # The library ships are compiled (fastengine's plant switch): no numpy-path notice.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", PurePythonWarning)
         b = simulate_batch(plant, steering, OpenLoop((0.0,), (delta,)), np.zeros((1, 2 * n + 1)),
                            dt, n)
     t = b.time_s
