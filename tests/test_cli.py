@@ -217,3 +217,15 @@ def test_verdict_judges_a_policy_s_course_keeping(tmp_path, monkeypatch, capsys)
     assert main([*base, "--policy", "pol:hold", "--controller", "smc", "--out", "w"]) == 2
     assert "give --policy or --controller, not both" in capsys.readouterr().err
     assert not (tmp_path / "w").exists()
+
+
+def test_a_closed_pipe_ends_the_command_quietly(monkeypatch):
+    # `seapilot ships | head -1`: the reader went away; no traceback, status 141 as Unix
+    # tools give.
+    from seapilot.cli import commands
+
+    def closed(argv):
+        raise BrokenPipeError(32, "Broken pipe")
+
+    monkeypatch.setattr(commands, "_main", closed)
+    assert main(["ships"]) == 141

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import os
 import sys
 import time
 import warnings
@@ -324,8 +325,15 @@ def _notes():
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``seapilot`` command; returns the exit status."""
-    with _notes():
-        return _main(argv)
+    try:
+        with _notes():
+            return _main(argv)
+    except BrokenPipeError:
+        # The reader went away (``seapilot ships | head``): stop quietly, as Unix tools do;
+        # the interpreter must not report the pipe again when it flushes stdout at exit.
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
 
 
 def _main(argv: Sequence[str] | None) -> int:
