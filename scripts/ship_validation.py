@@ -28,7 +28,7 @@ from seapilot.ships.library import SHIPS, ship
 from seapilot.ships.plant import ShipPlant, container_plant
 from seapilot.sim.engine import PurePythonWarning, simulate_batch
 from seapilot.studies.manoeuvres import turning_circle, zigzag
-from seapilot.studies.shiptrials import turning_circle_trial, zigzag_trial
+from seapilot.studies.shiptrials import zigzag_trial
 
 DATA = Path(__file__).resolve().parents[1] / "tests" / "data" / "mss"
 SHIPS_3 = ("mariner", "container", "tanker")
@@ -151,13 +151,14 @@ def kvlcc2() -> None:
     steering = entry.steering_machine()
     for label, plant in (("seapilot, the paper's equations", std),
                          ("seapilot, shipmmg's equations", variant)):
-        tc = turning_circle_trial(plant, steering, math.radians(-35.0), 1510.0, dt_s=0.1,
-                                  approach_s=10.0)
+        # shipmmg's figures: from rudder execute, crossings interpolated (the IMO definition)
+        tc = turning_circle(plant, -35.0, duration_s=1510.0, dt_s=0.1, steering=steering,
+                            approach_s=10.0, definition="imo")
         z = zigzag_trial(plant, steering, math.radians(10.0), math.radians(10.0), 600.0,
                          dt_s=0.1, first_side=-1.0)
         rev = ", ".join(f"{t:.1f}" for t in z.reversal_times_s[:3])
-        print(f"| {label} | {tc.advance_90_m:.1f} ({tc.advance_90_m / 320:.2f} L) "
-              f"| {tc.transfer_90_m:.1f} | {tc.tactical_diameter_m:.1f} "
+        print(f"| {label} | {tc.advance_m:.1f} ({tc.advance_m / 320:.2f} L) "
+              f"| {tc.transfer_m:.1f} | {tc.tactical_diameter_m:.1f} "
               f"({tc.tactical_diameter_m / 320:.2f} L) | {math.degrees(z.first_overshoot_rad):.2f} "
               f"| {math.degrees(z.second_overshoot_rad):.2f} | {rev} |")
     t, z = ref["turning_35"], ref["zigzag_10_10"]

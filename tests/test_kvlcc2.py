@@ -22,7 +22,8 @@ from seapilot.ships.kvlcc2 import (
 )
 from seapilot.ships.library import ship
 from seapilot.ships.plant import ShipPlant, kvlcc2_plant, kvlcc2_propeller_speed_for
-from seapilot.studies.shiptrials import turning_circle_trial, zigzag_trial
+from seapilot.studies.manoeuvres import turning_circle
+from seapilot.studies.shiptrials import zigzag_trial
 
 REF = json.loads((Path(__file__).parent / "data" / "kvlcc2" / "shipmmg_reference.json")
                  .read_text())
@@ -41,8 +42,10 @@ def trials():
     steering = ship("kvlcc2").steering_machine()
     out = {}
     for name, plant in (("shipmmg", _shipmmg_variant()), ("standard", kvlcc2_plant())):
-        tc = turning_circle_trial(plant, steering, math.radians(-35.0), 1310.0, dt_s=DT_S,
-                                  approach_s=10.0)
+        # The reference's figures: from rudder execute, heading crossings interpolated (the
+        # IMO definition at the model's origin; MSS's rounded headings come out ~1 % short).
+        tc = turning_circle(plant, -35.0, duration_s=1310.0, dt_s=DT_S, steering=steering,
+                            approach_s=10.0, definition="imo")
         zz = zigzag_trial(plant, steering, math.radians(10.0), math.radians(10.0), 560.0,
                           dt_s=DT_S, first_side=-1.0)
         out[name] = (tc, zz)
@@ -60,8 +63,10 @@ def test_same_equations_as_shipmmg_give_its_manoeuvres(trials):
     # with the 1 s servo and a reversal decided once per step.
     tc, zz = trials["shipmmg"]
     ref = REF["turning_35"]
+    got = {"advance_90_m": tc.advance_m, "transfer_90_m": tc.transfer_m,
+           "tactical_diameter_m": tc.tactical_diameter_m}
     for key in ("advance_90_m", "transfer_90_m", "tactical_diameter_m"):
-        assert getattr(tc, key) == pytest.approx(ref[key], rel=0.003), key
+        assert got[key] == pytest.approx(ref[key], rel=0.003), key
     ref = REF["zigzag_10_10"]
     assert math.degrees(zz.first_overshoot_rad) == pytest.approx(
         ref["first_overshoot_deg"], abs=0.08)
@@ -76,9 +81,9 @@ def test_standard_model_residual_against_shipmmg_is_bounded(trials):
     # figures move by about 1.2 %, the second overshoot by about 0.5 deg (docs/ships.md).
     tc, zz = trials["standard"]
     ref = REF["turning_35"]
-    assert tc.advance_90_m == pytest.approx(ref["advance_90_m"], rel=0.025)
+    assert tc.advance_m == pytest.approx(ref["advance_90_m"], rel=0.025)
     assert tc.tactical_diameter_m == pytest.approx(ref["tactical_diameter_m"], rel=0.025)
-    assert tc.advance_90_m != pytest.approx(ref["advance_90_m"], rel=0.003)
+    assert tc.advance_m != pytest.approx(ref["advance_90_m"], rel=0.003)
     ref = REF["zigzag_10_10"]
     assert math.degrees(zz.first_overshoot_rad) == pytest.approx(
         ref["first_overshoot_deg"], abs=0.3)

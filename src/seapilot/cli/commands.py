@@ -140,7 +140,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="also judge a policy (a callable from observation to action, or a "
                           "model with predict; see docs/learning.md) beside the scenario's "
                           "controllers, on the same seeds; MODULE is imported from the "
-                          "current folder or the Python path")
+                          "current folder or the Python path (default: none)")
 
     rpt = sub.add_parser("report", help="write DIR/report.html from an output folder")
     rpt.add_argument("dir", metavar="DIR", help="output folder of a seapilot command (one "

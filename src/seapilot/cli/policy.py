@@ -10,7 +10,7 @@ __all__ = ["POLICY_HELP", "policy_controller"]
 
 POLICY_HELP = ("also judge a policy (a callable from observation to action, or a model with "
                "predict; see docs/learning.md) on the same seeds; MODULE is imported from the "
-               "current folder or the Python path")
+               "current folder or the Python path (default: none)")
 
 
 def policy_controller(spec_text: str, scenario) -> PolicyController:
