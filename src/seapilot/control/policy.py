@@ -272,7 +272,7 @@ class PolicyController:
     >>> from seapilot.sim.conformance import check_component
     >>> s = load_scenario("liu2019")
     >>> spec = ObservationSpec.for_steering(s.steering_machine())
-    >>> hold = PolicyController(lambda obs: -obs[:1], spec)  # rudder against the error
+    >>> hold = PolicyController(lambda obs: obs[:1], spec)  # + rudder turns the bow to port
     >>> check_component(hold, "controller").compiled
     False
     """
