@@ -106,3 +106,14 @@ def test_components_name_their_own_parameter_and_the_scenario_its_key():
         load_scenario("liu2019").with_overrides(vessel={"speed_kn": 20.0})
     assert exc.value.field == "vessel.speed_kn"
     assert str(exc.value).endswith("allowed here: 0.0-17.0 kn")
+
+
+def test_a_servo_faster_than_rk4_can_follow_is_refused_with_its_key():
+    # dt / t_c above RK4's real stability limit (2.785) chatters; 0 is the ideal servo.
+    base = load_scenario("liu2019")
+    with pytest.raises(ConfigError, match=r"^steering.time_constant_s: .*>= 0.0359 s .*0.02"):
+        base.with_overrides(steering={"time_constant_s": 0.02})
+    for ok in (0.0, 0.036, 0.8):
+        base.with_overrides(steering={"time_constant_s": ok}).steering_machine()
+    # the limit follows the step
+    base.with_overrides(steering={"time_constant_s": 0.02}, simulation={"dt_s": 0.05})

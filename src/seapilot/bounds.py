@@ -15,7 +15,11 @@ from dataclasses import dataclass
 
 from .errors import ParameterError
 
-__all__ = ["Range", "check_ranges"]
+__all__ = ["Range", "check_ranges", "RK4_REAL_STABILITY"]
+
+RK4_REAL_STABILITY = 2.785293563405282
+"""RK4 is stable for ``x_dot = -a x`` while ``a dt`` stays below this value (the real
+stability limit): it bounds the NDO gain and the servo time constant at a step."""
 
 
 @dataclass(frozen=True)

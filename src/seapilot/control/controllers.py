@@ -36,7 +36,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from ..angles import heading_error
-from ..bounds import Range, check_ranges
+from ..bounds import RK4_REAL_STABILITY, Range, check_ranges
 from ..errors import ParameterError
 from ..models.vessel import YawCoefficients
 from ..protocols import Signal
@@ -59,9 +59,6 @@ GAIN_LIMIT = 1e6
 
 SMALLEST_SCALE = 1e-6
 """Smallest boundary layer ``phi``, sliding-vector scale ``h1`` and ASMC ``alpha``."""
-
-RK4_REAL_STABILITY = 2.785293563405282
-"""RK4 is stable for ``x_dot = -a x`` while ``a dt`` stays below this value."""
 
 # Gains far outside these bounds overflow double precision inside the control law
 # (gain / h1, |s| / alpha) before any physics is involved.  A switching gain <= 0 turns

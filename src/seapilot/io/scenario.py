@@ -520,8 +520,10 @@ class Scenario:
         """The steering machine (a library ship's own while ``[steering]`` keeps its defaults)."""
         s = self.steering_config()
         with _as_config_error(_STEERING_KEYS):
-            return SteeringMachine.from_degrees(s.max_angle_deg, s.max_rate_deg_s,
-                                                s.dead_band_deg, s.time_constant_s)
+            machine = SteeringMachine.from_degrees(s.max_angle_deg, s.max_rate_deg_s,
+                                                   s.dead_band_deg, s.time_constant_s)
+            machine.check_step(self.simulation.dt_s)
+        return machine
 
     def steering_config(self) -> SteeringConfig:
         """``[steering]``, or a library ship's source limits while it keeps its defaults."""

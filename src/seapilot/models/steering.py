@@ -20,10 +20,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ParameterError
 from ..protocols import Signal
 
 __all__ = ["SteeringMachine", "rudder_rate", "rudder_stop"]
-from ..bounds import Range, check_ranges
+from ..bounds import RK4_REAL_STABILITY, Range, check_ranges
 
 STEERING_RANGES = {
     "max_angle_rad": Range(0.0, math.pi / 2, low_open=True, unit="rad",
@@ -109,6 +110,31 @@ class SteeringMachine:
     def stop(self, delta):
         """The mechanical stop (:func:`rudder_stop`)."""
         return rudder_stop(delta, self.max_angle_rad)
+
+    def check_step(self, dt_s: float) -> None:
+        """Refuse a servo time constant that RK4 cannot integrate at step ``dt_s``.
+
+        In the servo's linear range the error decays as ``exp(-t / time_constant_s)``; RK4
+        is stable on it only while ``dt_s / time_constant_s <= 2.785`` (the real stability
+        limit), so a faster servo would chatter about its command by the rate limit's
+        amplitude.  The ideal servo (0) is stepped exactly instead.
+
+        Examples
+        --------
+        >>> SteeringMachine(time_constant_s=0.8).check_step(0.1)
+        >>> SteeringMachine(time_constant_s=0.02).check_step(0.1)
+        Traceback (most recent call last):
+        ...
+        seapilot.errors.ParameterError: SteeringMachine.time_constant_s: must be 0 (ideal \
+servo) or >= 0.0359 s for RK4 at dt = 0.1 s (dt / 2.785), got 0.02
+        """
+        limit = dt_s / RK4_REAL_STABILITY
+        if 0.0 < self.time_constant_s < limit:
+            raise ParameterError(
+                "SteeringMachine", "time_constant_s",
+                f"must be 0 (ideal servo) or >= {limit:.3g} s for RK4 at dt = {dt_s:g} s "
+                f"(dt / {RK4_REAL_STABILITY:.3f}), got {self.time_constant_s:g}",
+                f"0 or >= {limit:.3g} s")
 
     def effective_time_constant(self, dt_s: float) -> float:
         """Time constant used in :func:`rudder_rate`: ``dt`` for the ideal servo."""
