@@ -56,7 +56,7 @@ from ..sea.waves import (
     WaveSpectrum,
     encounter_frequency,
     synthesise,
-    wave_components,
+    wave_draws,
 )
 from ..units import knots_to_m_s
 from .vessel import (
@@ -715,17 +715,13 @@ class FourDofWaveForces:
         are done once for all runs; run ``i`` equals ``realise(step_s, n_samples,
         rngs[i])`` bit for bit.
         """
-        band = self.spectrum.frequency_range()
-        parts = [wave_components(self.spectrum, self.n_components, rng, band) for rng in rngs]
-        omegas = np.stack([p[0] for p in parts])
+        omegas, wave = wave_draws(self.spectrum, self.n_components, rngs)
         w_e = encounter_frequency(omegas, self.speed_m_s, self.heading_rad)
-        wave = (np.stack([p[1] for p in parts])
-                * np.exp(1j * np.stack([p[2] for p in parts])))
         raos = [rao.at(self.speed_m_s, self.heading_rad)(omegas.reshape(-1)).reshape(
             omegas.shape) for rao in (self.sway_rao, self.roll_rao, self.yaw_rao)]
-        excitation = np.empty((len(parts), 3, n_samples))
-        elevations = np.empty((len(parts), n_samples)) if elevation else None
-        for i in range(len(parts)):
+        excitation = np.empty((len(omegas), 3, n_samples))
+        elevations = np.empty((len(omegas), n_samples)) if elevation else None
+        for i in range(len(omegas)):
             rows = [wave[i] * rao[i] for rao in raos] + ([wave[i]] if elevation else [])
             out = synthesise(w_e[i], np.vstack(rows), step_s, n_samples)
             excitation[i] = out[:3]

@@ -30,7 +30,7 @@ from ..units import KNOT_M_S
 __all__ = ["GRAVITY_M_S2", "ittc_spectrum", "jonswap_spectrum", "WaveSpectrum",
            "encounter_frequency", "RaoTable", "naval_vessel_yaw_rao", "synthesise", "realise_batch",
            "DisturbanceSeries", "NoDisturbance", "ConstantMoment", "SinusoidalMoment",
-           "wave_components", "RaoWaveMoment", "WaveShapedMoment"]
+           "wave_components", "wave_draws", "RaoWaveMoment", "WaveShapedMoment"]
 
 GRAVITY_M_S2 = 9.81
 
@@ -562,6 +562,26 @@ def wave_components(spectrum: WaveSpectrum, n_components: int, rng: np.random.Ge
     return omega, amplitude, phase
 
 
+def wave_draws(spectrum: WaveSpectrum, n_components: int, rngs):
+    """Every run's wave components: frequencies and complex amplitudes ``A e^(i theta)``.
+
+    :func:`wave_components` of each generator over the spectrum's frequency range
+    (computed once), stacked: both arrays have shape ``(n_runs, n_components)``.  Row
+    ``i`` depends on ``rngs[i]`` alone.
+
+    Examples
+    --------
+    >>> from seapilot.seeding import generator
+    >>> w, a = wave_draws(WaveSpectrum(), 50, [generator(0, "waves"), generator(1, "waves")])
+    >>> w.shape, a.dtype.kind
+    ((2, 50), 'c')
+    """
+    band = spectrum.frequency_range()
+    parts = [wave_components(spectrum, n_components, rng, band) for rng in rngs]
+    omegas = np.stack([p[0] for p in parts])
+    return omegas, np.stack([p[1] for p in parts]) * np.exp(1j * np.stack([p[2] for p in parts]))
+
+
 @dataclass(frozen=True)
 class RaoWaveMoment:
     """Wave yaw moment from the vessel's RAO at encounter frequency (the ``rao`` reading).
@@ -611,23 +631,17 @@ class RaoWaveMoment:
         ``i`` equals ``realise(step_s, n_samples, rngs[i])`` bit for bit.  With
         ``elevation=False`` the elevation is not synthesised (None is returned).
         """
-        band = self.spectrum.frequency_range()
-        parts = [wave_components(self.spectrum, self.n_components, rng, band) for rng in rngs]
-        omegas = np.concatenate([p[0] for p in parts])
+        omegas, wave = wave_draws(self.spectrum, self.n_components, rngs)
         if hasattr(self.rao, "at"):  # a RaoTable: interpolated once in speed and heading
-            raos = self.rao.at(self.speed_m_s, self.heading_rad)(omegas)
+            raos = self.rao.at(self.speed_m_s, self.heading_rad)(omegas.reshape(-1))
         else:  # any other RAO, run by run: a run's values never depend on the batch
-            raos = np.concatenate([self.rao(p[0], self.speed_m_s, self.heading_rad)
-                                   for p in parts])
-        raos = raos.reshape(len(parts), -1)
-        # Elementwise over all runs at once (the same values as run by run).
-        w_e = encounter_frequency(omegas.reshape(len(parts), -1), self.speed_m_s,
-                                  self.heading_rad)
-        wave = (np.stack([p[1] for p in parts])
-                * np.exp(1j * np.stack([p[2] for p in parts])))
-        moments = np.empty((len(parts), n_samples))
-        elevations = np.empty((len(parts), n_samples)) if elevation else None
-        for i in range(len(parts)):
+            raos = np.concatenate([self.rao(w, self.speed_m_s, self.heading_rad)
+                                   for w in omegas])
+        raos = raos.reshape(omegas.shape)
+        w_e = encounter_frequency(omegas, self.speed_m_s, self.heading_rad)
+        moments = np.empty((len(omegas), n_samples))
+        elevations = np.empty((len(omegas), n_samples)) if elevation else None
+        for i in range(len(omegas)):
             # One run at a time: its phasor tables stay in cache (batching runs measured
             # slower, 0.30 -> 0.75 ms a run at 32 runs).
             moment = raos[i] * wave[i]
