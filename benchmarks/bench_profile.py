@@ -1,7 +1,8 @@
 """Where the time goes: wave synthesis and compiled loop apart, one core, CPU time.
 
 For the 1-DOF and the 4-DOF plant and three controllers, the run-steps per second of the
-waves alone (``runner.realise_disturbance`` without elevation), of the loop alone
+waves alone (the default ``fft_grid`` synthesis; release 0.1's ``random_in_bin`` is printed
+first for comparison) (``runner.realise_disturbance`` without elevation), of the loop alone
 (``engine.simulate_batch(record="none")`` on those waves) and of both, then a cProfile of
 the 1-DOF SMC+NDO case.  The figures of ``docs/performance.md``::
 
@@ -50,6 +51,11 @@ def main() -> None:
         s = load_scenario("liu2019").with_overrides(vessel={"plant": plant})
         sim = s.simulation
         seeds = list(range(runs))
+        old = s.with_overrides(sea={"synthesis": "random_in_bin"})
+        before = best_cpu(partial(realise_disturbance, old, seeds, elevation=False))
+        print(f"{plant}: waves of release 0.1 (random_in_bin, 200 components summed): "
+              f"{runs * sim.n_steps / before:.3g} run-steps/s ({before / runs * 1e3:.3f} ms a "
+              f"run)")
         warm, _ = realise_disturbance(s, [0], elevation=False)
         for name in ("smc_ndo", "smc", "pid"):  # compile or load every loop first
             engine.simulate_batch(s.plant(), s.steering_machine(), s.controller(name), warm,

@@ -5,15 +5,18 @@
     ``record="none"`` (compiled RK4, Table 2 metrics accumulated in the loop) for
     ``--runs`` runs (default 1000) of SMC+NDO, 600 s at dt = 0.1 s.  Best wall time of
     ``--repeats`` repetitions, numba compilation excluded (warmed up first and reported).
+    Measured twice: with the default sea synthesis (``fft_grid``, one inverse FFT a run)
+    and, before it, with release 0.1's (``random_in_bin``, 200 components summed exactly).
 (a4) The same for the 4-DOF plant (surge, sway, roll, yaw) with sway, roll and yaw wave
     forces from the RAOs, ``--runs-4dof`` runs (default 200).
 (a2) (a) on both cores: ``runner.simulate_scenario(workers=2)``, against the same with one
     worker, both unpinned, in the same run (skipped on a one-core machine).
-(b) The baseline: the same closed loop (same waves, ZOH command, steering machine, NDO,
-    RK4 stages, rudder stop) written as a straightforward scalar program in plain Python
-    floats, wave synthesis included like (a): the moment is the sum of the same regular
-    components evaluated sample by sample.  Its metrics are checked against the batch
-    engine's for the same seeds.  The last line's ratio is against this baseline.
+(b) The baseline: the same closed loop (ZOH command, steering machine, NDO, RK4 stages,
+    rudder stop) written as a straightforward scalar program in plain Python floats, wave
+    synthesis included like (a): the moment is the sum of release 0.1's 200 regular
+    components evaluated sample by sample (what a straightforward program does).  Its
+    metrics are checked against the batch engine's on the same (``random_in_bin``) waves.
+    The last line's ratio is (a) against this baseline.
 (b') For context: the scalar loop alone, fed the library's vectorised wave synthesis, so
     that the gain of the compiled loop by itself is visible too.
 (c) For context only: the engine's numpy path (``engine.simulate_batch(path="reference")``,
@@ -170,20 +173,27 @@ def main() -> None:
     print(f"numba warm-up (compile or load from cache): {time.perf_counter() - start:.2f} s")
 
     seeds = list(range(args.runs))
-    walls, cpus = [], []
-    for _ in range(args.repeats):
-        w0, c0 = time.perf_counter(), time.process_time()
-        metrics = batch(scenario, seeds)
-        walls.append(time.perf_counter() - w0)
-        cpus.append(time.process_time() - c0)
-    rw, rc = args.runs * steps / min(walls), args.runs * steps / min(cpus)
+    old_sea = scenario.with_overrides(sea={"synthesis": "random_in_bin"})
+    results = {}
+    for label, case in (("random_in_bin", old_sea), ("fft_grid", scenario)):
+        walls, cpus = [], []
+        for _ in range(args.repeats):
+            w0, c0 = time.perf_counter(), time.process_time()
+            metrics = batch(case, seeds)
+            walls.append(time.perf_counter() - w0)
+            cpus.append(time.process_time() - c0)
+        rw, rc = args.runs * steps / min(walls), args.runs * steps / min(cpus)
+        wave_wall, _ = best_of(args.repeats, lambda c=case: realise_disturbance(
+            c, seeds, elevation=False))
+        results[label] = rw, metrics
+        print(f"(a) batch engine, {label} sea{' (before)' if label != 'fft_grid' else ''}: "
+              f"{args.runs} runs in {min(walls):.3f} s wall (best of {args.repeats}; CPU "
+              f"{min(cpus):.3f} s), waves ~{100 * wave_wall / min(walls):.0f} % of it: "
+              f"{rw:.4g} run-steps/s wall, {rc:.4g} CPU")
+    rw = results["fft_grid"][0]
+    metrics = results["random_in_bin"][1]  # the baseline's waves
     sim = scenario.simulation
-    wave_wall, _ = best_of(args.repeats, lambda: realise_disturbance(scenario, seeds,
-                                                                     elevation=False))
-    wave_share = wave_wall / min(walls)
-    print(f"(a) batch engine: {args.runs} runs in {min(walls):.3f} s wall (best of "
-          f"{args.repeats}; CPU {min(cpus):.3f} s), waves ~{100 * wave_share:.0f} % of it: "
-          f"{rw:.4g} run-steps/s wall, {rc:.4g} CPU")
+    scenario = old_sea
 
     loop_walls = []
     for _ in range(2):
@@ -212,15 +222,19 @@ def main() -> None:
     print(f"baseline vs batch metrics, largest relative difference: {agree:.2e}")
 
     # The 4-DOF plant with sway, roll and yaw wave forces, one core.
-    four = scenario.with_overrides(vessel={"plant": "fourdof"})
-    batch(four.with_overrides(simulation={"duration_s": 1.0}), [0, 1])
     seeds4 = list(range(args.runs_4dof))
-    w4, c4 = best_of(args.repeats, lambda: batch(four, seeds4))
-    w4_waves, _ = best_of(args.repeats, lambda: realise_disturbance(four, seeds4,
-                                                                   elevation=False))
-    print(f"(a4) 4-DOF plant, sway/roll/yaw wave forces: {args.runs_4dof} runs in {w4:.3f} s "
-          f"wall (CPU {c4:.3f} s), waves ~{100 * w4_waves / w4:.0f} % of it: "
-          f"{args.runs_4dof * steps / w4:.4g} run-steps/s")
+    for label in ("random_in_bin", "fft_grid"):
+        four = load_scenario("liu2019").with_overrides(vessel={"plant": "fourdof"},
+                                                       sea={"synthesis": label})
+        batch(four.with_overrides(simulation={"duration_s": 1.0}), [0, 1])
+        w4, c4 = best_of(args.repeats, lambda f=four: batch(f, seeds4))
+        w4_waves, _ = best_of(args.repeats, lambda f=four: realise_disturbance(
+            f, seeds4, elevation=False))
+        print(f"(a4) 4-DOF plant, sway/roll/yaw wave forces, {label} sea"
+              f"{' (before)' if label != 'fft_grid' else ''}: {args.runs_4dof} runs in "
+              f"{w4:.3f} s wall (CPU {c4:.3f} s), waves ~{100 * w4_waves / w4:.0f} % of it: "
+              f"{args.runs_4dof * steps / w4:.4g} run-steps/s wall, "
+              f"{args.runs_4dof * steps / c4:.4g} CPU")
 
     # Both cores: chunks of seeds in two processes, against one, same run.
     if len(all_cpus) >= 2:
@@ -228,7 +242,7 @@ def main() -> None:
         os.environ["NUMBA_NUM_THREADS"] = str(len(all_cpus))
         # Enough runs that the pool's start-up (~0.1 s) is small beside the work.
         n_two = max(args.runs, 4000)
-        one = replace(scenario, controllers={"smc_ndo": {}}).with_overrides(
+        one = replace(load_scenario("liu2019"), controllers={"smc_ndo": {}}).with_overrides(
             simulation={"seeds": n_two})
         simulate_scenario(one.with_overrides(simulation={"seeds": 2, "duration_s": 1.0}))
         w1, _ = best_of(args.repeats, lambda: simulate_scenario(one, record="none"))

@@ -38,8 +38,11 @@ def test_rudder_rate_ratio_like_paper(reproduction):
 
 def test_wave_moment_and_ndo_estimate_near_paper(reproduction):
     # rao: a physical result (+-8 %); wave-shaped: the moment is scaled to the paper's RMS,
-    # so only the realisation scatter of 40 seeds x 600 s separates them (+-2 %).
-    tol = {"rao": 0.08, "wave_shaped": 0.02}[reproduction.reading]
+    # so only the realisation scatter of 40 seeds x 600 s separates them: a run's RMS
+    # scatters by 5.5 % (Gaussian amplitudes, 391 components), the mean of 40 by 0.9 %;
+    # +-4 % is 4.5 standard errors (seeds 0-39 give -3.1 %, the lowest of the 50 blocks
+    # of 40 seeds in 0-1999, whose means scatter by 0.84 %).
+    tol = {"rao": 0.08, "wave_shaped": 0.04}[reproduction.reading]
     t = reproduction.table
     assert t.mean("SMCNDO", "wave_moment_Nm") == pytest.approx(713313.61, rel=tol)
     assert t.mean("SMCNDO", "ndo_estimate_Nm") == pytest.approx(699968.28, rel=0.08)

@@ -191,8 +191,11 @@ def test_wave_elevation_has_the_significant_height():
 
 def test_wave_shaped_moment_rms_and_shape():
     m = WaveShapedMoment(WaveSpectrum(), CHI, U, rms_moment_Nm=713313.61)
-    series = [m.realise(0.05, 12001, generator(s)) for s in range(40)]
-    assert np.mean([np.std(s.moment_Nm) for s in series]) == pytest.approx(713313.61, rel=0.03)
+    series = [m.realise(0.05, 12001, generator(s)) for s in range(100)]
+    # A 600 s record's RMS varies by about 5.5 % from seed to seed (Gaussian amplitudes);
+    # over 100 seeds the mean variance's standard error is about 0.55 % in RMS.
+    rms = np.sqrt(np.mean([np.var(s.moment_Nm) for s in series]))
+    assert rms == pytest.approx(713313.61, rel=0.03)
     # same components: the moment is the elevation's wave-frequency twin, so its mean
     # frequency is the wave spectrum's 2 pi / T1, well below the encounter frequencies.
     d = series[0].moment_Nm

@@ -32,6 +32,7 @@ from ..sea.environment import Environment
 from ..sea.froudekrylov import FroudeKrylovRao
 from ..sea.hydro import read_rao_table
 from ..sea.waves import (
+    SYNTHESES,
     ConstantMoment,
     NoDisturbance,
     RaoWaveMoment,
@@ -206,8 +207,13 @@ class SeaConfig:
     heading_deg: float = field(default=135.0, metadata=_opt(
         "Wave heading relative to the ship, deg (0 following, 90 beam, 180 head seas)",
         ge=-360.0, le=360.0))
-    n_components: int = field(default=200, metadata=_opt("Regular wave components", ge=10,
-                                                        le=5000))
+    n_components: int = field(default=200, metadata=_opt(
+        "Regular wave components: the least number across the band (fft_grid), or the "
+        "number (random_in_bin)", ge=10, le=5000))
+    synthesis: str = field(default="fft_grid", metadata=_opt(
+        "How irregular seas are realised: Gaussian components on an inverse-FFT grid in "
+        "encounter frequency (fft_grid), or random frequencies in equal bins (random_in_bin, "
+        "release 0.1)", choices=SYNTHESES))
     rms_moment_Nm: float = field(default=713313.61, metadata=_opt(
         "RMS moment of the wave_shaped reading, N m", gt=0.0, le=1e8))
     moment_Nm: float = field(default=0.0, metadata=_opt(
@@ -577,26 +583,29 @@ class Scenario:
                 raos = {f"{dof}_rao": read_rao_table(sea.rao_file, dof)
                         for dof in ("sway", "roll", "yaw")}
                 return FourDofWaveForces(spectrum, heading, self.vessel.speed_m_s,
-                                         sea.n_components, **raos)
-            return FourDofWaveForces(spectrum, heading, self.vessel.speed_m_s, sea.n_components)
+                                         sea.n_components, **raos, synthesis=sea.synthesis)
+            return FourDofWaveForces(spectrum, heading, self.vessel.speed_m_s, sea.n_components,
+                                     synthesis=sea.synthesis)
         if sea.moment == "rao":
             if sea.rao_file:
                 return RaoWaveMoment(spectrum, heading, self.vessel.speed_m_s,
-                                     read_rao_table(sea.rao_file, "yaw"), sea.n_components)
+                                     read_rao_table(sea.rao_file, "yaw"), sea.n_components,
+                                     sea.synthesis)
             if self.particulars.hull_changed():
                 raise ConfigError("sea.moment", "rao is the naval vessel's hull; with other "
                                                 "particulars give sea.rao_file (seapilot hydro) "
                                                 "or use froude_krylov or wave_shaped")
             return RaoWaveMoment(spectrum, heading, self.vessel.speed_m_s, naval_vessel_yaw_rao(),
-                                 sea.n_components)
+                                 sea.n_components, sea.synthesis)
         if sea.moment == "froude_krylov":
             with _as_config_error({"length_m": "particulars.lpp_m",
                                    "block_coefficient": "particulars.displacement_m3"},
                                   default_section="particulars"):
                 rao = FroudeKrylovRao.for_vessel(self.particulars.vessel())
-            return RaoWaveMoment(spectrum, heading, self.vessel.speed_m_s, rao, sea.n_components)
+            return RaoWaveMoment(spectrum, heading, self.vessel.speed_m_s, rao, sea.n_components,
+                                 sea.synthesis)
         return WaveShapedMoment(spectrum, heading, self.vessel.speed_m_s, sea.rms_moment_Nm,
-                                sea.n_components)
+                                sea.n_components, sea.synthesis)
 
     def environment(self) -> Environment | None:
         """Wind and current of ``[wind]`` and ``[current]`` (None when neither acts).

@@ -54,9 +54,8 @@ from ..sea.waves import (
     GRAVITY_M_S2,
     RaoTable,
     WaveSpectrum,
-    encounter_frequency,
-    synthesise,
-    wave_draws,
+    check_wave_parameters,
+    wave_loads,
 )
 from ..units import knots_to_m_s
 from .vessel import (
@@ -678,9 +677,11 @@ class FourDofWaveForces:
     speed_m_s : float
         Ship speed for the encounter frequency and the RAO.
     n_components : int
-        Number of regular wave components.
+        As for :class:`~seapilot.sea.waves.RaoWaveMoment`.
     sway_rao, roll_rao, yaw_rao : RaoTable, optional
         RAOs; default the naval vessel's (:func:`naval_vessel_force_rao`).
+    synthesis : {"fft_grid", "random_in_bin"}
+        How the sea is realised (:func:`~seapilot.sea.waves.wave_loads`).
     """
 
     spectrum: WaveSpectrum
@@ -690,12 +691,11 @@ class FourDofWaveForces:
     sway_rao: RaoTable | None = None
     roll_rao: RaoTable | None = None
     yaw_rao: RaoTable | None = None
+    synthesis: str = "fft_grid"
     n_excitation = 3
 
     def __post_init__(self) -> None:
-        if self.n_components < 10:
-            raise ParameterError("FourDofWaveForces", "n_components",
-                                 f"must be >= 10, got {self.n_components!r}", ">= 10")
+        check_wave_parameters("FourDofWaveForces", self.n_components, self.synthesis)
         for dof in ("sway", "roll", "yaw"):
             if getattr(self, f"{dof}_rao") is None:
                 object.__setattr__(self, f"{dof}_rao", naval_vessel_force_rao(dof))
@@ -711,23 +711,14 @@ class FourDofWaveForces:
         """Excitation and elevation of several runs: shapes ``(n_runs, 3, n_samples)`` and
         ``(n_runs, n_samples)`` (None with ``elevation=False``, which skips its synthesis).
 
-        The frequency range and the interpolation of the RAO tables in speed and heading
+        The sea's components and the interpolation of the RAO tables in speed and heading
         are done once for all runs; run ``i`` equals ``realise(step_s, n_samples,
         rngs[i])`` bit for bit.
         """
-        omegas, wave = wave_draws(self.spectrum, self.n_components, rngs)
-        w_e = encounter_frequency(omegas, self.speed_m_s, self.heading_rad)
-        raos = [rao.at(self.speed_m_s, self.heading_rad)(omegas.reshape(-1)).reshape(
-            omegas.shape) for rao in (self.sway_rao, self.roll_rao, self.yaw_rao)]
-        excitation = np.empty((len(omegas), 3, n_samples))
-        elevations = np.empty((len(omegas), n_samples)) if elevation else None
-        for i in range(len(omegas)):
-            rows = [wave[i] * rao[i] for rao in raos] + ([wave[i]] if elevation else [])
-            out = synthesise(w_e[i], np.vstack(rows), step_s, n_samples)
-            excitation[i] = out[:3]
-            if elevation:
-                elevations[i] = out[3]
-        return excitation, elevations
+        raos = [rao.at(self.speed_m_s, self.heading_rad)
+                for rao in (self.sway_rao, self.roll_rao, self.yaw_rao)]
+        return wave_loads(self.spectrum, self.speed_m_s, self.heading_rad, raos,
+                          self.n_components, self.synthesis, step_s, n_samples, rngs, elevation)
 
     def batch(self, step_s: float, n_samples: int,
               rngs: list[np.random.Generator]) -> np.ndarray:

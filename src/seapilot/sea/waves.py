@@ -3,9 +3,15 @@
 Conventions (MSS, Perez): heading ``chi`` = 0 following seas, 90 deg beam seas, 180 deg
 head seas.  Encounter frequency ``w_e = w - w^2 U cos(chi) / g``.
 
-A realisation is a sum of ``n_components`` regular waves whose frequencies are drawn
-uniformly inside equal frequency bins (so that the sum does not repeat within any
-simulated time) with independent uniform phases::
+A realisation is a sum of regular waves.  By default (``fft_grid``, :func:`encounter_grid`)
+they lie on the bins of one inverse real FFT in encounter frequency, at least as long as
+the run (so that the sum does not repeat within it), with Gaussian complex amplitudes
+``c_j = sqrt(E_j) (x + i y)``, ``E_j`` the spectrum's energy in bin ``j``::
+
+    zeta(t) = Re sum_j c_j exp(i w_e,j t),      d(t) = Re sum_j F(w_j) c_j exp(i w_e,j t)
+
+The alternative (``random_in_bin``, release 0.1) draws ``n_components`` frequencies
+uniformly inside equal frequency bins with independent uniform phases::
 
     zeta(t) = sum_n A_n cos(w_e,n t + eps_n),             A_n = sqrt(2 S(w_n) dw)
     d(t)    = sum_n |F(w_n)| A_n cos(w_e,n t + arg F(w_n) + eps_n)
@@ -18,10 +24,11 @@ from __future__ import annotations
 import csv
 import math
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
 from importlib import resources
 
 import numpy as np
+from scipy import fft as scipy_fft
 from scipy.interpolate import RegularGridInterpolator
 
 from ..errors import ConfigError, ParameterError
@@ -30,7 +37,9 @@ from ..units import KNOT_M_S
 __all__ = ["GRAVITY_M_S2", "ittc_spectrum", "jonswap_spectrum", "WaveSpectrum",
            "encounter_frequency", "RaoTable", "naval_vessel_yaw_rao", "synthesise", "realise_batch",
            "DisturbanceSeries", "NoDisturbance", "ConstantMoment", "SinusoidalMoment",
-           "wave_components", "wave_draws", "RaoWaveMoment", "WaveShapedMoment"]
+           "wave_components", "wave_draws", "SYNTHESES", "fast_fft_length", "EncounterGrid",
+           "encounter_grid", "check_wave_parameters", "wave_loads", "RaoWaveMoment",
+           "WaveShapedMoment"]
 
 GRAVITY_M_S2 = 9.81
 
@@ -422,6 +431,307 @@ def synthesise(omega, coefficients, step_s: float, n_samples: int, start_s: floa
     return out[:, :n_samples]
 
 
+# ---------------------------------------------------------------------------------------
+# The encounter-frequency grid: Gaussian components on the bins of one inverse FFT
+# ---------------------------------------------------------------------------------------
+
+SYNTHESES = ("fft_grid", "random_in_bin")
+"""How irregular seas are realised: ``fft_grid`` (the default) or ``random_in_bin``."""
+
+
+def fast_fft_length(n: int) -> int:
+    """The least ``2^a 3^b 5^c`` at or above ``n`` (a length the inverse FFT does fast).
+
+    Examples
+    --------
+    >>> fast_fft_length(12001), fast_fft_length(7), fast_fft_length(1)
+    (12150, 8, 1)
+    """
+    best = 1
+    while best < n:
+        best *= 2
+    five = 1
+    while five < best:
+        three = five
+        while three < best:
+            m = three
+            while m < n:
+                m *= 2
+            best = min(best, m)
+            three *= 3
+        five *= 5
+    return best
+
+
+@dataclass(frozen=True)
+class EncounterGrid:
+    """Wave components on the uniform encounter-frequency grid of one inverse real FFT.
+
+    Component ``m`` is the energy of the spectrum whose encounter frequency falls in the
+    cell ``|w_e - j dw_e| <= dw_e / 2`` of bin ``j`` along one monotone branch of
+    ``w_e(w)``, with ``dw_e = 2 pi / (n_fft step)``.  Bins beyond the Nyquist frequency or
+    below zero (following seas) are folded onto the FFT's bins ``0..n_fft/2``: the sample
+    values are the same, the complex amplitude is conjugated where ``conjugate``.
+
+    Attributes
+    ----------
+    omega_rad_s : ndarray, shape (m,)
+        Wave frequency of each component (the branch's inverse of the bin's centre), at
+        which force RAOs are evaluated.
+    energy_m2 : ndarray, shape (m,)
+        ``integral S(w) dw`` over the component's cell (its variance in m^2).
+    bin : ndarray of int, shape (m,)
+        FFT bin, in ``0..n_fft // 2``.
+    conjugate : ndarray of bool, shape (m,)
+        The component enters its bin conjugated (negative or aliased frequency).
+    n_fft : int
+        Length of the inverse FFT, at least the number of samples, so that nothing
+        repeats within a run.
+    step_s : float
+        Sample spacing.
+    """
+
+    omega_rad_s: np.ndarray
+    energy_m2: np.ndarray
+    bin: np.ndarray
+    conjugate: np.ndarray
+    n_fft: int
+    step_s: float
+
+    @property
+    def n_components(self) -> int:
+        """Number of components."""
+        return int(self.omega_rad_s.size)
+
+    @property
+    def resolution_rad_s(self) -> float:
+        """Bin spacing ``dw_e``."""
+        return 2.0 * math.pi / (self.n_fft * self.step_s)
+
+    def amplitudes(self, rng: np.random.Generator) -> np.ndarray:
+        """Complex Gaussian amplitudes of one run: ``sqrt(energy) (x + i y)``, ``x`` and
+        ``y`` independent standard normals (Rayleigh amplitudes, uniform phases,
+        ``E|c|^2 = 2 energy``).
+
+        ``x`` then ``y`` are the run's first ``2 m`` normal draws, so a run's amplitudes
+        depend on its generator alone.
+        """
+        z = rng.standard_normal(2 * self.n_components)
+        scale = np.sqrt(self.energy_m2)
+        return scale * z[: self.n_components] + 1j * (scale * z[self.n_components:])
+
+    @cached_property
+    def _placement(self):
+        """Weights of the components in the FFT and whether their bins are one slice."""
+        edge = (self.bin == 0) | (2 * self.bin == self.n_fft)
+        # irfft halves the interior bins' weight; the DC and Nyquist bins are real.
+        weight = np.where(edge, float(self.n_fft), 0.5 * self.n_fft)
+        lo = int(self.bin.min())
+        contiguous = bool(np.array_equal(self.bin, np.arange(lo, lo + self.bin.size)))
+        return weight, lo, contiguous
+
+    def transform(self, coefficients, n_samples: int) -> np.ndarray:
+        """Samples of ``Re sum_m c_m exp(i w_e,m t)`` on ``t = k step``, ``k < n_samples``.
+
+        ``w_e,m`` is component ``m``'s encounter frequency (its bin's, with its sign), so
+        ``coefficients`` are complex amplitudes such as :meth:`amplitudes` times an RAO;
+        any leading shape, the components last.
+
+        Examples
+        --------
+        >>> g = encounter_grid(WaveSpectrum(), 7.72, math.radians(135), 0.05, 101)
+        >>> c = g.amplitudes(np.random.default_rng(1))
+        >>> t = 0.05 * np.arange(101)
+        >>> direct = (c * np.exp(1j * np.outer(t, g.bin * g.resolution_rad_s))).real.sum(1)
+        >>> bool(np.allclose(g.transform(c, 101), direct, rtol=0, atol=1e-12))
+        True
+        """
+        if not 1 <= n_samples <= self.n_fft:
+            raise ValueError(f"n_samples must be in [1, {self.n_fft}], got {n_samples!r}")
+        weight, lo, contiguous = self._placement
+        c = np.asarray(coefficients, dtype=complex)
+        c = np.where(self.conjugate, np.conj(c), c) * weight
+        half = self.n_fft // 2
+        spectrum = np.zeros(c.shape[:-1] + (half + 1,), dtype=complex)
+        if contiguous:
+            spectrum[..., lo:lo + self.n_components] = c
+        else:
+            rows = c.reshape(-1, self.n_components)
+            flat = spectrum.reshape(-1, half + 1)
+            for i in range(rows.shape[0]):
+                flat[i].real = np.bincount(self.bin, rows[i].real, half + 1)
+                flat[i].imag = np.bincount(self.bin, rows[i].imag, half + 1)
+        return scipy_fft.irfft(spectrum, self.n_fft, axis=-1)[..., :n_samples]
+
+    def realise(self, gains, rngs, n_samples: int, block: int = 16) -> np.ndarray:
+        """:meth:`transform` of ``gains`` times each run's :meth:`amplitudes`.
+
+        Parameters
+        ----------
+        gains : ndarray, complex, shape (n_signals, m)
+            Transfer of each component into each signal (an RAO; 1 for the elevation).
+        rngs : sequence of numpy.random.Generator
+            One generator per run.
+        n_samples : int
+            Samples wanted (at most ``n_fft``).
+        block : int
+            Runs transformed together (a speed setting: the samples are the same bits
+            whatever it is, tested).
+
+        Returns
+        -------
+        ndarray, shape (n_runs, n_signals, n_samples)
+        """
+        g = np.atleast_2d(np.asarray(gains, dtype=complex))
+        out = np.empty((len(rngs), g.shape[0], n_samples))
+        for start in range(0, len(rngs), block):
+            batch = rngs[start:start + block]
+            c = np.stack([self.amplitudes(rng) for rng in batch])
+            out[start:start + len(batch)] = self.transform(g[None] * c[:, None], n_samples)
+        return out
+
+
+_GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(8)
+
+
+def encounter_grid(spectrum: WaveSpectrum, speed_m_s: float, heading_rad: float,
+                   step_s: float, n_samples: int, min_components: int = 200) -> EncounterGrid:
+    """The components of the ``fft_grid`` synthesis for one sea, speed and sampling.
+
+    The inverse FFT is at least ``n_samples`` long (the realisation does not repeat within
+    the run) and long enough that at least ``min_components`` bins cover the encounter
+    band of the spectrum's :meth:`~WaveSpectrum.frequency_range`.  ``w_e = w - a w^2``,
+    ``a = U cos(chi) / g``, rises all the way when ``a <= 0``; in following seas it rises
+    to ``1 / (4 a)`` at ``w = 1 / (2 a)`` and then falls (through zero), and each branch
+    gives its own components.  A cell's energy is integrated by 8-point Gauss-Legendre in
+    ``w`` (the cells are narrow; the total matches ``Hs^2 / 16`` to 0.1 %, the energy
+    outside the band).
+
+    Examples
+    --------
+    >>> g = encounter_grid(WaveSpectrum(), 7.72, math.radians(135), 0.05, 12001)
+    >>> g.n_fft, g.n_components
+    (12150, 1444)
+    >>> round(4 * math.sqrt(g.energy_m2.sum()), 3)
+    1.499
+    """
+    if not (step_s > 0 and n_samples >= 1 and min_components >= 1):
+        raise ValueError("encounter_grid needs step_s > 0, n_samples >= 1, min_components >= 1")
+    lo, hi = spectrum.frequency_range()
+    a = speed_m_s * math.cos(heading_rad) / GRAVITY_M_S2
+    turn = 0.5 / a if a > 0 else math.inf
+    if turn >= hi:
+        branches = [(lo, hi, True)]
+    elif turn <= lo:
+        branches = [(lo, hi, False)]
+    else:
+        branches = [(lo, turn, True), (turn, hi, False)]
+
+    def w_e(w):
+        return w - a * w * w
+
+    def inverse(e, rising):
+        root = np.sqrt(np.maximum(1.0 - 4.0 * a * e, 0.0))
+        return 2.0 * e / (1.0 + root) if rising else (1.0 + root) / (2.0 * a)
+
+    band = sum(abs(w_e(w1) - w_e(w0)) for w0, w1, _ in branches)
+    n_fft = fast_fft_length(max(n_samples, math.ceil(2.0 * math.pi * min_components
+                                                      / (band * step_s))))
+    d = 2.0 * math.pi / (n_fft * step_s)
+    omegas, energies, bins = [], [], []
+    for w0, w1, rising in branches:
+        e0, e1 = sorted((w_e(w0), w_e(w1)))
+        j = np.arange(math.floor(e0 / d + 0.5), math.floor(e1 / d + 0.5) + 1)
+        c0 = np.maximum((j - 0.5) * d, e0)
+        c1 = np.minimum((j + 0.5) * d, e1)
+        keep = c1 > c0
+        j, c0, c1 = j[keep], c0[keep], c1[keep]
+        x0, x1 = inverse(c0, rising), inverse(c1, rising)
+        mid, half = 0.5 * (x0 + x1), 0.5 * (x1 - x0)  # half < 0 on a falling branch
+        nodes = mid[:, None] + half[:, None] * _GAUSS_X
+        energies.append(np.abs(half) * (spectrum.density(nodes) @ _GAUSS_W))
+        omegas.append(inverse(np.clip(j * d, e0, e1), rising))
+        bins.append(j)
+    j = np.concatenate(bins) % n_fft
+    conjugate = 2 * j > n_fft
+    return EncounterGrid(np.concatenate(omegas), np.concatenate(energies),
+                         np.where(conjugate, n_fft - j, j).astype(np.int64), conjugate, n_fft,
+                         float(step_s))
+
+
+def check_wave_parameters(component: str, n_components: int, synthesis: str) -> None:
+    """Raise :class:`~seapilot.errors.ParameterError` naming ``component``'s bad field."""
+    if n_components < 10:
+        raise ParameterError(component, "n_components", f"must be >= 10, got {n_components!r}",
+                             ">= 10")
+    if synthesis not in SYNTHESES:
+        raise ParameterError(component, "synthesis", f"must be one of {', '.join(SYNTHESES)}, "
+                             f"got {synthesis!r}", ", ".join(SYNTHESES))
+
+
+def wave_loads(spectrum: WaveSpectrum, speed_m_s: float, heading_rad: float, raos,
+               n_components: int, synthesis: str, step_s: float, n_samples: int, rngs,
+               elevation: bool = True):
+    """Loads of several runs through force RAOs at encounter frequency, and the elevation.
+
+    The one place where a sea is realised for the RAO disturbances
+    (:class:`RaoWaveMoment`, :class:`~seapilot.models.fourdof.FourDofWaveForces`).
+
+    Parameters
+    ----------
+    spectrum : WaveSpectrum
+        Sea state.
+    speed_m_s, heading_rad : float
+        Ship speed and wave heading (0 following seas).
+    raos : sequence of callables
+        ``rao(omega)``: complex RAO of each load at wave frequencies ``omega`` (the speed
+        and heading already chosen).
+    n_components : int
+        ``fft_grid``: the least number of components across the band; ``random_in_bin``:
+        the number of components.
+    synthesis : {"fft_grid", "random_in_bin"}
+        How the sea is realised (see ``docs/model.md``).
+    step_s : float
+        Sample spacing.
+    n_samples : int
+        Samples per run.
+    rngs : sequence of numpy.random.Generator
+        One generator per run; a run's samples depend on its generator alone.
+    elevation : bool
+        Also return the wave elevation at the ship.
+
+    Returns
+    -------
+    loads : ndarray, shape (n_runs, n_loads, n_samples)
+    elevations : ndarray, shape (n_runs, n_samples), or None
+    """
+    check_wave_parameters("wave_loads", n_components, synthesis)
+    n_loads = len(raos)
+    if synthesis == "fft_grid":
+        grid = encounter_grid(spectrum, speed_m_s, heading_rad, step_s, n_samples,
+                              n_components)
+        gains = np.vstack([rao(grid.omega_rad_s) for rao in raos]
+                          + ([np.ones(grid.n_components)] if elevation else []))
+        out = grid.realise(gains, rngs, n_samples)
+        if elevation:
+            return out[:, :n_loads], out[:, n_loads]
+        return out, None
+    loads = np.empty((len(rngs), n_loads, n_samples))
+    elevations = np.empty((len(rngs), n_samples)) if elevation else None
+    omegas, wave = wave_draws(spectrum, n_components, rngs)
+    gains = [rao(omegas.reshape(-1)).reshape(omegas.shape) for rao in raos]
+    w_e = encounter_frequency(omegas, speed_m_s, heading_rad)
+    for i in range(len(omegas)):
+        # One run at a time: its phasor tables stay in cache (batching runs measured
+        # slower, 0.30 -> 0.75 ms a run at 32 runs).
+        rows = [wave[i] * g[i] for g in gains] + ([wave[i]] if elevation else [])
+        out = synthesise(w_e[i], np.vstack(rows), step_s, n_samples)
+        loads[i] = out[:n_loads]
+        if elevation:
+            elevations[i] = out[n_loads]
+    return loads, elevations
+
+
 def realise_batch(disturbance, step_s: float, n_samples: int, rngs, elevation: bool = True):
     """Realise a disturbance for several runs at once.
 
@@ -597,7 +907,10 @@ class RaoWaveMoment:
     rao : RaoTable
         Yaw-moment RAO.
     n_components : int
-        Number of regular wave components.
+        ``fft_grid``: the least number of components across the band (a 600 s run has
+        more, one per bin); ``random_in_bin``: the number of components.
+    synthesis : {"fft_grid", "random_in_bin"}
+        How the sea is realised (:func:`wave_loads`).
     """
 
     spectrum: WaveSpectrum
@@ -605,12 +918,11 @@ class RaoWaveMoment:
     speed_m_s: float
     rao: RaoTable
     n_components: int = 200
+    synthesis: str = "fft_grid"
     n_excitation = 1
 
     def __post_init__(self) -> None:
-        if self.n_components < 10:
-            raise ParameterError("RaoWaveMoment", "n_components",
-                                 f"must be >= 10, got {self.n_components!r}", ">= 10")
+        check_wave_parameters("RaoWaveMoment", self.n_components, self.synthesis)
         self.rao(np.array([1.0]), self.speed_m_s, self.heading_rad)  # validates the speed
 
     def theoretical_rms_Nm(self) -> float:
@@ -627,30 +939,19 @@ class RaoWaveMoment:
     def realise_many(self, step_s: float, n_samples: int, rngs, elevation: bool = True):
         """Moment and elevation of several runs, shape ``(n_runs, n_samples)`` each.
 
-        The frequency range and the RAO interpolation are done once for all runs; run
+        The sea's components and the RAO interpolation are done once for all runs; run
         ``i`` equals ``realise(step_s, n_samples, rngs[i])`` bit for bit.  With
         ``elevation=False`` the elevation is not synthesised (None is returned).
         """
-        omegas, wave = wave_draws(self.spectrum, self.n_components, rngs)
         if hasattr(self.rao, "at"):  # a RaoTable: interpolated once in speed and heading
-            raos = self.rao.at(self.speed_m_s, self.heading_rad)(omegas.reshape(-1))
-        else:  # any other RAO, run by run: a run's values never depend on the batch
-            raos = np.concatenate([self.rao(w, self.speed_m_s, self.heading_rad)
-                                   for w in omegas])
-        raos = raos.reshape(omegas.shape)
-        w_e = encounter_frequency(omegas, self.speed_m_s, self.heading_rad)
-        moments = np.empty((len(omegas), n_samples))
-        elevations = np.empty((len(omegas), n_samples)) if elevation else None
-        for i in range(len(omegas)):
-            # One run at a time: its phasor tables stay in cache (batching runs measured
-            # slower, 0.30 -> 0.75 ms a run at 32 runs).
-            moment = raos[i] * wave[i]
-            rows = np.vstack([moment, wave[i]]) if elevation else moment[None]
-            out = synthesise(w_e[i], rows, step_s, n_samples)
-            moments[i] = out[0]
-            if elevation:
-                elevations[i] = out[1]
-        return moments, elevations
+            rao = self.rao.at(self.speed_m_s, self.heading_rad)
+        else:
+            def rao(omega):
+                return self.rao(omega, self.speed_m_s, self.heading_rad)
+        loads, elevations = wave_loads(self.spectrum, self.speed_m_s, self.heading_rad, [rao],
+                                       self.n_components, self.synthesis, step_s, n_samples,
+                                       rngs, elevation)
+        return loads[:, 0], elevations
 
 
 @dataclass(frozen=True)
@@ -672,7 +973,11 @@ class WaveShapedMoment:
     rms_moment_Nm : float
         Theoretical RMS of the moment (the paper reports 713313.61 N m).
     n_components : int
-        Number of regular wave components.
+        As for :class:`RaoWaveMoment`.
+    synthesis : {"fft_grid", "random_in_bin"}
+        How the sea is realised.  With ``fft_grid`` the moment's components lie on the
+        FFT grid at wave frequency, and the elevation (at their encounter frequencies,
+        off that grid) is summed directly.
     """
 
     spectrum: WaveSpectrum
@@ -680,23 +985,30 @@ class WaveShapedMoment:
     speed_m_s: float
     rms_moment_Nm: float = 713313.61
     n_components: int = 200
+    synthesis: str = "fft_grid"
     n_excitation = 1
 
     def __post_init__(self) -> None:
         if not self.rms_moment_Nm > 0:
             raise ParameterError("WaveShapedMoment", "rms_moment_Nm",
                                  f"must be > 0 N m, got {self.rms_moment_Nm!r}", "> 0 N m")
-        if self.n_components < 10:
-            raise ParameterError("WaveShapedMoment", "n_components",
-                                 f"must be >= 10, got {self.n_components!r}", ">= 10")
+        check_wave_parameters("WaveShapedMoment", self.n_components, self.synthesis)
 
     def theoretical_rms_Nm(self) -> float:
         """The target RMS moment."""
         return float(self.rms_moment_Nm)
 
     def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
-        omega, amp, eps = wave_components(self.spectrum, self.n_components, rng)
         gain = self.rms_moment_Nm / (self.spectrum.hs_m / 4.0)
+        if self.synthesis == "fft_grid":
+            # The moment is at wave frequency: the grid of a ship at rest.
+            grid = encounter_grid(self.spectrum, 0.0, self.heading_rad, step_s, n_samples,
+                                  self.n_components)
+            c = grid.amplitudes(rng)
+            w_e = encounter_frequency(grid.omega_rad_s, self.speed_m_s, self.heading_rad)
+            return DisturbanceSeries(grid.transform(gain * c, n_samples),
+                                     synthesise(w_e, c[None], step_s, n_samples)[0])
+        omega, amp, eps = wave_components(self.spectrum, self.n_components, rng)
         w_e = encounter_frequency(omega, self.speed_m_s, self.heading_rad)
         moment = synthesise(omega, gain * amp * np.exp(1j * eps), step_s, n_samples)[0]
         elevation = synthesise(w_e, amp * np.exp(1j * eps), step_s, n_samples)[0]
