@@ -150,3 +150,19 @@ def test_bad_synthesis_names_the_field():
     with pytest.raises(ParameterError, match="synthesis"):
         RaoWaveMoment(SEA, 0.0, 5.0, naval_vessel_yaw_rao(), 200, "fft")
     assert GRAVITY_M_S2 == 9.81
+
+
+@pytest.mark.parametrize("synthesis", ["fft_grid", "random_in_bin"])
+def test_wave_shaped_batch_equals_run_by_run(synthesis):
+    from seapilot.sea.waves import WaveShapedMoment, realise_batch
+
+    m = WaveShapedMoment(SEA, math.radians(135), 7.7167, synthesis=synthesis)
+    one = [m.realise(0.05, 801, generator(s, "waves")) for s in (4, 9)]
+    both, elevations = realise_batch(m, 0.05, 801, [generator(s, "waves") for s in (4, 9)])
+    alone, none = realise_batch(m, 0.05, 801, [generator(s, "waves") for s in (4, 9)],
+                                elevation=False)
+    for i in range(2):
+        assert np.array_equal(both[i], one[i].moment_Nm)
+        assert np.array_equal(alone[i], one[i].moment_Nm)
+        assert np.array_equal(elevations[i], one[i].elevation_m)
+    assert none is None

@@ -998,16 +998,35 @@ class WaveShapedMoment:
         """The target RMS moment."""
         return float(self.rms_moment_Nm)
 
+    def realise_many(self, step_s: float, n_samples: int, rngs, elevation: bool = True):
+        """Moment and elevation of several runs, shape ``(n_runs, n_samples)`` each (the
+        elevation None with ``elevation=False``, which skips its synthesis); run ``i``
+        equals ``realise(step_s, n_samples, rngs[i])`` bit for bit."""
+        if self.synthesis == "random_in_bin":
+            series = [self.realise(step_s, n_samples, rng) for rng in rngs]
+            return (np.array([x.moment_Nm for x in series]),
+                    np.array([x.elevation_m for x in series]) if elevation else None)
+        gain = self.rms_moment_Nm / (self.spectrum.hs_m / 4.0)
+        # The moment is at wave frequency: the grid of a ship at rest.
+        grid = encounter_grid(self.spectrum, 0.0, self.heading_rad, step_s, n_samples,
+                              self.n_components)
+        gains = np.full((1, grid.n_components), gain)
+        if not elevation:
+            return grid.realise(gains, rngs, n_samples)[:, 0], None
+        w_e = encounter_frequency(grid.omega_rad_s, self.speed_m_s, self.heading_rad)
+        moments = np.empty((len(rngs), n_samples))
+        elevations = np.empty((len(rngs), n_samples))
+        for i, rng in enumerate(rngs):
+            c = grid.amplitudes(rng)
+            moments[i] = grid.transform(gains * c, n_samples)[0]
+            elevations[i] = synthesise(w_e, c[None], step_s, n_samples)[0]
+        return moments, elevations
+
     def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
         gain = self.rms_moment_Nm / (self.spectrum.hs_m / 4.0)
         if self.synthesis == "fft_grid":
-            # The moment is at wave frequency: the grid of a ship at rest.
-            grid = encounter_grid(self.spectrum, 0.0, self.heading_rad, step_s, n_samples,
-                                  self.n_components)
-            c = grid.amplitudes(rng)
-            w_e = encounter_frequency(grid.omega_rad_s, self.speed_m_s, self.heading_rad)
-            return DisturbanceSeries(grid.transform(gain * c, n_samples),
-                                     synthesise(w_e, c[None], step_s, n_samples)[0])
+            moments, elevations = self.realise_many(step_s, n_samples, [rng])
+            return DisturbanceSeries(moments[0], elevations[0])
         omega, amp, eps = wave_components(self.spectrum, self.n_components, rng)
         w_e = encounter_frequency(omega, self.speed_m_s, self.heading_rad)
         moment = synthesise(omega, gain * amp * np.exp(1j * eps), step_s, n_samples)[0]

@@ -141,7 +141,9 @@ def simulate_scenario(
     track : bool
         Also integrate and record the track (``north_m``, ``east_m``).
     chunk_seeds : int
-        Seeds integrated together (memory, not results).
+        Seeds integrated together (memory, not results).  With several workers the
+        chunks are made smaller, down to 32 seeds, so that each worker gets at least 16
+        and none waits long for the last.
     workers : int
         Processes that realise and integrate chunks of seeds at the same time (2 uses
         both cores of a 2-core machine).  Results do not depend on it.
@@ -174,6 +176,8 @@ def simulate_scenario(
     keep = recorded_runs(record, len(seeds), sim.n_steps)
     if not workers >= 1:
         raise ConfigError("workers", f"must be >= 1, got {workers}")
+    if workers > 1:
+        chunk_seeds = min(chunk_seeds, max(32, -(-len(seeds) // (16 * workers))))
     starts = range(0, len(seeds), chunk_seeds)
     jobs = [(scenario, names, seeds[start:start + chunk_seeds],
              keep[(keep >= start) & (keep < start + chunk_seeds)] - start, track)
