@@ -166,3 +166,15 @@ def test_wave_shaped_batch_equals_run_by_run(synthesis):
         assert np.array_equal(alone[i], one[i].moment_Nm)
         assert np.array_equal(elevations[i], one[i].elevation_m)
     assert none is None
+
+
+@pytest.mark.parametrize("heading_deg", [135.0, 0.0])
+def test_realise_is_transform_of_the_amplitudes(heading_deg):
+    g = encounter_grid(SEA, 7.7167, math.radians(heading_deg), 0.05, 501)
+    gains = np.vstack([np.exp(1j * g.omega_rad_s), np.ones(g.n_components)])
+    c = np.empty((3, g.n_components), dtype=complex)
+    fast = g.realise(gains, [generator(s) for s in range(3)], 501, amplitudes=c)
+    for i, s in enumerate(range(3)):
+        assert np.array_equal(c[i], g.amplitudes(generator(s)))
+        slow = g.transform(gains * c[i], 501)
+        np.testing.assert_allclose(fast[i], slow, rtol=0, atol=1e-14 * np.abs(slow).max())

@@ -563,8 +563,13 @@ class EncounterGrid:
                 flat[i].imag = np.bincount(self.bin, rows[i].imag, half + 1)
         return scipy_fft.irfft(spectrum, self.n_fft, axis=-1)[..., :n_samples]
 
-    def realise(self, gains, rngs, n_samples: int, block: int = 16) -> np.ndarray:
-        """:meth:`transform` of ``gains`` times each run's :meth:`amplitudes`.
+    def realise(self, gains, rngs, n_samples: int, block: int = 16,
+                amplitudes: np.ndarray | None = None) -> np.ndarray:
+        """Signals ``Re sum_m g_lm c_m exp(i w_e,m t)``, ``c`` each run's :meth:`amplitudes`,
+        on ``t = k step``, ``k < n_samples``, by one inverse real FFT a signal.
+
+        Equal to :meth:`transform` of ``gains`` times :meth:`amplitudes` to rounding
+        (tested), written for speed: the products go straight into the FFT's input.
 
         Parameters
         ----------
@@ -577,17 +582,50 @@ class EncounterGrid:
         block : int
             Runs transformed together (a speed setting: the samples are the same bits
             whatever it is, tested).
+        amplitudes : ndarray, complex, shape (n_runs, m), optional
+            Filled with each run's :meth:`amplitudes` (for a signal off the grid).
 
         Returns
         -------
         ndarray, shape (n_runs, n_signals, n_samples)
         """
+        if not 1 <= n_samples <= self.n_fft:
+            raise ValueError(f"n_samples must be in [1, {self.n_fft}], got {n_samples!r}")
+        weight, lo, contiguous = self._placement
+        m, half = self.n_components, self.n_fft // 2
+        root = np.sqrt(self.energy_m2)
         g = np.atleast_2d(np.asarray(gains, dtype=complex))
-        out = np.empty((len(rngs), g.shape[0], n_samples))
+        # c = root (x + i y); a conjugated component enters as conj(g) root (x - i y).
+        g = np.where(self.conjugate, np.conj(g), g) * (weight * root)
+        sign = np.where(self.conjugate, -1.0, 1.0)
+        g_re, g_im = g.real.copy(), g.imag.copy()
+        g_re_s, g_im_s = g_re * sign, g_im * sign
+        rows = g.shape[0]
+        out = np.empty((len(rngs), rows, n_samples))
+        size = min(block, len(rngs))
+        spectrum = np.zeros((size, rows, half + 1), dtype=complex)
+        z = np.empty((size, 2 * m))
         for start in range(0, len(rngs), block):
             batch = rngs[start:start + block]
-            c = np.stack([self.amplitudes(rng) for rng in batch])
-            out[start:start + len(batch)] = self.transform(g[None] * c[:, None], n_samples)
+            n = len(batch)
+            for i, rng in enumerate(batch):
+                rng.standard_normal(out=z[i])
+            x, y = z[:n, None, :m], z[:n, None, m:]
+            if amplitudes is not None:
+                amplitudes[start:start + n] = root * x[:, 0] + 1j * (root * y[:, 0])
+            re = g_re * x - g_im_s * y
+            im = g_re_s * y + g_im * x
+            spec = spectrum[:n]
+            if contiguous:
+                spec.real[..., lo:lo + m] = re
+                spec.imag[..., lo:lo + m] = im
+            else:
+                spec[...] = 0.0
+                for i in range(n):
+                    for row in range(rows):
+                        spec.real[i, row] = np.bincount(self.bin, re[i, row], half + 1)
+                        spec.imag[i, row] = np.bincount(self.bin, im[i, row], half + 1)
+            out[start:start + n] = scipy_fft.irfft(spec, self.n_fft, axis=-1)[..., :n_samples]
         return out
 
 
@@ -1014,12 +1052,10 @@ class WaveShapedMoment:
         if not elevation:
             return grid.realise(gains, rngs, n_samples)[:, 0], None
         w_e = encounter_frequency(grid.omega_rad_s, self.speed_m_s, self.heading_rad)
-        moments = np.empty((len(rngs), n_samples))
-        elevations = np.empty((len(rngs), n_samples))
-        for i, rng in enumerate(rngs):
-            c = grid.amplitudes(rng)
-            moments[i] = grid.transform(gains * c, n_samples)[0]
-            elevations[i] = synthesise(w_e, c[None], step_s, n_samples)[0]
+        c = np.empty((len(rngs), grid.n_components), dtype=complex)
+        moments = grid.realise(gains, rngs, n_samples, amplitudes=c)[:, 0]
+        # The elevation is at the components' encounter frequencies, off the grid.
+        elevations = np.stack([synthesise(w_e, row[None], step_s, n_samples)[0] for row in c])
         return moments, elevations
 
     def realise(self, step_s: float, n_samples: int, rng: np.random.Generator) -> DisturbanceSeries:
