@@ -10,9 +10,12 @@ the 4-DOF plant it prints
   and speed loss on the 4-DOF plant, and yaw-rate RMS on the 1-DOF plant;
 * for each of the paper's controllers: roll RMS, the rudder variance in a band around the
   roll mode and the frequency of the roll spectrum's peak (Welch, averaged over seeds);
-* checks of the excitation: the mean square of the sway and roll rows over 8 seeds x 2000 s
-  against the spectral integral ``int S |F|^2 dw``, and the largest difference between the
-  4-DOF yaw row and the 1-DOF moment of the same seeds.
+* the paired differences of the controllers' yaw RMSE on the 4-DOF plant (same seas, mean
+  over seeds with a 95 % t interval);
+* checks of the excitation: the mean square of the sway and roll rows over ``--check-seeds``
+  seeds x 2000 s against the spectral integral ``int S |F|^2 dw`` (with the 95 % interval of
+  that mean: the amplitudes are random, so it varies by seed), and the largest difference
+  between the 4-DOF yaw row and the 1-DOF moment of the same seeds.
 
 Run from the repository root::
 
@@ -34,7 +37,15 @@ from seapilot.io.scenario import load_scenario
 from seapilot.sea.waves import GRAVITY_M_S2, encounter_frequency
 from seapilot.seeding import generator
 from seapilot.sim.engine import simulate_batch
-from seapilot.sim.metrics import roll_rmse_deg, rudder_psd, speed_loss_kn, yaw_rate_rmse_deg_s
+from seapilot.sim.metrics import (
+    paired_difference,
+    roll_rmse_deg,
+    rudder_psd,
+    speed_loss_kn,
+    summarise,
+    yaw_rate_rmse_deg_s,
+    yaw_rmse_deg,
+)
 from seapilot.studies.reproduce import COLUMNS
 from seapilot.studies.runner import realise_disturbance, simulate_scenario
 
@@ -65,6 +76,8 @@ def main(argv=None) -> int:
     p.add_argument("--band", type=float, nargs=2, default=(1.0, 1.3), metavar=("LO", "HI"),
                    help="rudder-variance band, rad/s (default 1.0 1.3)")
     p.add_argument("--nperseg", type=int, default=2048, help="Welch segment, samples")
+    p.add_argument("--check-seeds", type=int, default=8,
+                   help="seeds of the 2000 s excitation check (default 8)")
     args = p.parse_args(argv)
     try:
         one = load_scenario("liu2019").with_overrides(
@@ -82,10 +95,12 @@ def main(argv=None) -> int:
     for row, dof in ((0, "sway"), (1, "roll")):
         f = np.abs(getattr(waves, f"{dof}_rao")(grid, waves.speed_m_s, waves.heading_rad))
         expected = np.trapezoid(waves.spectrum.density(grid) * f**2, grid)
-        ms = np.mean([np.mean(waves.realise(0.25, 8001, generator(k, "waves")).excitation[row]
-                              ** 2) for k in range(8)])
-        print(f"{dof} excitation: mean square / spectral integral - 1 = "
-              f"{ms / expected - 1:+.2%} (8 seeds x 2000 s)")
+        ms = summarise(np.array([
+            np.mean(waves.realise(0.25, 8001, generator(k, "waves")).excitation[row] ** 2)
+            for k in range(args.check_seeds)]) / expected - 1.0)
+        print(f"{dof} excitation: mean square / spectral integral - 1 = {ms['mean']:+.2%} "
+              f"(95 % interval {ms['ci95_low']:+.2%} to {ms['ci95_high']:+.2%}; "
+              f"{args.check_seeds} seeds x 2000 s)")
     w_peak = waves.spectrum.peak_frequency_rad_s
     w_n, zeta = roll_mode(plant)
     w_meet = wave_frequency_meeting(w_n, speed, chi)
@@ -118,7 +133,8 @@ def main(argv=None) -> int:
     fs = 1.0 / sim.dt_s
     band = f"rudder var {lo:g}-{hi:g} rad/s (deg^2)"
     print(f"{'controller':<10} {'roll RMS (deg)':>15} {band:>34} {'roll PSD peak (rad/s)':>22}")
-    for name, batch in simulate_scenario(four).items():
+    batches = simulate_scenario(four)
+    for name, batch in batches.items():
         w, psd = rudder_psd(batch, nperseg=args.nperseg)
         f, roll = welch(np.degrees(batch.roll_rad), fs=fs,
                         nperseg=min(args.nperseg, batch.roll_rad.shape[-1]), axis=-1)
@@ -126,6 +142,13 @@ def main(argv=None) -> int:
         print(f"{COLUMNS.get(name, name):<10} {np.mean(roll_rmse_deg(batch)):>15.2f} "
               f"{band_variance(w, psd, lo, hi):>34.1f} "
               f"{2.0 * math.pi * f[np.argmax(roll)]:>22.3f}")
+    names = list(batches)
+    print("4-DOF yaw RMSE, paired differences over the same seas (deg):")
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            d = paired_difference(yaw_rmse_deg(batches[a]), yaw_rmse_deg(batches[b]))
+            print(f"  {COLUMNS.get(a, a)} - {COLUMNS.get(b, b)}: {d['mean']:+.4f} "
+                  f"[{d['ci95_low']:+.4f}, {d['ci95_high']:+.4f}]")
     return 0
 
 
