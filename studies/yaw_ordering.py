@@ -7,6 +7,7 @@ excludes zero.  Run from the repository root (a few seconds per reading)::
 
     python studies/yaw_ordering.py                       # both readings, 40 seeds x 600 s
     python studies/yaw_ordering.py --reading rao --seeds 100 --duration 1200
+    python studies/yaw_ordering.py --synthesis random_in_bin   # release 0.1's seas
 
 Every paired interval in docs/reproduction.md comes from this script.
 """
@@ -17,16 +18,19 @@ import argparse
 import sys
 
 from seapilot.errors import ConfigError
-from seapilot.io.scenario import READINGS
+from seapilot.io.scenario import READINGS, load_scenario
+from seapilot.sea.waves import SYNTHESES
 from seapilot.sim.metrics import paired_difference
-from seapilot.studies.reproduce import reproduce
+from seapilot.studies.reproduce import reproduce, table2_from_results
+from seapilot.studies.runner import simulate_scenario
 
 PAIRS = (("ASMC", "SMCNDO"), ("SMC", "ASMC"), ("SMC", "SMCNDO"))
 """(a, b) pairs reported as a - b: the three steps of the paper's ordering."""
 
 
 def ordering(reading: str = "rao", seeds: int | None = None,
-             duration_s: float | None = None, metric: str = "yaw_deg") -> list[dict]:
+             duration_s: float | None = None, metric: str = "yaw_deg",
+             synthesis: str | None = None) -> list[dict]:
     """Paired differences of one metric for the three pairs of the paper's ordering.
 
     Parameters
@@ -37,13 +41,22 @@ def ordering(reading: str = "rao", seeds: int | None = None,
         As for :func:`seapilot.studies.reproduce.reproduce` (default the scenario's, 40 x 600 s).
     metric : str
         A Table 2 metric key.
+    synthesis : {"fft_grid", "random_in_bin"}, optional
+        ``sea.synthesis`` of the runs (default: the scenario's, ``fft_grid``).
 
     Returns
     -------
     list of dict
         One per pair: ``pair``, the two seed means and :func:`paired_difference`'s keys.
     """
-    table = reproduce(reading, None, seeds, duration_s, figures=False, report=False).table
+    if synthesis is None:
+        table = reproduce(reading, None, seeds, duration_s, figures=False, report=False).table
+    else:
+        simulation = {k: v for k, v in (("seeds", seeds), ("duration_s", duration_s))
+                      if v is not None}
+        scenario = load_scenario(READINGS[reading]).with_overrides(
+            simulation=simulation, sea={"synthesis": synthesis})
+        table = table2_from_results(simulate_scenario(scenario))
     rows = []
     for a, b in PAIRS:
         d = paired_difference(table.per_run[a][metric], table.per_run[b][metric])
@@ -72,16 +85,20 @@ def main(argv=None) -> int:
                         help="wave seeds (default: the scenario's, 40)")
     parser.add_argument("--duration", type=float, default=None,
                         help="simulated time per run, s (default: the scenario's, 600)")
+    parser.add_argument("--synthesis", choices=SYNTHESES, default=None,
+                        help="how the seas are realised (default: the scenario's, fft_grid)")
     args = parser.parse_args(argv)
     readings = list(READINGS) if args.reading == "both" else [args.reading]
     try:
         for reading in readings:
-            rows = ordering(reading, args.seeds, args.duration)
+            rows = ordering(reading, args.seeds, args.duration, synthesis=args.synthesis)
             n = rows[0]["n"]
             means = ", ".join(f"{c} {v:.4f}" for c, v in
                               (("SMCNDO", rows[0]["mean_b"]), ("ASMC", rows[0]["mean_a"]),
                                ("SMC", rows[1]["mean_a"])))
-            print(f"## `{reading}` reading: yaw RMSE, paired over {n} seeds ({means} deg)\n")
+            seas = f", {args.synthesis}" if args.synthesis else ""
+            print(f"## `{reading}` reading{seas}: yaw RMSE, paired over {n} seeds "
+                  f"({means} deg)\n")
             print(markdown(rows))
             print()
     except ConfigError as exc:
