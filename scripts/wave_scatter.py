@@ -10,9 +10,12 @@ RMS wave moment, for
   "common error" the default avoids; not a synthesis seapilot offers);
 * ``random_in_bin`` (release 0.1): random frequencies in equal bins, fixed amplitudes;
 
-and the number of components of each grid. Run from the repository root::
+and the number of components of each grid. With ``--blocks N`` it also takes the seed
+means of the wave moment over N consecutive blocks of 40 seeds (0-39, 40-79, ...) in
+both readings: how far seeds 0-39's mean lies from the others. Run from the repository
+root::
 
-    PYTHONPATH=src python scripts/wave_scatter.py [--seeds 200] [--duration 600]
+    PYTHONPATH=src python scripts/wave_scatter.py [--seeds 200] [--duration 600] [--blocks 50]
 
 Writes nothing.
 """
@@ -54,6 +57,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=200)
     parser.add_argument("--duration", type=float, default=600.0)
+    parser.add_argument("--blocks", type=int, default=0,
+                        help="also the moment's means over this many blocks of 40 seeds")
     args = parser.parse_args(argv)
     seeds = list(range(args.seeds))
     print(f"between-seed scatter (std/mean) of a run's RMS, {args.seeds} seeds x "
@@ -78,7 +83,25 @@ def main(argv=None) -> int:
         if name == "liu2019":
             print(f"  fixed amplitudes on the grid: elevation "
                   f"{100 * _cv(fixed_amplitude_rms(base, seeds)):5.2f} %")
+        if args.blocks:
+            block_means(base, args.blocks)
     return 0
+
+
+def block_means(scenario, n_blocks: int, size: int = 40) -> None:
+    """Print seeds 0-39's moment mean against the means of ``n_blocks`` blocks of 40."""
+    target = scenario.disturbance().theoretical_rms_Nm()
+    means = []
+    for b in range(n_blocks):
+        moments, _ = realise_disturbance(scenario, range(b * size, (b + 1) * size),
+                                         elevation=False)
+        means.append(np.sqrt(np.mean(moments ** 2, axis=-1)).mean())
+    dev = 100.0 * (np.asarray(means) / target - 1.0)
+    rank = int(np.sum(dev < dev[0])) + 1
+    print(f"  moment mean over {n_blocks} blocks of {size} seeds against the theory "
+          f"{target:.0f} N m: seeds 0-{size - 1} {dev[0]:+.2f} % (rank {rank} from the "
+          f"lowest), blocks {dev.min():+.2f} % to {dev.max():+.2f} %, their std "
+          f"{dev.std(ddof=1):.2f} %, mean {dev.mean():+.2f} %")
 
 
 if __name__ == "__main__":
