@@ -65,6 +65,7 @@ T_CONTROLLERS = ("tests/test_controllers.py", "tests/test_properties.py", "tests
                  "::test_every_controller_completes_a_course_change")
 T_WAVES = ("tests/test_waves.py", "tests/test_wave_synthesis.py", "tests/test_properties.py::"
            "test_wave_moment_is_linear_in_the_wave_amplitude")
+T_GRID = ("tests/test_wavegrid.py", "tests/test_waves.py")
 # The numpy path runs only where a test asks for it (path="reference") or for a user's
 # component: the compiled-against-numpy matrix of test_core.py is what watches it.
 T_ENGINE = ("tests/test_core.py", "tests/test_engine.py", "tests/test_steering.py",
@@ -194,6 +195,25 @@ MUTANTS = [
     Mutant("W9", "sea/waves.py", "        if chi > 180.0:\n            chi, sign = 360.0 - chi, -1.0\n"
            "        top", "        if chi > 180.0:\n            chi, sign = 360.0 - chi, 1.0\n"
            "        top", T_WAVES, "port-starboard symmetry without the sign flip"),
+    # --- waves: the fft_grid synthesis ------------------------------------------------
+    Mutant("G1", "sea/waves.py", "weight = np.where(edge, float(self.n_fft), 0.5 * self.n_fft)",
+           "weight = np.where(edge, float(self.n_fft), float(self.n_fft))", T_GRID,
+           "grid: interior bins weighted as the DC bin (amplitudes doubled)"),
+    Mutant("G2", "sea/waves.py", "sign = np.where(self.conjugate, -1.0, 1.0)",
+           "sign = np.where(self.conjugate, 1.0, 1.0)", T_GRID,
+           "grid: folded components not conjugated in the fast path"),
+    Mutant("G3", "sea/waves.py", "return 2.0 * e / (1.0 + root) if rising else (1.0 + root) / (2.0 * a)",
+           "return 2.0 * e / (1.0 + root) if rising else (1.0 - root) / (2.0 * a)", T_GRID,
+           "grid: the falling branch inverted on the rising one"),
+    Mutant("G4", "sea/waves.py", "n_fft = fast_fft_length(max(n_samples, math.ceil(",
+           "n_fft = fast_fft_length(max(n_samples // 2, math.ceil(", T_GRID,
+           "grid: an FFT shorter than the run (the sea repeats)"),
+    Mutant("G5", "sea/waves.py", "return scale * z[: self.n_components] + 1j * (scale * z[self.n_components:])",
+           "return scale * z[: self.n_components] + 1j * (scale * z[: self.n_components])",
+           T_GRID, "grid: real and imaginary parts the same draw (phases only 45 / 225 deg)"),
+    Mutant("G6", "sea/waves.py", "energies.append(np.abs(half) * (spectrum.density(nodes) @ _GAUSS_W))",
+           "energies.append(np.abs(half) * 2.0 * (spectrum.density(nodes) @ _GAUSS_W) / 2.1)",
+           T_GRID, "grid: bin energies 5 % low"),
     # --- reference engine ---------------------------------------------------------------
     Mutant("E1", "sim/engine.py", "(k1 + 2.0 * k2 + 2.0 * k3 + k4)", "(k1 + 2.0 * k2 + k3 + 2.0 * k4)",
            T_ENGINE, "RK4 weights"),

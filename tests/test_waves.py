@@ -176,21 +176,25 @@ def test_theoretical_rms_moment_close_to_paper():
     assert m.theoretical_rms_Nm() == pytest.approx(0.738e6, rel=0.01)
 
 
-def test_realised_moment_variance_matches_spectral_integral():
-    m = RaoWaveMoment(WaveSpectrum(), CHI, U, naval_vessel_yaw_rao())
+@pytest.mark.parametrize("synthesis", ["fft_grid", "random_in_bin"])
+def test_realised_moment_variance_matches_spectral_integral(synthesis):
+    m = RaoWaveMoment(WaveSpectrum(), CHI, U, naval_vessel_yaw_rao(), synthesis=synthesis)
     variances = [np.var(m.realise(0.05, 12001, generator(s)).moment_Nm) for s in range(60)]
     # 60 seeds x 600 s: the mean variance is within a few percent of integral S |F|^2.
     assert np.mean(variances) == pytest.approx(m.theoretical_rms_Nm() ** 2, rel=0.04)
 
 
-def test_wave_elevation_has_the_significant_height():
-    m = RaoWaveMoment(WaveSpectrum("ittc_t1", 2.0, 8.0), CHI, U, naval_vessel_yaw_rao())
+@pytest.mark.parametrize("synthesis", ["fft_grid", "random_in_bin"])
+def test_wave_elevation_has_the_significant_height(synthesis):
+    m = RaoWaveMoment(WaveSpectrum("ittc_t1", 2.0, 8.0), CHI, U, naval_vessel_yaw_rao(),
+                      synthesis=synthesis)
     hs = [4 * np.std(m.realise(0.05, 12001, generator(s)).elevation_m) for s in range(40)]
     assert np.mean(hs) == pytest.approx(2.0, rel=0.03)
 
 
-def test_wave_shaped_moment_rms_and_shape():
-    m = WaveShapedMoment(WaveSpectrum(), CHI, U, rms_moment_Nm=713313.61)
+@pytest.mark.parametrize("synthesis", ["fft_grid", "random_in_bin"])
+def test_wave_shaped_moment_rms_and_shape(synthesis):
+    m = WaveShapedMoment(WaveSpectrum(), CHI, U, rms_moment_Nm=713313.61, synthesis=synthesis)
     series = [m.realise(0.05, 12001, generator(s)) for s in range(100)]
     # A 600 s record's RMS varies by about 5.5 % from seed to seed (Gaussian amplitudes);
     # over 100 seeds the mean variance's standard error is about 0.55 % in RMS.
@@ -204,8 +208,9 @@ def test_wave_shaped_moment_rms_and_shape():
     assert np.sum(f * p) / np.sum(p) == pytest.approx(2 * np.pi / 7.5, rel=0.08)
 
 
-def test_same_seed_same_bits_different_seed_different():
-    m = RaoWaveMoment(WaveSpectrum(), CHI, U, naval_vessel_yaw_rao())
+@pytest.mark.parametrize("synthesis", ["fft_grid", "random_in_bin"])
+def test_same_seed_same_bits_different_seed_different(synthesis):
+    m = RaoWaveMoment(WaveSpectrum(), CHI, U, naval_vessel_yaw_rao(), synthesis=synthesis)
     a = m.realise(0.05, 2001, generator(7)).moment_Nm
     b = m.realise(0.05, 2001, generator(7)).moment_Nm
     c = m.realise(0.05, 2001, generator(8)).moment_Nm
@@ -221,12 +226,14 @@ def _max_late_autocorrelation(x, step):
     return np.max(np.abs(acf[(lags > 60.0) & (lags < 600.0)]))
 
 
+@pytest.mark.parametrize("synthesis", ["fft_grid", "random_in_bin"])
 @pytest.mark.parametrize("heading_deg", [135.0, 90.0])
-def test_realisation_does_not_repeat_within_the_run(heading_deg):
+def test_realisation_does_not_repeat_within_the_run(heading_deg, synthesis):
     # In beam seas the encounter frequency is the wave frequency: bin centres (evenly
     # spaced, dw = 0.020 rad/s) would repeat after 2 pi / dw = 312 s; random frequencies
-    # inside the bins do not.
-    m = RaoWaveMoment(WaveSpectrum(), math.radians(heading_deg), U, naval_vessel_yaw_rao())
+    # inside the bins do not, nor does an FFT grid as long as the run.
+    m = RaoWaveMoment(WaveSpectrum(), math.radians(heading_deg), U, naval_vessel_yaw_rao(),
+                      synthesis=synthesis)
     x = m.realise(0.5, 2401, generator(1)).elevation_m  # 1200 s
     assert _max_late_autocorrelation(x, 0.5) < 0.5
     # control: equally spaced frequencies (dw = 2 pi / 300 s) repeat after 300 s
@@ -246,12 +253,13 @@ def test_fast_synthesis_equals_direct_sum():
     np.testing.assert_allclose(synthesise(w, c, 0.07, 5003, start_s=3.0), direct, atol=1e-10)
 
 
-def test_phases_are_uniform_over_the_circle():
+@pytest.mark.parametrize("synthesis", ["fft_grid", "random_in_bin"])
+def test_phases_are_uniform_over_the_circle(synthesis):
     # With phases uniform on [0, 2 pi) every sample of the elevation has mean zero over
     # seeds; phases on [0, pi) would give E zeta(t) = -(2/pi) sum A_n sin(w_n t), metres
     # near t = 0 (all components in step).  60 seeds: 4 standard errors of the mean,
     # 4 (Hs / 4) / sqrt(60) = 0.19 m at Hs = 1.5 m, bound every sample of the first 20 s.
-    m = RaoWaveMoment(WaveSpectrum(), CHI, U, naval_vessel_yaw_rao())
+    m = RaoWaveMoment(WaveSpectrum(), CHI, U, naval_vessel_yaw_rao(), synthesis=synthesis)
     x = np.array([m.realise(0.5, 41, generator(s)).elevation_m for s in range(60)])
     assert np.all(np.abs(x.mean(axis=0)) < 4 * (1.5 / 4) / math.sqrt(60))
 
