@@ -13,10 +13,16 @@ import pytest
 from seapilot.control.controllers import SMCNDO
 from seapilot.errors import ConfigError
 from seapilot.models.fourdof import (
+    FORCE_PATTERN,
+    N_BAUV_READINGS,
     FourDofCoefficients,
     FourDofModel,
     FourDofWaveForces,
+    fourdof_accelerations,
+    generalised_forces,
+    hull_regressors,
     naval_vessel_force_rao,
+    rudder_lift_drag,
 )
 from seapilot.models.steering import SteeringMachine
 from seapilot.models.vessel import NAVAL_VESSEL, YawModel, yaw_coefficients
@@ -90,6 +96,39 @@ def test_derivative_is_vectorised_over_runs():
     yaw_only = MODEL.derivative(x, delta, d[2])
     stacked = MODEL.derivative(x, delta, np.vstack([np.zeros((2, 7)), d[2]]))
     np.testing.assert_allclose(yaw_only, stacked, rtol=1e-14, atol=1e-15)
+
+
+def test_sparse_forces_are_the_dense_product_bit_for_bit():
+    # generalised_forces sums FORCE_PATTERN's columns only: the dense sum over all 22
+    # columns (in column order, from zero) gives the same bits for both N_bauv readings,
+    # and the inverse mass matrix's surge zeros are exact.
+    rng = np.random.default_rng(7)
+    x = MODEL.initial_state(9) + rng.normal(scale=[[3.0], [1.0], [0.1], [0.05], [0.3], [1.0]],
+                                            size=(6, 9))
+    x[0, :3] *= -1.0  # negative surge too
+    delta = rng.uniform(-0.5, 0.5, 9)
+    for reading in N_BAUV_READINGS:
+        model = FourDofModel(hydro=FourDofCoefficients(n_bauv_reading=reading))
+        f, m_inv, *rest = model.kernel_parameters()
+        assert np.count_nonzero(f) == 33
+        assert np.all(np.isin(np.flatnonzero(f[3]), FORCE_PATTERN[3]))
+        got = generalised_forces(*x[:5], delta, 1e5, 2e5, 3e5, f, *rest)
+        q = hull_regressors(*x[:5])
+        lift, drag, _ = rudder_lift_drag(*x[:4], delta, rest[1], *rest[2:])
+        dense = [np.zeros(9) for _ in range(4)]
+        for i in range(4):
+            for j in range(22):
+                dense[i] = dense[i] + f[i, j] * q[j]
+        want = (dense[0] + (rest[0] - drag), dense[1] + lift + 1e5,
+                dense[2] - rest[3] * lift + 2e5, dense[3] - rest[2] * lift + 3e5)
+        for a, b in zip(got, want, strict=True):
+            assert np.array_equal(a, b)
+        assert not m_inv[0, 1:].any() and not m_inv[1:, 0].any()
+        acc = fourdof_accelerations(*x[:5], delta, 1e5, 2e5, 3e5, f, m_inv, *rest)
+        for i in range(4):
+            want_i = m_inv[i, 0] * got[0] + m_inv[i, 1] * got[1] + m_inv[i, 2] * got[2] \
+                + m_inv[i, 3] * got[3]
+            assert np.array_equal(acc[i], want_i)
 
 
 def test_rudder_forces_signs_levers_and_stall():

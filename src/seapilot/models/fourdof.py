@@ -66,7 +66,7 @@ from .vessel import (
     yaw_coefficients,
 )
 
-__all__ = ["N_BAUV_READINGS", "REGRESSORS", "hull_regressors", "rudder_lift_drag",
+__all__ = ["N_BAUV_READINGS", "REGRESSORS", "FORCE_PATTERN", "hull_regressors", "rudder_lift_drag",
            "generalised_forces", "fourdof_accelerations", "FourDofCoefficients",
            "NAVAL_VESSEL_4DOF", "RudderForces", "FourDofModel", "FORCE_RAO_DOFS",
            "naval_vessel_force_rao", "FourDofWaveSeries", "FourDofWaveForces"]
@@ -80,6 +80,17 @@ REGRESSORS = ("u|u|", "vr", "rr", "pr", "|u|v", "ur", "v|v|", "v|r|", "r|v|", "b
 
 :attr:`FourDofModel.force_matrix` holds the coefficient of each in X, Y, K and N; the
 forces are one matrix product, which is what makes the model fast on batches of runs.
+"""
+
+FORCE_PATTERN = ((0, 1, 2, 3),
+                 (4, 5, 6, 7, 8, 9, 10, 11),
+                 (4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16),
+                 (4, 5, 8, 9, 17, 18, 19, 20, 21))
+"""Columns of :data:`REGRESSORS` that may be non-zero in each row (X, Y, K, N) of the force
+matrix: 34 of the 88 entries (the N row holds one of ``b|uv|`` and ``b|u||b|``, after
+``n_bauv_reading``).  :func:`generalised_forces` sums these and only these, in increasing
+column order, which is the dense product's sum less its exact zeros (the same bits for a
+finite state); :meth:`FourDofModel._build_force_matrix` refuses a coefficient outside it.
 """
 
 
@@ -115,18 +126,22 @@ def generalised_forces(u, v, p, r, b, delta, d_y, d_k, d_n, force_matrix, thrust
     """``[X, Y, K, N]`` on the hull: hydrodynamics, rigid body, rudders, thrust, waves.
 
     One implementation for the numpy reference path (arrays, one entry per run) and the
-    compiled engine (floats): the hull forces are linear in :func:`hull_regressors`.
+    compiled engine (floats): the hull forces are linear in :func:`hull_regressors`, with
+    the coefficients of :data:`FORCE_PATTERN` only (a dense product would add 54 exact
+    zeros).  ``force_matrix`` is read as ``force_matrix[i][j]``: a (4, 22) array or a tuple
+    of four tuples of 22 (the compiled lane loop passes it so, as loop-invariant scalars).
     """
     q = hull_regressors(u, v, p, r, b)
-    x = 0.0 * u
-    y = 0.0 * u
-    k = 0.0 * u
-    n = 0.0 * u
-    for j in range(22):
-        x = x + force_matrix[0, j] * q[j]
-        y = y + force_matrix[1, j] * q[j]
-        k = k + force_matrix[2, j] * q[j]
-        n = n + force_matrix[3, j] * q[j]
+    f0, f1, f2, f3 = force_matrix[0], force_matrix[1], force_matrix[2], force_matrix[3]
+    # FORCE_PATTERN, written out: the compiler sees every index as a constant.
+    x = f0[0] * q[0] + f0[1] * q[1] + f0[2] * q[2] + f0[3] * q[3]
+    y = (f1[4] * q[4] + f1[5] * q[5] + f1[6] * q[6] + f1[7] * q[7] + f1[8] * q[8]
+         + f1[9] * q[9] + f1[10] * q[10] + f1[11] * q[11])
+    k = (f2[4] * q[4] + f2[5] * q[5] + f2[6] * q[6] + f2[7] * q[7] + f2[8] * q[8]
+         + f2[9] * q[9] + f2[10] * q[10] + f2[11] * q[11] + f2[12] * q[12] + f2[13] * q[13]
+         + f2[14] * q[14] + f2[15] * q[15] + f2[16] * q[16])
+    n = (f3[4] * q[4] + f3[5] * q[5] + f3[8] * q[8] + f3[9] * q[9] + f3[17] * q[17]
+         + f3[18] * q[18] + f3[19] * q[19] + f3[20] * q[20] + f3[21] * q[21])
     lift, drag, _ = rudder_lift_drag(u, v, p, r, delta, flow_angle, lever_m, depth_m,
                                      stall_rad, pressure_area_per_u2, lift_slope_per_rad, cd0,
                                      induced_drag_factor)
@@ -137,16 +152,22 @@ def generalised_forces(u, v, p, r, b, delta, d_y, d_k, d_n, force_matrix, thrust
 def fourdof_accelerations(u, v, p, r, b, delta, d_y, d_k, d_n, force_matrix, mass_inverse,
                           thrust_n, flow_angle, lever_m, depth_m, stall_rad,
                           pressure_area_per_u2, lift_slope_per_rad, cd0, induced_drag_factor):
-    """``(u_dot, v_dot, p_dot, r_dot)`` from ``M nu_dot = tau`` (floats or arrays; compiles)."""
+    """``(u_dot, v_dot, p_dot, r_dot)`` from ``M nu_dot = tau`` (floats or arrays; compiles).
+
+    Surge is decoupled in the mass matrix (its first row and column are zero off the
+    diagonal, so are the inverse's: :meth:`FourDofModel.__post_init__` checks it), so
+    ``u_dot`` is ``x / m_11`` and the others the 3 x 3 block times ``(y, k, n)``.
+    ``mass_inverse`` is read as ``mass_inverse[i][j]`` (an array or nested tuples).
+    """
     x, y, k, n = generalised_forces(u, v, p, r, b, delta, d_y, d_k, d_n, force_matrix, thrust_n,
                                     flow_angle, lever_m, depth_m, stall_rad,
                                     pressure_area_per_u2, lift_slope_per_rad, cd0,
                                     induced_drag_factor)
-    m = mass_inverse
-    return (m[0, 0] * x + m[0, 1] * y + m[0, 2] * k + m[0, 3] * n,
-            m[1, 0] * x + m[1, 1] * y + m[1, 2] * k + m[1, 3] * n,
-            m[2, 0] * x + m[2, 1] * y + m[2, 2] * k + m[2, 3] * n,
-            m[3, 0] * x + m[3, 1] * y + m[3, 2] * k + m[3, 3] * n)
+    m0, m1, m2, m3 = mass_inverse[0], mass_inverse[1], mass_inverse[2], mass_inverse[3]
+    return (m0[0] * x,
+            m1[1] * y + m1[2] * k + m1[3] * n,
+            m2[1] * y + m2[2] * k + m2[3] * n,
+            m3[1] * y + m3[2] * k + m3[3] * n)
 
 
 @dataclass(frozen=True)
@@ -345,7 +366,12 @@ class FourDofModel:
         set_ = object.__setattr__
         set_(self, "_coefficients", yaw_coefficients(self.vessel, self.speed_m_s))
         mass_matrix = self.mass_matrix
-        set_(self, "_mass_inverse", np.linalg.inv(mass_matrix))
+        mass_inverse = np.linalg.inv(mass_matrix)
+        # fourdof_accelerations skips the surge row's and column's zeros: they must be zeros.
+        if np.any(mass_inverse[0, 1:] != 0.0) or np.any(mass_inverse[1:, 0] != 0.0):
+            raise ValueError("FourDofModel: the mass matrix couples surge with sway, roll or "
+                             "yaw, which fourdof_accelerations does not carry")
+        set_(self, "_mass_inverse", mass_inverse)
         set_(self, "_force_matrix", self._build_force_matrix())
         vessel, h = self.vessel, self.hydro
         set_(self, "_pressure_area_per_u2",
@@ -417,7 +443,12 @@ class FourDofModel:
         matrix = np.zeros((4, len(REGRESSORS)))
         for row, terms in rows.items():
             for name, value in terms.items():
-                matrix[row, REGRESSORS.index(name)] = value
+                column = REGRESSORS.index(name)
+                # generalised_forces sums FORCE_PATTERN's columns only.
+                if column not in FORCE_PATTERN[row]:
+                    raise ValueError(f"FourDofModel: a force term {name!r} in row {row} is "
+                                     "outside FORCE_PATTERN (generalised_forces would drop it)")
+                matrix[row, column] = value
         return matrix
 
     @property

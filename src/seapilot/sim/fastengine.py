@@ -52,7 +52,7 @@ from ..units import KNOT_M_S
 from .metrics import RATE_LIMIT_TOLERANCE
 from .results import ENVIRONMENT_SIGNALS, recorded_signal_names
 
-__all__ = ["LANES", "CATALOGUE", "is_compiled", "integrate"]
+__all__ = ["LANES", "FOURDOF_LANES", "CATALOGUE", "is_compiled", "integrate"]
 
 # One implementation of each equation: the library's own kernels, compiled.  Cached on
 # disk under a hash of every kernel module's source (a plain numba cache would go stale on
@@ -131,6 +131,10 @@ AT_LIMIT = 1.0 - RATE_LIMIT_TOLERANCE
 
 LANES = 16
 """Runs integrated together, stage by stage (their arithmetic overlaps in the processor)."""
+
+FOURDOF_LANES = True
+"""Whether the 4-DOF plant with a sliding-mode controller and perfect sensors takes its
+lane loop (False: the general loop, as before it existed; for A/B timing and tests)."""
 
 
 def is_compiled(component) -> bool:
@@ -341,6 +345,224 @@ def _lane_all(groups, kinds, params, rows, exc, psi_ref, r_ref, a_ref, dt, n_ste
              p[13], p[14], p[15], p[16], p[17], p[18], p[19], p[20], p[21], p[22], p[23])
         _lane_block(kinds[runs[0]], q, runs, rows[runs], exc, psi_ref, r_ref, a_ref, dt,
                     n_steps, per_stage, slots, rec, acc, status)
+        start = stop
+
+
+# ---------------------------------------------------------------------------------------
+# The 4-DOF lane loop: FourDofModel, sliding-mode family, perfect sensors
+# ---------------------------------------------------------------------------------------
+
+# Columns of the 4-DOF lane loop's parameter row after the N_LANE_PARAMS of the 1-DOF one
+# (whose PA1..PA4 are unused here): the plant's scalars (as _plant_row's p), then its force
+# matrix and inverse mass matrix, row by row.
+P4_SCALARS = N_LANE_PARAMS
+P4_FORCE = P4_SCALARS + 10
+P4_MASS = P4_FORCE + 88
+N_LANE4_PARAMS = P4_MASS + 16
+
+
+@_inline
+def _row22(a, o):
+    """``a[o:o + 22]`` as a tuple of scalars (a force-matrix row, loop-invariant)."""
+    return (a[o], a[o + 1], a[o + 2], a[o + 3], a[o + 4], a[o + 5], a[o + 6], a[o + 7],
+            a[o + 8], a[o + 9], a[o + 10], a[o + 11], a[o + 12], a[o + 13], a[o + 14],
+            a[o + 15], a[o + 16], a[o + 17], a[o + 18], a[o + 19], a[o + 20], a[o + 21])
+
+
+@_inline
+def _lane4_rhs(kind, per_stage, u, v, p, r, b, psi, delta, c, dy, dk, dn, delta_c, rate,
+               psi_d, r_d, a_d, q, w, f, mi):
+    """Derivatives of ``(u, v, p, r, phi, psi, delta, controller state)`` of one run.
+
+    The terms of :func:`_derivative` for the 4-DOF plant, in its order; ``w`` is the
+    plant's scalars, ``f`` and ``mi`` its force and inverse mass matrices as tuples.
+    """
+    if per_stage:
+        delta_c = _sm_command(kind, r, heading_error(psi, psi_d), c, r_d, a_d, q)[0]
+    if q[HOLD_RATE] > 0.0:
+        ddelta = rate
+    else:
+        ddelta = rudder_rate(delta, delta_c, q[MAX_ANGLE], q[MAX_RATE], q[DEAD_BAND], q[T_C])
+    # No rudder flow angle (its atan2 would keep the loop from vectorising): a plant with
+    # it takes the general loop.
+    au, av, ap, ar = fourdof_accelerations(u, v, p, r, b, delta, dy, dk, dn, f, mi, w[0],
+                                           False, w[2], w[3], w[4], w[5], w[6], w[7], w[8])
+    return (au, av, ap, ar, p, r, ddelta,
+            _control_rate(kind, q, r, psi, delta, c, psi_d, r_d))
+
+
+# Rows of the 4-DOF lane loop's work array (each row LANES wide): the eight states, the
+# sums the RK4 step accumulates, the excitation at t, t + dt/2, t + dt and the command.
+Z_U, Z_V, Z_P, Z_R, Z_PHI, Z_PSI, Z_DELTA, Z_C = range(8)
+Z_RATES, Z_LIMIT, Z_BAD, Z_EX, Z_DC, Z_RATE = 8, 9, 10, 11, 20, 21
+N_Z = 22
+
+
+@_inline
+def _rk4_lanes4(kind, per_stage, q, w, f, mi, z, k, psi_d, r_d, a_d, dt):
+    """One RK4 step of all :data:`LANES` lanes of the 4-DOF plant, rudder stop and bounds.
+
+    ``z`` is the work array, row ``i`` of lane ``j`` at ``z[i * LANES + j]``: one array
+    and a constant trip count, so that the compiler can prove the rows apart and
+    vectorise across lanes without run-time alias checks (with a row per array there are
+    too many).  As :func:`_rk4_lanes`: shared parameters, constant ``kind``.
+    """
+    half = 0.5 * dt
+    sixth = dt / 6.0
+    n = LANES
+    for j in range(LANES):
+        u, v, p, r = z[Z_U * n + j], z[Z_V * n + j], z[Z_P * n + j], z[Z_R * n + j]
+        b, psi, delta, c = (z[Z_PHI * n + j], z[Z_PSI * n + j], z[Z_DELTA * n + j],
+                            z[Z_C * n + j])
+        dcj, rate = z[Z_DC * n + j], z[Z_RATE * n + j]
+        e0 = Z_EX * n + j
+        k1 = _lane4_rhs(kind, per_stage, u, v, p, r, b, psi, delta, c, z[e0], z[e0 + n],
+                        z[e0 + 2 * n], dcj, rate, psi_d, r_d, a_d, q, w, f, mi)
+        k2 = _lane4_rhs(kind, per_stage, u + half * k1[0], v + half * k1[1], p + half * k1[2],
+                        r + half * k1[3], b + half * k1[4], psi + half * k1[5],
+                        delta + half * k1[6], c + half * k1[7], z[e0 + 3 * n], z[e0 + 4 * n],
+                        z[e0 + 5 * n], dcj, rate, psi_d, r_d, a_d, q, w, f, mi)
+        k3 = _lane4_rhs(kind, per_stage, u + half * k2[0], v + half * k2[1], p + half * k2[2],
+                        r + half * k2[3], b + half * k2[4], psi + half * k2[5],
+                        delta + half * k2[6], c + half * k2[7], z[e0 + 3 * n], z[e0 + 4 * n],
+                        z[e0 + 5 * n], dcj, rate, psi_d, r_d, a_d, q, w, f, mi)
+        k4 = _lane4_rhs(kind, per_stage, u + dt * k3[0], v + dt * k3[1], p + dt * k3[2],
+                        r + dt * k3[3], b + dt * k3[4], psi + dt * k3[5], delta + dt * k3[6],
+                        c + dt * k3[7], z[e0 + 6 * n], z[e0 + 7 * n], z[e0 + 8 * n], dcj,
+                        rate, psi_d, r_d, a_d, q, w, f, mi)
+        # k1 + 2 k2 + 2 k3 + k4, summed in that order as the other paths do.
+        un = u + sixth * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
+        vn = v + sixth * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
+        pn = p + sixth * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])
+        rn = r + sixth * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3])
+        bn = b + sixth * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4])
+        psin = psi + sixth * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5])
+        dn = rudder_stop(delta + sixth * (k1[6] + 2.0 * k2[6] + 2.0 * k3[6] + k4[6]),
+                         q[MAX_ANGLE])
+        cn = c + sixth * (k1[7] + 2.0 * k2[7] + 2.0 * k3[7] + k4[7])
+        if kind == ASMC:
+            cn = min(max(cn, q[ETA_MIN]), q[ETA_MAX])
+        rate_real = (dn - delta) / dt
+        z[Z_RATES * n + j] += rate_real * rate_real
+        z[Z_LIMIT * n + j] += abs(rate_real) >= AT_LIMIT * q[MAX_RATE]
+        # As _rk4_lanes: the first non-finite or runaway step is kept, the general loop
+        # names the state.
+        probe = un + vn + pn + rn + bn + psin + dn + cn
+        failed = (probe - probe != 0.0) | (abs(rn) > q[MAX_R])
+        bad = z[Z_BAD * n + j]
+        z[Z_BAD * n + j] = bad + (bad == 0.0) * failed * (k + 1.0)
+        z[Z_U * n + j], z[Z_V * n + j], z[Z_P * n + j], z[Z_R * n + j] = un, vn, pn, rn
+        z[Z_PHI * n + j], z[Z_PSI * n + j], z[Z_DELTA * n + j], z[Z_C * n + j] = (bn, psin,
+                                                                                  dn, cn)
+
+
+@_jit
+def _lane4_block(kind, q, w, f, mi, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps,
+                 per_stage, slots, rec, acc, status):
+    """Integrate the 4-DOF runs ``runs`` (at most :data:`LANES`; same parameters,
+    controller ``kind``) together.
+
+    ``q`` (controller and steering machine, as :func:`_lane_block`), ``w`` (the plant's
+    scalars) and the matrices ``f`` and ``mi`` come in as tuples of scalars: loop-invariant.
+    The lanes past ``len(runs)`` hold a ship at rest in still water (no excitation, no
+    command), integrated alongside and never read: every lane's arithmetic is the same
+    vector code, whatever the number of runs in the block.
+    """
+    n = runs.shape[0]
+    L = LANES
+    n_exc = exc.shape[1]
+    z = np.zeros(N_Z * L)
+    z[Z_U * L:(Z_U + 1) * L] = w[9]
+    z[Z_C * L:(Z_C + 1) * L] = q[C0]
+    sums = np.zeros((N_SUMS, n))
+    u0 = w[9]
+    for k in range(n_steps + 1):
+        psi_d = psi_ref[k]
+        r_d = r_ref[k]
+        a_d = a_ref[k]
+        for j in range(n):
+            u, v, p, r = z[Z_U * L + j], z[Z_V * L + j], z[Z_P * L + j], z[Z_R * L + j]
+            b, psi, delta, c = (z[Z_PHI * L + j], z[Z_PSI * L + j], z[Z_DELTA * L + j],
+                                z[Z_C * L + j])
+            e = heading_error(psi, psi_d)
+            dcj, s, d_hat = _sm_command(kind, r, e, c, r_d, a_d, q)
+            row = rows[j]
+            d0 = exc[row, n_exc - 1, 2 * k]
+            sums[0, j] += e * e
+            sums[8, j] = max(sums[8, j], abs(e))
+            sums[1, j] += r * r
+            sums[2, j] += delta * delta
+            sums[4, j] += d0 * d0
+            if kind == SMCNDO:
+                sums[5, j] += d_hat * d_hat
+            sums[6, j] += b * b
+            sums[7, j] += u0 - u
+            slot = slots[runs[j]]
+            if slot >= 0:
+                _record(rec, slot, k, psi, r, delta, dcj, d0, psi_d, s,
+                        c if kind == ASMC else math.nan, d_hat)
+                rec[slot, 9, k] = u
+                rec[slot, 10, k] = v
+                rec[slot, 11, k] = p
+                rec[slot, 12, k] = b
+            if k < n_steps:
+                for i in range(3):
+                    at = (Z_EX + 3 * i) * L + j
+                    if n_exc == 3:
+                        z[at] = exc[row, 0, 2 * k + i]
+                        z[at + L] = exc[row, 1, 2 * k + i]
+                    z[at + 2 * L] = exc[row, n_exc - 1, 2 * k + i]
+                z[Z_DC * L + j] = dcj
+                if q[HOLD_RATE] > 0.0:
+                    z[Z_RATE * L + j] = rudder_rate(delta, dcj, q[MAX_ANGLE], q[MAX_RATE],
+                                                    q[DEAD_BAND], q[T_C])
+        if k == n_steps:
+            break
+        # Constant kind and sampling in each branch: a specialised loop for each.
+        if per_stage:
+            _rk4_lanes4(kind, True, q, w, f, mi, z, k, psi_d, r_d, a_d, dt)
+        elif kind == SMCNDO:
+            _rk4_lanes4(SMCNDO, False, q, w, f, mi, z, k, psi_d, r_d, a_d, dt)
+        elif kind == SMC:
+            _rk4_lanes4(SMC, False, q, w, f, mi, z, k, psi_d, r_d, a_d, dt)
+        else:
+            _rk4_lanes4(kind, False, q, w, f, mi, z, k, psi_d, r_d, a_d, dt)
+    for j in range(n):
+        i = runs[j]
+        status[i] = int(z[Z_BAD * L + j])
+        sums[3, j] = z[Z_RATES * L + j]
+        sums[9, j] = z[Z_LIMIT * L + j]
+        for m in range(N_SUMS):
+            acc[i, m] = sums[m, j]
+
+
+@_jit
+def _lane4_all(groups, kinds, params, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, per_stage,
+               slots, rec, acc, status, lanes):
+    """Blocks of up to ``lanes`` 4-DOF runs with identical parameters (``groups``), in turn."""
+    order = np.argsort(groups, kind="mergesort")
+    n_runs = groups.shape[0]
+    start = 0
+    while start < n_runs:
+        group = groups[order[start]]
+        stop = start
+        while stop < n_runs and stop - start < lanes and groups[order[stop]] == group:
+            stop += 1
+        runs = order[start:stop].copy()
+        a = params[runs[0]]
+        q = (a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10], a[11], a[12],
+             a[13], a[14], a[15], a[16], a[17], a[18], a[19], a[20], a[21], a[22], a[23])
+        o = P4_SCALARS
+        w = (a[o], a[o + 1], a[o + 2], a[o + 3], a[o + 4], a[o + 5], a[o + 6], a[o + 7],
+             a[o + 8], a[o + 9])
+        o = P4_FORCE
+        f = (_row22(a, o), _row22(a, o + 22), _row22(a, o + 44), _row22(a, o + 66))
+        o = P4_MASS
+        mi = ((a[o], a[o + 1], a[o + 2], a[o + 3]), (a[o + 4], a[o + 5], a[o + 6], a[o + 7]),
+              (a[o + 8], a[o + 9], a[o + 10], a[o + 11]),
+              (a[o + 12], a[o + 13], a[o + 14], a[o + 15]))
+        _lane4_block(kinds[runs[0]], q, w, f, mi, runs, rows[runs], exc, psi_ref, r_ref, a_ref,
+                     dt, n_steps, per_stage, slots, rec, acc, status)
         start = stop
 
 
@@ -825,6 +1047,33 @@ def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, refere
                   sub_status, LANES)
         acc[idx] = sub_acc
         step[idx] = sub_status
+    # The same conditions for the 4-DOF plant's lane loop.
+    flow = np.array([pkinds[i] == FOURDOF and plant_rows[pidx[i]][1][1] > 0.5
+                     for i in range(n_runs)], dtype=bool)
+    lane4 = ((pkinds == FOURDOF) & ~flow & (ckinds <= SMCNDO) & (sensors is None)
+             & (observer is None) & (not track) & (initial_state is None)
+             & (environment is None) & FOURDOF_LANES)
+    if lane4.any():
+        idx = np.flatnonzero(lane4)
+        params = np.zeros((idx.size, N_LANE4_PARAMS))
+        for n, i in enumerate(idx):
+            _, p, f, m, _, _ = plant_rows[pidx[i]]
+            params[n, :14] = con_rows[cidx[i]][1]
+            params[n, MAX_ANGLE:HOLD_RATE + 1] = steer_rows[sidx[i]]
+            params[n, MAX_R] = max_yaw_rate_rad_s
+            params[n, P4_SCALARS:P4_FORCE] = p
+            params[n, P4_FORCE:P4_MASS] = f.reshape(-1)
+            params[n, P4_MASS:] = m.reshape(-1)
+        _, groups = np.unique(np.column_stack([params, ckinds[idx]]), axis=0,
+                              return_inverse=True)
+        sub_acc = np.zeros((idx.size, N_SUMS))
+        sub_status = np.zeros(idx.size, dtype=np.int64)
+        _lane4_all(groups.reshape(-1).astype(np.int64), ckinds[idx], params, rows[idx], table,
+                   *ref, float(dt_s), int(n_steps), per_stage, slots[idx], rec, sub_acc,
+                   sub_status, LANES)
+        acc[idx] = sub_acc
+        step[idx] = sub_status
+        lane = lane | lane4
     general = np.flatnonzero(~lane)
     # The lane loop only says when a run failed; the general loop names the state.
     redo = np.concatenate([general, np.flatnonzero(lane)[step[lane] > 0]]).astype(np.int64)
