@@ -61,6 +61,12 @@ __all__ = ["LANES", "FOURDOF_LANES", "CATALOGUE", "is_compiled", "integrate"]
 _jit = kernel_jit(nogil=True, error_model="numpy")
 # Inlined into the loop at numba-IR level: a call per stage would cost more than its body.
 _inline = inline_jit(error_model="numpy")
+# Inlined by LLVM (alwaysinline) rather than at numba-IR level: the same machine code for
+# a fraction of the compile time (numba types an IR-inlined body at every call site).
+_llvm_inline = kernel_jit(nogil=True, error_model="numpy", forceinline=True)
+# The 4-DOF lane loop calls the plant's kernel compiled on its own: LLVM inlines it
+# (and its helpers) all the same, and numba types it once rather than at every stage.
+_fourdof_called = _jit(fd.fourdof_accelerations)
 yaw_acceleration = _inline(ve.yaw_acceleration)
 fourdof_accelerations = _inline(fd.fourdof_accelerations)
 rudder_rate = _inline(st.rudder_rate)
@@ -369,7 +375,7 @@ def _row22(a, o):
             a[o + 15], a[o + 16], a[o + 17], a[o + 18], a[o + 19], a[o + 20], a[o + 21])
 
 
-@_inline
+@_llvm_inline
 def _lane4_rhs(kind, per_stage, u, v, p, r, b, psi, delta, c, dy, dk, dn, delta_c, rate,
                psi_d, r_d, a_d, q, w, f, mi):
     """Derivatives of ``(u, v, p, r, phi, psi, delta, controller state)`` of one run.
@@ -385,8 +391,8 @@ def _lane4_rhs(kind, per_stage, u, v, p, r, b, psi, delta, c, dy, dk, dn, delta_
         ddelta = rudder_rate(delta, delta_c, q[MAX_ANGLE], q[MAX_RATE], q[DEAD_BAND], q[T_C])
     # No rudder flow angle (its atan2 would keep the loop from vectorising): a plant with
     # it takes the general loop.
-    au, av, ap, ar = fourdof_accelerations(u, v, p, r, b, delta, dy, dk, dn, f, mi, w[0],
-                                           False, w[2], w[3], w[4], w[5], w[6], w[7], w[8])
+    au, av, ap, ar = _fourdof_called(u, v, p, r, b, delta, dy, dk, dn, f, mi, w[0],
+                                     False, w[2], w[3], w[4], w[5], w[6], w[7], w[8])
     return (au, av, ap, ar, p, r, ddelta,
             _control_rate(kind, q, r, psi, delta, c, psi_d, r_d))
 
@@ -518,13 +524,10 @@ def _lane4_block(kind, q, w, f, mi, runs, rows, exc, psi_ref, r_ref, a_ref, dt, 
                                                     q[DEAD_BAND], q[T_C])
         if k == n_steps:
             break
-        # Constant kind and sampling in each branch: a specialised loop for each.
+        # Constant sampling in each branch (the per-stage command's tanh is a call); the
+        # kind, the same in every lane, is left to the compiler.
         if per_stage:
             _rk4_lanes4(kind, True, q, w, f, mi, z, k, psi_d, r_d, a_d, dt)
-        elif kind == SMCNDO:
-            _rk4_lanes4(SMCNDO, False, q, w, f, mi, z, k, psi_d, r_d, a_d, dt)
-        elif kind == SMC:
-            _rk4_lanes4(SMC, False, q, w, f, mi, z, k, psi_d, r_d, a_d, dt)
         else:
             _rk4_lanes4(kind, False, q, w, f, mi, z, k, psi_d, r_d, a_d, dt)
     for j in range(n):
