@@ -115,3 +115,19 @@ def test_a_failing_lane_run_is_named_by_the_general_loop(lane_calls):
         engine.simulate_batch(*args[:3], FORCES, SIM.dt_s, SIM.n_steps,
                               max_yaw_rate_rad_s=1e-4)
     assert lane_calls == [3, 3, 3]
+
+
+@pytest.mark.parametrize("plant", ["yaw1dof", "fourdof"])
+def test_a_run_away_lane_run_s_series_end_at_its_failure(plant):
+    # The run is redone on the general loop, which stops at the failure: NaN after it, as
+    # on the numpy path (not the lane loop's values past it).
+    s = SCEN.with_overrides(vessel={"plant": plant})
+    d, _ = realise_disturbance(s, SIM.seed_list, elevation=False)
+    d[1] *= 200.0
+    args = (s.plant(), s.steering_machine(), s.controller("smc"), d, SIM.dt_s, SIM.n_steps)
+    fast = engine.simulate_batch(*args, on_divergence="nan")
+    slow = engine.simulate_batch(*args, on_divergence="nan", path="reference")
+    for key, value in slow.signals.items():
+        assert np.array_equal(np.isnan(fast.signals[key]), np.isnan(value)), key
+    yaw = fast.signals["yaw_rad"]
+    assert np.isnan(yaw[1, -1]) and not np.isnan(yaw[0]).any()

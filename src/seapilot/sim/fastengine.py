@@ -1081,6 +1081,10 @@ def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, refere
     # The lane loop only says when a run failed; the general loop names the state.
     redo = np.concatenate([general, np.flatnonzero(lane)[step[lane] > 0]]).astype(np.int64)
     if redo.size:
+        # A lane run redone here is recorded afresh: its series end at the failure (NaN
+        # after it, as on the numpy path), not with the lane loop's values past it.
+        kept = slots[redo]
+        rec[kept[kept >= 0]] = np.nan
         has_sensors = sensors is not None
         sens_h = (np.ascontiguousarray(sensors.heading_rad[redo], dtype=float) if has_sensors
                   else np.zeros((0, 0)))
