@@ -9,13 +9,16 @@ kernels of :mod:`seapilot.models.vessel`, :mod:`seapilot.models.fourdof`,
 :mod:`seapilot.control.baselines` and :mod:`seapilot.control.sensors` are compiled
 as they are and called here.
 
-Two loops share those kernels:
+Three loops share those kernels:
 
 * the *lane* loop, for the paper's case (1-DOF plant, SMC/ASMC/SMC+NDO, perfect sensors):
   runs with identical parameters are integrated together in lanes of :data:`LANES`, the
   four RK4 stages as one loop over the lanes that the compiler vectorises;
-* the *general* loop, for everything else (the 4-DOF plant, PID, LQR, open loop, sensors,
-  the wave filter, the track), one run at a time.
+* the *4-DOF lane* loop, the same for the 4-DOF plant (sway, roll and yaw excitation;
+  without the rudder flow angle): :func:`_lane4_all`;
+* the *general* loop, for everything else (the library ships, PID, LQR, open loop,
+  sensors, the wave filter, the track, an initial state, wind and current), one run at a
+  time.  A lane run that fails is run again here, which names the failing state.
 
 Every run has its own parameters (plant, gains, steering machine) and its own row of the
 excitation table.  The Table 2 metrics (and roll and speed loss) are accumulated inside the
@@ -1051,8 +1054,7 @@ def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, refere
         acc[idx] = sub_acc
         step[idx] = sub_status
     # The same conditions for the 4-DOF plant's lane loop.
-    flow = np.array([pkinds[i] == FOURDOF and plant_rows[pidx[i]][1][1] > 0.5
-                     for i in range(n_runs)], dtype=bool)
+    flow = np.array([r[0] == FOURDOF and r[1][1] > 0.5 for r in plant_rows], dtype=bool)[pidx]
     lane4 = ((pkinds == FOURDOF) & ~flow & (ckinds <= SMCNDO) & (sensors is None)
              & (observer is None) & (not track) & (initial_state is None)
              & (environment is None) & FOURDOF_LANES)
