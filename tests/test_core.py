@@ -12,7 +12,7 @@ from seapilot.control.sensors import SensorModel
 from seapilot.errors import SimulationError
 from seapilot.io.scenario import load_scenario
 from seapilot.sea.environment import RealisedEnvironment
-from seapilot.sim import engine
+from seapilot.sim import engine, fastengine
 from seapilot.studies.runner import realise_disturbance, realise_environment
 
 SEEDS = (0, 1, 2)
@@ -56,7 +56,13 @@ def _agree(a, b):
 @pytest.mark.parametrize("controller", CONTROLLERS)
 @pytest.mark.parametrize("variant", ["plain", "stage", "sensors", "wave_filter", "track",
                                      "course_change"])
-def test_compiled_equals_reference(plant, controller, variant):
+def test_compiled_equals_reference(plant, controller, variant, monkeypatch):
+    # The paper's cases take a lane loop (1-DOF or 4-DOF), the others the general loop:
+    # count the lane loop's calls, so that the matrix is known to exercise both.
+    lane_loop = "_lane_all" if plant == "yaw1dof" else "_lane4_all"
+    calls = []
+    inner = getattr(fastengine, lane_loop)
+    monkeypatch.setattr(fastengine, lane_loop, lambda *a: calls.append(1) or inner(*a))
     s = _scenario(plant, variant == "course_change")
     sim = s.simulation
     moments, elevations = realise_disturbance(s, SEEDS)
@@ -76,6 +82,9 @@ def test_compiled_equals_reference(plant, controller, variant):
     reference = engine.simulate_batch(*args, path="reference", **kwargs)
     _agree(compiled, reference)
     assert np.all(compiled.metrics["yaw_deg"] > 0)
+    in_lanes = controller in ("smc", "asmc", "smc_ndo") and variant in ("plain", "stage",
+                                                                        "course_change")
+    assert len(calls) == in_lanes
 
 
 @pytest.mark.parametrize("ship", ["mariner", "container", "tanker", "kvlcc2"])
