@@ -404,7 +404,9 @@ def _lane4_rhs(kind, per_stage, u, v, p, r, b, psi, delta, c, dy, dk, dn, delta_
 # sums the RK4 step accumulates, the excitation at t, t + dt/2, t + dt and the command.
 Z_U, Z_V, Z_P, Z_R, Z_PHI, Z_PSI, Z_DELTA, Z_C = range(8)
 Z_RATES, Z_LIMIT, Z_BAD, Z_EX, Z_DC, Z_RATE = 8, 9, 10, 11, 20, 21
-N_Z = 22
+Z_S, Z_DHAT, Z_SUM = 22, 23, 24
+"""Rows of the sliding variable, the NDO estimate and the N_SUMS accumulators."""
+N_Z = Z_SUM + N_SUMS
 
 
 @_inline
@@ -465,6 +467,36 @@ def _rk4_lanes4(kind, per_stage, q, w, f, mi, z, k, psi_d, r_d, a_d, dt):
                                                                                   dn, cn)
 
 
+@_inline
+def _lane4_command(kind, q, z, psi_d, r_d, a_d, u0):
+    """The command of every lane at the step's start, and the sums of the state there.
+
+    A loop over all :data:`LANES` lanes with a constant trip count and no branch that
+    depends on a lane (the kind is the same in all), so that it vectorises as far as its
+    kernels do (``tanh`` is the one call).  Sums in the order of the general loop.
+    """
+    n = LANES
+    for j in range(LANES):
+        u, r, b = z[Z_U * n + j], z[Z_R * n + j], z[Z_PHI * n + j]
+        psi, delta, c = z[Z_PSI * n + j], z[Z_DELTA * n + j], z[Z_C * n + j]
+        e = heading_error(psi, psi_d)
+        dcj, s, d_hat = _sm_command(kind, r, e, c, r_d, a_d, q)
+        d0 = z[(Z_EX + 2) * n + j]
+        z[Z_SUM * n + j] += e * e
+        z[(Z_SUM + 8) * n + j] = max(z[(Z_SUM + 8) * n + j], abs(e))
+        z[(Z_SUM + 1) * n + j] += r * r
+        z[(Z_SUM + 2) * n + j] += delta * delta
+        z[(Z_SUM + 4) * n + j] += d0 * d0
+        z[(Z_SUM + 5) * n + j] += d_hat * d_hat if kind == SMCNDO else 0.0
+        z[(Z_SUM + 6) * n + j] += b * b
+        z[(Z_SUM + 7) * n + j] += u0 - u
+        z[Z_DC * n + j] = dcj
+        z[Z_S * n + j] = s
+        z[Z_DHAT * n + j] = d_hat
+        hold = rudder_rate(delta, dcj, q[MAX_ANGLE], q[MAX_RATE], q[DEAD_BAND], q[T_C])
+        z[Z_RATE * n + j] = hold if q[HOLD_RATE] > 0.0 else 0.0
+
+
 @_jit
 def _lane4_block(kind, q, w, f, mi, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps,
                  per_stage, slots, rec, acc, status):
@@ -475,7 +507,9 @@ def _lane4_block(kind, q, w, f, mi, runs, rows, exc, psi_ref, r_ref, a_ref, dt, 
     scalars) and the matrices ``f`` and ``mi`` come in as tuples of scalars: loop-invariant.
     The lanes past ``len(runs)`` hold a ship at rest in still water (no excitation, no
     command), integrated alongside and never read: every lane's arithmetic is the same
-    vector code, whatever the number of runs in the block.
+    vector code, whatever the number of runs in the block.  A step: the excitation
+    gathered into the work array (the runs' lanes only), the command and sums of every
+    lane, the recorded runs' signals, the RK4 step of every lane.
     """
     n = runs.shape[0]
     L = LANES
@@ -483,48 +517,37 @@ def _lane4_block(kind, q, w, f, mi, runs, rows, exc, psi_ref, r_ref, a_ref, dt, 
     z = np.zeros(N_Z * L)
     z[Z_U * L:(Z_U + 1) * L] = w[9]
     z[Z_C * L:(Z_C + 1) * L] = q[C0]
-    sums = np.zeros((N_SUMS, n))
     u0 = w[9]
+    recorded = False
+    for j in range(n):
+        recorded = recorded or slots[runs[j]] >= 0
     for k in range(n_steps + 1):
         psi_d = psi_ref[k]
         r_d = r_ref[k]
         a_d = a_ref[k]
+        samples = 3 if k < n_steps else 1
         for j in range(n):
-            u, v, p, r = z[Z_U * L + j], z[Z_V * L + j], z[Z_P * L + j], z[Z_R * L + j]
-            b, psi, delta, c = (z[Z_PHI * L + j], z[Z_PSI * L + j], z[Z_DELTA * L + j],
-                                z[Z_C * L + j])
-            e = heading_error(psi, psi_d)
-            dcj, s, d_hat = _sm_command(kind, r, e, c, r_d, a_d, q)
             row = rows[j]
-            d0 = exc[row, n_exc - 1, 2 * k]
-            sums[0, j] += e * e
-            sums[8, j] = max(sums[8, j], abs(e))
-            sums[1, j] += r * r
-            sums[2, j] += delta * delta
-            sums[4, j] += d0 * d0
-            if kind == SMCNDO:
-                sums[5, j] += d_hat * d_hat
-            sums[6, j] += b * b
-            sums[7, j] += u0 - u
-            slot = slots[runs[j]]
-            if slot >= 0:
-                _record(rec, slot, k, psi, r, delta, dcj, d0, psi_d, s,
-                        c if kind == ASMC else math.nan, d_hat)
-                rec[slot, 9, k] = u
-                rec[slot, 10, k] = v
-                rec[slot, 11, k] = p
-                rec[slot, 12, k] = b
-            if k < n_steps:
-                for i in range(3):
-                    at = (Z_EX + 3 * i) * L + j
-                    if n_exc == 3:
-                        z[at] = exc[row, 0, 2 * k + i]
-                        z[at + L] = exc[row, 1, 2 * k + i]
-                    z[at + 2 * L] = exc[row, n_exc - 1, 2 * k + i]
-                z[Z_DC * L + j] = dcj
-                if q[HOLD_RATE] > 0.0:
-                    z[Z_RATE * L + j] = rudder_rate(delta, dcj, q[MAX_ANGLE], q[MAX_RATE],
-                                                    q[DEAD_BAND], q[T_C])
+            for i in range(samples):
+                at = (Z_EX + 3 * i) * L + j
+                if n_exc == 3:
+                    z[at] = exc[row, 0, 2 * k + i]
+                    z[at + L] = exc[row, 1, 2 * k + i]
+                z[at + 2 * L] = exc[row, n_exc - 1, 2 * k + i]
+        _lane4_command(kind, q, z, psi_d, r_d, a_d, u0)
+        if recorded:
+            for j in range(n):
+                slot = slots[runs[j]]
+                if slot >= 0:
+                    c = z[Z_C * L + j]
+                    _record(rec, slot, k, z[Z_PSI * L + j], z[Z_R * L + j],
+                            z[Z_DELTA * L + j], z[Z_DC * L + j], z[(Z_EX + 2) * L + j], psi_d,
+                            z[Z_S * L + j], c if kind == ASMC else math.nan,
+                            z[Z_DHAT * L + j])
+                    rec[slot, 9, k] = z[Z_U * L + j]
+                    rec[slot, 10, k] = z[Z_V * L + j]
+                    rec[slot, 11, k] = z[Z_P * L + j]
+                    rec[slot, 12, k] = z[Z_PHI * L + j]
         if k == n_steps:
             break
         # Constant sampling in each branch (the per-stage command's tanh is a call); the
@@ -536,10 +559,10 @@ def _lane4_block(kind, q, w, f, mi, runs, rows, exc, psi_ref, r_ref, a_ref, dt, 
     for j in range(n):
         i = runs[j]
         status[i] = int(z[Z_BAD * L + j])
-        sums[3, j] = z[Z_RATES * L + j]
-        sums[9, j] = z[Z_LIMIT * L + j]
         for m in range(N_SUMS):
-            acc[i, m] = sums[m, j]
+            acc[i, m] = z[(Z_SUM + m) * L + j]
+        acc[i, 3] = z[Z_RATES * L + j]
+        acc[i, 9] = z[Z_LIMIT * L + j]
 
 
 @_jit
