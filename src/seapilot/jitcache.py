@@ -41,7 +41,7 @@ from pathlib import Path
 __all__ = ["KERNEL_MODULES", "ENV_VAR", "source_hash", "cache_root", "cache_dir", "clear_cache",
            "kernel_jit", "inline_jit"]
 
-KERNEL_MODULES = ("angles", "models.vessel", "models.fourdof", "models.steering",
+KERNEL_MODULES = ("angles", "fastmath", "models.vessel", "models.fourdof", "models.steering",
                   "control.controllers", "control.baselines", "control.sensors", "sea.waves",
                   "sim.fastengine", "sim.stepper", "envs.outcome", "jitcache", "sea.wind",
                   "sea.current", "ships.mariner", "ships.container", "ships.tanker",

@@ -38,6 +38,7 @@ import numpy as np
 from ..angles import heading_error
 from ..bounds import RK4_REAL_STABILITY, Range, check_ranges
 from ..errors import ParameterError
+from ..fastmath import tanh
 from ..models.vessel import YawCoefficients
 from ..protocols import Signal
 from .baselines import BASELINE_GAIN_RANGES, LQR, PID
@@ -107,9 +108,11 @@ def sliding_mode_command(r, r_d, a_d, s, d_bar_hat, gain, k, phi, h1, h2, a2, a3
 
     ``u = -k r + a_d + (h2/h1) r_d - d_bar_hat - (gain/h1) tanh(s/phi)`` and
     ``delta_c = (u - a2 r|r|) / a3``; ``d_bar_hat = a4 d_hat`` is the estimate of the
-    disturbance acceleration (0 for SMC and ASMC).
+    disturbance acceleration (0 for SMC and ASMC).  ``tanh`` is
+    :func:`seapilot.fastmath.tanh` (within 1 ulp, and vectorisable when compiled), the same
+    bits on arrays and compiled.
     """
-    u = -k * r + a_d + (h2 / h1) * r_d - d_bar_hat - (gain / h1) * np.tanh(s / phi)
+    u = -k * r + a_d + (h2 / h1) * r_d - d_bar_hat - (gain / h1) * tanh(s / phi)
     return (u - a2 * r * np.abs(r)) / a3
 
 

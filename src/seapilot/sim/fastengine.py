@@ -190,6 +190,31 @@ def _sm_command(kind, r, e, c, r_d, a_d, q):
 
 
 @_inline
+def _lane_commands(kind, q, n, r_, psi_, delta_, c_, d0_, dc_, rate_, sums, worst_, psi_d, r_d,
+                   a_d):
+    """Every lane's command (and held rudder rate) at the start of a step, and the sums.
+
+    Straight-line arithmetic per lane (the heading wrap's ``floor`` and
+    :func:`seapilot.fastmath.tanh` included), so that the loop vectorises across lanes.
+    """
+    for j in range(n):
+        r, psi, delta, c = r_[j], psi_[j], delta_[j], c_[j]
+        e = heading_error(psi, psi_d)
+        dcj, _, d_hat = _sm_command(kind, r, e, c, r_d, a_d, q)
+        d0 = d0_[j]
+        sums[0, j] += e * e
+        worst_[j] = max(worst_[j], abs(e))
+        sums[1, j] += r * r
+        sums[2, j] += delta * delta
+        sums[4, j] += d0 * d0
+        if kind == SMCNDO:
+            sums[5, j] += d_hat * d_hat
+        dc_[j] = dcj
+        if q[HOLD_RATE] > 0.0:
+            rate_[j] = rudder_rate(delta, dcj, q[MAX_ANGLE], q[MAX_RATE], q[DEAD_BAND], q[T_C])
+
+
+@_inline
 def _lane_rhs(kind, per_stage, r, psi, delta, c, d, delta_c, rate, psi_d, r_d, a_d, q):
     """Derivatives of ``(r, psi, delta, controller state)`` of one run."""
     if per_stage:
@@ -269,34 +294,45 @@ def _lane_block(kind, q, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, pe
     dc_ = np.zeros(n)
     rate_ = np.zeros(n)
     sums = np.zeros((6, n))
+    lane_slots = slots[runs]
+    records = (lane_slots >= 0).any()
     for k in range(n_steps + 1):
         psi_d = psi_ref[k]
         r_d = r_ref[k]
         a_d = a_ref[k]
+        # The excitation of each lane (gathers from its row), apart from the arithmetic
+        # so that the loop below is unit-stride.
         for j in range(n):
-            r, psi, delta, c = r_[j], psi_[j], delta_[j], c_[j]
-            e = heading_error(psi, psi_d)
-            dcj, s, d_hat = _sm_command(kind, r, e, c, r_d, a_d, q)
-            d0 = exc[rows[j], yaw, 2 * k]
-            sums[0, j] += e * e
-            worst_[j] = max(worst_[j], abs(e))
-            sums[1, j] += r * r
-            sums[2, j] += delta * delta
-            sums[4, j] += d0 * d0
-            if kind == SMCNDO:
-                sums[5, j] += d_hat * d_hat
-            slot = slots[runs[j]]
-            if slot >= 0:
-                _record(rec, slot, k, psi, r, delta, dcj, d0, psi_d, s,
-                        c if kind == ASMC else math.nan, d_hat)
-            if k < n_steps:
-                d0_[j] = d0
+            d0_[j] = exc[rows[j], yaw, 2 * k]
+        if k < n_steps:
+            for j in range(n):
                 dm_[j] = exc[rows[j], yaw, 2 * k + 1]
                 d1_[j] = exc[rows[j], yaw, 2 * k + 2]
-                dc_[j] = dcj
-                if q[HOLD_RATE] > 0.0:
-                    rate_[j] = rudder_rate(delta, dcj, q[MAX_ANGLE], q[MAX_RATE],
-                                           q[DEAD_BAND], q[T_C])
+        # The commands and the metric sums: one loop over the lanes without branches,
+        # which the compiler vectorises (the kind a constant in each call).
+        if kind == SMCNDO:
+            _lane_commands(SMCNDO, q, n, r_, psi_, delta_, c_, d0_, dc_, rate_, sums, worst_,
+                           psi_d, r_d, a_d)
+        elif kind == SMC:
+            _lane_commands(SMC, q, n, r_, psi_, delta_, c_, d0_, dc_, rate_, sums, worst_,
+                           psi_d, r_d, a_d)
+        else:
+            _lane_commands(ASMC, q, n, r_, psi_, delta_, c_, d0_, dc_, rate_, sums, worst_,
+                           psi_d, r_d, a_d)
+        if records:
+            for j in range(n):
+                slot = lane_slots[j]
+                if slot >= 0:
+                    rj, pj, cj = r_[j], psi_[j], c_[j]
+                    ej = heading_error(pj, psi_d)
+                    # Recomputed (the same bits) rather than stored by the loop above.
+                    _, sj, hj = _sm_command(kind, rj, ej, cj, r_d, a_d, q)
+                    # Plain locals as arguments: with the array reads and the conditional
+                    # written into the call, the inlined _record's writes were lost (numba
+                    # 0.68, caught by tests/test_core.py).
+                    dj, uj, wj = delta_[j], dc_[j], d0_[j]
+                    gj = cj if kind == ASMC else math.nan
+                    _record(rec, slot, k, pj, rj, dj, uj, wj, psi_d, sj, gj, hj)
         if k == n_steps:
             break
         # Constant kind and sampling in each branch: a specialised loop for each.

@@ -1,0 +1,138 @@
+"""Elementary functions in plain arithmetic, so that compiled loops around them vectorise.
+
+A call to libm's ``tanh`` inside a numba loop is an opaque scalar call: the loop over the
+lanes of :mod:`seapilot.sim.fastengine` cannot be turned into SIMD code around it, and the
+sliding-mode law (:func:`seapilot.control.controllers.sliding_mode_command`) calls it
+once per run and step.  :func:`tanh` here is additions, multiplications, one division,
+``floor``, ``abs``, ``min``/``max`` and ``copysign`` only, which LLVM vectorises; written
+with numpy's functions it also runs unchanged on arrays (the numpy path of the engine), with
+the same bits as compiled.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba.extending import register_jitable
+
+__all__ = ["tanh", "TANH_MAX_ULP", "TANH_SMALL", "TANH_SATURATED", "TANH_POLY", "EXPM1_POLY"]
+
+TANH_MAX_ULP = 1.0
+"""Largest error of :func:`tanh` against the exact ``tanh``, in units in the last place,
+that ``tests/test_fastmath.py`` asserts (it measures about 0.8)."""
+
+TANH_SMALL = 0.55
+"""Below this ``|x|`` the polynomial branch; at and above it ``1 - 2 / (e^{2|x|} + 1)``.
+Just above ``atanh(1/2) = 0.5493``, so that the subtracted ``2 / (e^{2|x|} + 1)`` is
+below 1/2 and its rounding costs at most half an ulp of the result."""
+
+TANH_SATURATED = 20.0
+"""Arguments clamped to this: beyond ``|x| = 55 ln(2) / 2 = 19.06`` ``tanh`` rounds to 1."""
+
+TANH_POLY = (-2.060276537636634e-05, 8.511313685577671e-05, -0.0002346347410887237,
+              0.0005889360520074057, -0.001455661830100716, 0.003592110378689024,
+              -0.008863234397814355, 0.021869488493666944, -0.053968253967434016,
+              0.13333333333332714, -0.3333333333333333)
+"""``(tanh(x) - x) / x^3`` in ``z = x^2`` on ``|x| <= TANH_SMALL``, highest degree first
+(a Chebyshev fit, ``scripts/fit_tanh.py``)."""
+
+EXPM1_POLY = (2.0914679376583935e-09, 2.510520637395701e-08, 2.7557273661348637e-07,
+              2.7557255425746435e-06, 2.4801587325533363e-05, 0.00019841269874800493,
+              0.0013888888888883752, 0.008333333333326141, 0.04166666666666667,
+              0.1666666666666667, 0.5)
+"""``(e^r - 1 - r) / r^2`` on ``|r| <= ln(2) / 2``, highest degree first (as
+:data:`TANH_POLY`)."""
+
+# ln 2 split so that k * _LN2_HI is exact for the k here (its last 21 bits are zero).
+_LN2_HI = 6.93147180369123816490e-01
+_LN2_LO = 1.90821492927058770002e-10
+_INV_LN2 = 1.4426950408889634
+_SHIFT = 6755399441055744.0  # 1.5 * 2^52
+_SHIFT_BITS = 0x4338000000000000  # its bits
+# Scalars for the compiled code (numba freezes module globals into it).
+(_P0, _P1, _P2, _P3, _P4, _P5, _P6, _P7, _P8, _P9, _P10) = TANH_POLY
+(_Q0, _Q1, _Q2, _Q3, _Q4, _Q5, _Q6, _Q7, _Q8, _Q9, _Q10) = EXPM1_POLY
+
+
+@register_jitable(inline="always")
+def tanh(x):
+    """Hyperbolic tangent of a float or an array, in arithmetic that compiles to SIMD code.
+
+    Odd (``copysign`` of the value at ``|x|``, so ``tanh(-0.0) = -0.0``), ``tanh(+-inf) =
+    +-1``, NaN in NaN out, and within 1 ulp of the exact value on all of float64
+    (:data:`TANH_MAX_ULP`; ``tests/test_fastmath.py`` checks it against ``mpmath`` and
+    ``math.tanh``).  Both branches are evaluated and one is selected by arithmetic
+    (a branch per element would stop the vectorisation):
+
+    * ``|x| < 0.55``: ``x + x^3 P(x^2)``, ``P`` a degree-10 fit of ``(tanh(x) - x)/x^3``;
+    * otherwise ``1 - 2 / (e^{2|x|} + 1)``, ``e^y = 2^k e^r`` with ``y = k ln 2 + r``,
+      ``|r| <= ln(2)/2``, ``e^r - 1`` a degree-12 polynomial and ``2^k`` multiplied up from
+      the bits of ``k`` (exact; ``|x|`` is clamped at 20, where ``tanh`` is 1 to double
+      precision, so ``k <= 58``).
+
+    Why: the compiled lane loop of :mod:`seapilot.sim.fastengine` calls the sliding-mode
+    law once per run and step; with libm's ``tanh`` that loop stayed scalar.  With this one
+    it vectorises, and the 1-DOF SMC+NDO loop of ``benchmarks/bench_lane_loop.py`` went
+    from 2.8e7 to 4e7 run-steps per second on one core (``docs/performance.md``).  On
+    numpy arrays it costs about 30 array operations where ``np.tanh`` is one.
+
+    Examples
+    --------
+    >>> import math
+    >>> abs(tanh(0.5) - math.tanh(0.5)) <= 2 * math.ulp(math.tanh(0.5))
+    True
+    >>> float(tanh(-0.0)), float(tanh(math.inf)), float(tanh(-30.0))
+    (-0.0, 1.0, -1.0)
+    >>> tanh(np.array([-1.0, 0.0, 1.0])).round(6).tolist()
+    [-0.761594, 0.0, 0.761594]
+    """
+    a = np.abs(x)
+    # Small |x|: odd polynomial; its correction x^3 P is at most 10 % of the result.
+    xs = np.minimum(a, TANH_SMALL)
+    z = xs * xs
+    p = _P0 * z + _P1
+    p = p * z + _P2
+    p = p * z + _P3
+    p = p * z + _P4
+    p = p * z + _P5
+    p = p * z + _P6
+    p = p * z + _P7
+    p = p * z + _P8
+    p = p * z + _P9
+    p = p * z + _P10
+    small = xs + xs * (z * p)
+    # Large |x|: e^y = 2^k e^r, y = 2 |x| = k ln 2 + r.  Adding 1.5 2^52 rounds y / ln 2 to
+    # the integer k in the low bits of the sum; 2^k is then k + 1023 in the exponent bits.
+    y = 2.0 * np.minimum(np.maximum(a, TANH_SMALL), TANH_SATURATED)
+    shifted = y * _INV_LN2 + _SHIFT
+    k = shifted - _SHIFT
+    scale = np.int64((np.float64(shifted).view(np.int64) - _SHIFT_BITS + 1023) << 52).view(
+        np.float64)
+    r = (y - k * _LN2_HI) - k * _LN2_LO
+    q = _Q0 * r + _Q1
+    q = q * r + _Q2
+    q = q * r + _Q3
+    q = q * r + _Q4
+    q = q * r + _Q5
+    q = q * r + _Q6
+    q = q * r + _Q7
+    q = q * r + _Q8
+    q = q * r + _Q9
+    q = q * r + _Q10
+    em1 = r + r * (r * q)
+    # e^y + 1 = (2^k + 1) + 2^k (e^r - 1) = s + s_lo exactly (2^k + 1 exact, k <= 58 and
+    # the product a power-of-two scaling; |2^k (e^r - 1)| < 2^k + 1, so Fast2Sum applies).
+    head = scale + 1.0
+    tail = scale * em1
+    s = head + tail
+    s_lo = tail - (s - head)
+    # 1 - 2 / (s + s_lo) = (d + d_lo) + w^2 s_lo / 2 with w = 2 / s, d + d_lo = 1 - w
+    # exactly: the roundings of s and of 1 - w (a quarter and half an ulp of the result
+    # near |x| = 0.55, where w is 1/2) are taken back; the division's stays.
+    w = 2.0 / s
+    d = 1.0 - w
+    d_lo = (1.0 - d) - w
+    large = d + (d_lo + w * (0.5 * w) * s_lo)
+    # Select by arithmetic (both values finite, or both NaN when x is): exact, since one
+    # product is the value times 1 and the other +0.
+    is_small = a < TANH_SMALL
+    return np.copysign(small * is_small + large * (1.0 - is_small), x)

@@ -1,0 +1,134 @@
+"""seapilot.fastmath.tanh: accuracy against mpmath and math.tanh, special values, SIMD."""
+
+import math
+import re
+import runpy
+from pathlib import Path
+
+import numba
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from seapilot import fastmath
+from seapilot.fastmath import TANH_MAX_ULP, TANH_SMALL, tanh
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@numba.njit(error_model="numpy")
+def _compiled_loop(x, out):
+    for i in range(x.size):
+        out[i] = tanh(x[i])
+
+
+def compiled(x):
+    x = np.ascontiguousarray(x, dtype=float)
+    out = np.empty_like(x)
+    _compiled_loop(x, out)
+    return out
+
+
+def ordered(x):
+    """float64 -> int64 monotone in x (adjacent floats differ by 1; -0 and +0 both 0)."""
+    i = np.asarray(x, dtype=float).view(np.int64)
+    return np.where(i < 0, -(i & 0x7FFFFFFFFFFFFFFF), i)
+
+
+def ulp_distance(a, b):
+    return np.abs(ordered(a) - ordered(b))
+
+
+def sample() -> np.ndarray:
+    """Every branch and seam: uniform pieces, the branch switch, saturation, tiny values."""
+    rng = np.random.default_rng(20261215)
+    near = [np.nextafter(TANH_SMALL, 0.0), TANH_SMALL, np.nextafter(TANH_SMALL, 1.0)]
+    x = np.concatenate([rng.uniform(-25.0, 25.0, 4000), rng.uniform(-1.0, 1.0, 4000),
+                        rng.uniform(0.5, 1.2, 4000), rng.uniform(1.2, 5.0, 1000),
+                        rng.uniform(18.5, 19.5, 1000), np.exp(rng.uniform(-740.0, 3.0, 2000)),
+                        near])
+    return np.concatenate([x, -x])
+
+
+def mp_ulp_error(y, x, mp):
+    """|y - tanh(x)| in ulps of the exact value (its binade's ulp)."""
+    exact = mp.tanh(mp.mpf(float(x)))
+    if exact == 0:
+        return 0.0 if y == 0 else math.inf
+    nearest = float(exact)
+    ulp = math.ulp(nearest)
+    if abs(mp.mpf(nearest)) > abs(exact) and math.frexp(nearest)[0] in (0.5, -0.5):
+        ulp /= 2.0  # rounded up to a power of two: the exact value lies in the binade below
+    return float(abs(mp.mpf(float(y)) - exact) / ulp)
+
+
+def test_within_one_ulp_of_mpmath_on_every_branch():
+    mp = pytest.importorskip("mpmath")
+    mp.mp.dps = 40
+    x = sample()
+    y = tanh(x)
+    errors = np.array([mp_ulp_error(v, u, mp) for v, u in zip(y, x, strict=True)])
+    assert errors.max() < TANH_MAX_ULP, (errors.max(), x[errors.argmax()])
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(allow_nan=False, allow_infinity=False, min_value=-30.0, max_value=30.0))
+def test_property_within_one_ulp_of_mpmath(x):
+    mp = pytest.importorskip("mpmath")
+    mp.mp.dps = 40
+    assert mp_ulp_error(float(tanh(x)), x, mp) < TANH_MAX_ULP
+
+
+@settings(max_examples=500, deadline=None)
+@given(st.floats(allow_nan=False))
+def test_property_within_two_ulp_of_math_tanh_and_odd(x):
+    y = tanh(x)
+    assert ulp_distance(y, math.tanh(x)) <= 2
+    assert float(tanh(-x)) == -float(y) and math.copysign(1.0, y) == math.copysign(1.0, x)
+
+
+def test_within_two_ulp_of_math_tanh_on_the_sample():
+    x = sample()
+    assert ulp_distance(tanh(x), [math.tanh(v) for v in x]).max() <= 2
+
+
+def test_special_values():
+    x = np.array([0.0, -0.0, math.inf, -math.inf, math.nan, 5e-324, -5e-324, 2.2e-308,
+                  1e-8, 19.1, -19.1, 1e300, -1e300])
+    for y in (tanh(x), compiled(x)):
+        assert y[0] == 0.0 and math.copysign(1.0, y[0]) == 1.0
+        assert y[1] == 0.0 and math.copysign(1.0, y[1]) == -1.0
+        assert y[2] == 1.0 and y[3] == -1.0 and math.isnan(y[4])
+        np.testing.assert_array_equal(y[5:9], x[5:9])  # tanh(x) = x to double precision
+        np.testing.assert_array_equal(y[9:], np.sign(x[9:]))
+    assert math.isnan(tanh(math.nan)) and float(tanh(-0.0)) == 0.0
+
+
+def test_monotone_across_the_branch_switch():
+    x = TANH_SMALL + np.arange(-2000, 2001) * 2.0**-53
+    y = tanh(x)
+    assert np.all(np.diff(y) >= 0.0)
+
+
+def test_compiled_and_numpy_give_the_same_bits():
+    x = sample()
+    np.testing.assert_array_equal(compiled(x).view(np.int64), tanh(x).view(np.int64))
+    scalars = np.array([float(tanh(float(v))) for v in x[::50]])
+    np.testing.assert_array_equal(scalars, tanh(x[::50]))
+
+
+def test_the_compiled_loop_is_vectorised():
+    # The point of the module: no libm call, SIMD arithmetic (4 or 8 doubles a vector).
+    compiled(np.ones(8))
+    ir = "\n".join(_compiled_loop.inspect_llvm().values())
+    assert re.search(r"<(4|8) x double>", ir)
+    assert not re.search(r"call [^\n]*@tanh\b", ir)
+
+
+def test_coefficients_are_the_fits_of_the_script():
+    pytest.importorskip("mpmath")
+    fits = runpy.run_path(str(ROOT / "scripts" / "fit_tanh.py"))["fits"]()
+    assert tuple(fits["P"][0]) == fastmath.TANH_POLY
+    assert tuple(fits["Q"][0]) == fastmath.EXPM1_POLY
+    assert fits["P"][1] < 1e-17 and fits["Q"][1] < 1e-17
