@@ -146,3 +146,21 @@ def test_runaway_bound_as_in_the_reference_engine():
     assert np.isnan(got["yaw_deg"]).all()
     fine = compiled(*args, max_yaw_rate_rad_s=1.0, on_divergence="nan").metrics
     assert np.isfinite(fine["yaw_deg"]).all()
+
+
+def test_a_runs_bits_do_not_depend_on_its_lane_grouping():
+    # 19 runs of one controller: lanes in vector registers and lanes in the scalar
+    # remainder of the vectorised loops, recorded or not; each run again alone.
+    rows = np.arange(19) % 3
+    for name in ("smc_ndo", "asmc", "smc"):
+        args = (SCEN.plant(), SCEN.steering_machine(), SCEN.controller(name))
+        batch = compiled(*args, MOMENTS, SIM.dt_s, SIM.n_steps, wave_rows=rows, record=[1, 18])
+        for i in (0, 1, 17, 18):
+            alone = compiled(*args, MOMENTS[[rows[i]]], SIM.dt_s, SIM.n_steps)
+            for key, value in alone.metrics.items():
+                np.testing.assert_array_equal(batch.metrics[key][[i]], value, err_msg=key)
+            if i in (1, 18):
+                slot = 0 if i == 1 else 1
+                for key, value in alone.signals.items():
+                    np.testing.assert_array_equal(batch.signals[key][[slot]], value,
+                                                  err_msg=key)

@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from seapilot import fastmath
-from seapilot.fastmath import TANH_MAX_ULP, TANH_SMALL, tanh
+from seapilot.fastmath import TANH_MAX_ULP, TANH_SMALL, tanh, tanh_arithmetic
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -96,7 +96,7 @@ def test_within_two_ulp_of_math_tanh_on_the_sample():
 def test_special_values():
     x = np.array([0.0, -0.0, math.inf, -math.inf, math.nan, 5e-324, -5e-324, 2.2e-308,
                   1e-8, 19.1, -19.1, 1e300, -1e300])
-    for y in (tanh(x), compiled(x)):
+    for y in (tanh(x), compiled(x), tanh_arithmetic(x)):
         assert y[0] == 0.0 and math.copysign(1.0, y[0]) == 1.0
         assert y[1] == 0.0 and math.copysign(1.0, y[1]) == -1.0
         assert y[2] == 1.0 and y[3] == -1.0 and math.isnan(y[4])
@@ -112,10 +112,15 @@ def test_monotone_across_the_branch_switch():
 
 
 def test_compiled_and_numpy_give_the_same_bits():
+    # tanh inlined in a numba loop, tanh on an array and on floats, and the arithmetic
+    # evaluated by numpy's array functions: one set of bits.
     x = sample()
-    np.testing.assert_array_equal(compiled(x).view(np.int64), tanh(x).view(np.int64))
-    scalars = np.array([float(tanh(float(v))) for v in x[::50]])
-    np.testing.assert_array_equal(scalars, tanh(x[::50]))
+    bits = tanh(x).view(np.int64)
+    np.testing.assert_array_equal(compiled(x).view(np.int64), bits)
+    np.testing.assert_array_equal(np.asarray(tanh_arithmetic(x)).view(np.int64), bits)
+    scalars = np.array([tanh(float(v)) for v in x[::50]])
+    np.testing.assert_array_equal(scalars.view(np.int64), bits[::50])
+    assert isinstance(tanh(0.5), float) and tanh(np.zeros((2, 3))).shape == (2, 3)
 
 
 def test_the_compiled_loop_is_vectorised():

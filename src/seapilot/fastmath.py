@@ -3,18 +3,22 @@
 A call to libm's ``tanh`` inside a numba loop is an opaque scalar call: the loop over the
 lanes of :mod:`seapilot.sim.fastengine` cannot be turned into SIMD code around it, and the
 sliding-mode law (:func:`seapilot.control.controllers.sliding_mode_command`) calls it
-once per run and step.  :func:`tanh` here is additions, multiplications, one division,
-``floor``, ``abs``, ``min``/``max`` and ``copysign`` only, which LLVM vectorises; written
-with numpy's functions it also runs unchanged on arrays (the numpy path of the engine), with
-the same bits as compiled.
+once per run and step.  :func:`tanh_arithmetic` is additions, multiplications, one
+division, ``abs``, ``min``, ``copysign`` and an integer shift only, which LLVM vectorises.
+:func:`tanh` is the function to call: compiled code inlines that arithmetic, and on floats
+and arrays (the numpy path of the engine) it runs the same arithmetic compiled over the
+elements, so both paths get the same bits.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba.extending import register_jitable
+from numba.extending import overload, register_jitable
 
-__all__ = ["tanh", "TANH_MAX_ULP", "TANH_SMALL", "TANH_SATURATED", "TANH_POLY", "EXPM1_POLY"]
+from .jitcache import kernel_jit
+
+__all__ = ["tanh", "tanh_arithmetic", "TANH_MAX_ULP", "TANH_SMALL", "TANH_SATURATED",
+           "TANH_POLY", "EXPM1_POLY"]
 
 TANH_MAX_ULP = 1.0
 """Largest error of :func:`tanh` against the exact ``tanh``, in units in the last place,
@@ -53,72 +57,110 @@ _SHIFT_BITS = 0x4338000000000000  # its bits
 (_Q0, _Q1, _Q2, _Q3, _Q4, _Q5, _Q6, _Q7, _Q8, _Q9, _Q10) = EXPM1_POLY
 
 
-@register_jitable(inline="always")
 def tanh(x):
-    """Hyperbolic tangent of a float or an array, in arithmetic that compiles to SIMD code.
+    """Hyperbolic tangent, within 1 ulp on all of float64, in code that compiles to SIMD.
 
-    Odd (``copysign`` of the value at ``|x|``, so ``tanh(-0.0) = -0.0``), ``tanh(+-inf) =
-    +-1``, NaN in NaN out, and within 1 ulp of the exact value on all of float64
-    (:data:`TANH_MAX_ULP`; ``tests/test_fastmath.py`` checks it against ``mpmath`` and
-    ``math.tanh``).  Both branches are evaluated and one is selected by arithmetic
-    (a branch per element would stop the vectorisation):
-
-    * ``|x| < 0.55``: ``x + x^3 P(x^2)``, ``P`` a degree-10 fit of ``(tanh(x) - x)/x^3``;
-    * otherwise ``1 - 2 / (e^{2|x|} + 1)``, ``e^y = 2^k e^r`` with ``y = k ln 2 + r``,
-      ``|r| <= ln(2)/2``, ``e^r - 1`` a degree-12 polynomial and ``2^k`` multiplied up from
-      the bits of ``k`` (exact; ``|x|`` is clamped at 20, where ``tanh`` is 1 to double
-      precision, so ``k <= 58``).
+    Odd (``tanh(-0.0) = -0.0``), ``tanh(+-inf) = +-1``, NaN in NaN out, and within
+    :data:`TANH_MAX_ULP` (1 ulp) of the exact value; ``tests/test_fastmath.py`` measures
+    0.86 ulp at most against ``mpmath`` and at most 2 ulp from ``math.tanh`` (which is
+    itself up to 1.98 ulp off).  Inside compiled code (numba) this is
+    :func:`tanh_arithmetic`, inlined; called from Python on a float or an array it runs
+    that arithmetic compiled over the elements (the same bits; ``np.tanh`` is about as
+    fast there).
 
     Why: the compiled lane loop of :mod:`seapilot.sim.fastengine` calls the sliding-mode
-    law once per run and step; with libm's ``tanh`` that loop stayed scalar.  With this one
-    it vectorises, and the 1-DOF SMC+NDO loop of ``benchmarks/bench_lane_loop.py`` went
-    from 2.8e7 to 4e7 run-steps per second on one core (``docs/performance.md``).  On
-    numpy arrays it costs about 30 array operations where ``np.tanh`` is one.
+    law once per run and step; with libm's ``tanh`` that loop stayed scalar, with this one
+    it vectorises (``docs/performance.md``: the 1-DOF SMC+NDO loop of
+    ``benchmarks/bench_lane_loop.py`` went from 2.8e7 to 3.8e7 run-steps per second on
+    one core).
+
+    Parameters
+    ----------
+    x : float or array_like
+        Argument.
+
+    Returns
+    -------
+    float or ndarray
+        ``tanh(x)``, a float for a scalar, else an array of the shape of ``x``.
 
     Examples
     --------
     >>> import math
-    >>> abs(tanh(0.5) - math.tanh(0.5)) <= 2 * math.ulp(math.tanh(0.5))
+    >>> abs(tanh(0.5) - math.tanh(0.5)) <= math.ulp(math.tanh(0.5))
     True
-    >>> float(tanh(-0.0)), float(tanh(math.inf)), float(tanh(-30.0))
+    >>> tanh(-0.0), tanh(math.inf), tanh(-30.0)
     (-0.0, 1.0, -1.0)
     >>> tanh(np.array([-1.0, 0.0, 1.0])).round(6).tolist()
     [-0.761594, 0.0, 0.761594]
     """
+    values = np.asarray(x, dtype=float)
+    flat = np.ascontiguousarray(values).reshape(-1)
+    out = np.empty_like(flat)
+    _tanh_loop(flat, out)
+    if values.ndim == 0:
+        return float(out[0])
+    return out.reshape(values.shape)
+
+
+@overload(tanh, inline="always")
+def _tanh_compiled(x):
+    """In compiled code :func:`tanh` is the arithmetic itself (inlined, vectorisable)."""
+    return tanh_arithmetic
+
+
+@register_jitable(inline="always")
+def tanh_arithmetic(x):
+    """The arithmetic of :func:`tanh`, on a float or (with numpy's functions) an array.
+
+    Both branches are evaluated and one is selected by arithmetic (a branch per element
+    would stop the vectorisation):
+
+    * ``|x| < 0.55`` (:data:`TANH_SMALL`): ``x + x^3 P(x^2)``, ``P`` a degree-10 fit of
+      ``(tanh(x) - x) / x^3`` (:data:`TANH_POLY`);
+    * otherwise ``1 - 2 / (e^{2|x|} + 1)``, ``e^y = 2^k e^r`` with ``y = k ln 2 + r``,
+      ``|r| <= ln(2)/2``, ``e^r - 1 = r + r^2 Q(r)`` (:data:`EXPM1_POLY`, degree 10) and
+      ``2^k`` written into the exponent bits (``|x|`` clamped at 20, where ``tanh`` is 1
+      to double precision); the sum ``e^y + 1`` and the difference ``1 - 2/(...)`` carry
+      their rounding errors (Fast2Sum), so that only the division's and the last rounding
+      are left.
+
+    Evaluated by numpy on an array it gives the bits of the compiled code (IEEE arithmetic,
+    no fused multiply-adds), but takes about 30 array operations: :func:`tanh` runs it
+    compiled instead.
+
+    Examples
+    --------
+    >>> float(tanh_arithmetic(0.25)) == tanh(0.25)
+    True
+    """
     a = np.abs(x)
-    # Small |x|: odd polynomial; its correction x^3 P is at most 10 % of the result.
+    # Small |x|: odd polynomial; its correction x^3 P is at most 10 % of the result.  Both
+    # polynomials in Estrin's scheme: a dependency chain of 8 operations, not Horner's 20
+    # (the loops around this are bound by the latency of one lane's chain).
     xs = np.minimum(a, TANH_SMALL)
     z = xs * xs
-    p = _P0 * z + _P1
-    p = p * z + _P2
-    p = p * z + _P3
-    p = p * z + _P4
-    p = p * z + _P5
-    p = p * z + _P6
-    p = p * z + _P7
-    p = p * z + _P8
-    p = p * z + _P9
-    p = p * z + _P10
+    z2 = z * z
+    z4 = z2 * z2
+    p = (((_P10 + _P9 * z) + (_P8 + _P7 * z) * z2)
+         + ((_P6 + _P5 * z) + (_P4 + _P3 * z) * z2) * z4
+         + ((_P2 + _P1 * z) + _P0 * z2) * (z4 * z4))
     small = xs + xs * (z * p)
     # Large |x|: e^y = 2^k e^r, y = 2 |x| = k ln 2 + r.  Adding 1.5 2^52 rounds y / ln 2 to
     # the integer k in the low bits of the sum; 2^k is then k + 1023 in the exponent bits.
-    y = 2.0 * np.minimum(np.maximum(a, TANH_SMALL), TANH_SATURATED)
+    # Not clamped below: for |x| < 0.55 (not selected) the values stay finite.
+    y = 2.0 * np.minimum(a, TANH_SATURATED)
     shifted = y * _INV_LN2 + _SHIFT
     k = shifted - _SHIFT
     scale = np.int64((np.float64(shifted).view(np.int64) - _SHIFT_BITS + 1023) << 52).view(
         np.float64)
     r = (y - k * _LN2_HI) - k * _LN2_LO
-    q = _Q0 * r + _Q1
-    q = q * r + _Q2
-    q = q * r + _Q3
-    q = q * r + _Q4
-    q = q * r + _Q5
-    q = q * r + _Q6
-    q = q * r + _Q7
-    q = q * r + _Q8
-    q = q * r + _Q9
-    q = q * r + _Q10
-    em1 = r + r * (r * q)
+    r2 = r * r
+    r4 = r2 * r2
+    q = (((_Q10 + _Q9 * r) + (_Q8 + _Q7 * r) * r2)
+         + ((_Q6 + _Q5 * r) + (_Q4 + _Q3 * r) * r2) * r4
+         + ((_Q2 + _Q1 * r) + _Q0 * r2) * (r4 * r4))
+    em1 = r + r2 * q
     # e^y + 1 = (2^k + 1) + 2^k (e^r - 1) = s + s_lo exactly (2^k + 1 exact, k <= 58 and
     # the product a power-of-two scaling; |2^k (e^r - 1)| < 2^k + 1, so Fast2Sum applies).
     head = scale + 1.0
@@ -136,3 +178,10 @@ def tanh(x):
     # product is the value times 1 and the other +0.
     is_small = a < TANH_SMALL
     return np.copysign(small * is_small + large * (1.0 - is_small), x)
+
+
+@kernel_jit(nogil=True, error_model="numpy")
+def _tanh_loop(x, out):
+    """``out[i] = tanh(x[i])`` (1-D contiguous arrays), the loop vectorised."""
+    for i in range(x.size):
+        out[i] = tanh_arithmetic(x[i])
