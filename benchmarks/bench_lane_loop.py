@@ -9,7 +9,9 @@ them (the kernels are loaded from the disk cache, compiled on the first call oth
         PYTHONPATH=$src taskset -c 1 python benchmarks/bench_lane_loop.py --tag $src
     done; done
 
-Each line: ``<tag> <controller> loop <run-steps/s>``.
+Each line: ``<tag> <controller> loop <run-steps/s>``; the first line gives the time of the
+first calls, which compile the lane loop (or load it from the disk cache): with
+``SEAPILOT_CACHE_DIR=$(mktemp -d)`` that is the cold compile time.
 """
 
 from __future__ import annotations
@@ -49,9 +51,12 @@ def main() -> None:
     sim = s.simulation
     moments, _ = realise_disturbance(s, list(range(args.runs)), elevation=False)
     names = args.controllers.split(",")
+    start, wall = time.process_time(), time.perf_counter()
     for name in names:  # compile or load every loop first
         engine.simulate_batch(s.plant(), s.steering_machine(), s.controller(name), moments[:1],
                               sim.dt_s, 10, record="none")
+    print(f"{args.tag} first calls (compile or cache load) {time.process_time() - start:.2f} s "
+          f"CPU, {time.perf_counter() - wall:.2f} s wall", flush=True)
     steps = args.runs * sim.n_steps
     for name in names:
         loop = best_cpu(partial(engine.simulate_batch, s.plant(), s.steering_machine(),

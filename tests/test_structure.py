@@ -111,7 +111,7 @@ def test_a_user_controller_that_conforms_runs_on_the_numpy_path():
 LAYERS = ("", "sea", "models", "ships", "control", "sim", "io", "studies", "envs", "live",
           "cli")
 """The subpackages in data-flow order ("" is the top-level vocabulary: errors, bounds, units,
-angles, protocols, seeding, jitcache).  A module may import only from its own layer or a
+angles, fastmath, protocols, seeding, jitcache).  A module may import only from its own layer or a
 lower one; README's layout table gives the reasons."""
 
 

@@ -22,7 +22,7 @@ __all__ = ["tanh", "tanh_arithmetic", "TANH_MAX_ULP", "TANH_SMALL", "TANH_SATURA
 
 TANH_MAX_ULP = 1.0
 """Largest error of :func:`tanh` against the exact ``tanh``, in units in the last place,
-that ``tests/test_fastmath.py`` asserts (it measures about 0.8)."""
+that ``tests/test_fastmath.py`` asserts (``scripts/tanh_accuracy.py`` measures 0.88)."""
 
 TANH_SMALL = 0.55
 """Below this ``|x|`` the polynomial branch; at and above it ``1 - 2 / (e^{2|x|} + 1)``.
@@ -61,17 +61,17 @@ def tanh(x):
     """Hyperbolic tangent, within 1 ulp on all of float64, in code that compiles to SIMD.
 
     Odd (``tanh(-0.0) = -0.0``), ``tanh(+-inf) = +-1``, NaN in NaN out, and within
-    :data:`TANH_MAX_ULP` (1 ulp) of the exact value; ``tests/test_fastmath.py`` measures
-    0.86 ulp at most against ``mpmath`` and at most 2 ulp from ``math.tanh`` (which is
-    itself up to 1.98 ulp off).  Inside compiled code (numba) this is
+    :data:`TANH_MAX_ULP` (1 ulp) of the exact value: ``scripts/tanh_accuracy.py``
+    measures 0.88 ulp at most against ``mpmath`` and at most 2 ulp from ``math.tanh``
+    (glibc's, itself up to 2.16 ulp off).  Inside compiled code (numba) this is
     :func:`tanh_arithmetic`, inlined; called from Python on a float or an array it runs
-    that arithmetic compiled over the elements (the same bits; ``np.tanh`` is about as
-    fast there).
+    that arithmetic compiled over the elements (the same bits; a few microseconds a call,
+    against under one for ``np.tanh``).
 
     Why: the compiled lane loop of :mod:`seapilot.sim.fastengine` calls the sliding-mode
     law once per run and step; with libm's ``tanh`` that loop stayed scalar, with this one
     it vectorises (``docs/performance.md``: the 1-DOF SMC+NDO loop of
-    ``benchmarks/bench_lane_loop.py`` went from 2.8e7 to 3.8e7 run-steps per second on
+    ``benchmarks/bench_lane_loop.py`` went from 2.9e7 to 4.1e7 run-steps per second on
     one core).
 
     Parameters

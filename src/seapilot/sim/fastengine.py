@@ -129,7 +129,7 @@ and the count of steps at the rate limit."""
 AT_LIMIT = 1.0 - RATE_LIMIT_TOLERANCE
 """A step is at the rate limit when its realised rate reaches this fraction of it."""
 
-LANES = 16
+LANES = 32
 """Runs integrated together, stage by stage (their arithmetic overlaps in the processor)."""
 
 
