@@ -10,7 +10,8 @@
 (a4) The same for the 4-DOF plant (surge, sway, roll, yaw) with sway, roll and yaw wave
     forces from the RAOs, ``--runs-4dof`` runs (default 200).
 (a2) (a) on both cores: ``runner.simulate_scenario(workers=2)``, against the same with one
-    worker, both unpinned, in the same run (skipped on a one-core machine).
+    worker, both unpinned, in the same run, for 4000 and 12000 runs (about 1 s and 3 s of
+    one core; skipped on a one-core machine).
 (b) The baseline: the same closed loop (ZOH command, steering machine, NDO, RK4 stages,
     rudder stop) written as a straightforward scalar program in plain Python floats, wave
     synthesis included like (a): the moment is the sum of release 0.1's 200 regular
@@ -240,17 +241,18 @@ def main() -> None:
     if len(all_cpus) >= 2:
         os.sched_setaffinity(0, set(all_cpus))
         os.environ["NUMBA_NUM_THREADS"] = str(len(all_cpus))
-        # Enough runs that the pool's start-up (~0.1 s) is small beside the work.
-        n_two = max(args.runs, 4000)
-        one = replace(load_scenario("liu2019"), controllers={"smc_ndo": {}}).with_overrides(
-            simulation={"seeds": n_two})
-        simulate_scenario(one.with_overrides(simulation={"seeds": 2, "duration_s": 1.0}))
-        w1, _ = best_of(args.repeats, lambda: simulate_scenario(one, record="none"))
-        w2, _ = best_of(args.repeats, lambda: simulate_scenario(one, record="none",
-                                                               workers=2))
-        print(f"(a2) simulate_scenario, {n_two} runs: 1 worker {w1:.3f} s, 2 workers "
-              f"{w2:.3f} s: {w1 / w2:.2f}x ({n_two * steps / w2:.4g} run-steps/s on "
-              f"{len(all_cpus)} CPUs)")
+        # Two sizes: 4000 runs (about 1 s of one core) and 12000 (about 3 s, a campaign):
+        # forking the two workers costs a fixed ~0.06 s, which the small one feels.
+        base = replace(load_scenario("liu2019"), controllers={"smc_ndo": {}})
+        simulate_scenario(base.with_overrides(simulation={"seeds": 2, "duration_s": 1.0}))
+        for n_two in (max(args.runs, 4000), max(args.runs, 12000)):
+            one = base.with_overrides(simulation={"seeds": n_two})
+            w1, _ = best_of(args.repeats, lambda o=one: simulate_scenario(o, record="none"))
+            w2, _ = best_of(args.repeats, lambda o=one: simulate_scenario(o, record="none",
+                                                                         workers=2))
+            print(f"(a2) simulate_scenario, {n_two} runs: 1 worker {w1:.3f} s, 2 workers "
+                  f"{w2:.3f} s: {w1 / w2:.2f}x ({n_two * steps / w2:.4g} run-steps/s on "
+                  f"{len(all_cpus)} CPUs)")
         os.sched_setaffinity(0, {cpu})
 
     # For context: the numpy path of the engine, vectorised over runs (waves excluded).

@@ -24,7 +24,7 @@ from __future__ import annotations
 import csv
 import math
 from dataclasses import dataclass
-from functools import cache, cached_property
+from functools import cache, cached_property, lru_cache
 from importlib import resources
 
 import numpy as np
@@ -162,6 +162,9 @@ class WaveSpectrum:
 
     def frequency_range(self, fraction: float = 1e-3) -> tuple[float, float]:
         """Frequencies between which all but ``fraction`` of the energy lies (rad/s)."""
+        return _frequency_range(self, fraction)
+
+    def _band(self, fraction: float) -> tuple[float, float]:
         w0 = self.peak_frequency_rad_s
         w = np.linspace(0.2 * w0, 12.0 * w0, 20001)
         cum = np.cumsum(self.density(w))
@@ -169,6 +172,12 @@ class WaveSpectrum:
         lo = w[np.searchsorted(cum, 0.5 * fraction)]
         hi = w[np.searchsorted(cum, 1.0 - 0.5 * fraction)]
         return float(lo), float(hi)
+
+
+@lru_cache(maxsize=64)
+def _frequency_range(spectrum: WaveSpectrum, fraction: float) -> tuple[float, float]:
+    # A cumulative sum over 20001 frequencies, asked for by every chunk of seeds.
+    return spectrum._band(fraction)
 
 
 def encounter_frequency(omega, speed_m_s: float, heading_rad: float):
@@ -632,6 +641,7 @@ class EncounterGrid:
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(8)
 
 
+@lru_cache(maxsize=32)
 def encounter_grid(spectrum: WaveSpectrum, speed_m_s: float, heading_rad: float,
                    step_s: float, n_samples: int, min_components: int = 200) -> EncounterGrid:
     """The components of the ``fft_grid`` synthesis for one sea, speed and sampling.
@@ -643,7 +653,9 @@ def encounter_grid(spectrum: WaveSpectrum, speed_m_s: float, heading_rad: float,
     to ``1 / (4 a)`` at ``w = 1 / (2 a)`` and then falls (through zero), and each branch
     gives its own components.  A cell's energy is integrated by 8-point Gauss-Legendre in
     ``w`` (the cells are narrow; the total matches ``Hs^2 / 16`` to 0.1 %, the energy
-    outside the band).
+    outside the band).  The grid depends on its arguments alone and is kept for the next
+    call with the same ones (every chunk of a campaign's seeds asks for it; its arrays
+    are read-only).
 
     Examples
     --------
@@ -692,9 +704,11 @@ def encounter_grid(spectrum: WaveSpectrum, speed_m_s: float, heading_rad: float,
         bins.append(j)
     j = np.concatenate(bins) % n_fft
     conjugate = 2 * j > n_fft
-    return EncounterGrid(np.concatenate(omegas), np.concatenate(energies),
-                         np.where(conjugate, n_fft - j, j).astype(np.int64), conjugate, n_fft,
-                         float(step_s))
+    arrays = [np.concatenate(omegas), np.concatenate(energies),
+              np.where(conjugate, n_fft - j, j).astype(np.int64), conjugate]
+    for a in arrays:
+        a.flags.writeable = False  # shared by every caller through the cache
+    return EncounterGrid(*arrays, n_fft, float(step_s))
 
 
 def check_wave_parameters(component: str, n_components: int, synthesis: str) -> None:

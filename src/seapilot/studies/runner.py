@@ -142,8 +142,7 @@ def simulate_scenario(
         Also integrate and record the track (``north_m``, ``east_m``).
     chunk_seeds : int
         Seeds integrated together (memory, not results).  With several workers the
-        chunks are made smaller, down to 32 seeds, so that each worker gets at least 16
-        and none waits long for the last.
+        chunks are made smaller, down to 32 seeds, so that each worker gets at least 4.
     workers : int
         Processes that realise and integrate chunks of seeds at the same time (2 uses
         both cores of a 2-core machine).  Results do not depend on it.
@@ -177,7 +176,10 @@ def simulate_scenario(
     if not workers >= 1:
         raise ConfigError("workers", f"must be >= 1, got {workers}")
     if workers > 1:
-        chunk_seeds = min(chunk_seeds, max(32, -(-len(seeds) // (16 * workers))))
+        # At least 4 chunks a worker, so that none waits long for the last; not smaller,
+        # for each chunk costs about 4 ms beside its runs (the disturbance, the grid,
+        # the RAO interpolation, the engine's tables).
+        chunk_seeds = min(chunk_seeds, max(32, -(-len(seeds) // (4 * workers))))
     starts = range(0, len(seeds), chunk_seeds)
     jobs = [(scenario, names, seeds[start:start + chunk_seeds],
              keep[(keep >= start) & (keep < start + chunk_seeds)] - start, track)
