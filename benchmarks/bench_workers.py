@@ -5,8 +5,8 @@ For ``--runs`` runs of SMC+NDO in the liu2019 sea (600 s, record="none"):
 1. ``runner.simulate_scenario`` with one and with two worker processes (the documented
    option), and the same chunks on one and two threads, best of ``--repeats``;
 2. the time of each chunk measured inside the workers, with two workers busy and with
-   one worker alone, against the same chunks in this process: what the other core's
-   work costs each core.
+   one worker alone, against the same chunks in this process, and each worker's share:
+   what the other core's work costs each core, and whether the two cores run alike.
 
     PYTHONPATH=src python benchmarks/bench_workers.py [--runs 4000] [--repeats 3]
 """
@@ -77,6 +77,10 @@ def main() -> None:
             done = list(pool.map(timed_chunk, jobs))
         print(f"a chunk inside {workers} busy worker{'s' if workers > 1 else ''}: "
               f"{np.mean([d[1] for d in done]):.4f} s on average")
+        for pid in sorted({d[0] for d in done}):
+            mine = [d[1] for d in done if d[0] == pid]
+            print(f"    worker {pid}: {len(mine)} chunks, {np.mean(mine):.4f} s each, "
+                  f"{np.sum(mine):.3f} s busy")
     here = [timed_chunk(job)[1] for job in jobs[: max(1, len(jobs) // 2)]]
     print(f"a chunk in this process: {np.mean(here):.4f} s on average")
 
