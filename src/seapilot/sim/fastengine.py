@@ -372,25 +372,39 @@ def _lane_block(kind, q, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, pe
 
 
 @_jit
-def _lane_all(groups, kinds, params, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, per_stage,
-              slots, rec, acc, status, lanes):
-    """Blocks of up to ``lanes`` runs with identical parameters (``groups``), in turn."""
+def _blocks(groups, lanes):
+    """The runs in order of ``groups`` (stable) and, in that order, the start and stop of
+    each block of up to ``lanes`` runs with the same group."""
     order = np.argsort(groups, kind="mergesort")
     n_runs = groups.shape[0]
+    bounds = np.empty((n_runs, 2), dtype=np.int64)
+    count = 0
     start = 0
     while start < n_runs:
         group = groups[order[start]]
         stop = start
         while stop < n_runs and stop - start < lanes and groups[order[stop]] == group:
             stop += 1
-        runs = order[start:stop].copy()
+        bounds[count, 0] = start
+        bounds[count, 1] = stop
+        count += 1
+        start = stop
+    return order, bounds[:count]
+
+
+@_jit
+def _lane_all(groups, kinds, params, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, per_stage,
+              slots, rec, acc, status, lanes):
+    """Blocks of up to ``lanes`` runs with identical parameters (``groups``), in turn."""
+    order, bounds = _blocks(groups, lanes)
+    for b in range(bounds.shape[0]):
+        runs = order[bounds[b, 0]:bounds[b, 1]].copy()
         p = params[runs[0]]
         # A tuple of scalars: loop-invariant, no reference counting in the loops.
         q = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12],
              p[13], p[14], p[15], p[16], p[17], p[18], p[19], p[20], p[21], p[22], p[23])
         _lane_block(kinds[runs[0]], q, runs, rows[runs], exc, psi_ref, r_ref, a_ref, dt,
                     n_steps, per_stage, slots, rec, acc, status)
-        start = stop
 
 
 # ---------------------------------------------------------------------------------------
@@ -605,15 +619,9 @@ def _lane4_block(kind, q, w, f, mi, runs, rows, exc, psi_ref, r_ref, a_ref, dt, 
 def _lane4_all(groups, kinds, params, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, per_stage,
                slots, rec, acc, status, lanes):
     """Blocks of up to ``lanes`` 4-DOF runs with identical parameters (``groups``), in turn."""
-    order = np.argsort(groups, kind="mergesort")
-    n_runs = groups.shape[0]
-    start = 0
-    while start < n_runs:
-        group = groups[order[start]]
-        stop = start
-        while stop < n_runs and stop - start < lanes and groups[order[stop]] == group:
-            stop += 1
-        runs = order[start:stop].copy()
+    order, bounds = _blocks(groups, lanes)
+    for b in range(bounds.shape[0]):
+        runs = order[bounds[b, 0]:bounds[b, 1]].copy()
         a = params[runs[0]]
         q = (a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10], a[11], a[12],
              a[13], a[14], a[15], a[16], a[17], a[18], a[19], a[20], a[21], a[22], a[23])
@@ -628,7 +636,6 @@ def _lane4_all(groups, kinds, params, rows, exc, psi_ref, r_ref, a_ref, dt, n_st
               (a[o + 12], a[o + 13], a[o + 14], a[o + 15]))
         _lane4_block(kinds[runs[0]], q, w, f, mi, runs, rows[runs], exc, psi_ref, r_ref, a_ref,
                      dt, n_steps, per_stage, slots, rec, acc, status)
-        start = stop
 
 
 # ---------------------------------------------------------------------------------------
