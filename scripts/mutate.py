@@ -132,13 +132,13 @@ MUTANTS = [
     Mutant("S7", "models/steering.py", "return self.time_constant_s == 0", "return False", T_STEERING,
            "ideal servo's rate not held over the step"),
     # --- controllers --------------------------------------------------------------------
-    Mutant("C1", "control/controllers.py", "np.tanh(s / phi)", "np.tanh(s * phi)", T_CONTROLLERS,
+    Mutant("C1", "control/controllers.py", "* tanh(s / phi)", "* tanh(s * phi)", T_CONTROLLERS,
            "tanh(s*phi) (one of the four survivors of issue 15)"),
     Mutant("C2", "control/controllers.py", "return (self.k - self.design.a1) * self.h1",
            "return (self.k + self.design.a1) * self.h1", T_CONTROLLERS, "h2 = (k + a1) h1"),
     Mutant("C3", "control/controllers.py", "u = -k * r + a_d", "u = k * r + a_d", T_CONTROLLERS,
            "sign of -k r in eq. (11)"),
-    Mutant("C4", "control/controllers.py", "(gain / h1) * np.tanh", "(gain * h1) * np.tanh",
+    Mutant("C4", "control/controllers.py", "(gain / h1) * tanh", "(gain * h1) * tanh",
            T_CONTROLLERS, "switching gain multiplied by h1"),
     Mutant("C5", "control/controllers.py", "return (u - a2 * r * np.abs(r)) / a3",
            "return (u + a2 * r * np.abs(r)) / a3", T_CONTROLLERS,
@@ -237,8 +237,14 @@ MUTANTS = [
     Mutant("F2", "sim/fastengine.py", "dm_[j] = exc[rows[j], yaw, 2 * k + 1]",
            "dm_[j] = exc[rows[j], yaw, 2 * k]", T_FAST,
            "midpoint stages see the start-of-step wave moment"),
-    Mutant("F3", "sim/fastengine.py", "cn = min(max(cn, q[ETA_MIN]), q[ETA_MAX])",
-           "cn = max(cn, q[ETA_MIN])", T_FAST, "ASMC gain not clipped at eta_max"),
+    Mutant("F3", "sim/fastengine.py", "e_c)\n        if kind == ASMC:\n            "
+           "cn = min(max(cn, q[ETA_MIN]), q[ETA_MAX])", "e_c)\n        if kind == ASMC:\n"
+           "            cn = max(cn, q[ETA_MIN])", T_FAST,
+           "ASMC gain not clipped at eta_max (1-DOF lanes)"),
+    Mutant("F4", "sim/fastengine.py", "k4[7])\n        if kind == ASMC:\n            "
+           "cn = min(max(cn, q[ETA_MIN]), q[ETA_MAX])", "k4[7])\n        if kind == ASMC:\n"
+           "            cn = max(cn, q[ETA_MIN])", ("tests/test_lanes4.py", "tests/test_core.py"),
+           "ASMC gain not clipped at eta_max (4-DOF lanes)"),
     # --- metrics ------------------------------------------------------------------------
     Mutant("M1", "sim/metrics.py", "return np.sqrt(np.mean(x * x, axis=axis))",
            "return np.mean(np.abs(x), axis=axis)", T_METRICS, "mean absolute value, not RMS"),
