@@ -131,3 +131,17 @@ def test_a_run_away_lane_run_s_series_end_at_its_failure(plant):
         assert np.array_equal(np.isnan(fast.signals[key]), np.isnan(value)), key
     yaw = fast.signals["yaw_rad"]
     assert np.isnan(yaw[1, -1]) and not np.isnan(yaw[0]).any()
+
+
+def test_asmc_gain_is_clipped_at_eta_max_in_the_lanes(lane_calls):
+    # A quickly adapting gain with a low bound: within a step the RK4 update overshoots
+    # eta_max and only the clip after the step brings it back (recorded every step).
+    from dataclasses import replace
+
+    con = replace(SCEN.controller("asmc"), alpha=0.002, eta_max=1.05)
+    out = engine.simulate_batch(SCEN.plant(), SCEN.steering_machine(), con, FORCES, SIM.dt_s,
+                                SIM.n_steps, record=[0, 1, 2], seeds=SIM.seed_list)
+    assert lane_calls == [3]
+    gain = out.signals["adaptive_gain"]
+    assert np.nanmax(gain) == 1.05  # reached, and never passed
+    assert np.all(gain[:, 0] == con.eta0)
