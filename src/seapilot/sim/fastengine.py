@@ -392,6 +392,14 @@ def _blocks(groups, lanes):
     return order, bounds[:count]
 
 
+@_inline
+def _lane_params(p):
+    """The first :data:`N_LANE_PARAMS` entries of a parameter row as a tuple of scalars:
+    loop-invariant, no reference counting in the loops (both lane loops)."""
+    return (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12],
+            p[13], p[14], p[15], p[16], p[17], p[18], p[19], p[20], p[21], p[22], p[23])
+
+
 @_jit
 def _lane_all(groups, kinds, params, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, per_stage,
               slots, rec, acc, status, lanes):
@@ -399,10 +407,7 @@ def _lane_all(groups, kinds, params, rows, exc, psi_ref, r_ref, a_ref, dt, n_ste
     order, bounds = _blocks(groups, lanes)
     for b in range(bounds.shape[0]):
         runs = order[bounds[b, 0]:bounds[b, 1]].copy()
-        p = params[runs[0]]
-        # A tuple of scalars: loop-invariant, no reference counting in the loops.
-        q = (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12],
-             p[13], p[14], p[15], p[16], p[17], p[18], p[19], p[20], p[21], p[22], p[23])
+        q = _lane_params(params[runs[0]])
         _lane_block(kinds[runs[0]], q, runs, rows[runs], exc, psi_ref, r_ref, a_ref, dt,
                     n_steps, per_stage, slots, rec, acc, status)
 
@@ -623,8 +628,7 @@ def _lane4_all(groups, kinds, params, rows, exc, psi_ref, r_ref, a_ref, dt, n_st
     for b in range(bounds.shape[0]):
         runs = order[bounds[b, 0]:bounds[b, 1]].copy()
         a = params[runs[0]]
-        q = (a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10], a[11], a[12],
-             a[13], a[14], a[15], a[16], a[17], a[18], a[19], a[20], a[21], a[22], a[23])
+        q = _lane_params(a)
         o = P4_SCALARS
         w = (a[o], a[o + 1], a[o + 2], a[o + 3], a[o + 4], a[o + 5], a[o + 6], a[o + 7],
              a[o + 8], a[o + 9])
