@@ -1106,6 +1106,17 @@ def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, refere
     lane = ((pkinds == YAW1DOF) & (ckinds <= SMCNDO) & (sensors is None)
             & (observer is None) & (not track) & (initial_state is None)
             & (environment is None))
+    def run_lanes(loop, idx, params):
+        """Runs ``idx`` through a lane loop, grouped by equal parameters and controller."""
+        _, groups = np.unique(np.column_stack([params, ckinds[idx]]), axis=0,
+                              return_inverse=True)
+        sub_acc = np.zeros((idx.size, N_SUMS))
+        sub_status = np.zeros(idx.size, dtype=np.int64)
+        loop(groups.reshape(-1).astype(np.int64), ckinds[idx], params, rows[idx], table, *ref,
+             float(dt_s), int(n_steps), per_stage, slots[idx], rec, sub_acc, sub_status, LANES)
+        acc[idx] = sub_acc
+        step[idx] = sub_status
+
     if lane.any():
         idx = np.flatnonzero(lane)
         params = np.empty((idx.size, N_LANE_PARAMS))
@@ -1114,15 +1125,7 @@ def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, refere
             params[n, PA1:PA4 + 1] = plant_rows[pidx[i]][1][:4]
             params[n, MAX_ANGLE:HOLD_RATE + 1] = steer_rows[sidx[i]]
             params[n, MAX_R] = max_yaw_rate_rad_s
-        _, groups = np.unique(np.column_stack([params, ckinds[idx]]), axis=0,
-                              return_inverse=True)
-        sub_acc = np.zeros((idx.size, N_SUMS))
-        sub_status = np.zeros(idx.size, dtype=np.int64)
-        _lane_all(groups.reshape(-1).astype(np.int64), ckinds[idx], params, rows[idx], table,
-                  *ref, float(dt_s), int(n_steps), per_stage, slots[idx], rec, sub_acc,
-                  sub_status, LANES)
-        acc[idx] = sub_acc
-        step[idx] = sub_status
+        run_lanes(_lane_all, idx, params)
     # The same conditions for the 4-DOF plant's lane loop.
     flow = np.array([r[0] == FOURDOF and r[1][1] > 0.5 for r in plant_rows], dtype=bool)[pidx]
     lane4 = ((pkinds == FOURDOF) & ~flow & (ckinds <= SMCNDO) & (sensors is None)
@@ -1139,15 +1142,7 @@ def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, refere
             params[n, P4_SCALARS:P4_FORCE] = p
             params[n, P4_FORCE:P4_MASS] = f.reshape(-1)
             params[n, P4_MASS:] = m.reshape(-1)
-        _, groups = np.unique(np.column_stack([params, ckinds[idx]]), axis=0,
-                              return_inverse=True)
-        sub_acc = np.zeros((idx.size, N_SUMS))
-        sub_status = np.zeros(idx.size, dtype=np.int64)
-        _lane4_all(groups.reshape(-1).astype(np.int64), ckinds[idx], params, rows[idx], table,
-                   *ref, float(dt_s), int(n_steps), per_stage, slots[idx], rec, sub_acc,
-                   sub_status, LANES)
-        acc[idx] = sub_acc
-        step[idx] = sub_status
+        run_lanes(_lane4_all, idx, params)
         lane = lane | lane4
     general = np.flatnonzero(~lane)
     # The lane loop only says when a run failed; the general loop names the state.
