@@ -2,19 +2,16 @@
 
 import json
 import os
-import re
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 import seapilot
 from seapilot import jitcache
 from seapilot.cli import cache as cache_cli
 from seapilot.sea import waves
-from seapilot.sim import fastengine
+from seapilot.sim import fastengine, loop
 
 PACKAGE = Path(seapilot.__file__).resolve().parent
 
@@ -22,10 +19,11 @@ PACKAGE = Path(seapilot.__file__).resolve().parent
 KERNEL_LINE = "return a1 * r + a2 * r * np.abs(r) + a3 * delta + a4 * d"
 EDITED_LINE = "return a1 * r + a2 * r * np.abs(r) + 0.5 * a3 * delta + a4 * d"
 
-# A package of three modules: seapilot's own jitcache (with its KERNEL_MODULES set to the
-# two below), a kernel and a compiled function in another module that inlines it -- the
-# shape of fastengine inlining vessel.yaw_acceleration, at a compile cost of about a
-# second instead of the whole engine's.
+# A package of five modules: seapilot's own jitcache, a kernel, a compiled function in
+# another module that inlines it -- the shape of fastengine inlining
+# vessel.yaw_acceleration --, a loop that takes a kernel as its argument (the shape of
+# sim.loop.run, specialised on each component's kernels) and an unrelated kernel module,
+# at a compile cost of about a second instead of the whole engine's.
 GAIN = """from .jitcache import inline_jit
 
 
@@ -41,6 +39,20 @@ from .gain import gain
 def loop(x):
     return gain(x) + 1.0
 """
+APPLY = """from .jitcache import kernel_jit
+
+
+@kernel_jit()
+def apply(f, x):
+    return f(x) - 1.0
+"""
+OTHER = """from .jitcache import kernel_jit
+
+
+@kernel_jit()
+def other(x):
+    return x * x
+"""
 # The same two modules with numba's own decorators (the cache keyed on loop.py alone).
 GAIN_NUMBA = GAIN.replace("from .jitcache import inline_jit", "import numba").replace(
     "@inline_jit()", '@numba.njit(inline="always")')
@@ -53,23 +65,33 @@ from seapilot import jitcache
 from seapilot.loop import loop
 
 value = loop(1.0)
-print(json.dumps({"cache": str(jitcache.cache_dir()), "value": value,
-                  "hits": sum(loop.stats.cache_hits.values()),
-                  "misses": sum(loop.stats.cache_misses.values())}))
+out = {"cache": str(jitcache.cache_dir(loop)), "value": value,
+       "hits": sum(loop.stats.cache_hits.values()),
+       "misses": sum(loop.stats.cache_misses.values())}
+try:
+    from seapilot.apply import apply
+    from seapilot.gain import gain
+    from seapilot.other import other
+except ImportError:  # the numba-only variant has neither
+    pass
+else:
+    out.update(applied=apply(gain, 1.0), other=apply(other, 3.0),
+               apply_hits=sum(apply.stats.cache_hits.values()),
+               apply_misses=sum(apply.stats.cache_misses.values()))
+print(json.dumps(out))
 """
 
 
-def _tiny_package(root: Path, gain: str, loop: str) -> Path:
+def _tiny_package(root: Path, gain: str, loop: str, extra: bool = True) -> Path:
     pkg = root / "src" / "seapilot"
     pkg.mkdir(parents=True)
-    (pkg / "__init__.py").write_text('"""Three modules of seapilot, for the cache test."""\n')
-    text = (PACKAGE / "jitcache.py").read_text()
-    modules = re.compile(r"^KERNEL_MODULES = \(.*?\)$", re.MULTILINE | re.DOTALL)
-    assert len(modules.findall(text)) == 1, "jitcache.KERNEL_MODULES moved; update the test"
-    (pkg / "jitcache.py").write_text(modules.sub('KERNEL_MODULES = ("jitcache", "gain", '
-                                                 '"loop")', text))
+    (pkg / "__init__.py").write_text('"""Modules of seapilot, for the cache test."""\n')
+    shutil.copy(PACKAGE / "jitcache.py", pkg / "jitcache.py")
     (pkg / "gain.py").write_text(gain)
     (pkg / "loop.py").write_text(loop)
+    if extra:
+        (pkg / "apply.py").write_text(APPLY)
+        (pkg / "other.py").write_text(OTHER)
     return pkg.parent
 
 
@@ -82,8 +104,8 @@ def _run(src: Path, cache_root: Path) -> dict:
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
-def _edit(src: Path, old: str, new: str) -> None:
-    path = src / "seapilot" / "gain.py"
+def _edit(src: Path, old: str, new: str, module: str = "gain") -> None:
+    path = src / "seapilot" / f"{module}.py"
     text = path.read_text()
     assert text.count(old) == 1
     path.write_text(text.replace(old, new))
@@ -109,63 +131,84 @@ def test_compiled_code_follows_an_edit_to_an_inlined_kernel(tmp_path):
     assert (back["value"], back["cache"], back["misses"]) == (3.0, first["cache"], 0)
 
 
+def test_a_loop_taking_kernels_recompiles_only_the_specialisation_of_the_edited_one(tmp_path):
+    """``apply(f, x)`` is specialised on each kernel ``f`` it is given (as sim.loop.run is
+    on a component's kernels): an edit to ``other.py`` recompiles ``apply(other, .)`` and
+    loads ``apply(gain, .)`` and ``loop`` from disk."""
+    src = _tiny_package(tmp_path, GAIN, LOOP)
+    root = tmp_path / "cache"
+    first = _run(src, root)
+    assert (first["applied"], first["other"], first["apply_misses"]) == (1.0, 8.0, 2)
+    _edit(src, "x * x", "x * x * x", module="other")
+    edited = _run(src, root)
+    assert (edited["applied"], edited["other"]) == (1.0, 26.0)
+    assert (edited["apply_hits"], edited["apply_misses"]) == (1, 1)
+    assert (edited["hits"], edited["misses"]) == (1, 0)  # loop does not use other.py
+
+
 def test_numba_own_cache_serves_the_edit_stale(tmp_path):
     """The failure the cache exists for, in the same setup: with ``cache=True`` numba keys
     ``loop`` on loop.py alone and, after the edit to gain.py, runs the old kernel."""
-    src = _tiny_package(tmp_path, GAIN_NUMBA, LOOP_NUMBA)
+    src = _tiny_package(tmp_path, GAIN_NUMBA, LOOP_NUMBA, extra=False)
     assert _run(src, tmp_path / "cache")["value"] == 3.0
     _edit(src, "2.0 * x", "3.0 * x")
     assert _run(src, tmp_path / "cache")["value"] == 3.0  # stale: the edit gives 4.0
 
 
-def test_an_edit_to_any_kernel_module_changes_the_cache_key(tmp_path, monkeypatch):
-    """The real package: an edit to any module of KERNEL_MODULES (the engine's inlined
-    plant equation among them) gives another source hash, hence another cache folder."""
-    copy = tmp_path / "seapilot"
-    shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
-    monkeypatch.setattr(jitcache, "_PACKAGE_DIR", copy)
-    hash_of_copy = jitcache.source_hash.__wrapped__  # uncached, reads _PACKAGE_DIR
-    base = hash_of_copy()
-    assert base == jitcache.source_hash()  # the copy's sources are the package's
-    vessel = copy / "models" / "vessel.py"
-    text = vessel.read_text()
-    assert text.count(KERNEL_LINE) == 1, "the yaw_acceleration kernel changed; update the test"
-    vessel.write_text(text.replace(KERNEL_LINE, EDITED_LINE))
-    assert hash_of_copy() != base
-    vessel.write_text(text)
-    assert hash_of_copy() == base
-    for name in jitcache.KERNEL_MODULES:
-        path = copy / f"{name.replace('.', '/')}.py"
-        original = path.read_bytes()
-        path.write_bytes(original + b"\n")
-        assert hash_of_copy() != base, name
-        path.write_bytes(original)
+def test_the_real_engine_is_keyed_on_the_modules_its_loops_use(monkeypatch):
+    """The lane loop's key covers the plant equation and the sliding-mode kernels, not a
+    library ship's module; an edit to vessel.py changes it and leaves the KVLCC2 kernel's
+    key alone."""
+    from seapilot.ships import kvlcc2
+
+    lane = set(jitcache.dependency_modules(fastengine._lane_all))
+    assert {"seapilot.models.vessel", "seapilot.control.controllers", "seapilot.angles",
+            "seapilot.fastmath", "seapilot.models.steering", "seapilot.sim.fastengine"} <= lane
+    assert "seapilot.ships.kvlcc2" not in lane
+    general = set(jitcache.dependency_modules(loop.run))
+    assert {"seapilot.control.sensors", "seapilot.sea.wind", "seapilot.sea.current"} <= general
+    assert "seapilot.ships.kvlcc2" not in general  # it comes in as the loop's argument
+    ship = set(jitcache.dependency_modules(kvlcc2.kvlcc2_derivative))
+    assert "seapilot.ships.kvlcc2" in ship and "seapilot.models.vessel" not in ship
+    lane_key = jitcache._kernel_hash.__wrapped__(fastengine._lane_all.py_func)
+    ship_key = jitcache._kernel_hash.__wrapped__(kvlcc2.kvlcc2_derivative)
+    assert lane_key == jitcache.kernel_hash(fastengine._lane_all)
+    source = jitcache._source
+    vessel = (PACKAGE / "models" / "vessel.py").read_bytes()
+    assert vessel.count(KERNEL_LINE.encode()) == 1, "yaw_acceleration changed; update the test"
+    edited = vessel.replace(KERNEL_LINE.encode(), EDITED_LINE.encode())
+    monkeypatch.setattr(jitcache, "_source", lambda name: edited if name.endswith(
+        "models.vessel") else source(name))
+    assert jitcache._kernel_hash.__wrapped__(fastengine._lane_all.py_func) != lane_key
+    assert jitcache._kernel_hash.__wrapped__(kvlcc2.kvlcc2_derivative) == ship_key
 
 
-def test_every_compiled_function_of_the_engines_is_cached_by_source_hash():
+def test_every_compiled_function_of_the_engines_is_cached_on_disk():
     from numba.core.dispatcher import Dispatcher
 
-    compiled = [v for v in vars(fastengine).values() if isinstance(v, Dispatcher)]
+    compiled = [v for m in (fastengine, loop) for v in vars(m).values()
+                if isinstance(v, Dispatcher)]
     compiled.append(waves._phasor_kernel())
     assert len(compiled) > 5
     for dispatcher in compiled:
         name = dispatcher.py_func.__qualname__
-        assert dispatcher.py_func.__module__.partition(".")[2] in jitcache.KERNEL_MODULES, name
+        assert jitcache.kernel_hash(dispatcher) is not None, name
         if jitcache.cache_root() is not None:
             assert type(dispatcher._cache).__name__ == "KernelCache", name
 
 
-def test_kernels_only_from_hashed_modules():
-    def not_a_kernel(x):
-        return x
-
-    with pytest.raises(ValueError, match="KERNEL_MODULES"):
-        jitcache.kernel_jit()(not_a_kernel)
+def test_a_kernel_without_a_source_file_compiles_in_memory():
+    namespace: dict = {}
+    exec("def typed_at_a_prompt(x):\n    return x + 1.0\n", namespace)
+    func = namespace["typed_at_a_prompt"]
+    func.__module__ = "seapilot_prompt"
+    assert jitcache.kernel_hash(func) is None and jitcache.cache_dir(func) is None
+    assert jitcache.kernel_jit()(func)(1.0) == 2.0
 
 
 def test_cache_location_clear_and_off(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("SEAPILOT_CACHE_DIR", str(tmp_path))
-    assert jitcache.cache_dir() == tmp_path / f"kernels-{jitcache.source_hash()}"
+    assert jitcache.cache_dir(loop.run) == tmp_path / f"kernels-{jitcache.kernel_hash(loop.run)}"
     (tmp_path / "kernels-0123456789abcdef").mkdir()
     (tmp_path / "kernels-0123456789abcdef" / "x.nbi").write_bytes(b"12345")
     assert cache_cli.main([]) == 0
@@ -173,5 +216,5 @@ def test_cache_location_clear_and_off(tmp_path, monkeypatch, capsys):
     assert cache_cli.main(["--clear"]) == 0
     assert not (tmp_path / "kernels-0123456789abcdef").exists()
     monkeypatch.setenv("SEAPILOT_CACHE_DIR", "off")
-    assert jitcache.cache_root() is None and jitcache.cache_dir() is None
+    assert jitcache.cache_root() is None and jitcache.cache_dir(loop.run) is None
     assert cache_cli.main(["--bogus"]) == 2

@@ -1,81 +1,185 @@
-"""Compiled kernels with an on-disk cache that cannot go stale.
+"""Compiled kernels with an on-disk cache keyed by the sources they use, never stale.
 
 numba's own cache (``cache=True``) keys a compiled function on the one source file that
-defines it.  The compiled engine (:mod:`seapilot.sim.fastengine`) inlines the kernels of
-:mod:`seapilot.models.vessel`, :mod:`seapilot.models.steering` and
-:mod:`seapilot.control.controllers`, so after an edit to one of those numba still finds the cache of
-``fastengine.py`` fresh and the
-next process runs the old equations, silently.
+defines it.  A loop of the compiled engine calls kernels of other modules (the plant's
+equation in :mod:`seapilot.models.vessel`, a controller's in
+:mod:`seapilot.control.controllers`, a user's own in their module), so after an edit to
+one of those numba would still find the loop's cache fresh and run the old equations,
+silently.
 
 The decorators here compile with numba as usual but store the machine code under a key
-that is a hash of the source of every kernel module (:data:`KERNEL_MODULES`), of this
-module, and of the Python, numba and NumPy versions.  The cache is content-addressed:
+that covers what the code was compiled from:
+
+* :func:`dependency_modules` follows a function's references (the globals and closure
+  cells its code names, module attributes, the kernels those call, transitively) to the
+  modules it uses, its own package's and seapilot's;
+* :func:`kernel_hash` hashes those modules' sources, this module's and the Python, numba
+  and NumPy versions;
+* a loop that takes kernels as arguments (numba specialises it for each one) also keys
+  each specialisation on the hashes of the kernels in its signature.
+
+An edit to a module recompiles exactly the functions and specialisations that use it; the
+others still load from disk.  The cache is content-addressed:
 
 ``<root>/kernels-<hash>/``
     ``root`` is ``$SEAPILOT_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/seapilot`` (by
     default ``~/.cache/seapilot``); if that cannot be written, ``__pycache__`` beside the
-    package.  ``hash`` is :func:`source_hash`.
+    package.  ``hash`` is the :func:`kernel_hash` of the function.
 
-Any edit to a kernel module gives another folder, so compiled code is only ever loaded for
-the very sources it was compiled from; going back to earlier sources (a branch switch, a
-reverted edit) finds their folder again.  Copies of the package with the same kernel
-sources share one folder.  ``python -m seapilot.cli.cache`` prints where the cache is and
-its size; ``python -m seapilot.cli.cache --clear`` (or :func:`clear_cache`) removes it;
-``SEAPILOT_CACHE_DIR=off`` compiles in memory only.
+Going back to earlier sources (a branch switch, a reverted edit) finds their folders
+again, and copies of the package with the same sources share them.  ``seapilot cache``
+prints where the cache is and its size; ``seapilot cache --clear`` (or
+:func:`clear_cache`) removes it; ``SEAPILOT_CACHE_DIR=off`` compiles in memory only.  A
+function whose module has no source file (typed at a prompt) compiles in memory only.
 
-A kernel may only be compiled from a module in :data:`KERNEL_MODULES` (the decorators
-refuse others), and may read module-level constants only from those modules, since numba
-freezes the values of globals into the machine code.
+numba freezes the values of globals into the machine code; they are read from the same
+modules, so the key covers them too.
 """
 
 from __future__ import annotations
 
 import hashlib
+import inspect
 import os
 import shutil
 import sys
+import types
 import warnings
 from functools import cache
 from pathlib import Path
 
-__all__ = ["KERNEL_MODULES", "ENV_VAR", "source_hash", "cache_root", "cache_dir", "clear_cache",
-           "kernel_jit", "inline_jit"]
-
-KERNEL_MODULES = ("angles", "fastmath", "models.vessel", "models.fourdof", "models.steering",
-                  "control.controllers", "control.baselines", "control.sensors", "sea.waves",
-                  "sim.fastengine", "sim.stepper", "envs.outcome", "jitcache", "sea.wind",
-                  "sea.current", "ships.mariner", "ships.container", "ships.tanker",
-                  "ships.kvlcc2")
-"""Modules of :mod:`seapilot` whose source keys the cache: every module that defines a
-compiled function or a kernel that one inlines."""
+__all__ = ["ENV_VAR", "dependency_modules", "referenced_functions", "kernel_hash", "cache_root",
+           "cache_dir", "clear_cache", "kernel_jit", "inline_jit"]
 
 ENV_VAR = "SEAPILOT_CACHE_DIR"
 """Environment variable naming the cache root (``off`` disables the disk cache)."""
 
 _PACKAGE_DIR = Path(__file__).resolve().parent
+_OWN = __package__.partition(".")[0]
 
 
-@cache
-def source_hash() -> str:
-    """Hash of the kernel sources and of the toolchain versions (hex, 16 characters).
+def _names(code: types.CodeType) -> set[str]:
+    """Global, attribute and free names a code object (and the code nested in it) uses."""
+    found = set(code.co_names) | set(code.co_freevars)
+    for const in code.co_consts:
+        if isinstance(const, types.CodeType):
+            found |= _names(const)
+    return found
 
-    Read once per process, when the first kernel is decorated, i.e. as the modules are
-    imported: the hash describes the code that was imported.
+
+def _tracked(module_name: str, packages: frozenset[str]) -> bool:
+    return module_name.partition(".")[0] in packages
+
+
+def _references(func) -> tuple[set[str], list]:
+    """The modules and the plain Python functions that ``func`` reaches (itself included)."""
+    py_func = getattr(func, "py_func", func)
+    packages = frozenset({_OWN, py_func.__module__.partition(".")[0]})
+    modules: set[str] = set()
+    functions: list = []
+    seen: set[int] = set()
+
+    def visit(value, names: set[str]) -> None:
+        if isinstance(value, types.ModuleType):
+            if _tracked(value.__name__, packages):
+                modules.add(value.__name__)
+                for name in names:
+                    attribute = getattr(value, name, None)
+                    if attribute is not None and not isinstance(attribute, types.ModuleType):
+                        visit(attribute, names)
+            return
+        target = getattr(value, "py_func", value)
+        if inspect.isfunction(target):
+            walk(target, target is value)
+        elif isinstance(value, type) and _tracked(value.__module__, packages):
+            modules.add(value.__module__)
+
+    def walk(function, plain: bool) -> None:
+        if id(function) in seen or not _tracked(function.__module__, packages):
+            return
+        seen.add(id(function))
+        modules.add(function.__module__)
+        if plain:
+            functions.append(function)
+        names = _names(function.__code__)
+        for name in names:
+            if name in function.__globals__:
+                visit(function.__globals__[name], names)
+        for cell in function.__closure__ or ():
+            try:
+                visit(cell.cell_contents, names)
+            except ValueError:  # an empty cell
+                continue
+
+    walk(py_func, True)
+    return modules, functions
+
+
+def dependency_modules(func) -> tuple[str, ...]:
+    """Modules whose source the compiled form of ``func`` depends on, sorted.
+
+    ``func`` (a function or a numba dispatcher), the functions it names through its
+    globals, closure cells and module attributes, and theirs in turn, as far as they are
+    defined in seapilot or in ``func``'s own top-level package; classes (parameter
+    ``NamedTuple``\\ s) and constants count by their module.
 
     Examples
     --------
-    >>> len(source_hash())
+    >>> from seapilot.control import controllers
+    >>> "seapilot.fastmath" in dependency_modules(controllers.sliding_mode_command)
+    True
+    """
+    return tuple(sorted(_references(func)[0]))
+
+
+def referenced_functions(func) -> list:
+    """The plain Python functions (not yet compiled) that ``func`` reaches, itself first.
+
+    :func:`seapilot.kernels.compiled` makes them callable from compiled code, so that a
+    kernel's module needs no numba decorator.
+    """
+    return _references(func)[1]
+
+
+def _source(module_name: str) -> bytes | None:
+    module = sys.modules.get(module_name)
+    path = getattr(module, "__file__", None)
+    if not path or not path.endswith(".py") or not os.path.isfile(path):
+        return None
+    with open(path, "rb") as handle:
+        return handle.read()
+
+
+def kernel_hash(func) -> str | None:
+    """Hash of what ``func``'s compiled form depends on (hex, 16 characters).
+
+    The sources of :func:`dependency_modules`, of this module and the Python, numba and
+    NumPy versions.  None if one of those modules has no source file (the function then
+    compiles in memory only).
+
+    Examples
+    --------
+    >>> from seapilot.models import vessel
+    >>> len(kernel_hash(vessel.yaw_acceleration))
     16
     """
+    return _kernel_hash(getattr(func, "py_func", func))
+
+
+@cache
+def _kernel_hash(py_func) -> str | None:
     import numba
     import numpy
 
     digest = hashlib.sha256()
     versions = f"python {sys.version_info[:3]} numba {numba.__version__} numpy {numpy.__version__}"
     digest.update(versions.encode())
-    for name in KERNEL_MODULES:
+    for name in (__name__, *dependency_modules(py_func)):
+        text = _source(name)
+        if text is None:
+            return None
         digest.update(f"\0{name}\0".encode())
-        digest.update((_PACKAGE_DIR / f"{name.replace('.', '/')}.py").read_bytes())
+        digest.update(text)
     return digest.hexdigest()[:16]
 
 
@@ -97,21 +201,24 @@ def cache_root() -> Path | None:
     return Path(base) / "seapilot"
 
 
-def cache_dir() -> Path | None:
-    """Folder of the compiled kernels of the sources as imported (None: caching is off).
+def cache_dir(func) -> Path | None:
+    """Folder of the compiled code of ``func`` as imported (None: not cached on disk).
 
     Examples
     --------
-    >>> d = cache_dir()
-    >>> d is None or d.name == "kernels-" + source_hash()
+    >>> from seapilot.models import vessel
+    >>> d = cache_dir(vessel.yaw_acceleration)
+    >>> d is None or d.name == "kernels-" + kernel_hash(vessel.yaw_acceleration)
     True
     """
     root = cache_root()
-    return None if root is None else root / f"kernels-{source_hash()}"
+    key = kernel_hash(func)
+    return None if root is None or key is None else root / f"kernels-{key}"
 
 
-def _fallback_dir() -> Path:
-    return _PACKAGE_DIR / "__pycache__" / f"kernels-{source_hash()}"
+def _fallback_dir(func) -> Path | None:
+    key = kernel_hash(func)
+    return None if key is None else _PACKAGE_DIR / "__pycache__" / f"kernels-{key}"
 
 
 def clear_cache() -> list[Path]:
@@ -132,33 +239,67 @@ def clear_cache() -> list[Path]:
     return removed
 
 
+def _signature_kernels(sig) -> tuple:
+    """Hashes of the kernels passed as arguments in a signature (numba specialises a loop
+    for each), nested tuples included."""
+    from numba.core import types as nbtypes
+
+    found = []
+
+    def visit(ty) -> None:
+        if isinstance(ty, nbtypes.Dispatcher):
+            py_func = ty.dispatcher.py_func
+            found.append((py_func.__module__, py_func.__qualname__, kernel_hash(py_func)))
+        elif isinstance(ty, nbtypes.BaseTuple):
+            for inner in ty.types:
+                visit(inner)
+
+    for ty in getattr(sig, "args", sig) or ():
+        visit(ty)
+    return tuple(found)
+
+
+def _stable_type(ty):
+    """``ty`` with each kernel (a dispatcher type) replaced by a name that is the same in
+    every process."""
+    from numba.core import types as nbtypes
+
+    if isinstance(ty, nbtypes.Dispatcher):
+        py_func = ty.dispatcher.py_func
+        return ("kernel", py_func.__module__, py_func.__qualname__, kernel_hash(py_func))
+    if isinstance(ty, nbtypes.BaseTuple):
+        return (type(ty).__name__, str(ty), tuple(_stable_type(t) for t in ty.types))
+    return ty
+
+
 def _caching_classes():
-    """numba cache classes keyed on :func:`source_hash` (built on first use)."""
+    """numba cache classes keyed on :func:`kernel_hash` (built on first use)."""
     from numba.core.caching import CompileResultCacheImpl, FunctionCache, _CacheLocator
 
     class KernelLocator(_CacheLocator):
-        """Cache files in :func:`cache_dir`; fresh exactly when the kernel sources match."""
+        """Cache files in :func:`cache_dir`; fresh exactly when the sources match."""
 
         def __init__(self, py_func, py_file):
             self._lineno = py_func.__code__.co_firstlineno
-            self._path = str(self._folder())
+            self._py_func = py_func
+            self._path = str(self._folder(py_func))
 
         @staticmethod
-        def _folder():
-            return cache_dir()
+        def _folder(py_func):
+            return cache_dir(py_func)
 
         def get_cache_path(self):
             return self._path
 
         def get_source_stamp(self):
-            return source_hash()
+            return kernel_hash(self._py_func)
 
         def get_disambiguator(self):
             return str(self._lineno)
 
         @classmethod
         def from_function(cls, py_func, py_file):
-            if cls._folder() is None:
+            if cls._folder(py_func) is None:
                 return None
             self = cls(py_func, py_file)
             try:
@@ -171,19 +312,64 @@ def _caching_classes():
         """The same layout in the package's ``__pycache__`` (the cache root unwritable)."""
 
         @staticmethod
-        def _folder():
-            return _fallback_dir()
+        def _folder(py_func):
+            return _fallback_dir(py_func) if cache_root() is not None else None
 
     class KernelCacheImpl(CompileResultCacheImpl):
         _locator_classes = [KernelLocator, InTreeKernelLocator]
 
     class KernelCache(FunctionCache):
+        """numba's per-function cache, set up when first used rather than when the
+        function is decorated: the key follows the function's references, which are
+        complete only once its module (and the modules it names) are imported."""
+
         _impl_class = KernelCacheImpl
 
+        def __init__(self, py_func):  # noqa: D107 - numba's own init runs in _ready
+            self._name = repr(py_func)
+            self._py_func = py_func
+            self._set_up = False
+            self._enabled = True
+
+        def _ready(self) -> bool:
+            if not self._set_up:
+                self._set_up = True
+                if kernel_hash(self._py_func) is None:  # no source file: memory only
+                    self._enabled = False
+                    return False
+                try:
+                    super().__init__(self._py_func)
+                except RuntimeError as exc:  # no writable folder anywhere, or no source
+                    warnings.warn(f"seapilot: {self._py_func.__qualname__} is not cached on "
+                                  f"disk ({exc})", RuntimeWarning, stacklevel=4)
+                    self._enabled = False
+            return self._enabled
+
+        @property
+        def cache_path(self):
+            return self._cache_path if self._ready() else None
+
+        def load_overload(self, sig, target_context):
+            return super().load_overload(sig, target_context) if self._ready() else None
+
+        def save_overload(self, sig, data):
+            if self._ready():
+                super().save_overload(sig, data)
+
+        def flush(self):
+            if self._ready():
+                super().flush()
+
         def _index_key(self, sig, codegen):
-            # Also in the key, so that no locator (NUMBA_CACHE_LOCATOR_CLASSES overrides
-            # ours) can hand back code compiled from other kernel sources.
-            return (*super()._index_key(sig, codegen), source_hash())
+            # A kernel passed as an argument is named in the key by its module, name and
+            # sources (numba's own key holds the dispatcher object, which differs in each
+            # process); the kernel hash is in the key too, so that no locator
+            # (NUMBA_CACHE_LOCATOR_CLASSES overrides ours) can hand back code compiled
+            # from other sources.
+            kernels = _signature_kernels(sig)
+            if kernels:
+                sig = tuple(_stable_type(t) for t in sig)
+            return (*super()._index_key(sig, codegen), kernel_hash(self._py_func), kernels)
 
     return KernelCache
 
@@ -191,17 +377,9 @@ def _caching_classes():
 _KERNEL_CACHE = None
 
 
-def _check_module(func) -> None:
-    module = getattr(func, "__module__", "") or ""
-    package, _, name = module.partition(".")
-    if package != __package__.partition(".")[0] or name not in KERNEL_MODULES:
-        raise ValueError(f"jitcache: {func.__qualname__} is defined in {module!r}; compiled "
-                         f"kernels must come from seapilot modules listed in KERNEL_MODULES "
-                         f"({', '.join(KERNEL_MODULES)}), whose sources key the cache")
-
-
 def kernel_jit(**options):
-    """``numba.njit(**options)`` with the disk cache keyed on all kernel sources.
+    """``numba.njit(**options)`` with the disk cache keyed on the sources the function uses
+    (:func:`kernel_hash`).
 
     Parameters
     ----------
@@ -228,18 +406,13 @@ def kernel_jit(**options):
         import numba
         from numba.core.dispatcher import Dispatcher
 
-        _check_module(func)
         dispatcher = numba.njit(**options)(func)
         if not use_cache or not isinstance(dispatcher, Dispatcher) or cache_root() is None:
             return dispatcher  # NUMBA_DISABLE_JIT gives back the function itself
         if _KERNEL_CACHE is None:
             _KERNEL_CACHE = _caching_classes()
-        try:
-            # What numba's enable_caching() does, with our cache class.
-            dispatcher._cache = _KERNEL_CACHE(func)
-        except RuntimeError as exc:  # no writable folder anywhere
-            warnings.warn(f"seapilot: compiled kernels are not cached on disk ({exc})",
-                          RuntimeWarning, stacklevel=2)
+        # What numba's enable_caching() does, with our cache class.
+        dispatcher._cache = _KERNEL_CACHE(func)
         return dispatcher
 
     return decorate

@@ -10,7 +10,7 @@ import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
-from ..jitcache import ENV_VAR, cache_dir, cache_root, clear_cache
+from ..jitcache import ENV_VAR, cache_root, clear_cache
 
 __all__ = ["add_cache_arguments", "cmd_cache", "warm", "compile_notices", "main"]
 
@@ -74,14 +74,13 @@ def cmd_cache(args) -> int:
         if cache_root() is None:
             print(f"disk cache off ({ENV_VAR}=off): nothing to keep", file=sys.stderr)
         warm(tuple(LOOPS) if args.all else ("lanes",))
-        print(f"cached in {cache_dir()}")
+        print(f"cached in {cache_root()}")
         return 0
     root = cache_root()
     if root is None:
         print(f"disk cache off ({ENV_VAR}=off)")
         return 0
     print(f"cache root:      {root}")
-    print(f"current sources: {cache_dir()}")
     folders = sorted(root.glob("kernels-*")) if root.is_dir() else []
     total = sum(_folder_size(f) for f in folders)
     print(f"{len(folders)} folder(s), {total / 1e6:.1f} MB")
@@ -120,7 +119,7 @@ def compile_notices(write: Callable[[str], None], after_s: float = 0.5) -> Itera
             self.said = threading.Event()
 
         def announce(self) -> None:
-            where = cache_dir()
+            where = cache_root()
             write(f"compiling the simulation kernels for {self.name}, once "
                   f"({'cached in ' + str(where) if where else 'disk cache off'}) ...")
             self.said.set()

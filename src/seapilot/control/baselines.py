@@ -34,6 +34,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field, fields
+from typing import NamedTuple
 
 import numpy as np
 from numba.extending import register_jitable
@@ -42,6 +43,7 @@ from scipy.linalg import solve_continuous_are
 from ..angles import heading_error
 from ..bounds import Range, check_ranges
 from ..errors import ParameterError
+from ..kernels import ControllerKernel, no_update
 from ..models.vessel import YawCoefficients
 from ..protocols import Signal
 
@@ -110,6 +112,36 @@ def integral_state_rate(e, delta, ki, rudder_limit_rad):
     at_stop = np.abs(delta) >= rudder_limit_rad * (1.0 - 1e-9)
     winding = at_stop & (np.sign(-ki * e) == np.sign(delta))
     return e * (1.0 - winding)
+
+
+class IntegralParameters(NamedTuple):
+    """The gains of :class:`PID` and :class:`LQR` as their kernels read them."""
+
+    kp: float
+    kd: float
+    ki: float
+    nomoto_gain_1_s: float
+    nomoto_time_constant_s: float
+    rudder_limit_rad: float
+
+
+def integral_kernel_command(q, r, psi, delta, c, psi_d, r_d, a_d):
+    """:meth:`PID.command`: ``(delta_c, nan, nan, nan)``."""
+    dc = integral_autopilot_command(heading_error(psi, psi_d), r, r_d, a_d, c[0], q.kp, q.kd,
+                                    q.ki, q.nomoto_gain_1_s, q.nomoto_time_constant_s)
+    return dc, math.nan, math.nan, math.nan
+
+
+def integral_kernel_state_rate(q, r, psi, delta, c, psi_d, r_d, out):
+    """:meth:`PID.state_derivative`."""
+    out[0] = integral_state_rate(heading_error(psi, psi_d), delta, q.ki, q.rudder_limit_rad)
+
+
+def integral_kernel_project(q, c):
+    """:meth:`PID.project`."""
+    if q.ki != 0.0:
+        bound = q.rudder_limit_rad / abs(q.ki)
+        c[0] = min(max(c[0], -bound), bound)
 
 
 @dataclass(frozen=True)
@@ -192,6 +224,16 @@ class _IntegralAutopilot:
         bound = self.rudder_limit_rad / ki
         return np.clip(state, -bound, bound)
 
+    def _kernel_spec(self) -> ControllerKernel:
+        """The compiled form (:mod:`seapilot.kernels`) of PID and LQR (each declares it, so
+        that a subclass of either runs on the numpy path unless it declares its own)."""
+        kp, kd, ki = self._gains
+        gain_k, t_s = self._nomoto
+        q = IntegralParameters(kp, kd, ki, float(gain_k), float(t_s),
+                               float(self.rudder_limit_rad))
+        return ControllerKernel(integral_kernel_command, integral_kernel_state_rate,
+                                integral_kernel_project, no_update, q, (0.0,))
+
 
 @dataclass(frozen=True)
 class PID(_IntegralAutopilot):
@@ -233,6 +275,8 @@ class PID(_IntegralAutopilot):
     def __post_init__(self) -> None:
         check_ranges(self, BASELINE_GAIN_RANGES["pid"])
         super().__post_init__()
+
+    kernel_spec = _IntegralAutopilot._kernel_spec
 
     def _design_gains(self, gain_k: float, t_s: float):
         wn, zeta = self.natural_frequency_rad_s, self.damping
@@ -289,6 +333,8 @@ class LQR(_IntegralAutopilot):
     def __post_init__(self) -> None:
         check_ranges(self, BASELINE_GAIN_RANGES["lqr"])
         super().__post_init__()
+
+    kernel_spec = _IntegralAutopilot._kernel_spec
 
     def _design_gains(self, gain_k: float, t_s: float):
         a = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0 / t_s]])

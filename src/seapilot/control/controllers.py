@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields
+from typing import NamedTuple
 
 import numpy as np
 
@@ -39,6 +40,7 @@ from ..angles import heading_error
 from ..bounds import RK4_REAL_STABILITY, Range, check_ranges
 from ..errors import ParameterError
 from ..fastmath import tanh
+from ..kernels import ControllerKernel, no_projection, no_state_rate, no_update
 from ..models.vessel import YawCoefficients
 from ..protocols import Signal
 from .baselines import BASELINE_GAIN_RANGES, LQR, PID
@@ -150,6 +152,106 @@ def schedule_index(clock_s, times_s):
 
 
 # ---------------------------------------------------------------------------------------
+# Kernels: the compiled form of each controller (seapilot.kernels)
+# ---------------------------------------------------------------------------------------
+
+class SlidingModeParameters(NamedTuple):
+    """Parameters of the sliding-mode family as its kernels read them (one layout for SMC,
+    ASMC and SMC+NDO; a field a controller does not use is 0)."""
+
+    k: float
+    phi: float
+    h1: float
+    h2: float
+    gain: float
+    """The switching gain: ``eta`` (SMC), ``eta0`` (SMC+NDO); ASMC's is its state."""
+    alpha: float
+    eta_min: float
+    eta_max: float
+    ndo_gain: float
+    a1: float
+    a2: float
+    a3: float
+    a4: float
+    initial: float
+    """The controller state at ``t = 0`` (ASMC's ``eta0``; 0 for SMC+NDO's ``z``)."""
+
+
+def smc_command(q, r, psi, delta, c, psi_d, r_d, a_d):
+    """:meth:`SMC.command`: ``(delta_c, s, eta, nan)``."""
+    s = sliding_variable(r - r_d, heading_error(psi, psi_d), q.h1, q.h2)
+    dc = sliding_mode_command(r, r_d, a_d, s, 0.0, q.gain, q.k, q.phi, q.h1, q.h2, q.a2, q.a3)
+    return dc, s, q.gain, math.nan
+
+
+def asmc_command(q, r, psi, delta, c, psi_d, r_d, a_d):
+    """:meth:`ASMC.command`: ``(delta_c, s, eta_hat, nan)``."""
+    s = sliding_variable(r - r_d, heading_error(psi, psi_d), q.h1, q.h2)
+    dc = sliding_mode_command(r, r_d, a_d, s, 0.0, c[0], q.k, q.phi, q.h1, q.h2, q.a2, q.a3)
+    return dc, s, c[0], math.nan
+
+
+def asmc_state_rate(q, r, psi, delta, c, psi_d, r_d, out):
+    """:meth:`ASMC.state_derivative`."""
+    s = sliding_variable(r - r_d, heading_error(psi, psi_d), q.h1, q.h2)
+    out[0] = adaptive_gain_rate(s, c[0], q.alpha, q.eta_max)
+
+
+def asmc_project(q, c):
+    """:meth:`ASMC.project`."""
+    c[0] = min(max(c[0], q.eta_min), q.eta_max)
+
+
+def ndo_command(q, r, psi, delta, c, psi_d, r_d, a_d):
+    """:meth:`SMCNDO.command`: ``(delta_c, s, eta0, d_hat)``."""
+    s = sliding_variable(r - r_d, heading_error(psi, psi_d), q.h1, q.h2)
+    d_hat = ndo_estimate(c[0], r, q.ndo_gain, q.a4)
+    dc = sliding_mode_command(r, r_d, a_d, s, q.a4 * d_hat, q.gain, q.k, q.phi, q.h1, q.h2,
+                              q.a2, q.a3)
+    return dc, s, q.gain, d_hat
+
+
+def ndo_kernel_state_rate(q, r, psi, delta, c, psi_d, r_d, out):
+    """:meth:`SMCNDO.state_derivative`."""
+    out[0] = ndo_state_rate(c[0], r, delta, q.ndo_gain, q.a1, q.a2, q.a3, q.a4)
+
+
+class OpenLoopParameters(NamedTuple):
+    """:class:`OpenLoop`'s schedule as its kernel reads it."""
+
+    times_s: np.ndarray
+    commands_rad: np.ndarray
+
+
+def open_loop_command(q, r, psi, delta, c, psi_d, r_d, a_d):
+    """:meth:`OpenLoop.command` (the state is the clock)."""
+    i = schedule_index(c[0], q.times_s)
+    return q.commands_rad[max(i, 0)], math.nan, math.nan, math.nan
+
+
+def open_loop_state_rate(q, r, psi, delta, c, psi_d, r_d, out):
+    """The clock runs at one second per second."""
+    out[0] = 1.0
+
+
+class ZigZagParameters(NamedTuple):
+    """:class:`ZigZag`'s rudder and heading order as its kernel reads them."""
+
+    rudder_rad: float
+    heading_rad: float
+
+
+def zigzag_command(q, r, psi, delta, c, psi_d, r_d, a_d):
+    """:meth:`ZigZag.command` (the state is the rudder side)."""
+    return c[0] * q.rudder_rad, math.nan, math.nan, math.nan
+
+
+def zigzag_update(q, c, r, psi, psi_d):
+    """:meth:`ZigZag.update`."""
+    c[0] = zigzag_side(c[0], psi, q.heading_rad)
+
+
+# ---------------------------------------------------------------------------------------
 # Components
 # ---------------------------------------------------------------------------------------
 
@@ -207,6 +309,19 @@ class _SlidingModeBase:
     def _s(self, r, psi, psi_d, r_d):
         return sliding_variable(r - r_d, heading_error(psi, psi_d), self.h1, self.h2)
 
+    def kernel_parameters(self) -> SlidingModeParameters:
+        """The gains and design model as the kernels read them."""
+        d = self.design
+        gain = getattr(self, "eta", getattr(self, "eta0", 0.0))
+        return SlidingModeParameters(
+            k=float(self.k), phi=float(self.phi), h1=float(self.h1), h2=float(self.h2),
+            gain=float(gain), alpha=float(getattr(self, "alpha", 0.0)),
+            eta_min=float(getattr(self, "eta_min", 0.0)),
+            eta_max=float(getattr(self, "eta_max", 0.0)),
+            ndo_gain=float(getattr(self, "ndo_gain", 0.0)), a1=float(d.a1), a2=float(d.a2),
+            a3=float(d.a3), a4=float(d.a4), initial=float(self.initial_state(1)[0, 0])
+            if self.state_names else 0.0)
+
 
 @dataclass(frozen=True)
 class SMC(_SlidingModeBase):
@@ -235,6 +350,11 @@ class SMC(_SlidingModeBase):
     eta: float = 2.0
     name = "smc"
     label = "SMC"
+
+    def kernel_spec(self) -> ControllerKernel:
+        """The compiled form (:mod:`seapilot.kernels`)."""
+        return ControllerKernel(smc_command, no_state_rate, no_projection, no_update,
+                                self.kernel_parameters(), ())
 
     def command(self, r, psi, delta, state, psi_d, r_d, a_d):
         """Rudder command and internals (``s``) at the start of a step."""
@@ -304,6 +424,11 @@ class ASMC(_SlidingModeBase):
     def project(self, state):
         return np.clip(state, self.eta_min, self.eta_max)
 
+    def kernel_spec(self) -> ControllerKernel:
+        """The compiled form (:mod:`seapilot.kernels`)."""
+        return ControllerKernel(asmc_command, asmc_state_rate, asmc_project, no_update,
+                                self.kernel_parameters(), (float(self.eta0),))
+
 
 @dataclass(frozen=True)
 class SMCNDO(_SlidingModeBase):
@@ -357,6 +482,11 @@ class SMCNDO(_SlidingModeBase):
     def state_derivative(self, r, psi, delta, state, psi_d, r_d):
         c = self.design
         return ndo_state_rate(state[0], r, delta, self.ndo_gain, c.a1, c.a2, c.a3, c.a4)[None, :]
+
+    def kernel_spec(self) -> ControllerKernel:
+        """The compiled form (:mod:`seapilot.kernels`)."""
+        return ControllerKernel(ndo_command, ndo_kernel_state_rate, no_projection, no_update,
+                                self.kernel_parameters(), (0.0,))
 
 
 CONTROLLERS: dict[str, type] = {"smc_ndo": SMCNDO, "asmc": ASMC, "smc": SMC, "pid": PID,
@@ -423,6 +553,13 @@ class OpenLoop:
     def project(self, state):
         return state
 
+    def kernel_spec(self) -> ControllerKernel:
+        """The compiled form (:mod:`seapilot.kernels`)."""
+        q = OpenLoopParameters(np.asarray(self.times_s, dtype=float),
+                               np.asarray(self.commands_rad, dtype=float))
+        return ControllerKernel(open_loop_command, open_loop_state_rate, no_projection,
+                                no_update, q, (0.0,))
+
 
 
 @dataclass(frozen=True)
@@ -479,3 +616,9 @@ class ZigZag:
 
     def project(self, state):
         return state
+
+    def kernel_spec(self) -> ControllerKernel:
+        """The compiled form (:mod:`seapilot.kernels`)."""
+        return ControllerKernel(zigzag_command, no_state_rate, no_projection, zigzag_update,
+                                ZigZagParameters(float(self.rudder_rad),
+                                                 float(self.heading_rad)), (1.0,))

@@ -44,11 +44,13 @@ import math
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
+from typing import NamedTuple
 
 import numpy as np
 from numba.extending import register_jitable
 
 from ..errors import ConfigError, ParameterError
+from ..kernels import PlantKernel, StateLayout
 from ..protocols import Signal
 from ..sea.waves import (
     GRAVITY_M_S2,
@@ -167,6 +169,44 @@ def fourdof_accelerations(u, v, p, r, b, delta, d_y, d_k, d_n, force_matrix, mas
             m1[1] * y + m1[2] * k + m1[3] * n,
             m2[1] * y + m2[2] * k + m2[3] * n,
             m3[1] * y + m3[2] * k + m3[3] * n)
+
+
+class FourDofParameters(NamedTuple):
+    """The arguments of :func:`fourdof_accelerations` after the excitation, by name
+    (:meth:`FourDofModel.kernel_parameters`)."""
+
+    force_matrix: np.ndarray
+    mass_inverse: np.ndarray
+    thrust_n: float
+    flow_angle: bool
+    lever_m: float
+    depth_m: float
+    stall_rad: float
+    pressure_area_per_u2: float
+    lift_slope_per_rad: float
+    cd0: float
+    induced_drag_factor: float
+
+
+def fourdof_derivative(x, delta, loads, p, out):
+    """``[u_dot, v_dot, p_dot, r_dot, phi_dot, psi_dot]`` of :class:`FourDofModel` into
+    ``out`` (its kernel; loads ``[X, Y, K, N]``, of which ``Y, K, N`` act)."""
+    a0, a1, a2, a3 = fourdof_accelerations(x[0], x[1], x[2], x[3], x[4], delta, loads[1],
+                                           loads[2], loads[3], p.force_matrix, p.mass_inverse,
+                                           p.thrust_n, p.flow_angle, p.lever_m, p.depth_m,
+                                           p.stall_rad, p.pressure_area_per_u2,
+                                           p.lift_slope_per_rad, p.cd0, p.induced_drag_factor)
+    out[0] = a0
+    out[1] = a1
+    out[2] = a2
+    out[3] = a3
+    out[4] = x[2]
+    out[5] = x[3]
+
+
+FOURDOF_LAYOUT = StateLayout(n_states=6, yaw_rate=3, yaw=5, surge=0, sway=1, roll_rate=2,
+                             roll=4)
+"""State rows of :class:`FourDofModel`: ``[u, v, p, r, phi, psi]``."""
 
 
 @dataclass(frozen=True)
@@ -510,13 +550,22 @@ class FourDofModel:
                                 self._pressure_area_per_u2, self.vessel.lift_slope_per_rad,
                                 h.rudder_cd0, self._induced_drag_factor)
 
-    def kernel_parameters(self) -> tuple:
-        """Arguments after the excitation of :func:`fourdof_accelerations`, in order."""
+    def kernel_parameters(self) -> FourDofParameters:
+        """Arguments after the excitation of :func:`fourdof_accelerations`, by name."""
         h = self.hydro
-        return (self._force_matrix, self._mass_inverse, self._thrust, self.rudder_flow_angle,
-                self.vessel.rudder_lever_m, self.rudder_depth_m, h.rudder_stall_rad,
-                self._pressure_area_per_u2, self.vessel.lift_slope_per_rad, h.rudder_cd0,
-                self._induced_drag_factor)
+        return FourDofParameters(
+            np.ascontiguousarray(self._force_matrix, dtype=float),
+            np.ascontiguousarray(self._mass_inverse, dtype=float), float(self._thrust),
+            bool(self.rudder_flow_angle), float(self.vessel.rudder_lever_m),
+            float(self.rudder_depth_m), float(h.rudder_stall_rad),
+            float(self._pressure_area_per_u2), float(self.vessel.lift_slope_per_rad),
+            float(h.rudder_cd0), float(self._induced_drag_factor))
+
+    def kernel_spec(self) -> PlantKernel:
+        """The compiled form (:mod:`seapilot.kernels`)."""
+        x0 = (float(self.speed_m_s), 0.0, 0.0, 0.0, 0.0, 0.0)
+        return PlantKernel(fourdof_derivative, self.kernel_parameters(), FOURDOF_LAYOUT, x0,
+                           float(self.speed_m_s))
 
     @staticmethod
     def _excitation(d, n_runs):

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError
+from ..kernels import SteeringParameters
 from ..protocols import Signal
 
 __all__ = ["SteeringMachine", "rudder_rate", "rudder_stop"]
@@ -139,6 +140,13 @@ servo) or >= 0.0359 s for RK4 at dt = 0.1 s (dt / 2.785), got 0.02
     def effective_time_constant(self, dt_s: float) -> float:
         """Time constant used in :func:`rudder_rate`: ``dt`` for the ideal servo."""
         return self.time_constant_s if self.time_constant_s > 0 else dt_s
+
+    def kernel_parameters(self, dt_s: float) -> SteeringParameters:
+        """The machine as the compiled loops read it, at the step ``dt_s``."""
+        return SteeringParameters(float(self.max_angle_rad), float(self.max_rate_rad_s),
+                                  float(self.dead_band_rad),
+                                  float(self.effective_time_constant(dt_s)),
+                                  bool(self.holds_rate_over_step))
 
     @property
     def holds_rate_over_step(self) -> bool:

@@ -12,11 +12,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from ..bounds import Range, check_ranges
 from ..errors import ParameterError
+from ..kernels import PlantKernel, StateLayout
 from ..units import knots_to_m_s
 
 __all__ = ["VesselParticulars", "NAVAL_VESSEL", "YawCoefficients",
@@ -205,6 +207,26 @@ def hydrodynamic_moment(r, speed_m_s, vessel: VesselParticulars):
     return vessel.n_ur_kg_m2_s * abs(speed_m_s) * r + vessel.n_rr_kg_m2 * r * np.abs(r)
 
 
+class YawParameters(NamedTuple):
+    """The eq. (6) coefficients as :func:`yaw_plant_derivative` reads them."""
+
+    a1: float
+    a2: float
+    a3: float
+    a4: float
+
+
+def yaw_plant_derivative(x, delta, loads, p, out):
+    """``[r_dot, psi_dot]`` of :class:`YawModel` into ``out`` (its kernel; loads ``[X, Y, K,
+    N]``, of which the yaw moment ``N`` acts)."""
+    out[0] = yaw_acceleration(x[0], delta, loads[3], p.a1, p.a2, p.a3, p.a4)
+    out[1] = x[0]
+
+
+YAW_LAYOUT = StateLayout(n_states=2, yaw_rate=0, yaw=1)
+"""State rows of :class:`YawModel`: ``[r, psi]``."""
+
+
 @dataclass(frozen=True)
 class YawModel:
     """The 1-DOF nonlinear yaw plant of eq. (6) at a constant forward speed.
@@ -246,6 +268,12 @@ class YawModel:
         c = self._coefficients
         r = x[0]
         return np.stack([yaw_acceleration(r, delta, d, c.a1, c.a2, c.a3, c.a4), r])
+
+    def kernel_spec(self) -> PlantKernel:
+        """The compiled form (:mod:`seapilot.kernels`)."""
+        c = self._coefficients
+        return PlantKernel(yaw_plant_derivative, YawParameters(c.a1, c.a2, c.a3, c.a4),
+                           YAW_LAYOUT, (0.0, 0.0), float(self.speed_m_s))
 
     def parameters(self) -> dict[str, float]:
         """Speed and the eq. (6) coefficients."""

@@ -32,6 +32,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..errors import ParameterError
+from ..kernels import PlantKernel, StateLayout
 from ..models.vessel import YawCoefficients
 from ..protocols import Signal
 from .container import (
@@ -143,6 +144,20 @@ class ShipPlant:
         """The kernel's parameter array and the nominal state."""
         return {"kernel": self.kernel.__name__, "kernel_parameters": np.array(self._p),
                 "equilibrium": self.equilibrium}
+
+    def kernel_spec(self) -> PlantKernel:
+        """The compiled form (:mod:`seapilot.kernels`): the ship's kernel itself, its
+        parameter array and its rows by name."""
+        rows = self._rows
+        layout = StateLayout(
+            n_states=len(self.state_names), yaw_rate=rows["yaw_rate_rad_s"],
+            yaw=rows["yaw_rad"], surge=rows.get("surge_speed_m_s", -1),
+            sway=rows.get("sway_speed_m_s", -1), roll_rate=rows.get("roll_rate_rad_s", -1),
+            roll=rows.get("roll_rad", -1), shaft=rows.get("shaft_speed_rps", -1),
+            sway_cos_roll=self.roll_row is not None)
+        return PlantKernel(self.kernel, np.asarray(self._p, dtype=float), layout,
+                           tuple(float(v) for v in self.equilibrium),
+                           float(self.equilibrium[rows["surge_speed_m_s"]]))
 
     def initial_state(self, n_runs: int) -> np.ndarray:
         """The nominal straight-ahead state, shape ``(n_states, n_runs)``."""

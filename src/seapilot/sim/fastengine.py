@@ -34,33 +34,27 @@ import math
 import numpy as np
 
 from .. import angles as an
-from ..control import baselines as bl
+from .. import kernels as kn
 from ..control import controllers as ctl
 from ..control import sensors as se
 from ..jitcache import inline_jit, kernel_jit
 from ..models import fourdof as fd
 from ..models import steering as st
 from ..models import vessel as ve
-from ..sea import current as cu
-from ..sea import wind as wi
 from ..sea.current import UniformCurrent
 from ..sea.environment import RealisedEnvironment
-from ..sea.wind import WindField
-from ..ships import container as sc
-from ..ships import kvlcc2 as sv
-from ..ships import mariner as sm
-from ..ships import tanker as sk
-from ..ships.plant import ShipPlant
+from ..sea.wind import WIND_PARAMETERS, WindField
 from ..units import KNOT_M_S
-from .metrics import RATE_LIMIT_TOLERANCE
+from . import loop as lp
+from .loop import AT_LIMIT, CATALOGUE, N_SUMS, SUMS
 from .results import ENVIRONMENT_SIGNALS, recorded_signal_names
 
-__all__ = ["LANES", "FOURDOF_LANES", "CATALOGUE", "is_compiled", "integrate"]
+__all__ = ["LANES", "FOURDOF_LANES", "CATALOGUE", "KernelCompileError", "is_compiled",
+           "integrate"]
 
 # One implementation of each equation: the library's own kernels, compiled.  Cached on
-# disk under a hash of every kernel module's source (a plain numba cache would go stale on
-# an edit to a module whose kernels are inlined here).  nogil: chunks of runs may be
-# integrated on several threads by a caller of simulate_batch.
+# disk under a hash of the sources they use (seapilot.jitcache).  nogil: chunks of runs
+# may be integrated on several threads by a caller of simulate_batch.
 _jit = kernel_jit(nogil=True, error_model="numpy")
 # Inlined into the loop at numba-IR level: a call per stage would cost more than its body.
 _inline = inline_jit(error_model="numpy")
@@ -71,7 +65,6 @@ _llvm_inline = kernel_jit(nogil=True, error_model="numpy", forceinline=True)
 # (and its helpers) all the same, and numba types it once rather than at every stage.
 _fourdof_called = _jit(fd.fourdof_accelerations)
 yaw_acceleration = _inline(ve.yaw_acceleration)
-fourdof_accelerations = _inline(fd.fourdof_accelerations)
 rudder_rate = _inline(st.rudder_rate)
 rudder_stop = _inline(st.rudder_stop)
 heading_error = _inline(an.heading_error)
@@ -80,63 +73,25 @@ sliding_mode_command = _inline(ctl.sliding_mode_command)
 adaptive_gain_rate = _inline(ctl.adaptive_gain_rate)
 ndo_state_rate = _inline(ctl.ndo_state_rate)
 ndo_estimate = _inline(ctl.ndo_estimate)
-schedule_index = _inline(ctl.schedule_index)
-zigzag_side = _inline(ctl.zigzag_side)
-integral_autopilot_command = _inline(bl.integral_autopilot_command)
-integral_state_rate = _inline(bl.integral_state_rate)
-wave_filter_correct = _inline(se.wave_filter_correct)
-wave_filter_predict = _inline(se.wave_filter_predict)
 
-mariner_derivative = _inline(sm.mariner_derivative)
-container_derivative = _inline(sc.container_derivative)
-tanker_derivative = _inline(sk.tanker_derivative)
-kvlcc2_derivative = _inline(sv.kvlcc2_derivative)
-wind_loads = _inline(wi.wind_loads)
-current_body = _inline(cu.current_body)
-
-# Plant kinds and controller kinds of the parameter tables.
-YAW1DOF, FOURDOF, MARINER, CONTAINER, TANKER = 0, 1, 2, 3, 4
-KVLCC2 = 5
-_SHIP_KERNELS = {sm.mariner_derivative: MARINER, sc.container_derivative: CONTAINER,
-                 sk.tanker_derivative: TANKER, sv.kvlcc2_derivative: KVLCC2}
-# Columns of a plant's layout row: number of states, rows of r, psi, u, v, p, phi and the
-# shaft speed (-1: none), and whether the track uses v cos(phi) (MSS's kinematics).
-NX, IR, IPSI, IU, IV, IP, IPHI, ISHAFT, VCOS = range(9)
-MAX_STATES = 8
-SMC, ASMC, SMCNDO, INTEGRAL, OPEN_LOOP, ZIGZAG = 0, 1, 2, 3, 4, 5
-_PLANTS = {ve.YawModel: YAW1DOF, fd.FourDofModel: FOURDOF}
-_CONTROLLERS = {ctl.SMC: SMC, ctl.ASMC: ASMC, ctl.SMCNDO: SMCNDO, bl.PID: INTEGRAL,
-                bl.LQR: INTEGRAL, ctl.OpenLoop: OPEN_LOOP, ctl.ZigZag: ZIGZAG}
+# The lane loops are hand-tuned specialisations for the sliding-mode family on the 1-DOF
+# and 4-DOF plants: the variant, a constant in each specialised branch, is the one choice
+# they make inside (everything else runs on the general loop, sim.loop).
+SMC, ASMC, SMCNDO = 0, 1, 2
+_LANE_VARIANTS = {ctl.SMC: SMC, ctl.ASMC: ASMC, ctl.SMCNDO: SMCNDO}
 _OTHERS = (st.SteeringMachine, se.WaveFilter)
 
-# Columns of a sliding-mode controller row (the lane loop's parameter tuple appends the
-# plant and the steering machine: PA1..MAX_R).
-(K, PHI, H1, H2, GAIN, ALPHA, ETA_MIN, ETA_MAX, NDO_GAIN, DA1, DA2, DA3, DA4, C0) = range(14)
-(PA1, PA2, PA3, PA4, MAX_ANGLE, MAX_RATE, DEAD_BAND, T_C, HOLD_RATE, MAX_R) = range(14, 24)
-N_LANE_PARAMS = 24
-# Columns of an integral-autopilot row.
-KP, KD, KI, NOMOTO_K, NOMOTO_T, LIMIT = range(6)
-
-CATALOGUE = ("yaw_rad", "yaw_rate_rad_s", "rudder_rad", "rudder_command_rad", "wave_moment_Nm",
-             "heading_reference_rad", "sliding_variable", "adaptive_gain",
-             "disturbance_estimate_Nm", "surge_speed_m_s", "sway_speed_m_s", "roll_rate_rad_s",
-             "roll_rad", "measured_yaw_rad", "measured_yaw_rate_rad_s", "controller_yaw_rad",
-             "controller_yaw_rate_rad_s", "wave_heading_estimate_rad", "north_m", "east_m",
-             "shaft_speed_rps", "wind_sway_force_N", "wind_roll_moment_Nm",
-             "wind_yaw_moment_Nm")
-"""Signals the compiled loops can record, in the order of their recording array."""
-
-# The environment (wind and current) of the general loop: a row of scalars, the wind's
-# parameter vector (sea.wind.WIND_PARAMETERS) and each table row's wind speed series.
-ENV_MODEL, ENV_FROM, ENV_C_SPEED, ENV_C_TOWARDS, ENV_C_NORTH, ENV_C_EAST = range(6)
-REC_WIND = CATALOGUE.index("wind_sway_force_N")
-
-N_SUMS = 10
-"""Accumulated per run: e^2, r^2, delta^2, rate^2, d^2, d_hat^2, phi^2, u0 - u, max |e|
-and the count of steps at the rate limit."""
-
-AT_LIMIT = 1.0 - RATE_LIMIT_TOLERANCE
-"""A step is at the rate limit when its realised rate reaches this fraction of it."""
+# Columns of a lane's parameter row: the controller's SlidingModeParameters, the plant's
+# YawParameters and the steering machine's SteeringParameters, in their fields' order,
+# then the runaway bound.
+(K, PHI, H1, H2, GAIN, ALPHA, ETA_MIN, ETA_MAX, NDO_GAIN, DA1, DA2, DA3, DA4, C0) = range(
+    len(ctl.SlidingModeParameters._fields))
+(PA1, PA2, PA3, PA4) = range(C0 + 1, C0 + 1 + len(ve.YawParameters._fields))
+(MAX_ANGLE, MAX_RATE, DEAD_BAND, T_C, HOLD_RATE) = range(
+    PA4 + 1, PA4 + 1 + len(kn.SteeringParameters._fields))
+MAX_R = HOLD_RATE + 1
+N_LANE_PARAMS = MAX_R + 1
+assert ctl.SlidingModeParameters._fields[DA4] == "a4" and N_LANE_PARAMS == 24
 
 LANES = 32
 """Runs integrated together, stage by stage (their arithmetic overlaps in the processor)."""
@@ -146,10 +101,17 @@ FOURDOF_LANES = True
 lane loop (False: the general loop, as before it existed; for A/B timing and tests)."""
 
 
-def is_compiled(component) -> bool:
-    """True if the engine runs this component compiled (its type is a built-in).
+class KernelCompileError(RuntimeError):
+    """A component's kernel spec does not compile (the engine runs it on the numpy path)."""
 
-    Exact types only: a subclass may change the equations, so it runs on the numpy path.
+
+def is_compiled(component) -> bool:
+    """True if the engine runs this component compiled.
+
+    A plant or controller is compiled when it declares its kernel spec
+    (:mod:`seapilot.kernels`) at the level of its numpy equations (a subclass that
+    overrides an equation without declaring its own spec runs on the numpy path); the
+    steering machine and the wave filter are compiled as built-ins of exact type.
 
     Examples
     --------
@@ -162,9 +124,13 @@ def is_compiled(component) -> bool:
         # The compiled loop reads the wind and current's numbers, not their methods.
         return (type(component.wind) in (WindField, type(None))
                 and type(component.current) in (UniformCurrent, type(None)))
-    if kind is ShipPlant:
-        return component.kernel in _SHIP_KERNELS
-    return kind in _PLANTS or kind in _CONTROLLERS or kind in _OTHERS
+    if kind in _OTHERS:
+        return True
+    if hasattr(component, "derivative"):
+        return kn.plant_kernel(component) is not None
+    if hasattr(component, "command"):
+        return kn.controller_kernel(component) is not None
+    return False
 
 
 # ---------------------------------------------------------------------------------------
@@ -203,6 +169,17 @@ def _sm_command(kind, r, e, c, r_d, a_d, q):
 
 
 @_inline
+def _lane_control_rate(kind, q, r, psi, delta, c, psi_d, r_d):
+    """Derivative of a sliding-mode controller's state (none for SMC)."""
+    if kind == ASMC:
+        s = sliding_variable(r - r_d, heading_error(psi, psi_d), q[H1], q[H2])
+        return adaptive_gain_rate(s, c, q[ALPHA], q[ETA_MAX])
+    if kind == SMCNDO:
+        return ndo_state_rate(c, r, delta, q[NDO_GAIN], q[DA1], q[DA2], q[DA3], q[DA4])
+    return 0.0
+
+
+@_inline
 def _lane_commands(kind, q, n, r_, psi_, delta_, c_, d0_, dc_, rate_, sums, worst_, psi_d, r_d,
                    a_d):
     """Every lane's command (and held rudder rate) at the start of a step, and the sums.
@@ -237,7 +214,7 @@ def _lane_rhs(kind, per_stage, r, psi, delta, c, d, delta_c, rate, psi_d, r_d, a
     else:
         ddelta = rudder_rate(delta, delta_c, q[MAX_ANGLE], q[MAX_RATE], q[DEAD_BAND], q[T_C])
     dr = yaw_acceleration(r, delta, d, q[PA1], q[PA2], q[PA3], q[PA4])
-    return dr, r, ddelta, _control_rate(kind, q, r, psi, delta, c, psi_d, r_d)
+    return dr, r, ddelta, _lane_control_rate(kind, q, r, psi, delta, c, psi_d, r_d)
 
 
 @_inline
@@ -452,7 +429,7 @@ def _lane4_rhs(kind, per_stage, u, v, p, r, b, psi, delta, c, dy, dk, dn, delta_
     au, av, ap, ar = _fourdof_called(u, v, p, r, b, delta, dy, dk, dn, f, mi, w[0],
                                      False, w[2], w[3], w[4], w[5], w[6], w[7], w[8])
     return (au, av, ap, ar, p, r, ddelta,
-            _control_rate(kind, q, r, psi, delta, c, psi_d, r_d))
+            _lane_control_rate(kind, q, r, psi, delta, c, psi_d, r_d))
 
 
 # Rows of the 4-DOF lane loop's work array (each row LANES wide): the eight states, the
@@ -643,431 +620,104 @@ def _lane4_all(groups, kinds, params, rows, exc, psi_ref, r_ref, a_ref, dt, n_st
 
 
 # ---------------------------------------------------------------------------------------
-# The general loop: any built-in plant, controller, sensors, estimator, track
+# Parameter tables and the dispatch of runs to the loops
 # ---------------------------------------------------------------------------------------
 
-@_inline
-def _control(ckind, q, r, psi, delta, c, psi_d, r_d, a_d):
-    """Command, sliding variable, adaptive gain and NDO estimate of any built-in."""
-    e = heading_error(psi, psi_d)
-    if ckind <= SMCNDO:
-        dc, s, d_hat = _sm_command(ckind, r, e, c, r_d, a_d, q)
-        return dc, s, c if ckind == ASMC else q[GAIN], d_hat
-    if ckind == INTEGRAL:
-        dc = integral_autopilot_command(e, r, r_d, a_d, c, q[KP], q[KD], q[KI], q[NOMOTO_K],
-                                        q[NOMOTO_T])
-        return dc, math.nan, math.nan, math.nan
-    if ckind == ZIGZAG:
-        return c * q[0], math.nan, math.nan, math.nan
-    n = int(q[0])
-    i = schedule_index(c, q[1:1 + n])
-    return q[1 + n + max(i, 0)], math.nan, math.nan, math.nan
-
-
-@_inline
-def _control_rate(ckind, q, r, psi, delta, c, psi_d, r_d):
-    """Derivative of the controller's state."""
-    if ckind == ASMC:
-        s = sliding_variable(r - r_d, heading_error(psi, psi_d), q[H1], q[H2])
-        return adaptive_gain_rate(s, c, q[ALPHA], q[ETA_MAX])
-    if ckind == SMCNDO:
-        return ndo_state_rate(c, r, delta, q[NDO_GAIN], q[DA1], q[DA2], q[DA3], q[DA4])
-    if ckind == INTEGRAL:
-        return integral_state_rate(heading_error(psi, psi_d), delta, q[KI], q[LIMIT])
-    if ckind == OPEN_LOOP:
-        return 1.0
-    return 0.0
-
-
-@_inline
-def _project(ckind, q, c):
-    """The controller state kept admissible after a step."""
-    if ckind == ASMC:
-        return min(max(c, q[ETA_MIN]), q[ETA_MAX])
-    if ckind == INTEGRAL and q[KI] != 0.0:
-        bound = q[LIMIT] / abs(q[KI])
-        return min(max(c, -bound), bound)
-    return c
-
-
-@_inline
-def _body_velocity(lay, p, y):
-    """The plant's ``(u, v)`` as its ``velocity`` gives them (through the water)."""
-    if lay[IU] < 0:
-        return p[4], 0.0
-    v = y[lay[IV]]
-    if lay[VCOS]:
-        v = v * math.cos(y[lay[IPHI]])
-    return y[lay[IU]], v
-
-
-@_inline
-def _environment_loads(lay, p, y, env, wp, wind_speed):
-    """Wind loads ``(X, Y, K, N)`` at the state ``y`` (RealisedEnvironment.loads).
-
-    The plant's velocities are through the water; the relative wind sees them over
-    ground, i.e. plus the current's velocity in body axes.
-    """
-    if env[ENV_MODEL] == 0.0:
-        return 0.0, 0.0, 0.0, 0.0
-    u, v = _body_velocity(lay, p, y)
-    psi = y[lay[IPSI]]
-    u_c, v_c = current_body(psi, env[ENV_C_SPEED], env[ENV_C_TOWARDS])
-    return wind_loads(u + u_c, v + v_c, psi, wind_speed, env[ENV_FROM], int(env[ENV_MODEL]),
-                      wp)
-
-
-@_jit
-def _derivative(pkind, p, f, m, lay, tau, ckind, q, s, y, nx, nc, track, d_y, d_k, d_n, dc,
-                rate, sensing, seen_r, seen_psi, psi_d, r_d, a_d, per_stage, out, has_env, env,
-                wp, wind_speed):
-    """Derivative of the whole state ``y`` (plant, rudder, controller, track) into ``out``.
-
-    With an environment (``has_env``) its wind loads at ``y`` are added to the wave
-    excitation ``d_y, d_k, d_n`` (the surge force is not applied, as on the numpy path)
-    and the current's drift to the track.
-    """
-    ir = lay[IR]
-    ip = lay[IPSI]
-    if has_env:
-        _, w_y, w_k, w_n = _environment_loads(lay, p, y, env, wp, wind_speed)
-        d_y = d_y + w_y
-        d_k = d_k + w_k
-        d_n = d_n + w_n
-    delta = y[nx]
-    c = y[nx + 1] if nc else 0.0
-    if per_stage:
-        dc = _control(ckind, q, y[ir], y[ip], delta, c, psi_d, r_d, a_d)[0]
-    if s[4] > 0.0:
-        out[nx] = rate
-    else:
-        out[nx] = rudder_rate(delta, dc, s[0], s[1], s[2], s[3])
-    if pkind == YAW1DOF:
-        out[0] = yaw_acceleration(y[0], delta, d_n, p[0], p[1], p[2], p[3])
-        out[1] = y[0]
-    elif pkind >= MARINER:
-        tau[0] = 0.0
-        tau[1] = d_y
-        tau[2] = d_k
-        tau[3] = d_n
-        if pkind == MARINER:
-            mariner_derivative(y[:nx], delta, tau, p, out[:nx])
-        elif pkind == CONTAINER:
-            container_derivative(y[:nx], delta, tau, p, out[:nx])
-        elif pkind == KVLCC2:
-            kvlcc2_derivative(y[:nx], delta, tau, p, out[:nx])
-        else:
-            tanker_derivative(y[:nx], delta, tau, p, out[:nx])
-    else:
-        a0, a1, a2, a3 = fourdof_accelerations(y[0], y[1], y[2], y[3], y[4], delta, d_y, d_k,
-                                               d_n, f, m, p[0], p[1] > 0.5, p[2], p[3], p[4],
-                                               p[5], p[6], p[7], p[8])
-        out[0], out[1], out[2], out[3] = a0, a1, a2, a3
-        out[4] = y[2]
-        out[5] = y[3]
-    if nc:
-        if sensing:
-            out[nx + 1] = _control_rate(ckind, q, seen_r, seen_psi, delta, c, psi_d, r_d)
-        else:
-            out[nx + 1] = _control_rate(ckind, q, y[ir], y[ip], delta, c, psi_d, r_d)
-    if track:
-        if lay[IU] < 0:
-            u = p[4]
-            v = 0.0
-        else:
-            u = y[lay[IU]]
-            v = y[lay[IV]]
-            if lay[VCOS]:
-                v = v * math.cos(y[lay[IPHI]])
-        cos = math.cos(y[ip])
-        sin = math.sin(y[ip])
-        out[nx + 1 + nc] = u * cos - v * sin
-        out[nx + 2 + nc] = u * sin + v * cos
-        if has_env:
-            out[nx + 1 + nc] += env[ENV_C_NORTH]
-            out[nx + 2 + nc] += env[ENV_C_EAST]
-
-
-@_jit
-def _general(pkinds, pp, ff, mm, pl, pe, pidx, ckinds, cp, cidx, sp, sidx, rows, exc, sens_h,
-             sens_r,
-             has_sensors, ophi, ogamma, oh, ogain, has_observer, psi_ref, r_ref, a_ref, dt,
-             n_steps, per_stage, track, max_r, x0, slots, rec, acc, st_step, st_state,
-             st_value, has_env, env, wp, wind):
-    """Integrate every run in turn; failures stop their own run only.
-
-    ``wind`` is the wind speed of each row of ``exc`` on the same grid (used when
-    ``has_env``).
-    """
-    n_runs = rows.shape[0]
-    n_exc = exc.shape[1]
-    y = np.zeros(MAX_STATES + 4)
-    tmp = np.zeros(MAX_STATES + 4)
-    k1 = np.zeros(MAX_STATES + 4)
-    k2 = np.zeros(MAX_STATES + 4)
-    k3 = np.zeros(MAX_STATES + 4)
-    k4 = np.zeros(MAX_STATES + 4)
-    est = np.zeros(5)
-    est2 = np.zeros(5)
-    tau = np.zeros(4)
-    sensing = has_sensors or has_observer
-    half = 0.5 * dt
-    sixth = dt / 6.0
-    for j in range(n_runs):
-        pkind = pkinds[j]
-        p = pp[pidx[j]]
-        f = ff[pidx[j]]
-        m = mm[pidx[j]]
-        ckind = ckinds[j]
-        q = cp[cidx[j]]
-        s = sp[sidx[j]]
-        row = rows[j]
-        slot = slots[j]
-        lay = pl[pidx[j]]
-        nx = lay[NX]
-        ir = lay[IR]
-        ip = lay[IPSI]
-        iu = lay[IU]
-        nc = 0 if ckind == SMC else 1
-        ny = nx + 1 + nc + (2 if track else 0)
-        y[:] = 0.0
-        if x0.shape[0] == nx:
-            y[:nx] = x0
-        else:
-            y[:nx] = pe[pidx[j], :nx]
-        if nc:
-            if ckind <= SMCNDO:
-                y[nx + 1] = q[C0]
-            elif ckind == ZIGZAG:
-                y[nx + 1] = 1.0
-        u0 = y[iu] if iu >= 0 else 0.0
-        est[:] = 0.0
-        previous_delta = 0.0
-        for k in range(n_steps + 1):
-            r = y[ir]
-            psi = y[ip]
-            delta = y[nx]
-            c = y[nx + 1] if nc else 0.0
-            psi_d = psi_ref[k]
-            r_d = r_ref[k]
-            a_d = a_ref[k]
-            r_m = r
-            psi_m = psi
-            if has_sensors:
-                r_m = r + sens_r[j, k]
-                psi_m = psi + sens_h[j, k]
-            r_c = r_m
-            psi_c = psi_m
-            if has_observer:
-                if k > 0:
-                    wave_filter_predict(est, 0.5 * (previous_delta + delta), ophi, ogamma, est2)
-                    est[:] = est2
-                wave_filter_correct(est, r_m, psi_m, oh, ogain, est2)
-                est[:] = est2
-                r_c = est[3]
-                psi_c = est[2]
-            previous_delta = delta
-            if ckind == ZIGZAG:
-                c = zigzag_side(c, psi_c, q[1])
-                y[nx + 1] = c
-            dc, sv, gain, d_hat = _control(ckind, q, r_c, psi_c, delta, c, psi_d, r_d, a_d)
-            e = heading_error(psi, psi_d)
-            d_yaw = exc[row, n_exc - 1, 2 * k]
-            acc[j, 0] += e * e
-            acc[j, 8] = max(acc[j, 8], abs(e))
-            acc[j, 1] += r * r
-            acc[j, 2] += delta * delta
-            acc[j, 4] += d_yaw * d_yaw
-            if ckind == SMCNDO:
-                acc[j, 5] += d_hat * d_hat
-            if lay[IPHI] >= 0:
-                acc[j, 6] += y[lay[IPHI]] * y[lay[IPHI]]
-            if iu >= 0:
-                acc[j, 7] += u0 - y[iu]
-            if slot >= 0:
-                _record(rec, slot, k, psi, r, delta, dc, d_yaw, psi_d, sv, gain, d_hat)
-                if iu >= 0:
-                    rec[slot, 9, k] = y[iu]
-                    rec[slot, 10, k] = y[lay[IV]]
-                if lay[IPHI] >= 0:
-                    rec[slot, 11, k] = y[lay[IP]]
-                    rec[slot, 12, k] = y[lay[IPHI]]
-                if lay[ISHAFT] >= 0:
-                    rec[slot, 20, k] = y[lay[ISHAFT]]
-                rec[slot, 13, k] = psi_m
-                rec[slot, 14, k] = r_m
-                rec[slot, 15, k] = psi_c
-                rec[slot, 16, k] = r_c
-                rec[slot, 17, k] = est[1]
-                if track:
-                    rec[slot, 18, k] = y[nx + 1 + nc]
-                    rec[slot, 19, k] = y[nx + 2 + nc]
-                if has_env:
-                    _, w_y, w_k, w_n = _environment_loads(lay, p, y, env, wp, wind[row, 2 * k])
-                    rec[slot, REC_WIND, k] = w_y
-                    rec[slot, REC_WIND + 1, k] = w_k
-                    rec[slot, REC_WIND + 2, k] = w_n
-            if k == n_steps:
-                break
-            rate = 0.0
-            if s[4] > 0.0:
-                rate = rudder_rate(delta, dc, s[0], s[1], s[2], s[3])
-            i0 = 2 * k
-            if n_exc == 3:
-                y0, kk0, n0 = exc[row, 0, i0], exc[row, 1, i0], exc[row, 2, i0]
-                y1, kk1, n1 = exc[row, 0, i0 + 1], exc[row, 1, i0 + 1], exc[row, 2, i0 + 1]
-                y2, kk2, n2 = exc[row, 0, i0 + 2], exc[row, 1, i0 + 2], exc[row, 2, i0 + 2]
-            else:
-                y0, kk0, n0 = 0.0, 0.0, exc[row, 0, i0]
-                y1, kk1, n1 = 0.0, 0.0, exc[row, 0, i0 + 1]
-                y2, kk2, n2 = 0.0, 0.0, exc[row, 0, i0 + 2]
-            w0 = w1 = w2 = 0.0
-            if has_env:
-                w0, w1, w2 = wind[row, i0], wind[row, i0 + 1], wind[row, i0 + 2]
-            _derivative(pkind, p, f, m, lay, tau, ckind, q, s, y, nx, nc, track, y0, kk0, n0,
-                        dc, rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k1,
-                        has_env, env, wp, w0)
-            for i in range(ny):
-                tmp[i] = y[i] + half * k1[i]
-            _derivative(pkind, p, f, m, lay, tau, ckind, q, s, tmp, nx, nc, track, y1, kk1, n1, dc,
-                        rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k2,
-                        has_env, env, wp, w1)
-            for i in range(ny):
-                tmp[i] = y[i] + half * k2[i]
-            _derivative(pkind, p, f, m, lay, tau, ckind, q, s, tmp, nx, nc, track, y1, kk1, n1, dc,
-                        rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k3,
-                        has_env, env, wp, w1)
-            for i in range(ny):
-                tmp[i] = y[i] + dt * k3[i]
-            _derivative(pkind, p, f, m, lay, tau, ckind, q, s, tmp, nx, nc, track, y2, kk2, n2, dc,
-                        rate, sensing, r_c, psi_c, psi_d, r_d, a_d, per_stage, k4,
-                        has_env, env, wp, w2)
-            for i in range(ny):
-                y[i] = y[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-            y[nx] = rudder_stop(y[nx], s[0])
-            if nc:
-                y[nx + 1] = _project(ckind, q, y[nx + 1])
-            rate_real = (y[nx] - delta) / dt
-            acc[j, 3] += rate_real * rate_real
-            acc[j, 9] += abs(rate_real) >= AT_LIMIT * s[1]
-            bad = -1
-            for i in range(ny):
-                if not math.isfinite(y[i]):
-                    bad = i
-                    break
-            if bad >= 0 or abs(y[ir]) > max_r:
-                st_step[j] = k + 1
-                st_state[j] = bad
-                st_value[j] = abs(y[ir])
-                break
-
-
-# ---------------------------------------------------------------------------------------
-# Parameter tables
-# ---------------------------------------------------------------------------------------
-
-def _plant_row(plant):
-    """Kind, parameters, force and inverse mass matrices, layout and initial state."""
-    f = np.zeros((4, 22))
-    m = np.zeros((4, 4))
-    p = np.zeros(10)
-    x0 = np.zeros(MAX_STATES)
-    if type(plant) is ve.YawModel:
-        c = plant.coefficients
-        p[:5] = c.a1, c.a2, c.a3, c.a4, plant.speed_m_s
-        return YAW1DOF, p, f, m, np.array([2, 0, 1, -1, -1, -1, -1, -1, 0]), x0
-    if type(plant) is ShipPlant:
-        names = plant.state_names
-
-        def row(name):
-            return names.index(name) if name in names else -1
-
-        layout = np.array([len(names), row("yaw_rate_rad_s"), row("yaw_rad"),
-                           row("surge_speed_m_s"), row("sway_speed_m_s"), row("roll_rate_rad_s"),
-                           row("roll_rad"), row("shaft_speed_rps"),
-                           1 if plant.roll_row is not None else 0])
-        x0[:len(names)] = plant.equilibrium
-        return (_SHIP_KERNELS[plant.kernel], np.asarray(plant.kernel_parameters, dtype=float),
-                f, m, layout, x0)
-    force, mass_inv, *rest = plant.kernel_parameters()
-    f[:], m[:] = force, mass_inv
-    p[:9] = [float(v) for v in rest]
-    p[9] = plant.speed_m_s
-    x0[0] = plant.speed_m_s
-    return FOURDOF, p, f, m, np.array([6, 3, 5, 0, 1, 2, 4, -1, 0]), x0
-
-
-def _controller_row(con) -> tuple[int, np.ndarray]:
-    kind = _CONTROLLERS[type(con)]
-    if kind <= SMCNDO:
-        q = np.zeros(14)
-        d = con.design
-        q[[K, PHI, H1, H2]] = con.k, con.phi, con.h1, con.h2
-        q[[DA1, DA2, DA3, DA4]] = d.a1, d.a2, d.a3, d.a4
-        if kind == SMC:
-            q[GAIN] = con.eta
-        elif kind == ASMC:
-            q[[ALPHA, ETA_MIN, ETA_MAX]] = con.alpha, con.eta_min, con.eta_max
-            q[C0] = con.initial_state(1)[0, 0]
-        else:
-            q[GAIN], q[NDO_GAIN] = con.eta0, con.ndo_gain
-            q[C0] = con.initial_state(1)[0, 0]
-        return kind, q
-    if kind == ZIGZAG:
-        return kind, np.array([con.rudder_rad, con.heading_rad])
-    if kind == INTEGRAL:
-        kp, kd, ki = con.gains
-        gain_k, t_s = con.nomoto
-        return kind, np.array([kp, kd, ki, gain_k, t_s, con.rudder_limit_rad])
-    times = np.asarray(con.times_s, dtype=float)
-    commands = np.asarray(con.commands_rad, dtype=float)
-    return kind, np.concatenate([[times.size], times, commands])
-
-
-def _steering_row(steering, dt_s: float) -> np.ndarray:
-    return np.array([steering.max_angle_rad, steering.max_rate_rad_s, steering.dead_band_rad,
-                     steering.effective_time_constant(dt_s),
-                     1.0 if steering.holds_rate_over_step else 0.0])
-
-
-def _table(components, build):
-    """Distinct components' rows, and each run's row index (components compared by id)."""
-    index: dict[int, int] = {}
-    rows, which = [], np.empty(len(components), dtype=np.int64)
-    for i, comp in enumerate(components):
-        key = id(comp)
-        if key not in index:
-            index[key] = len(rows)
-            rows.append(build(comp))
-        which[i] = index[key]
-    return rows, which
-
-
-def _stack(rows: list[np.ndarray]) -> np.ndarray:
-    width = max(r.size for r in rows)
-    out = np.zeros((len(rows), width))
-    for i, r in enumerate(rows):
-        out[i, :r.size] = r
+def _by_id(components, build):
+    """``build(c)`` of each distinct component (compared by id), in a dict by id."""
+    out: dict[int, object] = {}
+    for comp in components:
+        if id(comp) not in out:
+            out[id(comp)] = build(comp)
     return out
 
 
-def _environment_arrays(environment):
-    """``has_env``, the scalars row, the wind parameters and the wind speed table."""
+def _lane_row(con, plant, steering, dt_s, max_r) -> np.ndarray:
+    """A lane's parameter row (see :data:`N_LANE_PARAMS`)."""
+    q = con.kernel_parameters()
+    p = plant.kernel_spec().parameters if type(plant) is ve.YawModel else (0.0,) * 4
+    return np.array([*q, *p, *steering.kernel_parameters(dt_s), max_r], dtype=float)
+
+
+def _lane4_row(con, plant, steering, dt_s, max_r) -> np.ndarray:
+    """A 4-DOF lane's row: the 1-DOF lane's, then the plant's scalars (the arguments of
+    :func:`~seapilot.models.fourdof.fourdof_accelerations` after the matrices, and the
+    speed), its force matrix and its inverse mass matrix, row by row."""
+    k = plant.kernel_parameters()
+    scalars = [float(v) for v in k[2:]] + [float(plant.speed_m_s)]
+    return np.concatenate([_lane_row(con, plant, steering, dt_s, max_r), scalars,
+                           k.force_matrix.reshape(-1), k.mass_inverse.reshape(-1)])
+
+
+def _environment_parameters(environment) -> lp.EnvironmentParameters:
     if environment is None:
-        return False, np.zeros(6), np.zeros(len(wi.WIND_PARAMETERS)), np.zeros((0, 0))
-    env = np.zeros(6)
+        return lp.EnvironmentParameters(0, 0.0, 0.0, 0.0, 0.0, 0.0,
+                                        np.zeros(len(WIND_PARAMETERS)))
     wind, current = environment.wind, environment.current
-    if wind is not None:
-        env[ENV_MODEL], env[ENV_FROM] = wind.model_code, wind.from_rad
-        wp = np.ascontiguousarray(wind.parameter_vector(), dtype=float)
+    model, from_rad = (int(wind.model_code), float(wind.from_rad)) if wind is not None \
+        else (0, 0.0)
+    wp = (np.ascontiguousarray(wind.parameter_vector(), dtype=float) if wind is not None
+          else np.zeros(len(WIND_PARAMETERS)))
+    speed, towards = ((float(current.speed_m_s), float(current.towards_rad))
+                      if current is not None else (0.0, 0.0))
+    return lp.EnvironmentParameters(model, from_rad, speed, towards,
+                                    float(environment.current_north_m_s),
+                                    float(environment.current_east_m_s), wp)
+
+
+def _spec_functions(spec) -> tuple:
+    """The spec's functions compiled (the loop is specialised on them)."""
+    if isinstance(spec, kn.PlantKernel):
+        return (kn.compiled(spec.derivative),)
+    return tuple(kn.compiled(f) for f in (spec.command, spec.state_rate, spec.project,
+                                          spec.update))
+
+
+def _general(idx, plants, steerings, controllers, table, rows, dt_s, n_steps, ref, per_stage,
+             max_r, sensors, observer, slots, rec, track, initial_state, environment, acc,
+             step, state, value) -> None:
+    """Runs ``idx`` on the general loop (:func:`seapilot.sim.loop.run`), one at a time."""
+    has_env = environment is not None
+    opt = lp.LoopOptions(float(dt_s), int(n_steps), per_stage, bool(track), float(max_r),
+                         sensors is not None, observer is not None, has_env)
+    if observer is not None:
+        obs = lp.ObserverMatrices(*(np.ascontiguousarray(a, dtype=float)
+                                    for a in observer.matrices()))
     else:
-        wp = np.zeros(len(wi.WIND_PARAMETERS))
-    if current is not None:
-        env[ENV_C_SPEED], env[ENV_C_TOWARDS] = current.speed_m_s, current.towards_rad
-    env[ENV_C_NORTH], env[ENV_C_EAST] = (environment.current_north_m_s,
-                                         environment.current_east_m_s)
-    return (True, env, wp,
-            np.ascontiguousarray(environment.wind_speed_m_s, dtype=float))
+        obs = lp.ObserverMatrices(np.zeros((5, 5)), np.zeros(5), np.zeros((2, 5)),
+                                  np.zeros((5, 2)))
+    env = _environment_parameters(environment)
+    none = np.zeros(0)
+    plant_specs = _by_id(plants, kn.plant_kernel)
+    con_specs = _by_id(controllers, kn.controller_kernel)
+    steer = _by_id(steerings, lambda m: m.kernel_parameters(dt_s))
+    x0 = None if initial_state is None else np.ascontiguousarray(initial_state, dtype=float)
+    for j in idx:
+        pk = plant_specs[id(plants[j])]
+        ck = con_specs[id(controllers[j])]
+        row = rows[j]
+        inputs = lp.RunInputs(
+            table[row],
+            np.ascontiguousarray(sensors.heading_rad[j], dtype=float) if sensors else none,
+            np.ascontiguousarray(sensors.yaw_rate_rad_s[j], dtype=float) if sensors else none,
+            np.ascontiguousarray(environment.wind_speed_m_s[row], dtype=float) if has_env
+            else none,
+            x0 if x0 is not None else np.array(pk.initial_state, dtype=float),
+            np.array(ck.initial_state, dtype=float), float(pk.speed_m_s))
+        functions = (*_spec_functions(pk), pk.parameters, pk.layout, *_spec_functions(ck),
+                     ck.parameters, len(ck.initial_state))
+        try:
+            result = lp.run(*functions, steer[id(steerings[j])], inputs, opt, ref, obs, env,
+                            int(slots[j]), rec, acc[j])
+        except Exception as exc:
+            from numba.core.errors import NumbaError
+
+            own = all(f.__module__.startswith("seapilot.") for f in
+                      (pk.derivative, ck.command, ck.state_rate, ck.project, ck.update))
+            if isinstance(exc, NumbaError) and not own:
+                raise KernelCompileError(str(exc).splitlines()[0]) from exc
+            raise
+        step[j], state[j], value[j] = result
 
 
 def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, reference,
@@ -1085,11 +735,17 @@ def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, refere
         ``step`` (0, or the step after which the run failed), ``state`` (index of the
         first non-finite state, or -1 for a runaway yaw rate) and ``value`` (``|r|``).
     signals : dict of str to ndarray, shape (len(keep), n_steps + 1)
+
+    Raises
+    ------
+    KernelCompileError
+        If a component's own kernel spec (not seapilot's) does not compile.
     """
     n_runs = rows.size
     per_stage = sampling == "stage"
-    ref = [np.ascontiguousarray(x, dtype=float) for x in
-           (reference.heading_rad, reference.rate_rad_s, reference.acceleration_rad_s2)]
+    ref = lp.ReferenceSeries(*(np.ascontiguousarray(x, dtype=float) for x in
+                               (reference.heading_rad, reference.rate_rad_s,
+                                reference.acceleration_rad_s2)))
     slots = np.full(n_runs, -1, dtype=np.int64)
     slots[keep] = np.arange(keep.size)
     rec = np.full((keep.size, len(CATALOGUE), n_steps + 1), np.nan)
@@ -1097,93 +753,50 @@ def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, refere
     step = np.zeros(n_runs, np.int64)
     state = np.zeros(n_runs, np.int64)
     value = np.zeros(n_runs)
-    plant_rows, pidx = _table(plants, _plant_row)
-    con_rows, cidx = _table(controllers, _controller_row)
-    steer_rows, sidx = _table(steerings, lambda s: _steering_row(s, dt_s))
-    pkinds = np.array([plant_rows[i][0] for i in pidx], dtype=np.int64)
-    ckinds = np.array([con_rows[i][0] for i in cidx], dtype=np.int64)
     rows = np.asarray(rows, dtype=np.int64)
-    lane = ((pkinds == YAW1DOF) & (ckinds <= SMCNDO) & (sensors is None)
-            & (observer is None) & (not track) & (initial_state is None)
-            & (environment is None))
+    variants = np.array([_LANE_VARIANTS.get(type(c), -1) for c in controllers], dtype=np.int64)
+    plain = (sensors is None and observer is None and not track and initial_state is None
+             and environment is None)
+    yaw = np.array([type(p) is ve.YawModel for p in plants], dtype=bool)
+    # The 4-DOF lane loop has no rudder flow angle (its atan2 would keep the loop from
+    # vectorising): such a plant takes the general loop.
+    fourdof = np.array([type(p) is fd.FourDofModel and not p.rudder_flow_angle
+                        for p in plants], dtype=bool)
+    lane = yaw & (variants >= 0) & plain
+    lane4 = fourdof & (variants >= 0) & plain & FOURDOF_LANES
+
     def run_lanes(loop, idx, params):
         """Runs ``idx`` through a lane loop, grouped by equal parameters and controller."""
-        _, groups = np.unique(np.column_stack([params, ckinds[idx]]), axis=0,
+        _, groups = np.unique(np.column_stack([params, variants[idx]]), axis=0,
                               return_inverse=True)
         sub_acc = np.zeros((idx.size, N_SUMS))
         sub_status = np.zeros(idx.size, dtype=np.int64)
-        loop(groups.reshape(-1).astype(np.int64), ckinds[idx], params, rows[idx], table, *ref,
-             float(dt_s), int(n_steps), per_stage, slots[idx], rec, sub_acc, sub_status, LANES)
+        loop(groups.reshape(-1).astype(np.int64), variants[idx], params, rows[idx], table,
+             *ref, float(dt_s), int(n_steps), per_stage, slots[idx], rec, sub_acc, sub_status,
+             LANES)
         acc[idx] = sub_acc
         step[idx] = sub_status
 
-    if lane.any():
-        idx = np.flatnonzero(lane)
-        params = np.empty((idx.size, N_LANE_PARAMS))
-        for n, i in enumerate(idx):
-            params[n, :14] = con_rows[cidx[i]][1]
-            params[n, PA1:PA4 + 1] = plant_rows[pidx[i]][1][:4]
-            params[n, MAX_ANGLE:HOLD_RATE + 1] = steer_rows[sidx[i]]
-            params[n, MAX_R] = max_yaw_rate_rad_s
-        run_lanes(_lane_all, idx, params)
-    # The same conditions for the 4-DOF plant's lane loop.
-    flow = np.array([r[0] == FOURDOF and r[1][1] > 0.5 for r in plant_rows], dtype=bool)[pidx]
-    lane4 = ((pkinds == FOURDOF) & ~flow & (ckinds <= SMCNDO) & (sensors is None)
-             & (observer is None) & (not track) & (initial_state is None)
-             & (environment is None) & FOURDOF_LANES)
-    if lane4.any():
-        idx = np.flatnonzero(lane4)
-        params = np.zeros((idx.size, N_LANE4_PARAMS))
-        for n, i in enumerate(idx):
-            _, p, f, m, _, _ = plant_rows[pidx[i]]
-            params[n, :14] = con_rows[cidx[i]][1]
-            params[n, MAX_ANGLE:HOLD_RATE + 1] = steer_rows[sidx[i]]
-            params[n, MAX_R] = max_yaw_rate_rad_s
-            params[n, P4_SCALARS:P4_FORCE] = p
-            params[n, P4_FORCE:P4_MASS] = f.reshape(-1)
-            params[n, P4_MASS:] = m.reshape(-1)
-        run_lanes(_lane4_all, idx, params)
-        lane = lane | lane4
-    general = np.flatnonzero(~lane)
-    # The lane loop only says when a run failed; the general loop names the state.
-    redo = np.concatenate([general, np.flatnonzero(lane)[step[lane] > 0]]).astype(np.int64)
+    for mask, loop, build in ((lane, _lane_all, _lane_row), (lane4, _lane4_all, _lane4_row)):
+        if mask.any():
+            idx = np.flatnonzero(mask)
+            params = np.stack([build(controllers[i], plants[i], steerings[i], dt_s,
+                                     max_yaw_rate_rad_s) for i in idx])
+            run_lanes(loop, idx, params)
+    in_lanes = lane | lane4
+    # The lane loops only say when a run failed; the general loop names the state.  A lane
+    # run redone here is recorded afresh: its series end at the failure (NaN after it, as
+    # on the numpy path), not with the lane loop's values past it.
+    redo = np.concatenate([np.flatnonzero(~in_lanes),
+                           np.flatnonzero(in_lanes)[step[in_lanes] > 0]]).astype(np.int64)
     if redo.size:
-        # A lane run redone here is recorded afresh: its series end at the failure (NaN
-        # after it, as on the numpy path), not with the lane loop's values past it.
         kept = slots[redo]
         rec[kept[kept >= 0]] = np.nan
-        has_sensors = sensors is not None
-        sens_h = (np.ascontiguousarray(sensors.heading_rad[redo], dtype=float) if has_sensors
-                  else np.zeros((0, 0)))
-        sens_r = (np.ascontiguousarray(sensors.yaw_rate_rad_s[redo], dtype=float)
-                  if has_sensors else np.zeros((0, 0)))
-        if observer is not None:
-            ophi, ogamma, oh, ogain = (np.ascontiguousarray(a, dtype=float)
-                                       for a in observer.matrices())
-        else:
-            ophi, ogamma, oh, ogain = np.zeros((5, 5)), np.zeros(5), np.zeros((2, 5)), \
-                np.zeros((5, 2))
-        pp = _stack([r[1] for r in plant_rows])
-        ff = np.ascontiguousarray(np.stack([r[2] for r in plant_rows]))
-        mm = np.ascontiguousarray(np.stack([r[3] for r in plant_rows]))
-        pl = np.ascontiguousarray(np.stack([r[4] for r in plant_rows]), dtype=np.int64)
-        pe = np.ascontiguousarray(np.stack([r[5] for r in plant_rows]))
-        cp = _stack([r[1] for r in con_rows])
-        sp = np.stack(steer_rows)
-        sub_acc = np.zeros((redo.size, N_SUMS))
-        sub_step = np.zeros(redo.size, np.int64)
-        sub_state = np.zeros(redo.size, np.int64)
-        sub_value = np.zeros(redo.size)
-        _general(pkinds[redo], pp, ff, mm, pl, pe, pidx[redo], ckinds[redo], cp, cidx[redo], sp,
-                 sidx[redo], rows[redo], table, sens_h, sens_r, has_sensors, ophi, ogamma, oh,
-                 ogain, observer is not None, *ref, float(dt_s), int(n_steps), per_stage,
-                 bool(track), float(max_yaw_rate_rad_s),
-                 np.zeros(0) if initial_state is None else initial_state, slots[redo], rec,
-                 sub_acc, sub_step, sub_state, sub_value, *_environment_arrays(environment))
-        acc[redo] = sub_acc
-        step[redo], state[redo], value[redo] = sub_step, sub_state, sub_value
-    layouts = np.array([plant_rows[i][4] for i in pidx], dtype=np.int64)
-    metrics = _metrics(acc, layouts, ckinds, n_steps)
+        acc[redo] = 0.0
+        _general(redo, plants, steerings, controllers, table, rows, dt_s, n_steps, ref,
+                 per_stage, max_yaw_rate_rad_s, sensors, observer, slots, rec, track,
+                 initial_state, environment, acc, step, state, value)
+    metrics = _metrics(acc, plants, controllers, n_steps)
     signals = _signals(rec, plants, controllers, keep, sensors, observer, track)
     if environment is not None and keep.size:
         signals.update({sig.name: np.ascontiguousarray(rec[:, CATALOGUE.index(sig.name), :])
@@ -1191,24 +804,34 @@ def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, refere
     return metrics, {"step": step, "state": state, "value": value}, signals
 
 
-def _metrics(acc, layouts, ckinds, n_steps: int) -> dict[str, np.ndarray]:
+def _metrics(acc, plants, controllers, n_steps: int) -> dict[str, np.ndarray]:
     n = n_steps + 1
+    col = {name: acc[:, i] for i, name in enumerate(SUMS)}
+    estimates = np.array([any(s.name == "disturbance_estimate_Nm" for s in c.signals)
+                          for c in controllers], dtype=bool)
     out = {
-        "yaw_deg": np.degrees(np.sqrt(acc[:, 0] / n)),
-        "yaw_rate_deg_s": np.degrees(np.sqrt(acc[:, 1] / n)),
-        "rudder_deg": np.degrees(np.sqrt(acc[:, 2] / n)),
-        "rudder_rate_deg_s": np.degrees(np.sqrt(acc[:, 3] / max(n_steps, 1))),
-        "wave_moment_Nm": np.sqrt(acc[:, 4] / n),
-        "ndo_estimate_Nm": np.where(ckinds == SMCNDO, np.sqrt(acc[:, 5] / n), np.nan),
+        "yaw_deg": np.degrees(np.sqrt(col["yaw"] / n)),
+        "yaw_rate_deg_s": np.degrees(np.sqrt(col["yaw_rate"] / n)),
+        "rudder_deg": np.degrees(np.sqrt(col["rudder"] / n)),
+        "rudder_rate_deg_s": np.degrees(np.sqrt(col["rudder_rate"] / max(n_steps, 1))),
+        "wave_moment_Nm": np.sqrt(col["wave_moment"] / n),
+        "ndo_estimate_Nm": np.where(estimates, np.sqrt(col["ndo_estimate"] / n), np.nan),
     }
-    rolls, surges = layouts[:, IPHI] >= 0, layouts[:, IU] >= 0
+    layouts = {id(p): _layout(p) for p in plants}
+    rolls = np.array([layouts[id(p)].roll >= 0 for p in plants], dtype=bool)
+    surges = np.array([layouts[id(p)].surge >= 0 for p in plants], dtype=bool)
     if rolls.any():
-        out["roll_deg"] = np.where(rolls, np.degrees(np.sqrt(acc[:, 6] / n)), np.nan)
+        out["roll_deg"] = np.where(rolls, np.degrees(np.sqrt(col["roll"] / n)), np.nan)
     if surges.any():
-        out["speed_loss_kn"] = np.where(surges, acc[:, 7] / n / KNOT_M_S, np.nan)
-    out["max_heading_deviation_deg"] = np.degrees(acc[:, 8])
-    out["rate_limit_fraction"] = acc[:, 9] / max(n_steps, 1)
+        out["speed_loss_kn"] = np.where(surges, col["speed_loss"] / n / KNOT_M_S, np.nan)
+    out["max_heading_deviation_deg"] = np.degrees(col["max_heading_deviation"])
+    out["rate_limit_fraction"] = col["at_rate_limit"] / max(n_steps, 1)
     return out
+
+
+def _layout(plant) -> kn.StateLayout:
+    spec = kn.plant_kernel(plant)
+    return spec.layout
 
 
 def _signals(rec, plants, controllers, keep, sensors, observer, track) -> dict[str, np.ndarray]:

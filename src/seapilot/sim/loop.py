@@ -1,0 +1,414 @@
+"""The general compiled loop, assembled from the components' kernel specs.
+
+One closed loop for any plant and controller that declares its compiled form
+(:mod:`seapilot.kernels`): a run at a time, the plant's ``derivative`` and the controller's
+``command``, ``state_rate``, ``project`` and ``update`` passed in as compiled functions.
+numba specialises :func:`run` for each combination of functions the first time it meets
+it, and :mod:`seapilot.jitcache` caches that specialisation on disk under the sources of
+exactly those functions: a new ship or controller compiles its own loop, once, and an edit
+to one component recompiles only the loops that use it.
+
+The loop is that of the numpy path (:mod:`seapilot.sim.engine`): the command at the start
+of each step, held (or recomputed at every stage), classical RK4 over plant, rudder,
+controller state and track, with the wave excitation at ``t``, ``t + dt/2`` and ``t + dt``
+and the environment's loads at each stage; then the rudder stop and the controller's
+projection.  Sensors, the wave filter, wind and current, and the track are switched by
+:class:`LoopOptions`.  The Table 2 sums are accumulated in the loop
+(:data:`SUMS`), and the :data:`CATALOGUE` signals of a recorded run written to its slot.
+
+Examples
+--------
+>>> CATALOGUE[:3]
+('yaw_rad', 'yaw_rate_rad_s', 'rudder_rad')
+>>> SUMS.index("max_heading_deviation")
+8
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from .. import angles as an
+from ..control import sensors as se
+from ..jitcache import inline_jit, kernel_jit
+from ..kernels import MAX_CONTROLLER_STATES, MAX_PLANT_STATES
+from ..models import steering as st
+from ..sea import current as cu
+from ..sea import wind as wi
+from .metrics import RATE_LIMIT_TOLERANCE
+
+__all__ = ["CATALOGUE", "SUMS", "N_SUMS", "AT_LIMIT", "LoopOptions", "ReferenceSeries",
+           "ObserverMatrices", "EnvironmentParameters", "RunInputs", "run"]
+
+CATALOGUE = ("yaw_rad", "yaw_rate_rad_s", "rudder_rad", "rudder_command_rad", "wave_moment_Nm",
+             "heading_reference_rad", "sliding_variable", "adaptive_gain",
+             "disturbance_estimate_Nm", "surge_speed_m_s", "sway_speed_m_s", "roll_rate_rad_s",
+             "roll_rad", "measured_yaw_rad", "measured_yaw_rate_rad_s", "controller_yaw_rad",
+             "controller_yaw_rate_rad_s", "wave_heading_estimate_rad", "north_m", "east_m",
+             "shaft_speed_rps", "wind_sway_force_N", "wind_roll_moment_Nm",
+             "wind_yaw_moment_Nm")
+"""Signals the compiled loops can record, in the order of their recording array."""
+
+SUMS = ("yaw", "yaw_rate", "rudder", "rudder_rate", "wave_moment", "ndo_estimate", "roll",
+        "speed_loss", "max_heading_deviation", "at_rate_limit")
+"""Accumulated per run: e^2, r^2, delta^2, rate^2, d^2, d_hat^2, phi^2, u0 - u, max |e|
+and the count of steps at the rate limit."""
+N_SUMS = len(SUMS)
+
+# Columns of the sums and rows of the recording, by name (numba reads module constants).
+S_YAW, S_RATE, S_RUDDER, S_RUDDER_RATE = (SUMS.index(n) for n in
+                                          ("yaw", "yaw_rate", "rudder", "rudder_rate"))
+S_WAVE, S_NDO, S_ROLL, S_SPEED, S_MAX, S_LIMIT = (
+    SUMS.index(n) for n in ("wave_moment", "ndo_estimate", "roll", "speed_loss",
+                            "max_heading_deviation", "at_rate_limit"))
+R_YAW, R_RATE, R_RUDDER, R_COMMAND, R_WAVE, R_REF, R_S, R_GAIN, R_DHAT = range(9)
+R_SURGE, R_SWAY, R_ROLL_RATE, R_ROLL = (CATALOGUE.index(n) for n in (
+    "surge_speed_m_s", "sway_speed_m_s", "roll_rate_rad_s", "roll_rad"))
+R_SEEN_YAW, R_SEEN_RATE, R_CTL_YAW, R_CTL_RATE, R_WAVE_YAW = (CATALOGUE.index(n) for n in (
+    "measured_yaw_rad", "measured_yaw_rate_rad_s", "controller_yaw_rad",
+    "controller_yaw_rate_rad_s", "wave_heading_estimate_rad"))
+R_NORTH, R_EAST, R_SHAFT, R_WIND = (CATALOGUE.index(n) for n in (
+    "north_m", "east_m", "shaft_speed_rps", "wind_sway_force_N"))
+assert CATALOGUE[:R_DHAT + 1] == ("yaw_rad", "yaw_rate_rad_s", "rudder_rad",
+                                  "rudder_command_rad", "wave_moment_Nm",
+                                  "heading_reference_rad", "sliding_variable",
+                                  "adaptive_gain", "disturbance_estimate_Nm")
+
+AT_LIMIT = 1.0 - RATE_LIMIT_TOLERANCE
+"""A step is at the rate limit when its realised rate reaches this fraction of it."""
+
+Y_SIZE = MAX_PLANT_STATES + 1 + MAX_CONTROLLER_STATES + 2
+"""Length of the integrated state: plant, rudder, controller, track."""
+
+
+class LoopOptions(NamedTuple):
+    """What the loop integrates besides plant, rudder and controller."""
+
+    dt_s: float
+    n_steps: int
+    per_stage: bool
+    """The command recomputed at every RK4 stage (else once per step and held)."""
+    track: bool
+    max_yaw_rate_rad_s: float
+    has_sensors: bool
+    has_observer: bool
+    has_environment: bool
+
+
+class ReferenceSeries(NamedTuple):
+    """The heading reference at every step."""
+
+    heading_rad: np.ndarray
+    rate_rad_s: np.ndarray
+    acceleration_rad_s2: np.ndarray
+
+
+class ObserverMatrices(NamedTuple):
+    """The wave filter's ``(Phi, Gamma, H, K)`` (:meth:`WaveFilter.matrices`)."""
+
+    phi: np.ndarray
+    gamma: np.ndarray
+    h: np.ndarray
+    gain: np.ndarray
+
+
+class EnvironmentParameters(NamedTuple):
+    """Wind and current as the loop reads them (``wind_model`` 0: no wind)."""
+
+    wind_model: int
+    wind_from_rad: float
+    current_speed_m_s: float
+    current_towards_rad: float
+    current_north_m_s: float
+    current_east_m_s: float
+    wind_parameters: np.ndarray
+    """:data:`seapilot.sea.wind.WIND_PARAMETERS` of the ship."""
+
+
+class RunInputs(NamedTuple):
+    """One run's own inputs."""
+
+    excitation: np.ndarray
+    """``(n_dof, 2 n_steps + 1)``: yaw moment, or sway force, roll and yaw moment."""
+    heading_error_rad: np.ndarray
+    """Sensor errors of each step (empty without sensors)."""
+    yaw_rate_error_rad_s: np.ndarray
+    wind_speed_m_s: np.ndarray
+    """The wind speed on the excitation's grid (empty without wind)."""
+    plant_state: np.ndarray
+    """Plant state at ``t = 0``."""
+    controller_state: np.ndarray
+    speed_m_s: float
+    """Forward speed of a plant without a surge state (for the track and the wind)."""
+
+
+_jit = kernel_jit(nogil=True, error_model="numpy")
+_inline = inline_jit(error_model="numpy")
+heading_error = _inline(an.heading_error)
+rudder_rate = _inline(st.rudder_rate)
+rudder_stop = _inline(st.rudder_stop)
+wave_filter_correct = _inline(se.wave_filter_correct)
+wave_filter_predict = _inline(se.wave_filter_predict)
+wind_loads = _inline(wi.wind_loads)
+current_body = _inline(cu.current_body)
+
+
+@_inline
+def _velocity(lay, speed, y):
+    """The plant's ``(u, v)`` through the water, as its ``velocity`` gives them."""
+    if lay.surge < 0:
+        return speed, 0.0
+    v = y[lay.sway]
+    if lay.sway_cos_roll:
+        v = v * math.cos(y[lay.roll])
+    return y[lay.surge], v
+
+
+@_jit
+def environment_loads(lay, speed, y, env, wind_speed):
+    """Wind loads ``(X, Y, K, N)`` at the state ``y`` (RealisedEnvironment.loads).
+
+    The plant's velocities are through the water; the relative wind sees them over
+    ground, i.e. plus the current's velocity in body axes.
+    """
+    if env.wind_model == 0:
+        return 0.0, 0.0, 0.0, 0.0
+    u, v = _velocity(lay, speed, y)
+    psi = y[lay.yaw]
+    u_c, v_c = current_body(psi, env.current_speed_m_s, env.current_towards_rad)
+    return wind_loads(u + u_c, v + v_c, psi, wind_speed, env.wind_from_rad, env.wind_model,
+                      env.wind_parameters)
+
+
+@_jit
+def _rates(derivative, p, lay, command, state_rate, q, nc, s, opt, env, speed, y, loads, d_y,
+           d_k, d_n, wind_speed, dc, rate, r_seen, psi_seen, psi_d, r_d, a_d, out):
+    """Derivative of the whole state ``y`` (plant, rudder, controller, track) into ``out``.
+
+    With an environment its wind loads at ``y`` are added to the wave excitation
+    ``d_y, d_k, d_n`` (the surge force is not applied, as on the numpy path) and the
+    current's drift to the track.
+    """
+    nx = lay.n_states
+    if opt.has_environment:
+        _, w_y, w_k, w_n = environment_loads(lay, speed, y, env, wind_speed)
+        d_y = d_y + w_y
+        d_k = d_k + w_k
+        d_n = d_n + w_n
+    delta = y[nx]
+    c = y[nx + 1:nx + 1 + nc]
+    if opt.per_stage:
+        dc = command(q, y[lay.yaw_rate], y[lay.yaw], delta, c, psi_d, r_d, a_d)[0]
+    if s.holds_rate:
+        out[nx] = rate
+    else:
+        out[nx] = rudder_rate(delta, dc, s.max_angle_rad, s.max_rate_rad_s, s.dead_band_rad,
+                              s.time_constant_s)
+    loads[0] = 0.0
+    loads[1] = d_y
+    loads[2] = d_k
+    loads[3] = d_n
+    derivative(y[:nx], delta, loads, p, out[:nx])
+    if nc:
+        sensing = opt.has_sensors or opt.has_observer
+        r_c = r_seen if sensing else y[lay.yaw_rate]
+        psi_c = psi_seen if sensing else y[lay.yaw]
+        state_rate(q, r_c, psi_c, delta, c, psi_d, r_d, out[nx + 1:nx + 1 + nc])
+    if opt.track:
+        u, v = _velocity(lay, speed, y)
+        psi = y[lay.yaw]
+        cos = math.cos(psi)
+        sin = math.sin(psi)
+        out[nx + 1 + nc] = u * cos - v * sin
+        out[nx + 2 + nc] = u * sin + v * cos
+        if opt.has_environment:
+            out[nx + 1 + nc] += env.current_north_m_s
+            out[nx + 2 + nc] += env.current_east_m_s
+
+
+@_jit
+def _record(rec, slot, k, lay, y, nc, opt, psi_d, dc, d_yaw, signals, seen, est, env,
+            speed, wind_speed):
+    """The :data:`CATALOGUE` signals of step ``k`` into the run's ``slot``."""
+    nx = lay.n_states
+    _, s, gain, d_hat = signals
+    r_m, psi_m, r_c, psi_c = seen
+    rec[slot, R_YAW, k] = y[lay.yaw]
+    rec[slot, R_RATE, k] = y[lay.yaw_rate]
+    rec[slot, R_RUDDER, k] = y[nx]
+    rec[slot, R_COMMAND, k] = dc
+    rec[slot, R_WAVE, k] = d_yaw
+    rec[slot, R_REF, k] = psi_d
+    rec[slot, R_S, k] = s
+    rec[slot, R_GAIN, k] = gain
+    rec[slot, R_DHAT, k] = d_hat
+    if lay.surge >= 0:
+        rec[slot, R_SURGE, k] = y[lay.surge]
+        rec[slot, R_SWAY, k] = y[lay.sway]
+    if lay.roll >= 0:
+        rec[slot, R_ROLL_RATE, k] = y[lay.roll_rate]
+        rec[slot, R_ROLL, k] = y[lay.roll]
+    if lay.shaft >= 0:
+        rec[slot, R_SHAFT, k] = y[lay.shaft]
+    rec[slot, R_SEEN_YAW, k] = psi_m
+    rec[slot, R_SEEN_RATE, k] = r_m
+    rec[slot, R_CTL_YAW, k] = psi_c
+    rec[slot, R_CTL_RATE, k] = r_c
+    rec[slot, R_WAVE_YAW, k] = est[1]
+    if opt.track:
+        rec[slot, R_NORTH, k] = y[nx + 1 + nc]
+        rec[slot, R_EAST, k] = y[nx + 2 + nc]
+    if opt.has_environment:
+        _, w_y, w_k, w_n = environment_loads(lay, speed, y, env, wind_speed)
+        rec[slot, R_WIND, k] = w_y
+        rec[slot, R_WIND + 1, k] = w_k
+        rec[slot, R_WIND + 2, k] = w_n
+
+
+@_jit
+def _accumulate(sums, lay, y, psi, psi_d, r, delta, d_yaw, d_hat, u0):
+    """Add step's state to the run's :data:`SUMS`."""
+    e = heading_error(psi, psi_d)
+    sums[S_YAW] += e * e
+    sums[S_MAX] = max(sums[S_MAX], abs(e))
+    sums[S_RATE] += r * r
+    sums[S_RUDDER] += delta * delta
+    sums[S_WAVE] += d_yaw * d_yaw
+    if not math.isnan(d_hat):
+        sums[S_NDO] += d_hat * d_hat
+    if lay.roll >= 0:
+        sums[S_ROLL] += y[lay.roll] * y[lay.roll]
+    if lay.surge >= 0:
+        sums[S_SPEED] += u0 - y[lay.surge]
+
+
+@_jit
+def _observe(opt, run, obs, est, est2, k, r, psi, delta, previous_delta):
+    """What the controller sees at step ``k``: ``(r_m, psi_m, r_c, psi_c)``, measured
+    (sensor errors added) and after the wave filter (updated in ``est``)."""
+    r_m = r
+    psi_m = psi
+    if opt.has_sensors:
+        r_m = r + run.yaw_rate_error_rad_s[k]
+        psi_m = psi + run.heading_error_rad[k]
+    r_c = r_m
+    psi_c = psi_m
+    if opt.has_observer:
+        if k > 0:
+            wave_filter_predict(est, 0.5 * (previous_delta + delta), obs.phi, obs.gamma, est2)
+            est[:] = est2
+        wave_filter_correct(est, r_m, psi_m, obs.h, obs.gain, est2)
+        est[:] = est2
+        r_c = est[3]
+        psi_c = est[2]
+    return r_m, psi_m, r_c, psi_c
+
+
+@_jit
+def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inputs, opt, ref,
+        obs, env, slot, rec, sums):
+    """Integrate one run; returns ``(step, state, value)``, all 0 if it ran to the end.
+
+    ``derivative, p, lay``: the plant's :class:`~seapilot.kernels.PlantKernel`;
+    ``command, state_rate, project, update, q``: the controller's
+    :class:`~seapilot.kernels.ControllerKernel` with ``nc`` states; ``s``: the steering
+    machine (:class:`~seapilot.kernels.SteeringParameters`); ``inputs``
+    (:class:`RunInputs`), ``opt`` (:class:`LoopOptions`), ``ref``
+    (:class:`ReferenceSeries`), ``obs`` (:class:`ObserverMatrices`), ``env``
+    (:class:`EnvironmentParameters`).  The run's :data:`SUMS` go to ``sums``, its signals
+    to ``rec[slot]`` when ``slot >= 0``.  A run that fails stops at the failing step:
+    ``step`` is the step after which it failed, ``state`` the first non-finite entry of
+    the state (-1: the yaw rate passed ``opt.max_yaw_rate_rad_s``), ``value`` ``|r|``.
+    """
+    exc = inputs.excitation
+    n_exc = exc.shape[0]
+    nx = lay.n_states
+    ir = lay.yaw_rate
+    ip = lay.yaw
+    ny = nx + 1 + nc + (2 if opt.track else 0)
+    dt = opt.dt_s
+    half = 0.5 * dt
+    sixth = dt / 6.0
+    speed = inputs.speed_m_s
+    y = np.zeros(Y_SIZE)
+    tmp = np.zeros(Y_SIZE)
+    k1 = np.zeros(Y_SIZE)
+    k2 = np.zeros(Y_SIZE)
+    k3 = np.zeros(Y_SIZE)
+    k4 = np.zeros(Y_SIZE)
+    loads = np.zeros(4)
+    est = np.zeros(5)
+    est2 = np.zeros(5)
+    y[:nx] = inputs.plant_state
+    y[nx + 1:nx + 1 + nc] = inputs.controller_state
+    u0 = y[lay.surge] if lay.surge >= 0 else 0.0
+    previous_delta = 0.0
+    for k in range(opt.n_steps + 1):
+        r = y[ir]
+        psi = y[ip]
+        delta = y[nx]
+        psi_d = ref.heading_rad[k]
+        r_d = ref.rate_rad_s[k]
+        a_d = ref.acceleration_rad_s2[k]
+        seen = _observe(opt, inputs, obs, est, est2, k, r, psi, delta, previous_delta)
+        r_c, psi_c = seen[2], seen[3]
+        previous_delta = delta
+        c = y[nx + 1:nx + 1 + nc]
+        update(q, c, r_c, psi_c, psi_d)
+        signals = command(q, r_c, psi_c, delta, c, psi_d, r_d, a_d)
+        dc = signals[0]
+        d_yaw = exc[n_exc - 1, 2 * k]
+        _accumulate(sums, lay, y, psi, psi_d, r, delta, d_yaw, signals[3], u0)
+        if slot >= 0:
+            w = inputs.wind_speed_m_s[2 * k] if opt.has_environment else 0.0
+            _record(rec, slot, k, lay, y, nc, opt, psi_d, dc, d_yaw, signals, seen, est, env,
+                    speed, w)
+        if k == opt.n_steps:
+            break
+        rate = 0.0
+        if s.holds_rate:
+            rate = rudder_rate(delta, dc, s.max_angle_rad, s.max_rate_rad_s, s.dead_band_rad,
+                               s.time_constant_s)
+        i0 = 2 * k
+        if n_exc == 3:
+            y0, kk0, n0 = exc[0, i0], exc[1, i0], exc[2, i0]
+            y1, kk1, n1 = exc[0, i0 + 1], exc[1, i0 + 1], exc[2, i0 + 1]
+            y2, kk2, n2 = exc[0, i0 + 2], exc[1, i0 + 2], exc[2, i0 + 2]
+        else:
+            y0, kk0, n0 = 0.0, 0.0, exc[0, i0]
+            y1, kk1, n1 = 0.0, 0.0, exc[0, i0 + 1]
+            y2, kk2, n2 = 0.0, 0.0, exc[0, i0 + 2]
+        w0 = w1 = w2 = 0.0
+        if opt.has_environment:
+            wind = inputs.wind_speed_m_s
+            w0, w1, w2 = wind[i0], wind[i0 + 1], wind[i0 + 2]
+        _rates(derivative, p, lay, command, state_rate, q, nc, s, opt, env, speed, y, loads,
+               y0, kk0, n0, w0, dc, rate, r_c, psi_c, psi_d, r_d, a_d, k1)
+        for i in range(ny):
+            tmp[i] = y[i] + half * k1[i]
+        _rates(derivative, p, lay, command, state_rate, q, nc, s, opt, env, speed, tmp, loads,
+               y1, kk1, n1, w1, dc, rate, r_c, psi_c, psi_d, r_d, a_d, k2)
+        for i in range(ny):
+            tmp[i] = y[i] + half * k2[i]
+        _rates(derivative, p, lay, command, state_rate, q, nc, s, opt, env, speed, tmp, loads,
+               y1, kk1, n1, w1, dc, rate, r_c, psi_c, psi_d, r_d, a_d, k3)
+        for i in range(ny):
+            tmp[i] = y[i] + dt * k3[i]
+        _rates(derivative, p, lay, command, state_rate, q, nc, s, opt, env, speed, tmp, loads,
+               y2, kk2, n2, w2, dc, rate, r_c, psi_c, psi_d, r_d, a_d, k4)
+        for i in range(ny):
+            y[i] = y[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        y[nx] = rudder_stop(y[nx], s.max_angle_rad)
+        project(q, y[nx + 1:nx + 1 + nc])
+        rate_real = (y[nx] - delta) / dt
+        sums[S_RUDDER_RATE] += rate_real * rate_real
+        sums[S_LIMIT] += abs(rate_real) >= AT_LIMIT * s.max_rate_rad_s
+        for i in range(ny):
+            if not math.isfinite(y[i]):
+                return k + 1, i, abs(y[ir])
+        if abs(y[ir]) > opt.max_yaw_rate_rad_s:
+            return k + 1, -1, abs(y[ir])
+    return 0, 0, 0.0
