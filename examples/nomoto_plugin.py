@@ -6,19 +6,52 @@ Registered with :func:`seapilot.register` when imported, so that a scenario name
 
     seapilot run examples/nomoto_pd.toml --plugin nomoto_plugin
 
-Both run on the engine's numpy path (a one-line note says so) until kernel specs let a
-user's component run compiled.
+Each declares its compiled form (``kernel_spec``, docs/architecture.md): plain Python
+functions of scalars and a ``NamedTuple`` of parameters, which the engine compiles the
+first time a run needs them, so both run on the compiled engine like the built-ins.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 import seapilot
 from seapilot.angles import heading_error
+from seapilot.kernels import no_projection, no_state_rate, no_update
 from seapilot.models.vessel import YawCoefficients
+
+
+class NomotoParameters(NamedTuple):
+    """The ship's ``r' = a1 r + a3 delta + a4 N`` as its kernel reads it."""
+
+    a1: float
+    a3: float
+    a4: float
+
+
+def nomoto_derivative(x, delta, loads, p, out):
+    """``[r', psi']`` into ``out``; ``loads[3]`` is the yaw moment N (the ship's kernel)."""
+    out[0] = p.a1 * x[0] + p.a3 * delta + p.a4 * loads[3]
+    out[1] = x[0]
+
+
+class PDParameters(NamedTuple):
+    """The PD gains and the design model's coefficients as its kernel reads them."""
+
+    kp: float
+    kd: float
+    a1: float
+    a3: float
+
+
+def pd_command(q, r, psi, delta, c, psi_d, r_d, a_d):
+    """The rudder command (and no internal signal: NaN) (the autopilot's kernel)."""
+    e = heading_error(psi, psi_d)
+    return (-q.kp * e - q.kd * (r - r_d) - q.a1 * r) / q.a3, math.nan, math.nan, math.nan
 
 
 @dataclass(frozen=True)
@@ -79,6 +112,12 @@ class NomotoShip:
     def record(self, x) -> dict:
         return {}
 
+    def kernel_spec(self) -> seapilot.PlantKernel:
+        c = self.coefficients
+        return seapilot.PlantKernel(nomoto_derivative, NomotoParameters(c.a1, c.a3, c.a4),
+                                    seapilot.StateLayout(n_states=2, yaw_rate=0, yaw=1),
+                                    (0.0, 0.0), self.speed_m_s)
+
 
 @dataclass(frozen=True)
 class NomotoPD:
@@ -125,6 +164,11 @@ class NomotoPD:
     def project(self, state):
         return state
 
+    def kernel_spec(self) -> seapilot.ControllerKernel:
+        c = self.design
+        return seapilot.ControllerKernel(pd_command, no_state_rate, no_projection, no_update,
+                                         PDParameters(self.kp, self.kd, c.a1, c.a3), ())
+
 
 def _pd_for_bandwidth(bandwidth_rad_s: float, design: YawCoefficients) -> dict[str, float]:
     # The design rule on a ship with a heading bandwidth: poles at -0.9 w_b +- 0.44j w_b.
@@ -147,10 +191,8 @@ if __name__ == "__main__":
     # As a script: run examples/nomoto_pd.toml with these components (in Python, as
     # `seapilot run examples/nomoto_pd.toml --plugin nomoto_plugin` does on the command line).
     import argparse
-    import warnings
     from pathlib import Path
 
-    from seapilot.sim.engine import PurePythonWarning
     from seapilot.studies.runfiles import run_scenario_files
 
     parser = argparse.ArgumentParser(description="Run nomoto_pd.toml with this module's "
@@ -160,10 +202,7 @@ if __name__ == "__main__":
     args = parser.parse_args()
     scenario = seapilot.load_scenario(Path(__file__).with_name("nomoto_pd.toml")).with_overrides(
         simulation={"seeds": args.seeds, "duration_s": args.duration})
-    print("the Nomoto ship and PD autopilot run on the numpy path (no kernel spec yet)")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", PurePythonWarning)
-        summary, files = run_scenario_files(scenario, Path("results/nomoto_pd"), figures=False,
-                                            report=False)
+    summary, files = run_scenario_files(scenario, Path("results/nomoto_pd"), figures=False,
+                                        report=False)
     print(summary)
     print(f"wrote {len(files)} files to results/nomoto_pd")

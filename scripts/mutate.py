@@ -87,7 +87,7 @@ T_LOADS = ("tests/test_survivors.py", "tests/test_ships.py", "tests/test_ships_m
 T_GUSTS = ("tests/test_survivors.py", "tests/test_wind.py")
 T_ENVS = ("tests/test_survivors.py", "tests/test_envs.py")
 
-# The numba-compiled kernel modules (seapilot.jitcache.KERNEL_MODULES) are mutated only
+# The numba-compiled kernel modules (scripts/mutation_run.py kernel_modules) are mutated only
 # here: mutmut (scripts/mutation_run.py) wraps functions in Python trampolines that numba
 # cannot compile.  The other modules belong to mutmut; their mutants below (engine,
 # campaign, scenario) stay until its run has covered those modules (the metrics mutants

@@ -1,7 +1,7 @@
 """Mutation testing with a tool: mutmut over the modules that are not compiled.
 
 ``scripts/mutate.py`` keeps a hand-written list of mutants, now only for the numba-compiled
-kernel modules (``seapilot.jitcache.KERNEL_MODULES``): mutmut wraps every function of a
+kernel modules (:func:`kernel_modules`): mutmut wraps every function of a
 mutated module in a Python trampoline, which numba cannot compile.  Every other module is
 mutated here by mutmut (https://github.com/boxed/mutmut, version :data:`MUTMUT_VERSION`),
 which generates the mutants itself (operators, numbers, strings, arguments, ``None``
@@ -153,11 +153,36 @@ STATUS_KILLED = ("killed", "timeout")
 
 
 def kernel_modules() -> set[str]:
-    """Paths under src/seapilot of the compiled modules (which mutmut must not wrap)."""
+    """Paths under src/seapilot of the compiled modules (which mutmut must not wrap): the
+    modules that the engine's compiled functions and every registered ship's and
+    controller's kernel spec depend on (seapilot.jitcache.dependency_modules)."""
     sys.path.insert(0, str(ROOT / "src"))
-    from seapilot.jitcache import KERNEL_MODULES
+    import importlib
 
-    return {m.replace(".", "/") + ".py" for m in KERNEL_MODULES}
+    from numba.core.dispatcher import Dispatcher
+
+    from seapilot import kernels, registry
+    from seapilot.errors import ConfigError
+    from seapilot.io.scenario import load_scenario
+    from seapilot.jitcache import dependency_modules
+    from seapilot.sea import waves
+
+    functions = [waves._phasor_kernel()]
+    for name in ("sim.fastengine", "sim.loop", "sim.stepper", "envs.outcome"):
+        module = importlib.import_module(f"seapilot.{name}")
+        functions += [v for v in vars(module).values() if isinstance(v, Dispatcher)]
+    base = load_scenario("liu2019")
+    for ship in registry.names("ship"):
+        try:
+            scenario = base.with_overrides(vessel={"model": ship})
+        except ConfigError:  # a library ship: not the naval vessel's RAO
+            scenario = base.with_overrides(vessel={"model": ship}, sea={"moment": "wave_shaped"})
+        functions.append(kernels.plant_kernel(scenario.plant()).derivative)
+        for controller in registry.names("controller"):
+            spec = kernels.controller_kernel(scenario.controller(controller))
+            functions += [spec.command, spec.state_rate, spec.project, spec.update]
+    modules = {m for f in functions for m in dependency_modules(f)}
+    return {m.partition(".")[2].replace(".", "/") + ".py" for m in modules}
 
 
 def _work_copy(work: Path, module: str) -> None:

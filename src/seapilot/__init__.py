@@ -51,6 +51,9 @@ _EXPORTS = {
     "register": "registry",
     "ControllerEntry": "registry",
     "ShipEntry": "ships.library",
+    "PlantKernel": "kernels",
+    "ControllerKernel": "kernels",
+    "StateLayout": "kernels",
     # errors
     "ConfigError": "errors",
     "SimulationError": "errors",
@@ -64,7 +67,8 @@ __all__ = [  # noqa: RUF022 - grouped as _EXPORTS, not sorted
     "simulate", "simulate_scenario", "simulate_batch", "BatchResult", "SimulationResult",
     "table2_metrics", "summarise", "rudder_psd", "save_paper_figures",
     "reproduce_paper", "Reproduction", "build_report", "write_report",
-    "check_component", "register", "ControllerEntry", "ShipEntry",
+    "check_component", "register", "ControllerEntry", "ShipEntry", "PlantKernel",
+    "ControllerKernel", "StateLayout",
     "ConfigError", "SimulationError",
 ]
 
@@ -74,6 +78,7 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
     from .io.report import build_report, write_report
     from .io.scenario import Scenario, load_scenario, scenario_from_dict, scenario_to_toml
     from .io.scenariodoc import scenario_reference
+    from .kernels import ControllerKernel, PlantKernel, StateLayout
     from .registry import ControllerEntry, register
     from .ships.library import ShipEntry
     from .sim.conformance import check_component

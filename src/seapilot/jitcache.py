@@ -49,7 +49,7 @@ from functools import cache
 from pathlib import Path
 
 __all__ = ["ENV_VAR", "dependency_modules", "referenced_functions", "kernel_hash", "cache_root",
-           "cache_dir", "clear_cache", "kernel_jit", "inline_jit"]
+           "cache_dir", "clear_cache", "kernel_jit", "inline_jit", "loadable"]
 
 ENV_VAR = "SEAPILOT_CACHE_DIR"
 """Environment variable naming the cache root (``off`` disables the disk cache)."""
@@ -260,16 +260,22 @@ def _signature_kernels(sig) -> tuple:
 
 
 def _stable_type(ty):
-    """``ty`` with each kernel (a dispatcher type) replaced by a name that is the same in
-    every process."""
+    """``ty`` as plain strings and kernel hashes, the same in every process.
+
+    numba's own key holds the type objects: a kernel's dispatcher (another object in each
+    process) and a ``NamedTuple`` class, which unpickling the index (shared by every
+    specialisation of a loop) would import, even the user module of another run's kernel.
+    """
     from numba.core import types as nbtypes
 
     if isinstance(ty, nbtypes.Dispatcher):
         py_func = ty.dispatcher.py_func
         return ("kernel", py_func.__module__, py_func.__qualname__, kernel_hash(py_func))
     if isinstance(ty, nbtypes.BaseTuple):
-        return (type(ty).__name__, str(ty), tuple(_stable_type(t) for t in ty.types))
-    return ty
+        cls = getattr(ty, "instance_class", tuple)
+        return (f"{cls.__module__}.{cls.__qualname__}", getattr(ty, "fields", ()),
+                tuple(_stable_type(t) for t in ty.types))
+    return str(ty)
 
 
 def _caching_classes():
@@ -350,7 +356,14 @@ def _caching_classes():
             return self._cache_path if self._ready() else None
 
         def load_overload(self, sig, target_context):
-            return super().load_overload(sig, target_context) if self._ready() else None
+            cres = super().load_overload(sig, target_context) if self._ready() else None
+            if cres is not None and _signature_kernels(sig):
+                # The loaded signature holds the kernels as unpickled, new dispatcher
+                # objects; numba files the overload under it, so the live call would never
+                # find it and load from disk at every call.  The machine code does not
+                # depend on those objects (a kernel argument carries no data).
+                cres = cres._replace(signature=cres.signature.replace(args=tuple(sig)))
+            return cres
 
         def save_overload(self, sig, data):
             if self._ready():
@@ -367,8 +380,7 @@ def _caching_classes():
             # (NUMBA_CACHE_LOCATOR_CLASSES overrides ours) can hand back code compiled
             # from other sources.
             kernels = _signature_kernels(sig)
-            if kernels:
-                sig = tuple(_stable_type(t) for t in sig)
+            sig = tuple(_stable_type(t) for t in getattr(sig, "args", sig))
             return (*super()._index_key(sig, codegen), kernel_hash(self._py_func), kernels)
 
     return KernelCache
@@ -433,3 +445,45 @@ def inline_jit(**options):
         A decorator.
     """
     return kernel_jit(inline="always", **options)
+
+
+def loadable(dispatcher, args) -> bool:
+    """Whether ``dispatcher`` has machine code for ``args``, compiled in this process or on
+    disk (then loaded, as numba does on a cache hit); nothing is compiled.
+
+    Parameters
+    ----------
+    dispatcher : numba dispatcher
+    args : tuple
+        The arguments it would be called with.
+
+    Returns
+    -------
+    bool
+    """
+    import numba
+    from numba.core.compiler_lock import global_compiler_lock
+
+    sig = tuple(numba.typeof(a) for a in args)
+    if sig in dispatcher.overloads:
+        return True
+    cache = getattr(dispatcher, "_cache", None)
+    if not isinstance(cache, _caching_classes_cached()):
+        return False
+    with global_compiler_lock:
+        cres = cache.load_overload(sig, dispatcher.targetctx)
+        if cres is None:
+            return False
+        # What numba's Dispatcher.compile does with a cache hit.
+        dispatcher._cache_hits[sig] += 1
+        dispatcher.targetctx.insert_user_function(cres.entry_point, cres.fndesc,
+                                                  [cres.library])
+        dispatcher.add_overload(cres)
+    return True
+
+
+def _caching_classes_cached():
+    global _KERNEL_CACHE
+    if _KERNEL_CACHE is None:
+        _KERNEL_CACHE = _caching_classes()
+    return _KERNEL_CACHE

@@ -443,10 +443,14 @@ def _main(argv: Sequence[str] | None) -> int:
             for module in args.plugin:
                 load_plugin(module)
         if args.command in _COMPILING:
+            from ..sim.engine import numpy_until_compiled
             from .cache import compile_notices
 
-            with compile_notices(lambda line: print(f"seapilot: {line}", file=sys.stderr,
-                                                    flush=True)):
+            # `cache --warm` is there to compile.
+            cold = (contextlib.nullcontext() if args.command == "cache"
+                    else numpy_until_compiled())
+            with cold, compile_notices(
+                    lambda line: print(f"seapilot: {line}", file=sys.stderr, flush=True)):
                 return _handler(args)
         return _handler(args)
     except (ConfigError, ParameterError) as exc:

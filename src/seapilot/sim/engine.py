@@ -22,9 +22,11 @@ of runs.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextvars import ContextVar
 from types import SimpleNamespace
 
 import numpy as np
@@ -48,8 +50,8 @@ from .results import (
     recorded_signal_names,
 )
 
-__all__ = ["MAX_YAW_RATE_RAD_S", "PurePythonWarning", "engine_path", "record_indices",
-           "simulate_batch",
+__all__ = ["MAX_YAW_RATE_RAD_S", "PurePythonWarning", "ColdStartWarning", "COLD_START_RUN_STEPS",
+           "numpy_until_compiled", "engine_path", "record_indices", "simulate_batch",
            "Reference", "BatchResult", "SimulationResult", "SIGNALS", "SENSING_SIGNALS",
            "TRACK_SIGNALS"]
 
@@ -68,6 +70,49 @@ like results.
 class PurePythonWarning(SeapilotWarning):
     """A component without a compiled form: the batch runs on the slower numpy path (one
     ``seapilot: note:`` line on the command line)."""
+
+
+class ColdStartWarning(SeapilotWarning):
+    """A batch ran on the numpy path because its compiled loops are not cached yet and
+    compiling them would take longer than the batch (:func:`numpy_until_compiled`)."""
+
+
+COLD_START_RUN_STEPS = 2_000_000
+"""Run-steps (runs times steps) of numpy-path work a process under
+:func:`numpy_until_compiled` spends on batches whose loops are not compiled yet, before it
+compiles them: about 8 s of the numpy path on one core, against 5-30 s to compile."""
+
+_COLD_START: ContextVar[list[int] | None] = ContextVar("seapilot_cold_start", default=None)
+
+
+@contextlib.contextmanager
+def numpy_until_compiled(budget_run_steps: int = COLD_START_RUN_STEPS) -> Iterator[None]:
+    """Within the block, a batch whose compiled loops are neither in memory nor in the
+    disk cache runs on the numpy path (a :class:`ColdStartWarning` says so), until the
+    block has spent ``budget_run_steps`` of such work; later batches compile.
+
+    The command line runs every command in this block: a first run of a small job (the
+    paper's ``reproduce``, 720,000 run-steps) answers in seconds instead of compiling,
+    and a large or long one (a campaign, a tuning) still compiles, once.  The two paths
+    agree within 1e-12 relative (tests/test_core.py), so the written results, at eight
+    significant digits, are the same; ``seapilot cache --warm`` compiles ahead.
+    """
+    token = _COLD_START.set([int(budget_run_steps)])
+    try:
+        yield
+    finally:
+        _COLD_START.reset(token)
+
+
+def _cold_start(run_steps: int, batch_args, environment) -> bool:
+    """Whether this batch takes the numpy path because its loops are not compiled yet."""
+    budget = _COLD_START.get()
+    if budget is None or run_steps > budget[0]:
+        return False
+    if fastengine.ready(*batch_args, environment=environment):
+        return False
+    budget[0] -= run_steps
+    return True
 
 
 def engine_path(plants, steerings, controllers, observer=None, environment=None) -> str:
@@ -306,10 +351,24 @@ def simulate_batch(
     args = (plants, steerings, controllers, table, rows, dt_s, n_steps, reference,
             controller_sampling, max_yaw_rate_rad_s, sensors, observer, keep, track,
             initial_state)
+    if chosen == "compiled" and path == "auto" and _cold_start(n_runs * n_steps, args,
+                                                               environment):
+        warnings.warn("the compiled loops of this batch are not cached yet: it runs on the "
+                      "numpy path, which is quicker than compiling for a batch this small "
+                      "(the same results within 1e-12; `seapilot cache --warm` compiles "
+                      "them once)", ColdStartWarning, stacklevel=2)
+        chosen = "cold"
     if chosen == "compiled":
-        metrics, status, signals = fastengine.integrate(*args, environment)
-    else:
-        if path == "auto":
+        try:
+            metrics, status, signals = fastengine.integrate(*args, environment)
+        except fastengine.KernelCompileError as exc:
+            if path != "auto":
+                raise
+            warnings.warn(f"a component's kernel spec does not compile ({exc}): running on "
+                          "the numpy path (slower)", PurePythonWarning, stacklevel=2)
+            chosen = "fallback"
+    if chosen != "compiled":
+        if path == "auto" and chosen == "reference":
             slow = [type(c).__name__ for c in (*plants, *steerings, *controllers, observer,
                                                environment)
                     if c is not None and not fastengine.is_compiled(c)]

@@ -50,7 +50,7 @@ from .loop import AT_LIMIT, CATALOGUE, N_SUMS, SUMS
 from .results import ENVIRONMENT_SIGNALS, recorded_signal_names
 
 __all__ = ["LANES", "FOURDOF_LANES", "CATALOGUE", "KernelCompileError", "is_compiled",
-           "integrate"]
+           "ready", "integrate"]
 
 # One implementation of each equation: the library's own kernels, compiled.  Cached on
 # disk under a hash of the sources they use (seapilot.jitcache).  nogil: chunks of runs
@@ -673,42 +673,106 @@ def _spec_functions(spec) -> tuple:
                                           spec.update))
 
 
-def _general(idx, plants, steerings, controllers, table, rows, dt_s, n_steps, ref, per_stage,
-             max_r, sensors, observer, slots, rec, track, initial_state, environment, acc,
-             step, state, value) -> None:
-    """Runs ``idx`` on the general loop (:func:`seapilot.sim.loop.run`), one at a time."""
-    has_env = environment is not None
-    opt = lp.LoopOptions(float(dt_s), int(n_steps), per_stage, bool(track), float(max_r),
-                         sensors is not None, observer is not None, has_env)
-    if observer is not None:
-        obs = lp.ObserverMatrices(*(np.ascontiguousarray(a, dtype=float)
-                                    for a in observer.matrices()))
-    else:
-        obs = lp.ObserverMatrices(np.zeros((5, 5)), np.zeros(5), np.zeros((2, 5)),
-                                  np.zeros((5, 2)))
-    env = _environment_parameters(environment)
-    none = np.zeros(0)
-    plant_specs = _by_id(plants, kn.plant_kernel)
-    con_specs = _by_id(controllers, kn.controller_kernel)
-    steer = _by_id(steerings, lambda m: m.kernel_parameters(dt_s))
-    x0 = None if initial_state is None else np.ascontiguousarray(initial_state, dtype=float)
-    for j in idx:
-        pk = plant_specs[id(plants[j])]
-        ck = con_specs[id(controllers[j])]
-        row = rows[j]
+class _Batch:
+    """The arguments of every loop call of one :func:`integrate`, built once: what
+    :func:`integrate` runs and what :func:`ready` asks the cache for."""
+
+    def __init__(self, plants, steerings, controllers, table, rows, dt_s, n_steps, reference,
+                 sampling, max_yaw_rate_rad_s, sensors, observer, keep, track, initial_state,
+                 environment):
+        self.plants, self.steerings, self.controllers = plants, steerings, controllers
+        self.table = table
+        self.rows = np.asarray(rows, dtype=np.int64)
+        self.dt_s, self.n_steps, self.max_r = float(dt_s), int(n_steps), max_yaw_rate_rad_s
+        self.sensors, self.observer, self.environment = sensors, observer, environment
+        self.per_stage = sampling == "stage"
+        n_runs = self.rows.size
+        self.ref = lp.ReferenceSeries(*(np.ascontiguousarray(x, dtype=float) for x in
+                                        (reference.heading_rad, reference.rate_rad_s,
+                                         reference.acceleration_rad_s2)))
+        self.slots = np.full(n_runs, -1, dtype=np.int64)
+        self.slots[keep] = np.arange(keep.size)
+        self.rec = np.full((keep.size, len(CATALOGUE), n_steps + 1), np.nan)
+        self.acc = np.zeros((n_runs, N_SUMS))
+        self.step = np.zeros(n_runs, np.int64)
+        self.state = np.zeros(n_runs, np.int64)
+        self.value = np.zeros(n_runs)
+        self.variants = np.array([_LANE_VARIANTS.get(type(c), -1) for c in controllers],
+                                 dtype=np.int64)
+        plain = (sensors is None and observer is None and not track
+                 and initial_state is None and environment is None)
+        yaw = np.array([type(p) is ve.YawModel for p in plants], dtype=bool)
+        # The 4-DOF lane loop has no rudder flow angle (its atan2 would keep the loop from
+        # vectorising): such a plant takes the general loop.
+        fourdof = np.array([type(p) is fd.FourDofModel and not p.rudder_flow_angle
+                            for p in plants], dtype=bool)
+        self.lane = yaw & (self.variants >= 0) & plain
+        self.lane4 = fourdof & (self.variants >= 0) & plain & FOURDOF_LANES
+        self.opt = lp.LoopOptions(self.dt_s, self.n_steps, self.per_stage, bool(track),
+                                  float(self.max_r), sensors is not None,
+                                  observer is not None, environment is not None)
+        if observer is not None:
+            self.obs = lp.ObserverMatrices(*(np.ascontiguousarray(a, dtype=float)
+                                             for a in observer.matrices()))
+        else:
+            self.obs = lp.ObserverMatrices(np.zeros((5, 5)), np.zeros(5), np.zeros((2, 5)),
+                                           np.zeros((5, 2)))
+        self.env = _environment_parameters(environment)
+        self.x0 = (None if initial_state is None
+                   else np.ascontiguousarray(initial_state, dtype=float))
+        self._plant_specs = _by_id(plants, kn.plant_kernel)
+        self._con_specs = _by_id(controllers, kn.controller_kernel)
+        self._steer = _by_id(steerings, lambda m: m.kernel_parameters(self.dt_s))
+
+    def lane_calls(self):
+        """``(loop, args, idx)`` of each lane loop the batch uses (its runs ``idx``)."""
+        for mask, loop, build in ((self.lane, _lane_all, _lane_row),
+                                  (self.lane4, _lane4_all, _lane4_row)):
+            if not mask.any():
+                continue
+            idx = np.flatnonzero(mask)
+            params = np.stack([build(self.controllers[i], self.plants[i], self.steerings[i],
+                                     self.dt_s, self.max_r) for i in idx])
+            # Runs with equal parameters and controller share a block of lanes.
+            _, groups = np.unique(np.column_stack([params, self.variants[idx]]), axis=0,
+                                  return_inverse=True)
+            args = (groups.reshape(-1).astype(np.int64), self.variants[idx], params,
+                    self.rows[idx], self.table, *self.ref, self.dt_s, self.n_steps,
+                    self.per_stage, self.slots[idx], self.rec, np.zeros((idx.size, N_SUMS)),
+                    np.zeros(idx.size, dtype=np.int64), LANES)
+            yield loop, args, idx
+
+    def general_call(self, j):
+        """``(lp.run, args, specs)`` of run ``j`` on the general loop."""
+        pk = self._plant_specs[id(self.plants[j])]
+        ck = self._con_specs[id(self.controllers[j])]
+        row = self.rows[j]
+        none = np.zeros(0)
+        sensors, environment = self.sensors, self.environment
         inputs = lp.RunInputs(
-            table[row],
+            self.table[row],
             np.ascontiguousarray(sensors.heading_rad[j], dtype=float) if sensors else none,
             np.ascontiguousarray(sensors.yaw_rate_rad_s[j], dtype=float) if sensors else none,
-            np.ascontiguousarray(environment.wind_speed_m_s[row], dtype=float) if has_env
-            else none,
-            x0 if x0 is not None else np.array(pk.initial_state, dtype=float),
+            np.ascontiguousarray(environment.wind_speed_m_s[row], dtype=float)
+            if environment is not None else none,
+            self.x0 if self.x0 is not None else np.array(pk.initial_state, dtype=float),
             np.array(ck.initial_state, dtype=float), float(pk.speed_m_s))
-        functions = (*_spec_functions(pk), pk.parameters, pk.layout, *_spec_functions(ck),
-                     ck.parameters, len(ck.initial_state))
+        args = (*_spec_functions(pk), pk.parameters, pk.layout, *_spec_functions(ck),
+                ck.parameters, len(ck.initial_state), self._steer[id(self.steerings[j])],
+                inputs, self.opt, self.ref, self.obs, self.env, int(self.slots[j]), self.rec,
+                self.acc[j])
+        return lp.run, args, (pk, ck)
+
+    def general_runs(self) -> np.ndarray:
+        return np.flatnonzero(~(self.lane | self.lane4))
+
+
+def _run_general(batch: _Batch, idx) -> None:
+    """Runs ``idx`` on the general loop (:func:`seapilot.sim.loop.run`), one at a time."""
+    for j in idx:
+        loop, args, (pk, ck) = batch.general_call(j)
         try:
-            result = lp.run(*functions, steer[id(steerings[j])], inputs, opt, ref, obs, env,
-                            int(slots[j]), rec, acc[j])
+            result = loop(*args)
         except Exception as exc:
             from numba.core.errors import NumbaError
 
@@ -717,7 +781,28 @@ def _general(idx, plants, steerings, controllers, table, rows, dt_s, n_steps, re
             if isinstance(exc, NumbaError) and not own:
                 raise KernelCompileError(str(exc).splitlines()[0]) from exc
             raise
-        step[j], state[j], value[j] = result
+        batch.step[j], batch.state[j], batch.value[j] = result
+
+
+def ready(*args, environment=None) -> bool:
+    """Whether every loop :func:`integrate` would call with these arguments is compiled,
+    in this process or in the disk cache (nothing is compiled to find out).  The
+    arguments are :func:`integrate`'s.
+    """
+    from ..jitcache import loadable
+
+    batch = _Batch(*args, environment)
+    calls = [(loop, call) for loop, call, _ in batch.lane_calls()]
+    seen: set = set()
+    for j in batch.general_runs():
+        pk = batch._plant_specs[id(batch.plants[j])]
+        ck = batch._con_specs[id(batch.controllers[j])]
+        key = (id(pk.derivative), type(pk.parameters), id(ck.command), type(ck.parameters))
+        if key not in seen:
+            seen.add(key)
+            loop, call, _ = batch.general_call(j)
+            calls.append((loop, call))
+    return all(loadable(loop, call) for loop, call in calls)
 
 
 def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, reference,
@@ -741,67 +826,32 @@ def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, refere
     KernelCompileError
         If a component's own kernel spec (not seapilot's) does not compile.
     """
-    n_runs = rows.size
-    per_stage = sampling == "stage"
-    ref = lp.ReferenceSeries(*(np.ascontiguousarray(x, dtype=float) for x in
-                               (reference.heading_rad, reference.rate_rad_s,
-                                reference.acceleration_rad_s2)))
-    slots = np.full(n_runs, -1, dtype=np.int64)
-    slots[keep] = np.arange(keep.size)
-    rec = np.full((keep.size, len(CATALOGUE), n_steps + 1), np.nan)
-    acc = np.zeros((n_runs, N_SUMS))
-    step = np.zeros(n_runs, np.int64)
-    state = np.zeros(n_runs, np.int64)
-    value = np.zeros(n_runs)
-    rows = np.asarray(rows, dtype=np.int64)
-    variants = np.array([_LANE_VARIANTS.get(type(c), -1) for c in controllers], dtype=np.int64)
-    plain = (sensors is None and observer is None and not track and initial_state is None
-             and environment is None)
-    yaw = np.array([type(p) is ve.YawModel for p in plants], dtype=bool)
-    # The 4-DOF lane loop has no rudder flow angle (its atan2 would keep the loop from
-    # vectorising): such a plant takes the general loop.
-    fourdof = np.array([type(p) is fd.FourDofModel and not p.rudder_flow_angle
-                        for p in plants], dtype=bool)
-    lane = yaw & (variants >= 0) & plain
-    lane4 = fourdof & (variants >= 0) & plain & FOURDOF_LANES
-
-    def run_lanes(loop, idx, params):
-        """Runs ``idx`` through a lane loop, grouped by equal parameters and controller."""
-        _, groups = np.unique(np.column_stack([params, variants[idx]]), axis=0,
-                              return_inverse=True)
-        sub_acc = np.zeros((idx.size, N_SUMS))
-        sub_status = np.zeros(idx.size, dtype=np.int64)
-        loop(groups.reshape(-1).astype(np.int64), variants[idx], params, rows[idx], table,
-             *ref, float(dt_s), int(n_steps), per_stage, slots[idx], rec, sub_acc, sub_status,
-             LANES)
+    batch = _Batch(plants, steerings, controllers, table, rows, dt_s, n_steps, reference,
+                   sampling, max_yaw_rate_rad_s, sensors, observer, keep, track,
+                   initial_state, environment)
+    acc, step, rec, slots = batch.acc, batch.step, batch.rec, batch.slots
+    for loop, args, idx in batch.lane_calls():
+        loop(*args)
+        sub_acc, sub_status = args[-3], args[-2]
         acc[idx] = sub_acc
         step[idx] = sub_status
-
-    for mask, loop, build in ((lane, _lane_all, _lane_row), (lane4, _lane4_all, _lane4_row)):
-        if mask.any():
-            idx = np.flatnonzero(mask)
-            params = np.stack([build(controllers[i], plants[i], steerings[i], dt_s,
-                                     max_yaw_rate_rad_s) for i in idx])
-            run_lanes(loop, idx, params)
-    in_lanes = lane | lane4
+    in_lanes = batch.lane | batch.lane4
     # The lane loops only say when a run failed; the general loop names the state.  A lane
     # run redone here is recorded afresh: its series end at the failure (NaN after it, as
     # on the numpy path), not with the lane loop's values past it.
-    redo = np.concatenate([np.flatnonzero(~in_lanes),
+    redo = np.concatenate([batch.general_runs(),
                            np.flatnonzero(in_lanes)[step[in_lanes] > 0]]).astype(np.int64)
     if redo.size:
         kept = slots[redo]
         rec[kept[kept >= 0]] = np.nan
         acc[redo] = 0.0
-        _general(redo, plants, steerings, controllers, table, rows, dt_s, n_steps, ref,
-                 per_stage, max_yaw_rate_rad_s, sensors, observer, slots, rec, track,
-                 initial_state, environment, acc, step, state, value)
+        _run_general(batch, redo)
     metrics = _metrics(acc, plants, controllers, n_steps)
     signals = _signals(rec, plants, controllers, keep, sensors, observer, track)
     if environment is not None and keep.size:
         signals.update({sig.name: np.ascontiguousarray(rec[:, CATALOGUE.index(sig.name), :])
                         for sig in ENVIRONMENT_SIGNALS})
-    return metrics, {"step": step, "state": state, "value": value}, signals
+    return metrics, {"step": step, "state": batch.state, "value": batch.value}, signals
 
 
 def _metrics(acc, plants, controllers, n_steps: int) -> dict[str, np.ndarray]:

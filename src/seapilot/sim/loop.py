@@ -147,6 +147,9 @@ class RunInputs(NamedTuple):
 
 _jit = kernel_jit(nogil=True, error_model="numpy")
 _inline = inline_jit(error_model="numpy")
+# Inlined by LLVM into the loop (a call per stage, with its arrays' reference counting,
+# costs more than the body), typed once rather than at every call site.
+_llvm_inline = kernel_jit(nogil=True, error_model="numpy", forceinline=True)
 heading_error = _inline(an.heading_error)
 rudder_rate = _inline(st.rudder_rate)
 rudder_stop = _inline(st.rudder_stop)
@@ -167,7 +170,7 @@ def _velocity(lay, speed, y):
     return y[lay.surge], v
 
 
-@_jit
+@_llvm_inline
 def environment_loads(lay, speed, y, env, wind_speed):
     """Wind loads ``(X, Y, K, N)`` at the state ``y`` (RealisedEnvironment.loads).
 
@@ -183,7 +186,7 @@ def environment_loads(lay, speed, y, env, wind_speed):
                       env.wind_parameters)
 
 
-@_jit
+@_llvm_inline
 def _rates(derivative, p, lay, command, state_rate, q, nc, s, opt, env, speed, y, loads, d_y,
            d_k, d_n, wind_speed, dc, rate, r_seen, psi_seen, psi_d, r_d, a_d, out):
     """Derivative of the whole state ``y`` (plant, rudder, controller, track) into ``out``.
@@ -268,7 +271,7 @@ def _record(rec, slot, k, lay, y, nc, opt, psi_d, dc, d_yaw, signals, seen, est,
         rec[slot, R_WIND + 2, k] = w_n
 
 
-@_jit
+@_llvm_inline
 def _accumulate(sums, lay, y, psi, psi_d, r, delta, d_yaw, d_hat, u0):
     """Add step's state to the run's :data:`SUMS`."""
     e = heading_error(psi, psi_d)
@@ -285,7 +288,7 @@ def _accumulate(sums, lay, y, psi, psi_d, r, delta, d_yaw, d_hat, u0):
         sums[S_SPEED] += u0 - y[lay.surge]
 
 
-@_jit
+@_llvm_inline
 def _observe(opt, run, obs, est, est2, k, r, psi, delta, previous_delta):
     """What the controller sees at step ``k``: ``(r_m, psi_m, r_c, psi_c)``, measured
     (sensor errors added) and after the wave filter (updated in ``est``)."""
