@@ -60,6 +60,11 @@ def add_live_arguments(parser, positive_float) -> None:
                         help="serve seapilot's own Signal K stream (hello, then deltas, one "
                              "JSON per line) on TCP PORT; clients may send PUT messages "
                              "(default: no server)")
+    parser.add_argument("--signalk-ws", default=None, metavar="PORT",
+                        help="serve the Signal K WebSocket stream on PORT "
+                             "(ws://HOST:PORT/signalk/v1/stream, subscribe=self|all|none, "
+                             "subscribe and unsubscribe messages, PUTs; discovery at "
+                             "/signalk) for KIP, Freeboard-SK or a browser (default: none)")
     parser.add_argument("--signalk-http", default=None, metavar="PORT",
                         help="accept Signal K HTTP PUTs of steering.rudderAngle and "
                              "steering.autopilot.target.headingTrue on PORT (default: no "
@@ -145,7 +150,7 @@ def _summary(run, out, files) -> str:
                      f"{j['p50_ms']:.2f} ms, p99 {j['p99_ms']:.2f} ms, max {j['max_ms']:.2f} ms"
                      f"; late steps {j['late_steps']}")
         lost = {k: j[k] for k in ("udp_kernel_drops", "udp_unsent", "nmea_tcp_unsent",
-                                  "signalk_unsent") if j.get(k)}
+                                  "signalk_unsent", "signalk_ws_unsent") if j.get(k)}
         if lost:
             lines.append("lost: " + ", ".join(f"{k} {v}" for k, v in lost.items()))
     if j.get("record_stopped_at_step") is not None:
@@ -180,7 +185,8 @@ def cmd_live(args) -> int:
              (("nmea_tcp_port", "--nmea-tcp", args.nmea_tcp),
               ("listen_udp_port", "--listen-udp", args.listen_udp),
               ("http_port", "--signalk-http", args.signalk_http),
-              ("signalk_tcp_port", "--signalk-tcp", args.signalk_tcp))}
+              ("signalk_tcp_port", "--signalk-tcp", args.signalk_tcp),
+              ("signalk_ws_port", "--signalk-ws", args.signalk_ws))}
     out = Path(args.out) if args.out else Path("results") / f"live_{scenario.name}"
     try:
         with claim_output(out) as folder, _stderr_log():

@@ -27,9 +27,11 @@ REJECTIONS = ("malformed", "checksum", "unknown_talker", "unknown_sentence", "in
               "unsupported", "unknown_path", "out_of_range")
 """Every kind of rejection a decoder raises (each is a counter of the live run)."""
 
-EVENTS = ("connect", "disconnect", "refused", "truncated", "overlong", "interrupted")
-"""Events of a live run that are not messages (TCP clients coming and going, a line cut
-off or too long, the run interrupted); each is a counter, and a record holds no other."""
+EVENTS = ("connect", "disconnect", "refused", "truncated", "overlong", "interrupted",
+          "protocol_error")
+"""Events of a live run that are not messages (TCP and WebSocket clients coming and going,
+a line cut off or too long, the run interrupted, a WebSocket client closed for breaking
+the protocol); each is a counter, and a record holds no other."""
 
 
 class Rejected(ValueError):

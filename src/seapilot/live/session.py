@@ -52,6 +52,7 @@ from ..studies.runner import realise_disturbance, realise_environment
 from . import nmea, signalk
 from .command import Rejected
 from .record import RECORD_FORMAT, Record, RecordWriter, read_record
+from .stream import SOURCE as STREAM_SOURCE
 
 __all__ = ["EARTH_RADIUS_M", "START_POSITION_DEG", "ORDER_TIMEOUT_S", "HEADING_PERIOD_S",
            "POSITION_PERIOD_S", "LAG_WARN_S", "LATE_S", "SHOW_FIRST", "RECORD_FORMAT",
@@ -227,6 +228,12 @@ class LiveLink:
             if url is not None:
                 kind, value = signalk.command_from_put(text, signalk.path_from_url(url))
             elif text.startswith("{"):
+                # The WebSocket stream's subscriptions are its own business (the stream
+                # applies them); the loop counts them.
+                if source.startswith(STREAM_SOURCE) \
+                        and signalk.subscription_from_message(text) is not None:
+                    self.counters["subscriptions"] += 1
+                    return
                 kind, value = signalk.command_from_put(text)
             else:
                 kind, value = nmea.command_from_sentence(text)
@@ -308,7 +315,7 @@ class LiveLink:
                 else {"state": "normal", "method": [], "message": "Rudder orders received"})
         wire.send_nmea(sentences)
         if wire.wants_signalk:
-            wire.send_signalk(signalk.delta(values, stamp.isoformat().replace("+00:00", "Z")))
+            wire.publish_signalk(t, values, stamp.isoformat().replace("+00:00", "Z"))
 
 
 class LivePlant:

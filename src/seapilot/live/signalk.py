@@ -13,6 +13,10 @@ In: a PUT of ``steering.rudderAngle`` (a rudder order, rad) or
 Signal K stream's PUT message ``{"put": {"path": ..., "value": ...}}`` or as the body
 ``{"value": ...}`` of an HTTP PUT to ``/signalk/v1/api/vessels/self/<path with />``.
 
+The WebSocket stream (``/signalk/v1/stream``) also takes the subscription protocol's
+``subscribe`` and ``unsubscribe`` messages (:func:`subscription_from_message`): which paths
+a client receives, and how often (:class:`Subscription`).
+
 Examples
 --------
 >>> command_from_put('{"requestId": "1", "put": {"path": "steering.rudderAngle", "value": 0.1}}')
@@ -23,18 +27,45 @@ Examples
 
 from __future__ import annotations
 
+import datetime
 import json
 import math
+import re
+import uuid
+from dataclasses import dataclass
 
 from .command import Rejected, check_command
 
-__all__ = ["PUT_PATHS", "SignalKRejected", "delta", "command_from_put", "path_from_url"]
+__all__ = ["PUT_PATHS", "PUBLISHED_PATHS", "SELF_URN", "SIGNALK_VERSION", "MAX_SUBSCRIPTIONS",
+           "SignalKRejected", "Subscription", "delta", "hello", "discovery", "command_from_put",
+           "path_from_url", "subscription_from_message", "put_answer"]
 
 PUT_PATHS = {"steering.rudderAngle": "rudder_order",
              "steering.autopilot.target.headingTrue": "heading_target"}
 """The paths a PUT may set, and what each is to the live loop."""
 
+PUBLISHED_PATHS = ("navigation.headingTrue", "navigation.rateOfTurn", "steering.rudderAngle",
+                   "navigation.position", "navigation.courseOverGroundTrue",
+                   "navigation.speedOverGround", "environment.wind.angleApparent",
+                   "environment.wind.speedApparent", "steering.autopilot.target.headingTrue",
+                   "notifications.steering.rudderOrderTimeout")
+"""Every path seapilot's deltas carry (docs/live.md, "What goes out")."""
+
+SELF_URN = "vessels.urn:mrn:signalk:uuid:" + str(uuid.uuid5(uuid.NAMESPACE_URL,
+                                                          "https://seapilot/self"))
+"""The simulated ship's Signal K identity on seapilot's own streams."""
+
+SIGNALK_VERSION = "1.7.0"
+"""The version of the Signal K specification the stream follows (the hello's ``version``,
+which the specification defines as the schema's, not the server software's)."""
+
+MAX_SUBSCRIPTIONS = 64
+"""Entries one subscribe message may hold, and one client may keep (the oldest go)."""
+
 _API = "/signalk/v1/api/vessels/self/"
+_PATTERN = re.compile(r"[A-Za-z0-9_$*\-]+(\.[A-Za-z0-9_$*\-]+)*")
+_MAX_PATTERN = 200
+_NUMBER = re.compile(r"[0-9]+(\.[0-9]+)?")
 
 
 class SignalKRejected(Rejected):
@@ -115,10 +146,186 @@ def command_from_put(text: str, path: str | None = None) -> tuple[str, float]:
         raise SignalKRejected(exc.kind, f"{path}: {exc}") from None
 
 
-def delta(values: dict, timestamp: str, source: str = "seapilot") -> str:
+def delta(values: dict, timestamp: str, source: str = "seapilot",
+          context: str = "vessels.self") -> str:
     """One Signal K delta message (JSON text) updating ``values`` (path -> value) of self."""
     return json.dumps({
-        "context": "vessels.self",
+        "context": context,
         "updates": [{"$source": source, "timestamp": timestamp,
                      "values": [{"path": p, "value": v} for p, v in values.items()]}],
     }, separators=(",", ":"))
+
+
+def hello(now: datetime.datetime | None = None) -> str:
+    """The stream's hello message: ``name``, ``version`` (:data:`SIGNALK_VERSION`),
+    ``self``, ``roles`` and the wall-clock ``timestamp``.
+
+    >>> sorted(json.loads(hello()))
+    ['name', 'roles', 'self', 'timestamp', 'version']
+    """
+    now = datetime.datetime.now(datetime.UTC) if now is None else now
+    return json.dumps({"name": "seapilot", "version": SIGNALK_VERSION, "self": SELF_URN,
+                       "roles": ["master", "main"],
+                       "timestamp": now.isoformat().replace("+00:00", "Z")})
+
+
+def discovery(ws_url: str) -> str:
+    """The answer to ``GET /signalk``: the v1 endpoint with its stream's URL, and the
+    server (seapilot and its version)."""
+    from .. import __version__
+    return json.dumps({"endpoints": {"v1": {"version": SIGNALK_VERSION, "signalk-ws": ws_url}},
+                       "server": {"id": "seapilot", "version": __version__}})
+
+
+def _glob(pattern: str) -> re.Pattern:
+    # Signal K path patterns: "*" stands for any run of characters, dots included.
+    return re.compile(".*".join(re.escape(part) for part in pattern.split("*")))
+
+
+_SELF_NAMES = ("vessels.self", SELF_URN)
+
+
+@dataclass(frozen=True)
+class Subscription:
+    """One entry of a subscribe message: what a client receives, and how often.
+
+    ``period_s`` (from ``period``, or 1 s for policy ``fixed`` without one) sends a
+    matching path at most once per period; ``min_period_s`` (from ``minPeriod``, which
+    takes precedence, as in the Signal K server) sends each publication, but not sooner
+    than that after the last one sent; with neither, every publication is sent.  Times
+    are simulated, like every rate of a live run.
+    """
+
+    context: str
+    path: str
+    period_s: float = 0.0
+    min_period_s: float = 0.0
+
+    def matches(self, path: str) -> bool:
+        """Whether this entry selects ``path`` of self."""
+        return (any(_glob(self.context).fullmatch(name) for name in _SELF_NAMES)
+                and _glob(self.path).fullmatch(path) is not None)
+
+    @property
+    def interval_s(self) -> float:
+        """The least simulated time between two sends of one path."""
+        return self.min_period_s or self.period_s
+
+
+def _millis(entry: dict, key: str) -> float:
+    value = entry.get(key)
+    if value is None:
+        return 0.0
+    if isinstance(value, str) and _NUMBER.fullmatch(value):
+        value = float(value)  # the Signal K server takes "500" too
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise SignalKRejected("malformed", f"{key} must be a number of milliseconds, got "
+                                           f"{type(value).__name__}")
+    try:
+        ms = float(value)
+    except OverflowError:
+        ms = math.inf
+    if not 0.0 <= ms <= 86_400_000.0:
+        raise SignalKRejected("out_of_range", f"{key} must lie in [0, 86400000] ms")
+    return ms / 1000.0
+
+
+def _pattern(value, what: str) -> str:
+    if not isinstance(value, str):
+        raise SignalKRejected("malformed", f"{what} must be a string, got "
+                                           f"{type(value).__name__}")
+    if len(value) > _MAX_PATTERN or not _PATTERN.fullmatch(value):
+        raise SignalKRejected("malformed", f"{what} {value[:60]!r} is not a Signal K path "
+                                           "pattern (letters, digits, _ $ - *, dot-separated)")
+    return value
+
+
+def subscription_from_message(text: str) -> tuple[str, list[Subscription]] | None:
+    """``("subscribe", entries)`` or ``("unsubscribe", entries)`` from a stream message,
+    or None when the message is neither (a PUT, or anything else).
+
+    The message is a JSON object with a ``context`` (a path pattern, default
+    ``vessels.self``) and a list ``subscribe`` or ``unsubscribe`` of 1 to
+    :data:`MAX_SUBSCRIPTIONS` objects, each with a ``path`` pattern and, to subscribe,
+    optional ``period`` and ``minPeriod`` (ms), ``policy`` (``instant``, ``ideal``,
+    ``fixed``) and ``format`` (``delta``).  A pattern matching none of
+    :data:`PUBLISHED_PATHS` is accepted (the client simply receives nothing for it).
+    Kinds of rejection: ``malformed`` (types, a pattern with other characters, both
+    lists), ``out_of_range`` (a period outside a day, too many entries), ``unsupported``
+    (``format`` other than ``delta``).
+
+    Examples
+    --------
+    >>> action, entries = subscription_from_message(
+    ...     '{"context": "vessels.self", "subscribe": [{"path": "navigation.*", "period": 500}]}')
+    >>> action, entries[0].path, entries[0].period_s
+    ('subscribe', 'navigation.*', 0.5)
+    >>> print(subscription_from_message('{"put": {"path": "x", "value": 0}}'))
+    None
+    """
+    try:
+        message = json.loads(text, parse_constant=_no_constant)
+    except SignalKRejected:
+        raise
+    except (ValueError, RecursionError):
+        return None  # not JSON: the PUT decoder says so
+    if not isinstance(message, dict):
+        return None
+    actions = [a for a in ("subscribe", "unsubscribe") if a in message]
+    if not actions:
+        return None
+    if len(actions) == 2:
+        raise SignalKRejected("malformed", "both subscribe and unsubscribe in one message")
+    action = actions[0]
+    entries = message[action]
+    context = _pattern(message.get("context", "vessels.self"), "context")
+    if not isinstance(entries, list) or not entries:
+        raise SignalKRejected("malformed", f"{action} must be a non-empty list")
+    if len(entries) > MAX_SUBSCRIPTIONS:
+        raise SignalKRejected("out_of_range", f"{action}: more than {MAX_SUBSCRIPTIONS} "
+                                              "entries")
+    out = []
+    for entry in entries:
+        if not isinstance(entry, dict):
+            raise SignalKRejected("malformed", f"{action} entries must be objects")
+        path = _pattern(entry.get("path"), "path")
+        if action == "unsubscribe":
+            out.append(Subscription(context, path))
+            continue
+        if entry.get("format", "delta") != "delta":
+            raise SignalKRejected("unsupported", "only format 'delta' is served")
+        policy = entry.get("policy", "ideal")
+        if policy not in ("instant", "ideal", "fixed"):
+            raise SignalKRejected("malformed", f"policy must be instant, ideal or fixed, "
+                                               f"got {str(policy)[:20]!r}")
+        period, min_period = _millis(entry, "period"), _millis(entry, "minPeriod")
+        if policy == "fixed" and not period:
+            period = 1.0
+        out.append(Subscription(context, path, 0.0 if min_period else period, min_period))
+    return action, out
+
+
+def put_answer(text: str) -> str | None:
+    """The stream's answer to a PUT message that carries a string ``requestId``: its
+    state as the loop will decide it, by the same decoder (``COMPLETED`` 200, or
+    ``FAILED`` with 400, or 404 for an unknown path); None for any other message.
+
+    >>> json.loads(put_answer('{"requestId": "7", "put": {"path": "x", "value": 1}}'))["statusCode"]
+    404
+    """
+    try:
+        message = json.loads(text)  # NaN read here, so that its PUT is answered
+    except (ValueError, RecursionError):
+        return None
+    if not isinstance(message, dict) or not isinstance(message.get("requestId"), str) \
+            or "put" not in message:
+        return None
+    try:
+        command_from_put(text)
+        status, state, why = 200, "COMPLETED", ""
+    except Rejected as exc:
+        status, state, why = (404 if exc.kind == "unknown_path" else 400), "FAILED", str(exc)
+    answer = {"requestId": message["requestId"][:100], "state": state, "statusCode": status}
+    if why:
+        answer["message"] = why
+    return json.dumps(answer)

@@ -3,7 +3,8 @@
 One thread (the simulation's) owns the UDP and TCP sockets: :meth:`Wire.poll` waits on
 them until the step's deadline with :mod:`selectors`, so reading the wire is what the
 loop does while it waits for the wall clock.  Only the optional HTTP server runs in its
-own thread; it hands each PUT to the loop through a queue.  Every socket binds to
+own thread; it hands each PUT to the loop through a queue (the Signal K WebSocket stream,
+:mod:`seapilot.live.stream`, is served from the selector).  Every socket binds to
 ``127.0.0.1`` unless ``bind`` names another address (the command line's ``--bind``).
 
 What arrives is handed to the loop as messages ``(source, text)``: one UDP datagram,
@@ -27,7 +28,6 @@ Examples
 
 from __future__ import annotations
 
-import datetime
 import errno
 import json
 import os
@@ -37,12 +37,13 @@ import selectors
 import socket
 import threading
 import time
-import uuid
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 
 from ..errors import ConfigError
+from . import signalk as _signalk
 from .command import Rejected
-from .signalk import command_from_put, path_from_url
+from .signalk import SELF_URN, command_from_put, path_from_url
+from .stream import StreamServer
 
 __all__ = ["LOOPBACK", "MAX_LINE_BYTES", "MAX_DATAGRAM_BYTES", "SELF_URN", "Wire",
            "parse_host_port", "parse_signalk_url"]
@@ -164,12 +165,16 @@ class Wire:
     signalk_tcp_port : int, optional
         seapilot's own Signal K stream over TCP: every client gets a hello message, then
         the delta messages (one JSON object per line), and may send PUT messages.
+    signalk_ws_port : int, optional
+        The Signal K WebSocket stream (:mod:`seapilot.live.stream`): discovery at
+        ``/signalk``, the stream at ``/signalk/v1/stream``.
     bind : str
         Address the servers bind to (default loopback).
     """
 
     def __init__(self, nmea_udp=(), nmea_tcp_port=None, listen_udp_port=None, signalk=None,
-                 http_port=None, bind: str = LOOPBACK, signalk_tcp_port=None):
+                 http_port=None, bind: str = LOOPBACK, signalk_tcp_port=None,
+                 signalk_ws_port=None):
         self.selector = selectors.DefaultSelector()
         self.events: list = []
         self.clients: dict[int, _Client] = {}
@@ -178,6 +183,7 @@ class Wire:
         self.out_udp.setblocking(False)
         self.bind = bind
         self.tcp_server = self.listen_udp = self.http = self.sk_server = None
+        self.stream: StreamServer | None = None
         self.http_queue: queue.SimpleQueue = queue.SimpleQueue()
         self.signalk = signalk
         self.signalk_tcp = None
@@ -201,6 +207,11 @@ class Wire:
                 option, port = "--signalk-tcp", signalk_tcp_port
                 self.sk_server = _tcp_server(bind, signalk_tcp_port)
                 self.selector.register(self.sk_server, selectors.EVENT_READ, "accept-sk")
+            if signalk_ws_port is not None:
+                option, port = "--signalk-ws", signalk_ws_port
+                self.stream = StreamServer(_tcp_server(bind, signalk_ws_port),
+                                           LOOPBACK if bind == "0.0.0.0" else bind, self.drops)
+                self.selector.register(self.stream.sock, selectors.EVENT_READ, "accept-ws")
             if http_port is not None:
                 option, port = "--signalk-http", http_port
                 self.http = _http_server(bind, http_port, self.http_queue)
@@ -211,8 +222,9 @@ class Wire:
 
     @property
     def wants_signalk(self) -> bool:
-        """Whether anyone takes Signal K deltas (a URL or the TCP stream)."""
-        return self.signalk is not None or self.sk_server is not None
+        """Whether anyone takes Signal K deltas (a URL, the TCP or the WebSocket stream)."""
+        return self.signalk is not None or self.sk_server is not None \
+            or self.stream is not None
 
     @property
     def ports(self) -> dict[str, int]:
@@ -226,6 +238,8 @@ class Wire:
             out["http"] = self.http.server_address[1]
         if self.sk_server is not None:
             out["signalk_tcp"] = self.sk_server.getsockname()[1]
+        if self.stream is not None:
+            out["signalk_ws"] = self.stream.port
         return out
 
     # -- in ---------------------------------------------------------------------------
@@ -243,6 +257,8 @@ class Wire:
                 remaining = 0.0
             for key, _ in self.selector.select(max(remaining - _FINE_S, 0.0)):
                 self._read(key, messages)
+            if self.stream is not None:
+                self.stream.expire(self.selector, messages)
             while True:
                 try:
                     item = self.http_queue.get_nowait()
@@ -254,7 +270,11 @@ class Wire:
 
     def _read(self, key, messages: list) -> None:
         what = key.data
-        if what == "udp":
+        if what == "ws":
+            self.stream.read(key.fd, self.selector, messages)
+        elif what == "accept-ws":
+            self.stream.accept(self.selector, messages)
+        elif what == "udp":
             for _ in range(256):  # bounded, so that a flood cannot hold the loop
                 try:
                     data, (host, port) = self.listen_udp.recvfrom(MAX_DATAGRAM_BYTES)
@@ -282,7 +302,7 @@ class Wire:
             sock.setblocking(False)
             self.clients[sock.fileno()] = client = _Client(sock, name, stream)
             if stream == "signalk":
-                self._send_client(client, (_hello() + "\n").encode("utf-8"))
+                self._send_client(client, (_signalk.hello() + "\n").encode("utf-8"))
             self.selector.register(sock, selectors.EVENT_READ, "client")
             messages.append((name, None, "connect"))
         else:
@@ -356,6 +376,15 @@ class Wire:
             self.drops["nmea_tcp_unsent" if client.stream == "nmea" else "signalk_unsent"] += 1
         except OSError:
             self._drop(client, self.events)
+
+    def publish_signalk(self, t_s: float, values: dict, timestamp: str) -> None:
+        """Publish the ship's Signal K ``values`` (path -> value) of simulated time ``t_s``:
+        one delta to the URL and the TCP stream's clients, and to each WebSocket client
+        what its subscriptions select."""
+        if self.signalk is not None or (self.sk_server is not None and self.clients):
+            self.send_signalk(_signalk.delta(values, timestamp))
+        if self.stream is not None and self.stream.clients:
+            self.stream.send(t_s, values, timestamp)
 
     def send_signalk(self, text: str) -> None:
         """Send one delta message to the Signal K URL and to the Signal K TCP clients."""
@@ -446,25 +475,13 @@ class Wire:
                      self.sk_server):
             if sock is not None:
                 sock.close()
+        if self.stream is not None:
+            self.stream.close()
         if self.http is not None:
             self.http.shutdown()
             self.http.server_close()
             self.http = None
         self.selector.close()
-
-
-SELF_URN = "vessels.urn:mrn:signalk:uuid:" + str(uuid.uuid5(uuid.NAMESPACE_URL,
-                                                          "https://seapilot/self"))
-"""The simulated ship's Signal K identity on seapilot's own stream."""
-
-
-def _hello() -> str:
-    import json
-
-    from .. import __version__
-    stamp = datetime.datetime.now(datetime.UTC).isoformat().replace("+00:00", "Z")
-    return json.dumps({"name": "seapilot", "version": __version__, "self": SELF_URN,
-                       "roles": ["master", "main"], "timestamp": stamp})
 
 
 def _tcp_server(bind: str, port: int) -> socket.socket:
