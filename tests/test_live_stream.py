@@ -447,3 +447,4 @@ def test_the_command_line_serves_the_stream(tmp_path, capsys):
     code = main(["live", "liu2019", "--signalk-ws", "x", "--out", str(tmp_path / "p")])
     err = capsys.readouterr().err.strip()
     assert code == 2 and err.startswith("seapilot: error: --signalk-ws: must be a port"), err
+
