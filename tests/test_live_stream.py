@@ -448,3 +448,50 @@ def test_the_command_line_serves_the_stream(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert code == 2 and err.startswith("seapilot: error: --signalk-ws: must be a port"), err
 
+
+
+JSON = st.recursive(st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=8)
+                    | st.sampled_from(["*", "navigation.*", "vessels.self", "instant", "fixed",
+                                       "delta", "500"]),
+                    lambda inner: st.lists(inner, max_size=3)
+                    | st.dictionaries(st.sampled_from(["path", "period", "minPeriod", "policy",
+                                                       "format", "x"]), inner, max_size=4),
+                    max_leaves=10)
+
+
+@settings(max_examples=300, deadline=None)
+@given(context=JSON, entries=JSON, action=st.sampled_from(["subscribe", "unsubscribe"]))
+def test_any_subscription_message_is_a_subscription_or_a_classified_rejection(context, entries,
+                                                                              action):
+    from seapilot.live.session import LiveLink
+
+    text = json.dumps({"context": context, action: entries})
+    try:
+        parsed = signalk.subscription_from_message(text)
+    except signalk.SignalKRejected as exc:
+        assert exc.kind in REJECTIONS
+    else:
+        assert parsed is not None and parsed[0] == action
+        assert all(isinstance(e, signalk.Subscription) for e in parsed[1])
+        client = stream._Client(None, "x", 0.0)  # the stream's side takes it too
+        (client.subscribe if action == "subscribe" else client.unsubscribe)(parsed[1])
+        client.select(0.0, {p: 0.0 for p in signalk.PUBLISHED_PATHS})
+    link = LiveLink(0.1, 10, "own", 0.5, speedup=math.inf)  # the loop counts it once
+    link._apply(0, ("signalk-ws:x:1", text), 0.0)
+    c = link.counters
+    assert c["messages"] == 1 == c.get("subscriptions", 0) + sum(c[k] for k in REJECTIONS)
+
+
+@settings(max_examples=500, deadline=None)
+@given(pattern=st.text("ab.*", max_size=12), text=st.text("ab.", max_size=12))
+def test_path_patterns_match_as_shell_globs_do(pattern, text):
+    import fnmatch
+
+    assert signalk.glob_match(pattern, text) == fnmatch.fnmatchcase(text, pattern)
+
+
+def test_a_pattern_of_many_stars_costs_no_backtracking():
+    pattern = "a*" * 99 + "b"  # 199 characters, what a regular expression would choke on
+    assert not signalk.glob_match(pattern, "a" * 100)
+    entry = signalk.Subscription("vessels.self", pattern)
+    assert not any(entry.matches(p) for p in signalk.PUBLISHED_PATHS)

@@ -37,7 +37,8 @@ from dataclasses import dataclass
 from .command import Rejected, check_command
 
 __all__ = ["PUT_PATHS", "PUBLISHED_PATHS", "SELF_URN", "SIGNALK_VERSION", "MAX_SUBSCRIPTIONS",
-           "SignalKRejected", "Subscription", "delta", "hello", "discovery", "command_from_put",
+           "SignalKRejected", "Subscription", "delta", "hello", "discovery", "glob_match",
+           "command_from_put",
            "path_from_url", "subscription_from_message", "put_answer"]
 
 PUT_PATHS = {"steering.rudderAngle": "rudder_order",
@@ -177,9 +178,28 @@ def discovery(ws_url: str) -> str:
                        "server": {"id": "seapilot", "version": __version__}})
 
 
-def _glob(pattern: str) -> re.Pattern:
-    # Signal K path patterns: "*" stands for any run of characters, dots included.
-    return re.compile(".*".join(re.escape(part) for part in pattern.split("*")))
+def glob_match(pattern: str, text: str) -> bool:
+    """Whether ``text`` matches the Signal K path pattern (``*``: any run of characters,
+    dots included).  Piece by piece with ``str.find``, never a backtracking regular
+    expression: a pattern of many stars from a client costs no more than a few finds.
+
+    >>> glob_match("navigation.*", "navigation.headingTrue"), glob_match("*.rudder*", "x.y")
+    (True, False)
+    """
+    first, *middle = pattern.split("*")
+    if not middle:
+        return pattern == text
+    last = middle.pop()
+    if len(text) < len(first) + len(last) or not text.startswith(first) \
+            or not text.endswith(last):
+        return False
+    at, end = len(first), len(text) - len(last)
+    for piece in middle:  # the leftmost place of each piece leaves the most for the rest
+        at = text.find(piece, at, end)
+        if at < 0:
+            return False
+        at += len(piece)
+    return True
 
 
 _SELF_NAMES = ("vessels.self", SELF_URN)
@@ -203,8 +223,8 @@ class Subscription:
 
     def matches(self, path: str) -> bool:
         """Whether this entry selects ``path`` of self."""
-        return (any(_glob(self.context).fullmatch(name) for name in _SELF_NAMES)
-                and _glob(self.path).fullmatch(path) is not None)
+        return (any(glob_match(self.context, name) for name in _SELF_NAMES)
+                and glob_match(self.path, path))
 
     @property
     def interval_s(self) -> float:

@@ -30,7 +30,7 @@ from .signalk import SignalKRejected, Subscription
 from .websocket import ProtocolError
 
 __all__ = ["MAX_CLIENTS", "MAX_MESSAGE_BYTES", "OUTBOX_BYTES", "HANDSHAKE_S", "SOURCE",
-           "STREAM_PATH", "StreamServer"]
+           "STREAM_PATH", "StreamServer", "receive"]
 
 MAX_CLIENTS = 16
 """WebSocket clients at once (handshakes included); more are refused with 503."""
@@ -140,12 +140,9 @@ class StreamServer:
         client = self.clients.get(fd)
         if client is None:
             return
-        try:
-            data = client.sock.recv(65536)
-        except (BlockingIOError, InterruptedError):
+        data = receive(client.sock)
+        if data is None:
             return
-        except OSError:
-            data = b""
         if not data:
             self._drop(client, selector, messages, "disconnect" if client.open else None)
             return
@@ -313,6 +310,17 @@ class StreamServer:
             client.sock.close()
         self.clients.clear()
         self.sock.close()
+
+
+def receive(sock: socket.socket) -> bytes | None:
+    """What a non-blocking socket has: its bytes, ``b""`` when the peer has gone (or the
+    connection failed), None when nothing has come after all."""
+    try:
+        return sock.recv(65536)
+    except (BlockingIOError, InterruptedError):
+        return None
+    except OSError:
+        return b""
 
 
 def _send_now(sock: socket.socket, data: bytes) -> None:

@@ -43,7 +43,7 @@ from ..errors import ConfigError
 from . import signalk as _signalk
 from .command import Rejected
 from .signalk import SELF_URN, command_from_put, path_from_url
-from .stream import StreamServer
+from .stream import StreamServer, receive
 
 __all__ = ["LOOPBACK", "MAX_LINE_BYTES", "MAX_DATAGRAM_BYTES", "SELF_URN", "Wire",
            "parse_host_port", "parse_signalk_url"]
@@ -309,12 +309,9 @@ class Wire:
             client = self.clients.get(key.fd)
             if client is None:
                 return
-            try:
-                data = client.sock.recv(65536)
-            except (BlockingIOError, InterruptedError):
+            data = receive(client.sock)
+            if data is None:
                 return
-            except OSError:
-                data = b""
             if not data:
                 self._drop(client, messages)
                 return
