@@ -31,9 +31,6 @@ from seapilot.live.record import read_record
 from seapilot.live.session import live_run, replay
 from seapilot.live.transport import Wire
 
-websockets_sync = pytest.importorskip("websockets.sync.client",
-                                      reason="the test extra's websockets client library")
-
 TWO_PI = 2 * math.pi
 
 
@@ -59,6 +56,8 @@ class Client(threading.Thread):
 
     def __init__(self, port: int, query: str = "", first=(), react=None):
         super().__init__(daemon=True)
+        self.library = pytest.importorskip("websockets.sync.client",
+                                           reason="the test extra's websockets client library")
         self.url = f"ws://127.0.0.1:{port}/signalk/v1/stream{query}"
         self.first, self.react = list(first), react
         self.ready = threading.Event()
@@ -67,7 +66,7 @@ class Client(threading.Thread):
         self.ws = None
 
     def run(self):
-        with websockets_sync.connect(self.url, open_timeout=10, max_size=2**20) as ws:
+        with self.library.connect(self.url, open_timeout=10, max_size=2**20) as ws:
             self.ws = ws
             for message in self.first:
                 ws.send(json.dumps(message))
