@@ -494,3 +494,22 @@ def test_a_pattern_of_many_stars_costs_no_backtracking():
     assert not signalk.glob_match(pattern, "a" * 100)
     entry = signalk.Subscription("vessels.self", pattern)
     assert not any(entry.matches(p) for p in signalk.PUBLISHED_PATHS)
+
+
+@pytest.mark.parametrize("origin, status", [
+    ("http://localhost:8080", 101), ("http://127.0.0.1", 101), ("null", 101),
+    ("http://boat.local:3000", 101),  # the host the client asked for, another port
+    ("http://evil.example", 403), ("https://boat.local.evil.example", 403)])
+def test_pages_of_this_host_or_loopback_may_open_the_stream_others_not(origin, status):
+    wire = Wire(signalk_ws_port=0)
+    events: list = []
+    c = raw(wire.ports["signalk_ws"], request(headers={"Origin": origin,
+                                                       "Host": "boat.local:8375"}))
+    try:
+        pump(wire, lambda: select.select([c], [], [], 0)[0], events)
+    finally:
+        wire.close()
+    answer = read_all(c)
+    c.close()
+    assert int(answer.split(b" ", 2)[1]) == status
+    assert [e[2] for e in wire.events] == ["connect" if status == 101 else "refused"]

@@ -127,12 +127,12 @@ class StreamServer:
         except OSError:
             return
         name = f"{SOURCE}{address[0]}:{address[1]}"
+        sock.setblocking(False)
         if len(self.clients) >= MAX_CLIENTS:
             _send_now(sock, websocket.http_response(503, f"more than {MAX_CLIENTS} clients"))
             sock.close()
             messages.append((name, None, "refused"))
             return
-        sock.setblocking(False)
         self.clients[sock.fileno()] = _Client(sock, name, time.monotonic())
         selector.register(sock, selectors.EVENT_READ, "ws")
 
