@@ -30,6 +30,7 @@ are written only for the runs asked for.  :func:`integrate` is called by
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -46,7 +47,35 @@ from ..sea.environment import RealisedEnvironment
 from ..sea.wind import WIND_PARAMETERS, WindField
 from ..units import KNOT_M_S
 from . import loop as lp
-from .loop import AT_LIMIT, CATALOGUE, N_SUMS, SUMS
+from .loop import (
+    AT_LIMIT,
+    CATALOGUE,
+    N_SUMS,
+    R_COMMAND,
+    R_DHAT,
+    R_GAIN,
+    R_RATE,
+    R_REF,
+    R_ROLL,
+    R_ROLL_RATE,
+    R_RUDDER,
+    R_S,
+    R_SURGE,
+    R_SWAY,
+    R_WAVE,
+    R_YAW,
+    S_LIMIT,
+    S_MAX,
+    S_NDO,
+    S_RATE,
+    S_ROLL,
+    S_RUDDER,
+    S_RUDDER_RATE,
+    S_SPEED,
+    S_WAVE,
+    S_YAW,
+    SUMS,
+)
 from .results import ENVIRONMENT_SIGNALS, recorded_signal_names
 
 __all__ = ["LANES", "FOURDOF_LANES", "CATALOGUE", "KernelCompileError", "is_compiled",
@@ -81,17 +110,45 @@ SMC, ASMC, SMCNDO = 0, 1, 2
 _LANE_VARIANTS = {ctl.SMC: SMC, ctl.ASMC: ASMC, ctl.SMCNDO: SMCNDO}
 _OTHERS = (st.SteeringMachine, se.WaveFilter)
 
-# Columns of a lane's parameter row: the controller's SlidingModeParameters, the plant's
-# YawParameters and the steering machine's SteeringParameters, in their fields' order,
-# then the runaway bound.
-(K, PHI, H1, H2, GAIN, ALPHA, ETA_MIN, ETA_MAX, NDO_GAIN, DA1, DA2, DA3, DA4, C0) = range(
-    len(ctl.SlidingModeParameters._fields))
-(PA1, PA2, PA3, PA4) = range(C0 + 1, C0 + 1 + len(ve.YawParameters._fields))
-(MAX_ANGLE, MAX_RATE, DEAD_BAND, T_C, HOLD_RATE) = range(
-    PA4 + 1, PA4 + 1 + len(kn.SteeringParameters._fields))
-MAX_R = HOLD_RATE + 1
-N_LANE_PARAMS = MAX_R + 1
-assert ctl.SlidingModeParameters._fields[DA4] == "a4" and N_LANE_PARAMS == 24
+
+
+class LaneParameters(NamedTuple):
+    """What the runs of a block of lanes share, by name.  A row of a lane loop's table
+    holds these flat, in this order (:func:`_lane_row`); :func:`_lane_params` reads it."""
+
+    ctl: ctl.SlidingModeParameters
+    plant: ve.YawParameters
+    """The 1-DOF plant's (zeros in the 4-DOF lane loop, which reads :class:`FourDofScalars`)."""
+    gear: kn.SteeringParameters
+    max_yaw_rate_rad_s: float
+
+
+class FourDofScalars(NamedTuple):
+    """The 4-DOF plant's scalars as its lane loop reads them (after :class:`LaneParameters`
+    in a row; then the force matrix and the inverse mass matrix, row by row)."""
+
+    thrust_n: float
+    flow_angle: float
+    lever_m: float
+    depth_m: float
+    stall_rad: float
+    pressure_area_per_u2: float
+    lift_slope_per_rad: float
+    cd0: float
+    induced_drag_factor: float
+    speed_m_s: float
+
+
+# Where each part of a row starts.
+ROW_CTL = 0
+ROW_PLANT = ROW_CTL + len(ctl.SlidingModeParameters._fields)
+ROW_GEAR = ROW_PLANT + len(ve.YawParameters._fields)
+ROW_MAX_R = ROW_GEAR + len(kn.SteeringParameters._fields)
+N_LANE_PARAMS = ROW_MAX_R + 1
+P4_SCALARS = N_LANE_PARAMS
+P4_FORCE = P4_SCALARS + len(FourDofScalars._fields)
+P4_MASS = P4_FORCE + 4 * 22
+N_LANE4_PARAMS = P4_MASS + 16
 
 LANES = 32
 """Runs integrated together, stage by stage (their arithmetic overlaps in the processor)."""
@@ -140,31 +197,38 @@ def is_compiled(component) -> bool:
 @_inline
 def _record(rec, slot, k, psi, r, delta, dc, d_yaw, psi_d, s, gain, d_hat):
     """The signals every run records, at step ``k``, in the rows of :data:`CATALOGUE`."""
-    rec[slot, 0, k] = psi
-    rec[slot, 1, k] = r
-    rec[slot, 2, k] = delta
-    rec[slot, 3, k] = dc
-    rec[slot, 4, k] = d_yaw
-    rec[slot, 5, k] = psi_d
-    rec[slot, 6, k] = s
-    rec[slot, 7, k] = gain
-    rec[slot, 8, k] = d_hat
+    rec[slot, R_YAW, k] = psi
+    rec[slot, R_RATE, k] = r
+    rec[slot, R_RUDDER, k] = delta
+    rec[slot, R_COMMAND, k] = dc
+    rec[slot, R_WAVE, k] = d_yaw
+    rec[slot, R_REF, k] = psi_d
+    rec[slot, R_S, k] = s
+    rec[slot, R_GAIN, k] = gain
+    rec[slot, R_DHAT, k] = d_hat
+
+
+@_inline
+def _gear_rate(delta, delta_c, gear):
+    """The steering machine's rudder rate (:func:`~seapilot.models.steering.rudder_rate`)."""
+    return rudder_rate(delta, delta_c, gear.max_angle_rad, gear.max_rate_rad_s,
+                       gear.dead_band_rad, gear.time_constant_s)
 
 
 @_inline
 def _sm_command(kind, r, e, c, r_d, a_d, q):
     """Sliding-mode command, sliding variable and NDO estimate for heading error ``e``."""
-    s = sliding_variable(r - r_d, e, q[H1], q[H2])
+    s = sliding_variable(r - r_d, e, q.ctl.h1, q.ctl.h2)
     d_hat = math.nan
     d_bar = 0.0
-    gain = q[GAIN]
+    gain = q.ctl.gain
     if kind == ASMC:
         gain = c
     elif kind == SMCNDO:
-        d_hat = ndo_estimate(c, r, q[NDO_GAIN], q[DA4])
-        d_bar = q[DA4] * d_hat
-    dc = sliding_mode_command(r, r_d, a_d, s, d_bar, gain, q[K], q[PHI], q[H1], q[H2],
-                              q[DA2], q[DA3])
+        d_hat = ndo_estimate(c, r, q.ctl.ndo_gain, q.ctl.a4)
+        d_bar = q.ctl.a4 * d_hat
+    dc = sliding_mode_command(r, r_d, a_d, s, d_bar, gain, q.ctl.k, q.ctl.phi, q.ctl.h1, q.ctl.h2,
+                              q.ctl.a2, q.ctl.a3)
     return dc, s, d_hat
 
 
@@ -172,10 +236,10 @@ def _sm_command(kind, r, e, c, r_d, a_d, q):
 def _lane_control_rate(kind, q, r, psi, delta, c, psi_d, r_d):
     """Derivative of a sliding-mode controller's state (none for SMC)."""
     if kind == ASMC:
-        s = sliding_variable(r - r_d, heading_error(psi, psi_d), q[H1], q[H2])
-        return adaptive_gain_rate(s, c, q[ALPHA], q[ETA_MAX])
+        s = sliding_variable(r - r_d, heading_error(psi, psi_d), q.ctl.h1, q.ctl.h2)
+        return adaptive_gain_rate(s, c, q.ctl.alpha, q.ctl.eta_max)
     if kind == SMCNDO:
-        return ndo_state_rate(c, r, delta, q[NDO_GAIN], q[DA1], q[DA2], q[DA3], q[DA4])
+        return ndo_state_rate(c, r, delta, q.ctl.ndo_gain, q.ctl.a1, q.ctl.a2, q.ctl.a3, q.ctl.a4)
     return 0.0
 
 
@@ -192,16 +256,16 @@ def _lane_commands(kind, q, n, r_, psi_, delta_, c_, d0_, dc_, rate_, sums, wors
         e = heading_error(psi, psi_d)
         dcj, _, d_hat = _sm_command(kind, r, e, c, r_d, a_d, q)
         d0 = d0_[j]
-        sums[0, j] += e * e
+        sums[S_YAW, j] += e * e
         worst_[j] = max(worst_[j], abs(e))
-        sums[1, j] += r * r
-        sums[2, j] += delta * delta
-        sums[4, j] += d0 * d0
+        sums[S_RATE, j] += r * r
+        sums[S_RUDDER, j] += delta * delta
+        sums[S_WAVE, j] += d0 * d0
         if kind == SMCNDO:
-            sums[5, j] += d_hat * d_hat
+            sums[S_NDO, j] += d_hat * d_hat
         dc_[j] = dcj
-        if q[HOLD_RATE] > 0.0:
-            rate_[j] = rudder_rate(delta, dcj, q[MAX_ANGLE], q[MAX_RATE], q[DEAD_BAND], q[T_C])
+        if q.gear.holds_rate:
+            rate_[j] = _gear_rate(delta, dcj, q.gear)
 
 
 @_inline
@@ -209,11 +273,11 @@ def _lane_rhs(kind, per_stage, r, psi, delta, c, d, delta_c, rate, psi_d, r_d, a
     """Derivatives of ``(r, psi, delta, controller state)`` of one run."""
     if per_stage:
         delta_c = _sm_command(kind, r, heading_error(psi, psi_d), c, r_d, a_d, q)[0]
-    if q[HOLD_RATE] > 0.0:
+    if q.gear.holds_rate:
         ddelta = rate
     else:
-        ddelta = rudder_rate(delta, delta_c, q[MAX_ANGLE], q[MAX_RATE], q[DEAD_BAND], q[T_C])
-    dr = yaw_acceleration(r, delta, d, q[PA1], q[PA2], q[PA3], q[PA4])
+        ddelta = _gear_rate(delta, delta_c, q.gear)
+    dr = yaw_acceleration(r, delta, d, q.plant.a1, q.plant.a2, q.plant.a3, q.plant.a4)
     return dr, r, ddelta, _lane_control_rate(kind, q, r, psi, delta, c, psi_d, r_d)
 
 
@@ -245,17 +309,17 @@ def _rk4_lanes(kind, per_stage, q, r_, psi_, delta_, c_, rates_, limit_, bad_, d
         # k1 + 2 k2 + 2 k3 + k4, summed in that order as the numpy path does.
         rn = r + sixth * (a_r + 2.0 * b_r + 2.0 * c_r + e_r)
         pn = psi + sixth * (a_p + 2.0 * b_p + 2.0 * c_p + e_p)
-        dn = rudder_stop(delta + sixth * (a_d_ + 2.0 * b_d + 2.0 * c_d + e_d), q[MAX_ANGLE])
+        dn = rudder_stop(delta + sixth * (a_d_ + 2.0 * b_d + 2.0 * c_d + e_d), q.gear.max_angle_rad)
         cn = c + sixth * (a_c + 2.0 * b_c + 2.0 * c_c + e_c)
         if kind == ASMC:
-            cn = min(max(cn, q[ETA_MIN]), q[ETA_MAX])
+            cn = min(max(cn, q.ctl.eta_min), q.ctl.eta_max)
         rate_real = (dn - delta) / dt
         rates_[j] += rate_real * rate_real
-        limit_[j] += abs(rate_real) >= AT_LIMIT * q[MAX_RATE]
+        limit_[j] += abs(rate_real) >= AT_LIMIT * q.gear.max_rate_rad_s
         # NaN or inf anywhere makes this sum non-finite; so does a runaway yaw rate.  The
         # first such step is kept (the general loop names the state when it matters).
         probe = rn + pn + dn + cn
-        failed = (probe - probe != 0.0) | (abs(rn) > q[MAX_R])
+        failed = (probe - probe != 0.0) | (abs(rn) > q.max_yaw_rate_rad_s)
         bad_[j] += (bad_[j] == 0.0) * failed * (k + 1.0)
         r_[j], psi_[j], delta_[j], c_[j] = rn, pn, dn, cn
 
@@ -273,7 +337,7 @@ def _lane_block(kind, q, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, pe
     r_ = np.zeros(n)
     psi_ = np.zeros(n)
     delta_ = np.zeros(n)
-    c_ = np.full(n, q[C0])
+    c_ = np.full(n, q.ctl.initial)
     rates_ = np.zeros(n)
     limit_ = np.zeros(n)
     worst_ = np.zeros(n)
@@ -283,7 +347,7 @@ def _lane_block(kind, q, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, pe
     d1_ = np.zeros(n)
     dc_ = np.zeros(n)
     rate_ = np.zeros(n)
-    sums = np.zeros((6, n))
+    sums = np.zeros((S_NDO + 1, n))  # the sums up to the NDO estimate's; the others apart
     lane_slots = slots[runs]
     records = (lane_slots >= 0).any()
     for k in range(n_steps + 1):
@@ -300,15 +364,8 @@ def _lane_block(kind, q, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, pe
                 d1_[j] = exc[rows[j], yaw, 2 * k + 2]
         # The commands and the metric sums: one loop over the lanes without branches,
         # which the compiler vectorises (the kind a constant in each call).
-        if kind == SMCNDO:
-            _lane_commands(SMCNDO, q, n, r_, psi_, delta_, c_, d0_, dc_, rate_, sums, worst_,
-                           psi_d, r_d, a_d)
-        elif kind == SMC:
-            _lane_commands(SMC, q, n, r_, psi_, delta_, c_, d0_, dc_, rate_, sums, worst_,
-                           psi_d, r_d, a_d)
-        else:
-            _lane_commands(ASMC, q, n, r_, psi_, delta_, c_, d0_, dc_, rate_, sums, worst_,
-                           psi_d, r_d, a_d)
+        _lane_commands(kind, q, n, r_, psi_, delta_, c_, d0_, dc_, rate_, sums, worst_,
+                       psi_d, r_d, a_d)
         if records:
             for j in range(n):
                 slot = lane_slots[j]
@@ -325,27 +382,16 @@ def _lane_block(kind, q, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, pe
                     _record(rec, slot, k, pj, rj, dj, uj, wj, psi_d, sj, gj, hj)
         if k == n_steps:
             break
-        # Constant kind and sampling in each branch: a specialised loop for each.
-        if per_stage:
-            _rk4_lanes(kind, True, q, r_, psi_, delta_, c_, rates_, limit_, bad_, d0_, dm_, d1_,
-                       dc_, rate_, n, k, psi_d, r_d, a_d, dt)
-        elif kind == SMCNDO:
-            _rk4_lanes(SMCNDO, False, q, r_, psi_, delta_, c_, rates_, limit_, bad_, d0_, dm_,
-                       d1_, dc_, rate_, n, k, psi_d, r_d, a_d, dt)
-        elif kind == SMC:
-            _rk4_lanes(SMC, False, q, r_, psi_, delta_, c_, rates_, limit_, bad_, d0_, dm_, d1_,
-                       dc_, rate_, n, k, psi_d, r_d, a_d, dt)
-        else:
-            _rk4_lanes(kind, False, q, r_, psi_, delta_, c_, rates_, limit_, bad_, d0_, dm_, d1_,
-                       dc_, rate_, n, k, psi_d, r_d, a_d, dt)
+        _rk4_lanes(kind, per_stage, q, r_, psi_, delta_, c_, rates_, limit_, bad_, d0_, dm_,
+                   d1_, dc_, rate_, n, k, psi_d, r_d, a_d, dt)
     for j in range(n):
         i = runs[j]
         status[i] = int(bad_[j])
-        sums[3, j] = rates_[j]
-        for m in range(6):
+        sums[S_RUDDER_RATE, j] = rates_[j]
+        for m in range(S_NDO + 1):
             acc[i, m] = sums[m, j]
-        acc[i, 8] = worst_[j]
-        acc[i, 9] = limit_[j]
+        acc[i, S_MAX] = worst_[j]
+        acc[i, S_LIMIT] = limit_[j]
 
 
 @_jit
@@ -370,11 +416,17 @@ def _blocks(groups, lanes):
 
 
 @_inline
-def _lane_params(p):
-    """The first :data:`N_LANE_PARAMS` entries of a parameter row as a tuple of scalars:
-    loop-invariant, no reference counting in the loops (both lane loops)."""
-    return (p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11], p[12],
-            p[13], p[14], p[15], p[16], p[17], p[18], p[19], p[20], p[21], p[22], p[23])
+def _lane_params(a):
+    """A row's :class:`LaneParameters`: scalars, loop-invariant, no reference counting in
+    the loops (both lane loops)."""
+    c, p, g = ROW_CTL, ROW_PLANT, ROW_GEAR
+    return LaneParameters(
+        ctl.SlidingModeParameters(a[c], a[c + 1], a[c + 2], a[c + 3], a[c + 4], a[c + 5],
+                                  a[c + 6], a[c + 7], a[c + 8], a[c + 9], a[c + 10],
+                                  a[c + 11], a[c + 12], a[c + 13]),
+        ve.YawParameters(a[p], a[p + 1], a[p + 2], a[p + 3]),
+        kn.SteeringParameters(a[g], a[g + 1], a[g + 2], a[g + 3], a[g + 4] > 0.0),
+        a[ROW_MAX_R])
 
 
 @_jit
@@ -392,15 +444,6 @@ def _lane_all(groups, kinds, params, rows, exc, psi_ref, r_ref, a_ref, dt, n_ste
 # ---------------------------------------------------------------------------------------
 # The 4-DOF lane loop: FourDofModel, sliding-mode family, perfect sensors
 # ---------------------------------------------------------------------------------------
-
-# Columns of the 4-DOF lane loop's parameter row after the N_LANE_PARAMS of the 1-DOF one
-# (whose PA1..PA4 are unused here): the plant's scalars (as _plant_row's p), then its force
-# matrix and inverse mass matrix, row by row.
-P4_SCALARS = N_LANE_PARAMS
-P4_FORCE = P4_SCALARS + 10
-P4_MASS = P4_FORCE + 88
-N_LANE4_PARAMS = P4_MASS + 16
-
 
 @_inline
 def _row22(a, o):
@@ -420,14 +463,16 @@ def _lane4_rhs(kind, per_stage, u, v, p, r, b, psi, delta, c, dy, dk, dn, delta_
     """
     if per_stage:
         delta_c = _sm_command(kind, r, heading_error(psi, psi_d), c, r_d, a_d, q)[0]
-    if q[HOLD_RATE] > 0.0:
+    if q.gear.holds_rate:
         ddelta = rate
     else:
-        ddelta = rudder_rate(delta, delta_c, q[MAX_ANGLE], q[MAX_RATE], q[DEAD_BAND], q[T_C])
+        ddelta = _gear_rate(delta, delta_c, q.gear)
     # No rudder flow angle (its atan2 would keep the loop from vectorising): a plant with
     # it takes the general loop.
-    au, av, ap, ar = _fourdof_called(u, v, p, r, b, delta, dy, dk, dn, f, mi, w[0],
-                                     False, w[2], w[3], w[4], w[5], w[6], w[7], w[8])
+    au, av, ap, ar = _fourdof_called(u, v, p, r, b, delta, dy, dk, dn, f, mi, w.thrust_n,
+                                     False, w.lever_m, w.depth_m, w.stall_rad,
+                                     w.pressure_area_per_u2, w.lift_slope_per_rad, w.cd0,
+                                     w.induced_drag_factor)
     return (au, av, ap, ar, p, r, ddelta,
             _lane_control_rate(kind, q, r, psi, delta, c, psi_d, r_d))
 
@@ -481,17 +526,17 @@ def _rk4_lanes4(kind, per_stage, q, w, f, mi, z, k, psi_d, r_d, a_d, dt):
         bn = b + sixth * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4])
         psin = psi + sixth * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5])
         dn = rudder_stop(delta + sixth * (k1[6] + 2.0 * k2[6] + 2.0 * k3[6] + k4[6]),
-                         q[MAX_ANGLE])
+                         q.gear.max_angle_rad)
         cn = c + sixth * (k1[7] + 2.0 * k2[7] + 2.0 * k3[7] + k4[7])
         if kind == ASMC:
-            cn = min(max(cn, q[ETA_MIN]), q[ETA_MAX])
+            cn = min(max(cn, q.ctl.eta_min), q.ctl.eta_max)
         rate_real = (dn - delta) / dt
         z[Z_RATES * n + j] += rate_real * rate_real
-        z[Z_LIMIT * n + j] += abs(rate_real) >= AT_LIMIT * q[MAX_RATE]
+        z[Z_LIMIT * n + j] += abs(rate_real) >= AT_LIMIT * q.gear.max_rate_rad_s
         # As _rk4_lanes: the first non-finite or runaway step is kept, the general loop
         # names the state.
         probe = un + vn + pn + rn + bn + psin + dn + cn
-        failed = (probe - probe != 0.0) | (abs(rn) > q[MAX_R])
+        failed = (probe - probe != 0.0) | (abs(rn) > q.max_yaw_rate_rad_s)
         bad = z[Z_BAD * n + j]
         z[Z_BAD * n + j] = bad + (bad == 0.0) * failed * (k + 1.0)
         z[Z_U * n + j], z[Z_V * n + j], z[Z_P * n + j], z[Z_R * n + j] = un, vn, pn, rn
@@ -514,19 +559,19 @@ def _lane4_command(kind, q, z, psi_d, r_d, a_d, u0):
         e = heading_error(psi, psi_d)
         dcj, s, d_hat = _sm_command(kind, r, e, c, r_d, a_d, q)
         d0 = z[(Z_EX + 2) * n + j]
-        z[Z_SUM * n + j] += e * e
-        z[(Z_SUM + 8) * n + j] = max(z[(Z_SUM + 8) * n + j], abs(e))
-        z[(Z_SUM + 1) * n + j] += r * r
-        z[(Z_SUM + 2) * n + j] += delta * delta
-        z[(Z_SUM + 4) * n + j] += d0 * d0
-        z[(Z_SUM + 5) * n + j] += d_hat * d_hat if kind == SMCNDO else 0.0
-        z[(Z_SUM + 6) * n + j] += b * b
-        z[(Z_SUM + 7) * n + j] += u0 - u
+        z[(Z_SUM + S_YAW) * n + j] += e * e
+        z[(Z_SUM + S_MAX) * n + j] = max(z[(Z_SUM + S_MAX) * n + j], abs(e))
+        z[(Z_SUM + S_RATE) * n + j] += r * r
+        z[(Z_SUM + S_RUDDER) * n + j] += delta * delta
+        z[(Z_SUM + S_WAVE) * n + j] += d0 * d0
+        z[(Z_SUM + S_NDO) * n + j] += d_hat * d_hat if kind == SMCNDO else 0.0
+        z[(Z_SUM + S_ROLL) * n + j] += b * b
+        z[(Z_SUM + S_SPEED) * n + j] += u0 - u
         z[Z_DC * n + j] = dcj
         z[Z_S * n + j] = s
         z[Z_DHAT * n + j] = d_hat
-        hold = rudder_rate(delta, dcj, q[MAX_ANGLE], q[MAX_RATE], q[DEAD_BAND], q[T_C])
-        z[Z_RATE * n + j] = hold if q[HOLD_RATE] > 0.0 else 0.0
+        hold = _gear_rate(delta, dcj, q.gear)
+        z[Z_RATE * n + j] = hold if q.gear.holds_rate else 0.0
 
 
 @_jit
@@ -547,9 +592,9 @@ def _lane4_block(kind, q, w, f, mi, runs, rows, exc, psi_ref, r_ref, a_ref, dt, 
     L = LANES
     n_exc = exc.shape[1]
     z = np.zeros(N_Z * L)
-    z[Z_U * L:(Z_U + 1) * L] = w[9]
-    z[Z_C * L:(Z_C + 1) * L] = q[C0]
-    u0 = w[9]
+    z[Z_U * L:(Z_U + 1) * L] = w.speed_m_s
+    z[Z_C * L:(Z_C + 1) * L] = q.ctl.initial
+    u0 = w.speed_m_s
     recorded = False
     for j in range(n):
         recorded = recorded or slots[runs[j]] >= 0
@@ -576,10 +621,10 @@ def _lane4_block(kind, q, w, f, mi, runs, rows, exc, psi_ref, r_ref, a_ref, dt, 
                             z[Z_DELTA * L + j], z[Z_DC * L + j], z[(Z_EX + 2) * L + j], psi_d,
                             z[Z_S * L + j], c if kind == ASMC else math.nan,
                             z[Z_DHAT * L + j])
-                    rec[slot, 9, k] = z[Z_U * L + j]
-                    rec[slot, 10, k] = z[Z_V * L + j]
-                    rec[slot, 11, k] = z[Z_P * L + j]
-                    rec[slot, 12, k] = z[Z_PHI * L + j]
+                    rec[slot, R_SURGE, k] = z[Z_U * L + j]
+                    rec[slot, R_SWAY, k] = z[Z_V * L + j]
+                    rec[slot, R_ROLL_RATE, k] = z[Z_P * L + j]
+                    rec[slot, R_ROLL, k] = z[Z_PHI * L + j]
         if k == n_steps:
             break
         # Constant sampling in each branch (the per-stage command's tanh is a call); the
@@ -593,8 +638,8 @@ def _lane4_block(kind, q, w, f, mi, runs, rows, exc, psi_ref, r_ref, a_ref, dt, 
         status[i] = int(z[Z_BAD * L + j])
         for m in range(N_SUMS):
             acc[i, m] = z[(Z_SUM + m) * L + j]
-        acc[i, 3] = z[Z_RATES * L + j]
-        acc[i, 9] = z[Z_LIMIT * L + j]
+        acc[i, S_RUDDER_RATE] = z[Z_RATES * L + j]
+        acc[i, S_LIMIT] = z[Z_LIMIT * L + j]
 
 
 @_jit
@@ -607,8 +652,8 @@ def _lane4_all(groups, kinds, params, rows, exc, psi_ref, r_ref, a_ref, dt, n_st
         a = params[runs[0]]
         q = _lane_params(a)
         o = P4_SCALARS
-        w = (a[o], a[o + 1], a[o + 2], a[o + 3], a[o + 4], a[o + 5], a[o + 6], a[o + 7],
-             a[o + 8], a[o + 9])
+        w = FourDofScalars(a[o], a[o + 1], a[o + 2], a[o + 3], a[o + 4], a[o + 5], a[o + 6],
+                           a[o + 7], a[o + 8], a[o + 9])
         o = P4_FORCE
         f = (_row22(a, o), _row22(a, o + 22), _row22(a, o + 44), _row22(a, o + 66))
         o = P4_MASS
