@@ -19,6 +19,7 @@ from seapilot.sim.metrics import (
     speed_loss_kn,
     summarise,
     table2_metrics,
+    welch_density,
     yaw_rmse_deg,
 )
 from seapilot.units import KNOT_M_S
@@ -117,3 +118,26 @@ def test_summarise_by_hand():
         7.0, 0.0, 7.0, 7.0, 1)
     empty = summarise([np.nan])
     assert empty["n"] == 0 and math.isnan(empty["mean"])
+
+
+@pytest.mark.parametrize("n, nperseg, fs", [(6001, 1024, 10.0), (5000, 1024, 20.0),
+                                            (300, 300, 10.0), (1001, 255, 7.3), (9, 2, 1.0)])
+def test_welch_density_is_scipy_s_welch_to_the_bit(n, nperseg, fs):
+    # Written out to spare the import of scipy.signal; the figures' bytes depend on it.
+    from scipy.signal import welch
+
+    x = np.random.default_rng(n).standard_normal((3, n)) * 4.0 + 1.5
+    f, p = welch_density(x, fs, nperseg)
+    f_ref, p_ref = welch(x, fs=fs, nperseg=nperseg, axis=-1)
+    assert f.dtype == f_ref.dtype and p.dtype == p_ref.dtype
+    assert np.array_equal(f, f_ref) and np.array_equal(p, p_ref)
+
+
+def test_summarise_interval_is_scipy_s_student_t_to_the_bit():
+    from scipy.stats import t as student_t
+
+    for n in (2, 3, 10, 40, 1000):
+        v = np.random.default_rng(n).standard_normal(n)
+        s = summarise(v)
+        half = float(student_t.ppf(0.975, n - 1) * s["std"] / math.sqrt(n))
+        assert (s["ci95_low"], s["ci95_high"]) == (s["mean"] - half, s["mean"] + half)

@@ -11,7 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from seapilot.studies.reproduce import reproduce
+from seapilot.sim.results import BatchResult
+from seapilot.studies.reproduce import reproduce, timeseries_csv
 
 
 @pytest.fixture(scope="module", params=["rao", "wave_shaped"])
@@ -62,3 +63,25 @@ def test_seed_spread_is_reported(reproduction):
     half = 2.0227 * s["std"] / math.sqrt(40)
     assert s["ci95_high"] - s["mean"] == pytest.approx(half, rel=1e-4)
     assert s["mean"] - s["ci95_low"] == pytest.approx(half, rel=1e-4)
+
+
+def test_timeseries_csv_is_the_text_pandas_writes():
+    # Written with the csv module to spare the import of pandas: the same bytes, with a
+    # column one controller lacks, NaN, infinities, -0 and numbers of every size.
+    import pandas as pd
+
+    t = np.arange(6) * 0.1
+    rng = np.random.default_rng(3)
+    wild = np.array([np.nan, np.inf, -np.inf, -0.0, 1.23456789e-300, 9.87654321e250])
+    results = {
+        "smc_ndo": BatchResult(t, (4, 5), "smc_ndo", {
+            "yaw_rad": rng.standard_normal((2, 6)), "wave_moment_Nm": 1e6 * rng.random((2, 6)),
+            "disturbance_estimate_Nm": np.vstack([wild, wild[::-1]])}, 0.1),
+        "asmc": BatchResult(t, (4, 5), "asmc", {
+            "yaw_rad": rng.standard_normal((2, 6)), "adaptive_gain": rng.random((2, 6)),
+            "wave_moment_Nm": 1e6 * rng.random((2, 6))}, 0.1),
+    }
+    for run in (0, 1):
+        frames = [batch.run(run).to_pandas(degrees=True) for batch in results.values()]
+        expected = pd.concat(frames, ignore_index=True).to_csv(index=False, float_format="%.8g")
+        assert timeseries_csv(results, run) == expected

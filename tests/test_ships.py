@@ -22,7 +22,7 @@ from seapilot.models.vessel import YawModel
 from seapilot.ships import mss
 from seapilot.ships.design import design_model, steady_turn
 from seapilot.ships.library import SHIP_NAMES, SHIPS, ship
-from seapilot.ships.plant import container_plant
+from seapilot.ships.plant import TANKER_NOMINAL_SPEED_M_S, container_plant, tanker_plant
 from seapilot.sim.engine import PurePythonWarning, simulate_batch
 
 LIBRARY_SHIPS = ("mariner", "container", "tanker")
@@ -212,3 +212,8 @@ def test_seapilot_run_on_a_library_ship_leaves_out_the_naval_vessels_moment_figu
     assert {"fig4_yaw.png", "metrics.csv", "report.html"} <= names
     assert not names & {"fig7_rudder_moment.png", "fig8_hydrodynamic_moment.png"}
     assert "tanker_demo" in capsys.readouterr().out
+
+
+def test_the_tanker_s_written_out_nominal_speed_is_the_root_the_plant_solves_for():
+    assert TANKER_NOMINAL_SPEED_M_S == tanker_plant(80.0).nominal_speed_m_s
+    assert SHIPS["tanker"].nominal_speed_m_s == TANKER_NOMINAL_SPEED_M_S

@@ -43,7 +43,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import fsolve
 
 from ..errors import ConfigError, SeapilotError, one_line
 from ..models.vessel import YawCoefficients
@@ -143,6 +142,8 @@ def steady_turn(plant, delta_rad: float, guess: np.ndarray | None = None) -> np.
         x[dynamic] = z * scale
         return np.asarray(plant.derivative(x[:, None], np.array([delta_rad]), d))[dynamic, 0] \
             / scale
+
+    from scipy.optimize import fsolve  # here: a tenth of a second, for the few who turn
 
     z, _, ok, message = fsolve(residual, np.asarray(guess)[dynamic] / scale, full_output=True,
                                xtol=1e-12)

@@ -53,6 +53,7 @@ from .kvlcc2 import (
 )
 from .mariner import MARINER_LENGTH_M, MARINER_NOMINAL_SPEED_M_S
 from .plant import (
+    TANKER_NOMINAL_SPEED_M_S,
     container_plant,
     container_shaft_speed_for,
     kvlcc2_plant,
@@ -311,7 +312,7 @@ REGISTRY_ENTRIES = (
     ShipEntry(name="tanker", title="Esso Bernicia 190,000 dwt tanker (MSS: 'Esso Osaka')",
               model="3-DOF surge-sway-yaw + shaft, water depth", length_m=TANKER_LENGTH_M,
               beam_m=47.17, draft_m=TANKER_DRAFT_M, mass_t=TANKER_MASS_KG / 1e3,
-              nominal_speed_m_s=tanker_plant(80.0).nominal_speed_m_s,
+              nominal_speed_m_s=TANKER_NOMINAL_SPEED_M_S,
               source="Van Berlekom & Goddard (1972); MSS CRAFT/SHIP/models/tanker.m",
               max_rudder_deg=10.0, max_rudder_rate_deg_s=2.33, factory=_tanker,
               heading_bandwidth_rad_s=0.03, shallow_water=True),

@@ -29,7 +29,6 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..errors import ParameterError
 from ..models.vessel import YawCoefficients
@@ -46,7 +45,7 @@ from .tanker import TANKER_MIN_DEPTH_M, tanker_derivative, tanker_parameters
 
 __all__ = ["ShipPlant", "mariner_plant", "container_plant", "tanker_plant",
            "container_shaft_speed_for", "tanker_shaft_speed_for", "kvlcc2_plant",
-           "kvlcc2_propeller_speed_for"]
+           "kvlcc2_propeller_speed_for", "TANKER_NOMINAL_SPEED_M_S"]
 
 _SURGE = Signal("surge_speed_m_s", "m/s", "surge speed u")
 _SWAY = Signal("sway_speed_m_s", "m/s", "sway speed v")
@@ -222,6 +221,17 @@ def mariner_plant(U0: float = MARINER_NOMINAL_SPEED_M_S,
                      design_rudder_rad=design_rudder_rad)
 
 
+def _root(f: Callable[[float], float], low: float, high: float) -> float:
+    """The root of ``f`` in ``[low, high]`` to 1e-12 (Brent's method).
+
+    ``scipy.optimize`` is imported here rather than with the module: it costs a tenth of a
+    second, and only the ships whose trim is solved for need it.
+    """
+    from scipy.optimize import brentq
+
+    return brentq(f, low, high, xtol=1e-12)
+
+
 def _surge_acceleration(kernel, p, x) -> float:
     out = [0.0] * len(x)
     kernel(x, 0.0, (0.0, 0.0, 0.0, 0.0), p, out)
@@ -242,7 +252,7 @@ def container_shaft_speed_for(speed_m_s: float) -> float:
         return _surge_acceleration(container_derivative, p,
                                    [speed_m_s, 0.0, 0.0, 0.0, 0.0, 0.0, n_rps])
 
-    return 60.0 * brentq(surge, 0.31, 160.0 / 60.0, xtol=1e-12)
+    return 60.0 * _root(surge, 0.31, 160.0 / 60.0)
 
 
 def container_plant(shaft_speed_rpm: float | None = None,
@@ -264,15 +274,20 @@ def container_plant(shaft_speed_rpm: float | None = None,
     p = container_parameters(n_rpm)
     n_rps = n_rpm / 60.0
     plist = p.tolist()
-    u0 = brentq(lambda u: _surge_acceleration(container_derivative, plist,
-                                              [u, 0.0, 0.0, 0.0, 0.0, 0.0, n_rps]),
-                0.5, 20.0, xtol=1e-12)
+    u0 = _root(lambda u: _surge_acceleration(container_derivative, plist,
+                                             [u, 0.0, 0.0, 0.0, 0.0, 0.0, n_rps]), 0.5, 20.0)
     names = ("surge_speed_m_s", "sway_speed_m_s", "roll_rate_rad_s", "yaw_rate_rad_s", "roll_rad",
              "yaw_rad", "shaft_speed_rps")
     return ShipPlant("container", container_derivative, p, names,
                      (u0, 0.0, 0.0, 0.0, 0.0, 0.0, n_rps),
                      (_SURGE, _SWAY, _ROLL_RATE, _ROLL, _SHAFT), roll_row=4,
                      design_rudder_rad=design_rudder_rad)
+
+
+TANKER_NOMINAL_SPEED_M_S = 8.22574901352701
+"""Straight-ahead speed of the tanker at the nominal 80 rpm in deep water, m/s: the root
+that ``tanker_plant(80.0).nominal_speed_m_s`` solves for, written out so that importing
+the ship registry solves nothing (``tests/test_ships.py`` checks it to the bit)."""
 
 
 def tanker_plant(shaft_speed_rpm: float = 80.0, depth_m: float = 1e6,
@@ -296,8 +311,8 @@ def tanker_plant(shaft_speed_rpm: float = 80.0, depth_m: float = 1e6,
     p = tanker_parameters(shaft_speed_rpm, depth_m)
     n_rps = shaft_speed_rpm / 60.0
     plist = p.tolist()
-    u0 = brentq(lambda u: _surge_acceleration(tanker_derivative, plist,
-                                              [u, 0.0, 0.0, 0.0, n_rps]), 0.5, 20.0, xtol=1e-12)
+    u0 = _root(lambda u: _surge_acceleration(tanker_derivative, plist,
+                                             [u, 0.0, 0.0, 0.0, n_rps]), 0.5, 20.0)
     names = ("surge_speed_m_s", "sway_speed_m_s", "yaw_rate_rad_s", "yaw_rad", "shaft_speed_rps")
     return ShipPlant("tanker", tanker_derivative, p, names, (u0, 0.0, 0.0, 0.0, n_rps),
                      (_SURGE, _SWAY, _SHAFT), design_rudder_rad=design_rudder_rad)
@@ -318,7 +333,7 @@ def tanker_shaft_speed_for(speed_m_s: float, depth_m: float = 1e6) -> float:
     def surge(n_rps):
         return _surge_acceleration(tanker_derivative, p, [speed_m_s, 0.0, 0.0, 0.0, n_rps])
 
-    return 60.0 * brentq(surge, 0.05, 4.0, xtol=1e-12)
+    return 60.0 * _root(surge, 0.05, 4.0)
 
 
 def kvlcc2_propeller_speed_for(speed_m_s: float = KVLCC2_SERVICE_SPEED_M_S) -> float:
@@ -335,7 +350,7 @@ def kvlcc2_propeller_speed_for(speed_m_s: float = KVLCC2_SERVICE_SPEED_M_S) -> f
         p[0] = n_rps
         return _surge_acceleration(kvlcc2_derivative, p, [speed_m_s, 0.0, 0.0, 0.0])
 
-    return brentq(surge, 0.05, 20.0, xtol=1e-12)
+    return _root(surge, 0.05, 20.0)
 
 
 def kvlcc2_plant(speed_m_s: float = KVLCC2_SERVICE_SPEED_M_S,

@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.signal import welch
+from scipy import fft as scipy_fft
 
 from ..angles import heading_error
 from ..units import KNOT_M_S
@@ -22,8 +22,8 @@ from ..units import KNOT_M_S
 __all__ = ["TABLE2_ROWS", "PLANT_ROWS", "PAPER_TABLE2", "rms", "yaw_rmse_deg",
            "yaw_rate_rmse_deg_s", "rudder_rmse_deg", "rudder_rate", "rudder_rate_rmse_deg_s",
            "wave_moment_rms_Nm", "ndo_estimate_rms_Nm", "roll_rmse_deg", "speed_loss_kn",
-           "table2_metrics", "metrics_from_signals", "rudder_psd", "summarise", "METRICS",
-           "PLANT_METRICS", "COURSE_KEEPING_ROWS", "max_heading_deviation_deg",
+           "table2_metrics", "metrics_from_signals", "rudder_psd", "welch_density", "summarise",
+           "METRICS", "PLANT_METRICS", "COURSE_KEEPING_ROWS", "max_heading_deviation_deg",
            "rate_limit_fraction",
            "RATE_LIMIT_TOLERANCE"]
 
@@ -281,8 +281,60 @@ def rudder_psd(result, nperseg: int = 1024):
     fs = 1.0 / result.dt_s
     x = np.degrees(np.atleast_2d(result.rudder_rad))
     nperseg = min(nperseg, x.shape[-1])
-    f, p = welch(x, fs=fs, nperseg=nperseg, axis=-1)
+    f, p = welch_density(x, fs, nperseg)
     return 2.0 * math.pi * f, np.mean(p, axis=0) / (2.0 * math.pi)
+
+
+def welch_density(x: np.ndarray, fs: float, nperseg: int) -> tuple[np.ndarray, np.ndarray]:
+    """One-sided Welch power spectral density of each row of ``x``.
+
+    The estimate of ``scipy.signal.welch(x, fs, nperseg=nperseg)`` with its defaults
+    (periodic Hann window, half-overlapping segments, each segment's mean removed, density
+    scaling, mean over segments), computed in the same order of operations so that the
+    result is the same to the bit; written out here because importing ``scipy.signal``
+    costs about half a second (it imports ``scipy.stats``), more than the spectra of a whole
+    ``seapilot reproduce``.
+
+    Parameters
+    ----------
+    x : ndarray, shape (n_rows, n)
+        Real signals, one per row, sampled at ``fs``.
+    fs : float
+        Sampling frequency, Hz.
+    nperseg : int
+        Segment length in samples, ``2 <= nperseg <= n``.
+
+    Returns
+    -------
+    f_hz : ndarray, shape (nperseg // 2 + 1,)
+        Frequencies, Hz.
+    psd : ndarray, shape (n_rows, nperseg // 2 + 1)
+        One-sided PSD, units of ``x`` squared per Hz.
+
+    Examples
+    --------
+    >>> t = np.arange(2000) / 10.0
+    >>> f, p = welch_density(np.atleast_2d(np.sin(2 * np.pi * 1.0 * t)), 10.0, 200)
+    >>> float(f[np.argmax(p[0])]), round(float(np.sum(p[0]) * (f[1] - f[0])), 6)  # 1 Hz, 1/2
+    (1.0, 0.5)
+    """
+    x = np.asarray(x, dtype=float)
+    hop = nperseg - nperseg // 2
+    segments = (x.shape[-1] - nperseg // 2) // hop
+    # The periodic Hann window: the symmetric one of nperseg + 1 points without its last,
+    # scaled so that its squares (summed one by one, as scipy does) give fs.
+    phase = np.linspace(-np.pi, np.pi, nperseg + 1)
+    window = (0.5 + 0.5 * np.cos(phase))[:-1]
+    window = window * (1 / np.sqrt(sum(window**2) / (1 / fs)))
+    spectra = np.zeros((x.shape[0], nperseg // 2 + 1, segments), dtype=complex)
+    for k in range(segments):
+        segment = x[:, k * hop:k * hop + nperseg]
+        segment = segment - np.mean(segment, axis=-1, keepdims=True)
+        spectra[:, :, k] = scipy_fft.rfft(segment * window, n=nperseg, axis=-1)
+    power = spectra.real**2 + spectra.imag**2
+    # One-sided: every bin but zero (and Nyquist, for an even length) counts twice.
+    power[:, 1:-1 if nperseg % 2 == 0 else None, :] *= 2
+    return scipy_fft.rfftfreq(nperseg, 1 / fs), power.mean(axis=-1)
 
 
 def summarise(values: np.ndarray) -> dict[str, float]:
@@ -306,7 +358,9 @@ def summarise(values: np.ndarray) -> dict[str, float]:
     >>> s["mean"], s["std"], s["n"], round(s["ci95_high"], 3)
     (2.0, 1.0, 3, 4.484)
     """
-    from scipy.stats import t as student_t
+    # stdtrit is what scipy.stats.t.ppf evaluates, without the half second of importing
+    # scipy.stats.
+    from scipy.special import stdtrit
 
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]
@@ -316,7 +370,7 @@ def summarise(values: np.ndarray) -> dict[str, float]:
                 "n": 0}
     mean = float(v.mean())
     std = float(v.std(ddof=1)) if n > 1 else 0.0
-    half = float(student_t.ppf(0.975, n - 1) * std / math.sqrt(n)) if n > 1 else 0.0
+    half = float(stdtrit(n - 1, 0.975) * std / math.sqrt(n)) if n > 1 else 0.0
     return {"mean": mean, "std": std, "ci95_low": mean - half, "ci95_high": mean + half, "n": n}
 
 

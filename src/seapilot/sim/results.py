@@ -207,8 +207,26 @@ class SimulationResult:
             return signals[name]
         raise AttributeError(name)
 
+    def columns(self, degrees: bool = False) -> dict[str, np.ndarray]:
+        """The columns of :meth:`to_pandas` after ``controller``: ``time_s``, then a column
+        per signal.
+
+        Parameters
+        ----------
+        degrees : bool
+            Give angles in degrees (columns renamed ``*_deg``, ``*_deg_s``) for tables
+            and plots; SI radians otherwise.
+        """
+        data = {"time_s": self.time_s}
+        for name, values in self.signals.items():
+            if degrees and "_rad" in name:
+                data[name.replace("_rad", "_deg")] = np.degrees(values)
+            else:
+                data[name] = values
+        return data
+
     def to_pandas(self, degrees: bool = False):
-        """A ``pandas.DataFrame`` with a column per signal.
+        """A ``pandas.DataFrame``: the controller's name, then :meth:`columns`.
 
         Parameters
         ----------
@@ -218,13 +236,7 @@ class SimulationResult:
         """
         import pandas as pd
 
-        data = {"time_s": self.time_s}
-        for name, values in self.signals.items():
-            if degrees and "_rad" in name:
-                data[name.replace("_rad", "_deg")] = np.degrees(values)
-            else:
-                data[name] = values
-        frame = pd.DataFrame(data)
+        frame = pd.DataFrame(self.columns(degrees))
         frame.insert(0, "controller", self.controller)
         return frame
 

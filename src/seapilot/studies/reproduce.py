@@ -182,11 +182,34 @@ def comparison_csv(table: Table2) -> str:
 
 
 def timeseries_csv(results, run: int = 0) -> str:
-    """Time series of one seed for every controller, long format, degrees at the edge."""
-    frames = [batch.run(run).to_pandas(degrees=True) for batch in results.values()]
-    import pandas as pd
+    """Time series of one seed for every controller, long format, degrees at the edge.
 
-    return pd.concat(frames, ignore_index=True).to_csv(index=False, float_format="%.8g")
+    One row per controller and sample: ``controller``, then the columns of
+    :meth:`~seapilot.sim.results.SimulationResult.columns` (``degrees=True``) of every
+    controller in order of first appearance, a column a controller lacks left empty, as is
+    a NaN; numbers to eight significant figures (``%.8g``).  The text is that of pandas'
+    ``concat`` of the runs' ``to_pandas(degrees=True)`` written by ``to_csv(index=False,
+    float_format="%.8g")`` (``tests/test_reproduction.py`` compares them), written with the
+    csv module: importing pandas alone costs longer than writing the file.
+    """
+    runs = [batch.run(run) for batch in results.values()]
+    tables = [(result.controller, result.columns(degrees=True)) for result in runs]
+    names = ["controller"]
+    for _, columns in tables:
+        names += [name for name in columns if name not in names]
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(names)
+    for controller, columns in tables:
+        n = len(columns["time_s"])
+        cells = [[controller] * n]
+        for name in names[1:]:
+            values = columns.get(name)
+            cells.append([""] * n if values is None else
+                         ["" if v != v else f"{v:.8g}"
+                          for v in np.asarray(values, dtype=float).tolist()])
+        writer.writerows(zip(*cells, strict=True))
+    return buf.getvalue()
 
 
 def format_comparison(table: Table2, title: str) -> str:
