@@ -69,3 +69,20 @@ def test_cache_warm_runs_the_loop_of_reproduce(capsys):
     assert out.startswith("lanes: the 1-DOF lane loop") and "cached in " in out
     assert main(["cache", "--all"]) == 2
     assert capsys.readouterr().err.strip() == "seapilot: error: --all: goes with --warm"
+
+
+def test_the_console_script_freezes_the_collector_at_its_end_and_main_does_not(monkeypatch):
+    import gc
+
+    from seapilot.cli import console, main
+
+    gc.unfreeze()
+    try:
+        assert main(["scenarios"]) == 0 and gc.get_freeze_count() == 0
+        monkeypatch.setattr(sys, "argv", ["seapilot", "scenarios"])
+        assert console() == 0 and gc.get_freeze_count() > 0
+    finally:
+        gc.unfreeze()
+    proc = subprocess.run([sys.executable, "-m", "seapilot.cli", "--version"],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0 and proc.stdout.startswith("seapilot ")

@@ -2,6 +2,6 @@
 (the parser and the subcommands), ``sweep``, ``tune``, ``manoeuvres``, and the module
 entry points ``python -m seapilot.cli.cache`` and ``python -m seapilot.cli.scenariodoc``."""
 
-from .commands import build_parser, main
+from .commands import build_parser, console, main
 
-__all__ = ["build_parser", "main"]
+__all__ = ["build_parser", "console", "main"]

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import gc
 import importlib
 import os
 import sys
@@ -434,6 +435,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 141
 
 
+def console() -> int:
+    """The ``seapilot`` console script and ``python -m seapilot.cli``: :func:`main` on
+    ``sys.argv``, in a process that ends when it returns.
+
+    Before the process ends, every object is moved out of the cyclic garbage collector's
+    reach (``gc.freeze``): the interpreter's last collections would otherwise walk them all
+    (numba's types, matplotlib's artists: half a second after ``seapilot reproduce``, by
+    ``benchmarks/bench_reproduce.py``) only to free what the operating system frees at
+    once.  Every file has been written and closed by then; exit handlers still run.
+    :func:`main`, which tests call in their own process, does not freeze.
+    """
+    status = main()
+    gc.freeze()
+    return status
+
+
 def _main(argv: Sequence[str] | None) -> int:
     try:
         args = build_parser(_command_of(argv)).parse_args(argv)
@@ -485,4 +502,4 @@ def _handler(args) -> int:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    sys.exit(console())

@@ -17,7 +17,6 @@ from pathlib import Path
 import numpy as np
 
 from ..io.outputs import staged_output
-from ..io.plotting import figure_roll, save_paper_figures, scenario_caption
 from ..io.report import write_report
 from ..io.scenario import (
     PLANTS,
@@ -360,6 +359,9 @@ def reproduce(reading: str = "rao", out_dir: str | Path | None = DEFAULT_OUT,
                 (stage / name).write_text(text, encoding="utf-8")
                 files.append(name)
             if figures:
+                # Here, not with the module: matplotlib takes a third of a second to import.
+                from ..io.plotting import figure_roll, save_paper_figures, scenario_caption
+
                 paths = save_paper_figures(results, stage, scenario.particulars.vessel(),
                                            scenario.vessel.speed_m_s,
                                            caption=scenario_caption(scenario))
