@@ -154,12 +154,12 @@ def test_failed_run_leaves_existing_output_untouched(tmp_path, capsys, monkeypat
     out_dir.mkdir()
     (out_dir / "table2.csv").write_text("old results\n")
     (out_dir / ".seapilot").write_text("")  # an earlier run's folder
-    import seapilot.studies.reproduce as rep
+    import seapilot.io.plotting as plotting  # reproduce imports it when it draws
 
     def boom(*a, **k):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(rep, "save_paper_figures", boom)
+    monkeypatch.setattr(plotting, "save_paper_figures", boom)
     status, _, err = run_cli(["reproduce", "--seeds", "1", "--duration", "5", "--out",
                               str(out_dir)], capsys)
     assert status == 130
