@@ -18,11 +18,12 @@ The figures of docs/performance.md ("Outside the simulation")::
     taskset -c 1 nice -n 10 python benchmarks/bench_reproduce.py --repeat 3 --against /tmp/base/src
 
 ``--fresh-fonts`` gives every run an empty ``MPLCONFIGDIR``, so that matplotlib builds its
-font cache again, as on a fresh machine.  ``--against SRC`` runs the same from ``SRC`` and
-from this tree's ``src`` (each on ``PYTHONPATH``), one after the other, then says whether
-the two wrote the same files byte for byte (``report.html`` without its date and folder
-lines).  The last line is ``reproduce_non_sim_s=<the least of this tree's CPU time minus
-its CPU time in simulate_batch>``.
+font cache again, as on a fresh machine, and first times that alone (``import
+matplotlib.font_manager`` with an empty and a warm ``MPLCONFIGDIR``). ``--against SRC``
+runs the same from ``SRC`` and from this tree's ``src`` (each on ``PYTHONPATH``), in turn,
+then says whether the two wrote the same files byte for byte (``report.html`` without its
+date and folder lines). The last line is ``reproduce_non_sim_s=<the least of this tree's
+CPU time minus its CPU time in simulate_batch>``.
 """
 
 from __future__ import annotations
@@ -113,21 +114,58 @@ def run_once(src: str | None, out: Path, fresh_fonts: bool) -> dict[str, float]:
     return phases
 
 
-def series(label: str, src: str | None, out: Path, repeat: int,
-           fresh_fonts: bool) -> list[dict[str, float]]:
-    """``repeat`` timed runs after a warm-up, each printed on one line."""
-    run_once(src, out, fresh_fonts=False)  # compiles and caches the kernels if need be
-    runs = []
+def font_cache(repeat: int) -> None:
+    """Wall and CPU time of importing ``matplotlib.font_manager`` with an empty
+    ``MPLCONFIGDIR`` (matplotlib reads every font file and writes its font list) and with a
+    warm one, in turn; the least of each, and how many fonts there were."""
+    with tempfile.TemporaryDirectory(prefix="seapilot-fonts-") as scratch:
+        warm = {**os.environ, "MPLCONFIGDIR": os.path.join(scratch, "warm")}
+        code = ("import matplotlib.font_manager as fm; print(len(fm.fontManager.ttflist), "
+                "len(fm.fontManager.afmlist), len(fm.findSystemFonts()))")
+        fonts = subprocess.run([sys.executable, "-c", code], env=warm, check=True,
+                               capture_output=True, text=True).stdout.split()
+        times: dict[str, list[tuple[float, float]]] = {"empty": [], "warm": []}
+        for i in range(repeat):
+            for label in times:
+                env = warm if label == "warm" else {
+                    **os.environ, "MPLCONFIGDIR": os.path.join(scratch, f"empty{i}")}
+                before = resource.getrusage(resource.RUSAGE_CHILDREN)
+                start = time.perf_counter()
+                subprocess.run([sys.executable, "-c", "import matplotlib.font_manager"],
+                               env=env, check=True)
+                wall = time.perf_counter() - start
+                after = resource.getrusage(resource.RUSAGE_CHILDREN)
+                times[label].append((wall, (after.ru_utime + after.ru_stime)
+                                     - (before.ru_utime + before.ru_stime)))
+    least = {label: (min(w for w, _ in t), min(c for _, c in t)) for label, t in times.items()}
+    print(f"import matplotlib.font_manager, least of {repeat}: empty MPLCONFIGDIR wall "
+          f"{least['empty'][0]:.3f} s, CPU {least['empty'][1]:.3f} s; warm wall "
+          f"{least['warm'][0]:.3f} s, CPU {least['warm'][1]:.3f} s; the font list: "
+          f"{fonts[0]} TrueType and {fonts[1]} AFM fonts, {fonts[2]} of them the system's")
+
+
+def series(versions: dict[str, tuple[str | None, Path]], repeat: int,
+           fresh_fonts: bool) -> dict[str, list[dict[str, float]]]:
+    """``repeat`` timed runs of each version after a warm-up of each, taken in turn (so that
+    a load that comes and goes weighs on both alike), each printed on one line; then the
+    least of each."""
+    for src, out in versions.values():
+        run_once(src, out, fresh_fonts=False)  # compiles and caches the kernels if need be
+    runs: dict[str, list[dict[str, float]]] = {label: [] for label in versions}
     for _ in range(repeat):
-        phases = run_once(src, out, fresh_fonts)
-        runs.append(phases)
-        print(f"{label}: wall {phases['wall']:.2f} s, CPU {phases['cpu']:.2f} s = start and exit "
-              f"{phases['start_exit']:.2f} + "
-              + " + ".join(f"{name} {phases[name]:.2f}" for name in PHASES)
-              + f"; outside simulate_batch {phases['non_sim']:.2f} s", flush=True)
-    print(f"{label}: least of {repeat}: wall {min(p['wall'] for p in runs):.2f} s, CPU "
-          f"{min(p['cpu'] for p in runs):.2f} s, outside simulate_batch "
-          f"{min(p['non_sim'] for p in runs):.2f} s of CPU")
+        for label, (src, out) in versions.items():
+            phases = run_once(src, out, fresh_fonts)
+            runs[label].append(phases)
+            print(f"{label}: wall {phases['wall']:.2f} s, CPU {phases['cpu']:.2f} s = start and "
+                  f"exit {phases['start_exit']:.2f} + "
+                  + " + ".join(f"{name} {phases[name]:.2f}" for name in PHASES)
+                  + f"; outside simulate_batch {phases['non_sim']:.2f} s", flush=True)
+    for label, taken in runs.items():
+        print(f"{label}: least of {repeat}: wall {min(p['wall'] for p in taken):.2f} s, CPU "
+              f"{min(p['cpu'] for p in taken):.2f} s, outside simulate_batch "
+              f"{min(p['non_sim'] for p in taken):.2f} s of CPU; "
+              + ", ".join(f"{name} {min(p[name] for p in taken):.2f}"
+                          for name in ("start_exit", *PHASES)))
     return runs
 
 
@@ -154,19 +192,20 @@ def main() -> int:
     parser.add_argument("--fresh-fonts", action="store_true",
                         help="an empty MPLCONFIGDIR for every timed run")
     parser.add_argument("--against", metavar="SRC", default=None,
-                        help="another version's src folder, timed before this one")
+                        help="another version's src folder, timed in turn with this one")
     args = parser.parse_args()
     here = str(Path(__file__).resolve().parents[1] / "src")
     with tempfile.TemporaryDirectory(prefix="seapilot-reproduce-") as scratch:
-        ours = Path(scratch) / "this"
+        ours, theirs = Path(scratch) / "this", Path(scratch) / "other"
+        versions = {"this": (here if args.against else None, ours)}
         if args.against:
-            theirs = Path(scratch) / "other"
-            series("other", args.against, theirs, args.repeat, args.fresh_fonts)
-            runs = series("this", here, ours, args.repeat, args.fresh_fonts)
+            versions = {"other": (args.against, theirs), **versions}
+        if args.fresh_fonts:
+            font_cache(max(args.repeat, 5))
+        runs = series(versions, args.repeat, args.fresh_fonts)
+        if args.against:
             print(same_files(theirs, ours))
-        else:
-            runs = series("this", None, ours, args.repeat, args.fresh_fonts)
-    print(f"reproduce_non_sim_s={min(p['non_sim'] for p in runs):.2f}")
+    print(f"reproduce_non_sim_s={min(p['non_sim'] for p in runs['this']):.2f}")
     return 0
 
 
