@@ -121,7 +121,8 @@ def test_summarise_by_hand():
 
 
 @pytest.mark.parametrize("n, nperseg, fs", [(6001, 1024, 10.0), (5000, 1024, 20.0),
-                                            (300, 300, 10.0), (1001, 255, 7.3), (9, 2, 1.0)])
+                                            (300, 300, 10.0), (1001, 255, 7.3), (9, 2, 1.0),
+                                            (5, 1, 1.0), (1, 1, 10.0)])
 def test_welch_density_is_scipy_s_welch_to_the_bit(n, nperseg, fs):
     # Written out to spare the import of scipy.signal; the figures' bytes depend on it.
     from scipy.signal import welch

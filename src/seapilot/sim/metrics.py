@@ -302,7 +302,7 @@ def welch_density(x: np.ndarray, fs: float, nperseg: int) -> tuple[np.ndarray, n
     fs : float
         Sampling frequency, Hz.
     nperseg : int
-        Segment length in samples, ``2 <= nperseg <= n``.
+        Segment length in samples, ``1 <= nperseg <= n``.
 
     Returns
     -------
@@ -321,10 +321,11 @@ def welch_density(x: np.ndarray, fs: float, nperseg: int) -> tuple[np.ndarray, n
     x = np.asarray(x, dtype=float)
     hop = nperseg - nperseg // 2
     segments = (x.shape[-1] - nperseg // 2) // hop
-    # The periodic Hann window: the symmetric one of nperseg + 1 points without its last,
-    # scaled so that its squares (summed one by one, as scipy does) give fs.
+    # The periodic Hann window: the symmetric one of nperseg + 1 points without its last
+    # (one point: 1, as scipy's), scaled so that its squares (summed one by one, as scipy
+    # does) give fs.
     phase = np.linspace(-np.pi, np.pi, nperseg + 1)
-    window = (0.5 + 0.5 * np.cos(phase))[:-1]
+    window = (0.5 + 0.5 * np.cos(phase))[:-1] if nperseg > 1 else np.ones(1)
     window = window * (1 / np.sqrt(sum(window**2) / (1 / fs)))
     spectra = np.zeros((x.shape[0], nperseg // 2 + 1, segments), dtype=complex)
     for k in range(segments):
