@@ -57,9 +57,24 @@ MAX_CONTROLLER_STATES = 4
 
 
 class StateLayout(NamedTuple):
-    """Where a plant keeps each quantity the engine reads, by row of its state (-1: none).
+    """Where a plant keeps each quantity the engine reads, by row of its state.
 
-    ``sway_cos_roll``: the track uses ``v cos(phi)`` (MSS's kinematics of a rolling hull).
+    Parameters
+    ----------
+    n_states : int
+        Number of plant states.
+    yaw_rate, yaw : int
+        Rows of the yaw rate ``r`` (rad/s) and the heading ``psi`` (rad).
+    surge, sway, roll_rate, roll, shaft : int
+        Rows of ``u``, ``v`` (m/s), ``p`` (rad/s), ``phi`` (rad) and the shaft speed
+        (rev/s); -1 for a plant without that state.
+    sway_cos_roll : bool
+        The track uses ``v cos(phi)`` (MSS's kinematics of a rolling hull).
+
+    Examples
+    --------
+    >>> StateLayout(n_states=2, yaw_rate=0, yaw=1).surge
+    -1
     """
 
     n_states: int
@@ -85,18 +100,65 @@ class SteeringParameters(NamedTuple):
 
 
 class PlantKernel(NamedTuple):
-    """A plant's compiled form: ``derivative``, its parameters and its state layout."""
+    """A plant's compiled form (what its ``kernel_spec()`` returns).
+
+    Parameters
+    ----------
+    derivative : callable
+        ``derivative(x, delta, loads, p, out)``: writes ``dx/dt`` into ``out`` (module
+        docstring); plain Python that numba compiles.
+    parameters : NamedTuple or ndarray
+        ``p``, read by ``derivative`` (a ``NamedTuple`` reads by name).
+    layout : StateLayout
+        The rows of the state.
+    initial_state : tuple of float
+        The state at ``t = 0`` (unless a run gives its own).
+    speed_m_s : float
+        Forward speed used for the track and the wind when the plant has no surge state.
+
+    Examples
+    --------
+    >>> from seapilot.models.fourdof import FourDofModel
+    >>> spec = FourDofModel().kernel_spec()
+    >>> spec.layout.roll, spec.derivative.__name__
+    (4, 'fourdof_derivative')
+    """
 
     derivative: Callable
     parameters: Any
     layout: StateLayout
     initial_state: tuple[float, ...]
     speed_m_s: float
-    """Forward speed used for the track when the plant has no surge state."""
 
 
 class ControllerKernel(NamedTuple):
-    """A controller's compiled form (signatures in the module docstring)."""
+    """A controller's compiled form (what its ``kernel_spec()`` returns).
+
+    Parameters
+    ----------
+    command : callable
+        ``command(q, r, psi, delta, c, psi_d, r_d, a_d) -> (delta_c, s, gain, d_hat)``.
+    state_rate : callable
+        ``state_rate(q, r, psi, delta, c, psi_d, r_d, out)``; :func:`no_state_rate` for a
+        controller without integrated state.
+    project : callable
+        ``project(q, c)``, in place after each step; :func:`no_projection` if none.
+    update : callable
+        ``update(q, c, r, psi, psi_d)``, in place once per step before the command;
+        :func:`no_update` if none.
+    parameters : NamedTuple
+        ``q``, read by name.
+    initial_state : tuple of float
+        ``c`` at ``t = 0``; its length is the number of states (at most
+        :data:`MAX_CONTROLLER_STATES`).
+
+    Examples
+    --------
+    >>> from seapilot.io.scenario import load_scenario
+    >>> spec = load_scenario("liu2019").controller("asmc").kernel_spec()
+    >>> spec.command.__name__, spec.initial_state, spec.parameters.alpha
+    ('asmc_command', (1.0,), 2.17)
+    """
 
     command: Callable
     state_rate: Callable

@@ -80,8 +80,8 @@ assert CATALOGUE[:R_DHAT + 1] == ("yaw_rad", "yaw_rate_rad_s", "rudder_rad",
 AT_LIMIT = 1.0 - RATE_LIMIT_TOLERANCE
 """A step is at the rate limit when its realised rate reaches this fraction of it."""
 
-Y_SIZE = MAX_PLANT_STATES + 1 + MAX_CONTROLLER_STATES + 2
-"""Length of the integrated state: plant, rudder, controller, track."""
+Y_SIZE = MAX_PLANT_STATES + 1 + 2
+"""Length of the state array of plant, rudder and track (the controller's is apart)."""
 
 
 class LoopOptions(NamedTuple):
@@ -187,13 +187,16 @@ def environment_loads(lay, speed, y, env, wind_speed):
 
 
 @_llvm_inline
-def _rates(derivative, p, lay, command, state_rate, q, nc, s, opt, env, speed, y, loads, d_y,
-           d_k, d_n, wind_speed, dc, rate, r_seen, psi_seen, psi_d, r_d, a_d, out):
-    """Derivative of the whole state ``y`` (plant, rudder, controller, track) into ``out``.
+def _rates(derivative, p, lay, command, state_rate, q, s, opt, env, speed, y, c, loads, d_y,
+           d_k, d_n, wind_speed, dc, rate, r_seen, psi_seen, psi_d, r_d, a_d, out, out_c):
+    """Derivatives of plant, rudder and track ``y`` into ``out`` and of the controller state
+    ``c`` into ``out_c``.
 
     With an environment its wind loads at ``y`` are added to the wave excitation
     ``d_y, d_k, d_n`` (the surge force is not applied, as on the numpy path) and the
-    current's drift to the track.
+    current's drift to the track.  The kernels get the whole arrays (the plant's states
+    first, the controller's in their own): a slice per stage would cost its reference
+    counting at every stage.
     """
     nx = lay.n_states
     if opt.has_environment:
@@ -202,7 +205,6 @@ def _rates(derivative, p, lay, command, state_rate, q, nc, s, opt, env, speed, y
         d_k = d_k + w_k
         d_n = d_n + w_n
     delta = y[nx]
-    c = y[nx + 1:nx + 1 + nc]
     if opt.per_stage:
         dc = command(q, y[lay.yaw_rate], y[lay.yaw], delta, c, psi_d, r_d, a_d)[0]
     if s.holds_rate:
@@ -214,27 +216,26 @@ def _rates(derivative, p, lay, command, state_rate, q, nc, s, opt, env, speed, y
     loads[1] = d_y
     loads[2] = d_k
     loads[3] = d_n
-    derivative(y[:nx], delta, loads, p, out[:nx])
-    if nc:
-        sensing = opt.has_sensors or opt.has_observer
-        r_c = r_seen if sensing else y[lay.yaw_rate]
-        psi_c = psi_seen if sensing else y[lay.yaw]
-        state_rate(q, r_c, psi_c, delta, c, psi_d, r_d, out[nx + 1:nx + 1 + nc])
+    derivative(y, delta, loads, p, out)
+    sensing = opt.has_sensors or opt.has_observer
+    r_c = r_seen if sensing else y[lay.yaw_rate]
+    psi_c = psi_seen if sensing else y[lay.yaw]
+    state_rate(q, r_c, psi_c, delta, c, psi_d, r_d, out_c)
     if opt.track:
         u, v = _velocity(lay, speed, y)
         psi = y[lay.yaw]
         cos = math.cos(psi)
         sin = math.sin(psi)
-        out[nx + 1 + nc] = u * cos - v * sin
-        out[nx + 2 + nc] = u * sin + v * cos
+        out[nx + 1] = u * cos - v * sin
+        out[nx + 2] = u * sin + v * cos
         if opt.has_environment:
-            out[nx + 1 + nc] += env.current_north_m_s
-            out[nx + 2 + nc] += env.current_east_m_s
+            out[nx + 1] += env.current_north_m_s
+            out[nx + 2] += env.current_east_m_s
 
 
 @_jit
-def _record(rec, slot, k, lay, y, nc, opt, psi_d, dc, d_yaw, signals, seen, est, env,
-            speed, wind_speed):
+def _record(rec, slot, k, lay, y, opt, psi_d, dc, d_yaw, signals, seen, est, env, speed,
+            wind_speed):
     """The :data:`CATALOGUE` signals of step ``k`` into the run's ``slot``."""
     nx = lay.n_states
     _, s, gain, d_hat = signals
@@ -262,8 +263,8 @@ def _record(rec, slot, k, lay, y, nc, opt, psi_d, dc, d_yaw, signals, seen, est,
     rec[slot, R_CTL_RATE, k] = r_c
     rec[slot, R_WAVE_YAW, k] = est[1]
     if opt.track:
-        rec[slot, R_NORTH, k] = y[nx + 1 + nc]
-        rec[slot, R_EAST, k] = y[nx + 2 + nc]
+        rec[slot, R_NORTH, k] = y[nx + 1]
+        rec[slot, R_EAST, k] = y[nx + 2]
     if opt.has_environment:
         _, w_y, w_k, w_n = environment_loads(lay, speed, y, env, wind_speed)
         rec[slot, R_WIND, k] = w_y
@@ -324,29 +325,39 @@ def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inpu
     (:class:`EnvironmentParameters`).  The run's :data:`SUMS` go to ``sums``, its signals
     to ``rec[slot]`` when ``slot >= 0``.  A run that fails stops at the failing step:
     ``step`` is the step after which it failed, ``state`` the first non-finite entry of
-    the state (-1: the yaw rate passed ``opt.max_yaw_rate_rad_s``), ``value`` ``|r|``.
+    the state (plant, rudder, controller, track, in that order; -1: the yaw rate passed
+    ``opt.max_yaw_rate_rad_s``), ``value`` ``|r|``.
     """
     exc = inputs.excitation
     n_exc = exc.shape[0]
     nx = lay.n_states
     ir = lay.yaw_rate
     ip = lay.yaw
-    ny = nx + 1 + nc + (2 if opt.track else 0)
+    ny = nx + 1 + (2 if opt.track else 0)
     dt = opt.dt_s
     half = 0.5 * dt
     sixth = dt / 6.0
     speed = inputs.speed_m_s
+    # Plant, rudder and track in y; the controller's state in c.
     y = np.zeros(Y_SIZE)
     tmp = np.zeros(Y_SIZE)
     k1 = np.zeros(Y_SIZE)
     k2 = np.zeros(Y_SIZE)
     k3 = np.zeros(Y_SIZE)
     k4 = np.zeros(Y_SIZE)
+    c = np.zeros(MAX_CONTROLLER_STATES)
+    ctmp = np.zeros(MAX_CONTROLLER_STATES)
+    c1 = np.zeros(MAX_CONTROLLER_STATES)
+    c2 = np.zeros(MAX_CONTROLLER_STATES)
+    c3 = np.zeros(MAX_CONTROLLER_STATES)
+    c4 = np.zeros(MAX_CONTROLLER_STATES)
     loads = np.zeros(4)
     est = np.zeros(5)
     est2 = np.zeros(5)
-    y[:nx] = inputs.plant_state
-    y[nx + 1:nx + 1 + nc] = inputs.controller_state
+    for i in range(nx):
+        y[i] = inputs.plant_state[i]
+    for i in range(nc):
+        c[i] = inputs.controller_state[i]
     u0 = y[lay.surge] if lay.surge >= 0 else 0.0
     previous_delta = 0.0
     for k in range(opt.n_steps + 1):
@@ -359,7 +370,6 @@ def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inpu
         seen = _observe(opt, inputs, obs, est, est2, k, r, psi, delta, previous_delta)
         r_c, psi_c = seen[2], seen[3]
         previous_delta = delta
-        c = y[nx + 1:nx + 1 + nc]
         update(q, c, r_c, psi_c, psi_d)
         signals = command(q, r_c, psi_c, delta, c, psi_d, r_d, a_d)
         dc = signals[0]
@@ -367,7 +377,7 @@ def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inpu
         _accumulate(sums, lay, y, psi, psi_d, r, delta, d_yaw, signals[3], u0)
         if slot >= 0:
             w = inputs.wind_speed_m_s[2 * k] if opt.has_environment else 0.0
-            _record(rec, slot, k, lay, y, nc, opt, psi_d, dc, d_yaw, signals, seen, est, env,
+            _record(rec, slot, k, lay, y, opt, psi_d, dc, d_yaw, signals, seen, est, env,
                     speed, w)
         if k == opt.n_steps:
             break
@@ -388,30 +398,44 @@ def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inpu
         if opt.has_environment:
             wind = inputs.wind_speed_m_s
             w0, w1, w2 = wind[i0], wind[i0 + 1], wind[i0 + 2]
-        _rates(derivative, p, lay, command, state_rate, q, nc, s, opt, env, speed, y, loads,
-               y0, kk0, n0, w0, dc, rate, r_c, psi_c, psi_d, r_d, a_d, k1)
+        _rates(derivative, p, lay, command, state_rate, q, s, opt, env, speed, y, c, loads, y0,
+               kk0, n0, w0, dc, rate, r_c, psi_c, psi_d, r_d, a_d, k1, c1)
         for i in range(ny):
             tmp[i] = y[i] + half * k1[i]
-        _rates(derivative, p, lay, command, state_rate, q, nc, s, opt, env, speed, tmp, loads,
-               y1, kk1, n1, w1, dc, rate, r_c, psi_c, psi_d, r_d, a_d, k2)
+        for i in range(nc):
+            ctmp[i] = c[i] + half * c1[i]
+        _rates(derivative, p, lay, command, state_rate, q, s, opt, env, speed, tmp, ctmp,
+               loads, y1, kk1, n1, w1, dc, rate, r_c, psi_c, psi_d, r_d, a_d, k2, c2)
         for i in range(ny):
             tmp[i] = y[i] + half * k2[i]
-        _rates(derivative, p, lay, command, state_rate, q, nc, s, opt, env, speed, tmp, loads,
-               y1, kk1, n1, w1, dc, rate, r_c, psi_c, psi_d, r_d, a_d, k3)
+        for i in range(nc):
+            ctmp[i] = c[i] + half * c2[i]
+        _rates(derivative, p, lay, command, state_rate, q, s, opt, env, speed, tmp, ctmp,
+               loads, y1, kk1, n1, w1, dc, rate, r_c, psi_c, psi_d, r_d, a_d, k3, c3)
         for i in range(ny):
             tmp[i] = y[i] + dt * k3[i]
-        _rates(derivative, p, lay, command, state_rate, q, nc, s, opt, env, speed, tmp, loads,
-               y2, kk2, n2, w2, dc, rate, r_c, psi_c, psi_d, r_d, a_d, k4)
+        for i in range(nc):
+            ctmp[i] = c[i] + dt * c3[i]
+        _rates(derivative, p, lay, command, state_rate, q, s, opt, env, speed, tmp, ctmp,
+               loads, y2, kk2, n2, w2, dc, rate, r_c, psi_c, psi_d, r_d, a_d, k4, c4)
         for i in range(ny):
             y[i] = y[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        for i in range(nc):
+            c[i] = c[i] + sixth * (c1[i] + 2.0 * c2[i] + 2.0 * c3[i] + c4[i])
         y[nx] = rudder_stop(y[nx], s.max_angle_rad)
-        project(q, y[nx + 1:nx + 1 + nc])
+        project(q, c)
         rate_real = (y[nx] - delta) / dt
         sums[S_RUDDER_RATE] += rate_real * rate_real
         sums[S_LIMIT] += abs(rate_real) >= AT_LIMIT * s.max_rate_rad_s
-        for i in range(ny):
+        for i in range(nx + 1):
             if not math.isfinite(y[i]):
                 return k + 1, i, abs(y[ir])
+        for i in range(nc):
+            if not math.isfinite(c[i]):
+                return k + 1, nx + 1 + i, abs(y[ir])
+        for i in range(nx + 1, ny):
+            if not math.isfinite(y[i]):
+                return k + 1, i + nc, abs(y[ir])
         if abs(y[ir]) > opt.max_yaw_rate_rad_s:
             return k + 1, -1, abs(y[ir])
     return 0, 0, 0.0
