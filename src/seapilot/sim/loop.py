@@ -150,6 +150,10 @@ _inline = inline_jit(error_model="numpy")
 # Inlined by LLVM into the loop (a call per stage, with its arrays' reference counting,
 # costs more than the body), typed once rather than at every call site.
 _llvm_inline = kernel_jit(nogil=True, error_model="numpy", forceinline=True)
+# The stage takes the kernels as arguments too, and is inlined into run(): it is not cached
+# on its own (run's cache holds it; a copy loaded apart, with its kernels unpickled as
+# other objects, could not be called from a run() compiled in this process).
+_stage = kernel_jit(nogil=True, error_model="numpy", forceinline=True, cache=False)
 heading_error = _inline(an.heading_error)
 rudder_rate = _inline(st.rudder_rate)
 rudder_stop = _inline(st.rudder_stop)
@@ -186,7 +190,7 @@ def environment_loads(lay, speed, y, env, wind_speed):
                       env.wind_parameters)
 
 
-@_llvm_inline
+@_stage
 def _rates(derivative, p, lay, command, state_rate, q, s, opt, env, speed, y, c, loads, d_y,
            d_k, d_n, wind_speed, dc, rate, r_seen, psi_seen, psi_d, r_d, a_d, out, out_c):
     """Derivatives of plant, rudder and track ``y`` into ``out`` and of the controller state
