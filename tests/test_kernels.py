@@ -253,3 +253,26 @@ def _ready_args(args):
     return ([plant] * n, [steering] * n, [controller] * n, table, np.arange(n), dt_s,
             n_steps, Reference.constant(0.0, n_steps), "step", engine.MAX_YAW_RATE_RAD_S,
             None, None, np.arange(n), False, None)
+
+
+def test_reproduce_writes_the_same_bytes_on_the_numpy_path(tmp_path, monkeypatch, capsys):
+    """Why a first run may take the numpy path: the files come out the same."""
+    from seapilot.cli import main
+
+    command = ["reproduce", "--seeds", "4", "--duration", "120", "--no-figures",
+               "--no-report"]
+    s = load_scenario("liu2019")
+    for name in ("smc_ndo", "asmc", "smc"):  # compiled in this process: no cold start
+        engine.simulate_batch(s.plant(), s.steering_machine(), s.controller(name),
+                              np.zeros((1, 21)), 0.1, 10)
+    assert main([*command, "--out", str(tmp_path / "compiled")]) == 0
+    assert "not cached yet" not in capsys.readouterr().err  # the compiled path
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", engine.PurePythonWarning)
+        monkeypatch.setattr(engine, "engine_path", lambda *a, **k: "reference")
+        assert main([*command, "--out", str(tmp_path / "numpy")]) == 0
+    written = sorted(p.name for p in (tmp_path / "compiled").iterdir() if p.suffix == ".csv")
+    assert "table2.csv" in written and "timeseries_seed0.csv" in written
+    for name in written:
+        assert ((tmp_path / "compiled" / name).read_bytes()
+                == (tmp_path / "numpy" / name).read_bytes()), name

@@ -211,9 +211,13 @@ def test_a_plugin_module_names_its_ship_and_controller_in_run(isolated, tmp_path
 
 def test_the_architecture_page_shows_the_plugin_as_it_is():
     page = (ROOT / "docs" / "architecture.md").read_text()
-    excerpt = page.split("(tests/test_registry.py checks the excerpt is the file's) -->\n"
-                         "```python\n", 1)[1].split("```", 1)[0]
-    assert excerpt.strip() and excerpt in (EXAMPLES / "nomoto_plugin.py").read_text()
+    blocks = page.split("(tests/test_registry.py checks the excerpt is the file's) -->\n"
+                        "```python\n")[1:]
+    source = (EXAMPLES / "nomoto_plugin.py").read_text()
+    assert len(blocks) >= 4
+    for block in blocks:
+        excerpt = block.split("```", 1)[0]
+        assert excerpt.strip() and excerpt in source, excerpt
     toml = page.split("```toml\n[vessel]", 1)[1].split("```", 1)[0]
     lines = (EXAMPLES / "nomoto_pd.toml").read_text().splitlines()
     assert all(line in lines for line in toml.splitlines() if line)
