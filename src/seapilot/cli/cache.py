@@ -33,7 +33,7 @@ def add_cache_arguments(parser: argparse.ArgumentParser) -> None:
                       help="remove every cached kernel (default: print where the cache is)")
     what.add_argument("--warm", action="store_true",
                       help="compile the loop `seapilot reproduce` uses now, once, so that "
-                           "the first run does not (40-48 s of CPU, docs/performance.md; "
+                           "even its first run is compiled (12 s of CPU, docs/performance.md; "
                            "default: print where the cache is)")
     parser.add_argument("--all", action="store_true",
                         help="with --warm: also the 4-DOF lane loop and the general loop "
