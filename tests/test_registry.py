@@ -247,10 +247,9 @@ def slow_filter(scenario):
 
 registry.register(registry.ComponentEntry(kind="sea.moment", name="half_shaped",
                                           factory=half_shaped, reads=("rms_moment_Nm",),
-                                          library_ships=True))
+                                          plants=("yaw1dof", "own")))
 registry.register(registry.ComponentEntry(kind="sensors.observer", name="slow_filter",
-                                          factory=slow_filter, keys=WAVE_FILTER.keys,
-                                          reads=WAVE_FILTER.reads))
+                                          factory=slow_filter, reads=WAVE_FILTER.reads))
 '''
 
 _COMPONENT_TOML = '''name = "own_components"
@@ -281,10 +280,17 @@ def test_unknown_moment_and_observer_are_one_line_listing_the_known():
         assert registry.lookup("sea.moment", "Froude-Krylov").name == "froude_krylov"
 
 
-def test_each_moment_and_observer_declares_its_keys():
+def test_each_moment_and_observer_declares_its_keys_and_fits():
+    from seapilot.control.entries import WAVE_FILTER
+
     assert registry.lookup("sea.moment", "wave_shaped").reads == ("rms_moment_Nm",)
-    assert registry.lookup("sea.moment", "froude_krylov").keys["length_m"] == "particulars.lpp_m"
-    assert registry.lookup("sensors.observer", "wave_filter").keys["dt_s"] == "simulation.dt_s"
+    # Which plants each moment fits is the entry's own rule (the RAO: the naval vessel's).
+    assert {e.name: e.plants for e in registry.entries("sea.moment")} == {
+        "rao": ("yaw1dof", "fourdof"), "wave_shaped": ("yaw1dof", "own"),
+        "froude_krylov": ("yaw1dof",)}
+    assert WAVE_FILTER.key_of("dt_s") == "simulation.dt_s"
+    assert WAVE_FILTER.key_of("a1") == "particulars"  # the design model's, from the plant
+    assert WAVE_FILTER.key_of("heading_sigma_rad") == "sensors.filter_heading_sigma_deg"
     assert registry.lookup("sensors.observer", "none").factory(load_scenario("liu2019")) is None
     with pytest.raises(ValueError, match="kind must be sea.moment or sensors.observer"):
         registry.ComponentEntry(kind="ship", name="x", factory=print)
@@ -335,12 +341,11 @@ def test_a_registered_moment_and_observer_run_from_a_scenario_file(
     sys.modules.pop("own_components", None)
 
 
-def test_the_key_tables_live_with_their_components_and_name_real_keys():
+def test_each_recipe_reads_its_components_parameters_from_real_keys():
     import dataclasses
+    import inspect
 
-    from seapilot.control.entries import REFERENCE_KEYS, SENSOR_KEYS, STEERING_KEYS
-    from seapilot.control.reference import ReferenceModel
-    from seapilot.control.sensors import SensorModel, WaveFilter
+    from seapilot.control import entries
     from seapilot.io.scenario import (
         SECTIONS,
         ReferenceConfig,
@@ -348,18 +353,31 @@ def test_the_key_tables_live_with_their_components_and_name_real_keys():
         SensorsConfig,
         SteeringConfig,
     )
-    from seapilot.models.steering import SteeringMachine
+    from seapilot.sea import moments
+    from seapilot.ships import library
 
-    wave_filter = registry.lookup("sensors.observer", "wave_filter").keys
-    for table, component in ((STEERING_KEYS, SteeringMachine), (REFERENCE_KEYS, ReferenceModel),
-                             (SENSOR_KEYS, SensorModel), (wave_filter, WaveFilter)):
-        # a1: the design model's, which the wave filter checks, reported on [particulars]
-        parameters = {f.name for f in dataclasses.fields(component)} | {"a1"}
-        assert set(table) <= parameters, set(table) - parameters
-        for key in table.values():
-            section, _, name = key.partition(".")
+    recipes = [v for module in (entries, moments, library) for v in vars(module).values()
+               if isinstance(v, registry.Recipe)]
+    assert len(recipes) >= 12, len(recipes)
+    for recipe in recipes:
+        assert recipe.section in SECTIONS, recipe.section
+        factory = recipe.factory
+        if dataclasses.is_dataclass(factory):
+            taken = {f.name for f in dataclasses.fields(factory)}
+        else:
+            signature = inspect.signature(factory).parameters
+            taken = (set(recipe.parameters) if any(p.kind is p.VAR_KEYWORD
+                                                   for p in signature.values())
+                     else set(signature))
+        assert set(recipe.parameters) <= taken, (factory, set(recipe.parameters) - taken)
+        for source in recipe.parameters.values():
+            section, _, name = source.key.partition(".")
             assert section in SECTIONS and (not name or name in {
-                f.name for f in dataclasses.fields(SECTIONS[section])}), key
+                f.name for f in dataclasses.fields(SECTIONS[section])}), source.key
+        # Every recipe builds from the default scenario (its sources read real values).
+        if recipe.factory.__name__ not in ("RaoWaveMoment", "WaveShapedMoment",
+                                           "FourDofWaveForces", "<lambda>"):
+            recipe.build(Scenario())
     # Built in code without the schema's checks: each component's error is on its key.
     base = Scenario()
     cases = [(dataclasses.replace(base, steering=SteeringConfig(max_rate_deg_s=-1.0))

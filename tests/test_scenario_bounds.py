@@ -1,10 +1,10 @@
 """Every bound of the scenario schema sits where the schema says: at its value exactly.
 
-For each numeric field with a ``gt``/``ge``/``lt``/``le`` rule, the bound itself is
-accepted (``ge``, ``le``) or refused (``gt``, ``lt``), and a value just beyond it is
-refused, by a :class:`ConfigError` naming that field.  Accepting may still fail a
-cross-field check of another field (e.g. the sample budget); only this field's verdict is
-tested.
+For each finite bound of a numeric field's :class:`~seapilot.bounds.Range` (``gt``, ``ge``,
+``lt``, ``le``), the bound itself is accepted (``ge``, ``le``) or refused (``gt``, ``lt``),
+and a value just beyond it is refused, by a :class:`ConfigError` naming that field.
+Accepting may still fail a cross-field check of another field (e.g. the sample budget);
+only this field's verdict is tested.
 """
 
 import math
@@ -24,9 +24,14 @@ def bounds():
             kind = f.type if isinstance(f.type, str) else f.type.__name__
             if kind not in ("float", "int"):
                 continue
-            for rule in ("gt", "ge", "lt", "le"):
-                if rule in f.metadata:
-                    yield pytest.param(section, f.name, kind, rule, f.metadata[rule],
+            allowed = f.metadata.get("range")
+            if allowed is None:
+                continue
+            rules = (("gt" if allowed.low_open else "ge", allowed.low),
+                     ("lt" if allowed.high_open else "le", allowed.high))
+            for rule, bound in rules:
+                if math.isfinite(bound):
+                    yield pytest.param(section, f.name, kind, rule, bound,
                                        id=f"{section}.{f.name}-{rule}")
 
 

@@ -63,14 +63,18 @@ class Range:
         below = value < self.high if self.high_open else value <= self.high
         return above and below
 
-    def text(self) -> str:
-        """The range as text, ``"> 0 and <= 1e+06 rad/s^2"``."""
+    def bounds(self) -> list[str]:
+        """Each finite bound as text, without the unit: ``["> 0", "<= 1e+06"]``."""
         parts = []
         if math.isfinite(self.low):
             parts.append(f"{'>' if self.low_open else '>='} {self.low:g}")
         if math.isfinite(self.high):
             parts.append(f"{'<' if self.high_open else '<='} {self.high:g}")
-        text = " and ".join(parts) if parts else "finite"
+        return parts
+
+    def text(self) -> str:
+        """The range as text, ``"> 0 and <= 1e+06 rad/s^2"``."""
+        text = " and ".join(self.bounds()) or "finite"
         return f"{text} {self.unit}".rstrip()
 
     def check(self, owner: str, name: str, value: float) -> None:

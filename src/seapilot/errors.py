@@ -106,6 +106,13 @@ class ParameterError(SeapilotError, ValueError):
         What is allowed, in the parameter's unit (``"must be > 0 rad, got -0.1"``).
     allowed : str, optional
         The allowed range alone (``"> 0 rad"``), for the scenario layer's message.
+
+    Attributes
+    ----------
+    key : str or None
+        The scenario key the parameter comes from, set by the
+        :class:`~seapilot.registry.Recipe` that built the component (None: not built from
+        a scenario).
     """
 
     def __init__(self, owner: str, parameter: str, message: str, allowed: str = "") -> None:
@@ -113,6 +120,7 @@ class ParameterError(SeapilotError, ValueError):
         self.parameter = parameter
         self.message = message
         self.allowed = allowed
+        self.key: str | None = None
         super().__init__(one_line(f"{owner}.{parameter}: {message}"))
 
 

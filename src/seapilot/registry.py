@@ -4,8 +4,11 @@ A scenario is data: it names components (``[vessel] model = "mariner"``,
 ``[controllers.smc]``) and never imports code.  Each name is an entry of this registry,
 looked up with :func:`lookup`.  An entry declares what its component needs from a scenario:
 a controller's gains and their defaults, its design rule for a ship's heading bandwidth,
-the scenario keys of its parameters (for error messages); a ship's particulars, steering
-limits, plant factory and which plant model it is (:class:`~seapilot.ships.library.ShipEntry`).
+the scenario keys of its parameters that are not gains; a ship's particulars, steering
+limits, plant factory and which plant model it is (:class:`~seapilot.ships.library.ShipEntry`);
+a wave moment's plants it fits.  How a component is built from a scenario's keys, and so
+which key its own errors name, is a :class:`Recipe` of :class:`Source` declarations beside
+the component (no table translates a parameter into a key anywhere else).
 
 Kinds (:data:`KINDS`): ``controller`` (``[controllers.NAME]``), ``ship``
 (``[vessel] model``), ``sea.moment`` (``[sea] moment``: the irregular sea's wave-moment
@@ -65,10 +68,11 @@ from importlib import metadata
 from types import MappingProxyType
 from typing import Any
 
-from .errors import ConfigError, SpellingWarning
+from .errors import ConfigError, ParameterError, SpellingWarning
 
-__all__ = ["Kind", "KINDS", "ControllerEntry", "ComponentEntry", "register", "lookup", "names",
-           "entries", "load_plugin", "canonical_name", "CONTROLLER_CONTEXT", "isolated"]
+__all__ = ["Kind", "KINDS", "ControllerEntry", "ComponentEntry", "Source", "from_key", "Recipe",
+           "register", "lookup", "names", "entries", "load_plugin", "canonical_name",
+           "CONTROLLER_CONTEXT", "isolated"]
 
 
 @dataclass(frozen=True)
@@ -113,6 +117,151 @@ KINDS: Mapping[str, Kind] = MappingProxyType({
 
 CONTROLLER_CONTEXT = ("design", "rudder_limit_rad")
 """Controller parameters the scenario fills in (design model, steering limit), not gains."""
+
+
+@dataclass(frozen=True)
+class Source:
+    """Where one parameter of a component comes from: a scenario key, read in its unit.
+
+    Parameters
+    ----------
+    key : str
+        The scenario key an error in the parameter names: a dotted key
+        (``"steering.max_angle_deg"``) or a whole table (``"particulars"``).
+    read : callable
+        ``read(scenario)`` gives the parameter's value, in the component's unit, from the
+        validated scenario (:class:`~seapilot.io.scenario.Scenario`).
+    names : tuple of str
+        Other names the value goes by inside the component (a ship's speed becomes the
+        ``shaft_speed_rpm`` of its plant), so that their errors name the key too.
+    """
+
+    key: str
+    read: Callable[[Any], Any]
+    names: tuple[str, ...] = ()
+
+
+def from_key(key: str, convert: Callable[[Any], Any] | None = None,
+             names: Iterable[str] = ()) -> Source:
+    """The :class:`Source` of scenario key ``key`` (``"section.name"``), converted.
+
+    The value is read from ``scenario.table(section)`` (the section as it acts: a library
+    ship's own steering limits while ``[steering]`` keeps its defaults).
+
+    Parameters
+    ----------
+    key : str
+        The dotted scenario key.
+    convert : callable, optional
+        From the key's unit to the parameter's (``math.radians``).
+    names : iterable of str
+        Other names of the value inside the component (:attr:`Source.names`).
+
+    Examples
+    --------
+    >>> import math
+    >>> from seapilot.io.scenario import Scenario
+    >>> from_key("steering.max_angle_deg", math.radians).read(Scenario()) == math.radians(25)
+    True
+    """
+    section, _, name = key.partition(".")
+
+    def read(scenario):
+        value = getattr(scenario.table(section), name)
+        return value if convert is None else convert(value)
+
+    return Source(key, read, tuple(names))
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class Recipe:
+    """How a component is built from a scenario: its section, factory and parameters.
+
+    The one declaration of where each parameter comes from: :meth:`build` reads the
+    parameters through their :class:`Source`, and an error the component raises in one of
+    them (a :class:`~seapilot.errors.ParameterError`, in the component's unit) is given the
+    key it came from (:meth:`key_of`), which the scenario layer reports.  The component
+    checks its own values; the recipe only says where they come from.
+
+    Parameters
+    ----------
+    section : str
+        The scenario table of the component (``"steering"``): a parameter without a source
+        is that table's key of the same name.
+    factory : callable
+        Builds the component from the parameters (keywords).
+    parameters : mapping of str to Source
+        The factory's parameters read from the scenario.
+    check : callable, optional
+        ``check(component, scenario)``: a further check of the built component against the
+        scenario (the steering machine's servo against the step), reported the same way.
+
+    Examples
+    --------
+    >>> import math
+    >>> from seapilot.io.scenario import Scenario
+    >>> from seapilot.models.steering import SteeringMachine
+    >>> recipe = Recipe(section="steering", factory=SteeringMachine, parameters={
+    ...     "max_angle_rad": from_key("steering.max_angle_deg", math.radians)})
+    >>> round(recipe.build(Scenario()).max_angle_rad, 4), recipe.key_of("max_angle_rad")
+    (0.4363, 'steering.max_angle_deg')
+    >>> recipe.key_of("dead_band_rad")
+    'steering.dead_band_rad'
+    """
+
+    section: str
+    factory: Callable[..., Any]
+    parameters: Mapping[str, Source] = field(default_factory=dict)
+    check: Callable[[Any, Any], None] | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "parameters", MappingProxyType(dict(self.parameters)))
+
+    def key_of(self, parameter: str) -> str:
+        """The scenario key of the component's ``parameter``.
+
+        Parameters
+        ----------
+        parameter : str
+            A parameter name of the component (or a name a source's value goes by).
+        """
+        for name, source in self.parameters.items():
+            if parameter == name or parameter in source.names:
+                return source.key
+        return f"{self.section}.{parameter}"
+
+    def build(self, scenario, **given):
+        """The component of ``scenario``, with parameters ``given`` by the caller too.
+
+        Parameters
+        ----------
+        scenario : Scenario
+            The validated scenario its sources read.
+        **given
+            Further parameters that are not scenario keys (a sea's spectrum).
+
+        Raises
+        ------
+        ParameterError
+            The component's own, with :attr:`~seapilot.errors.ParameterError.key` set.
+        """
+        with self.reporting():
+            values = {name: source.read(scenario) for name, source in self.parameters.items()}
+            component = self.factory(**values, **given)
+            if self.check is not None:
+                self.check(component, scenario)
+        return component
+
+    @contextlib.contextmanager
+    def reporting(self) -> Iterator[None]:
+        """Give a :class:`~seapilot.errors.ParameterError` raised in the block its key
+        (:meth:`key_of`), unless a recipe nearer the component gave one already."""
+        try:
+            yield
+        except ParameterError as exc:
+            if exc.key is None:
+                exc.key = self.key_of(exc.parameter)
+            raise
 
 
 def _no_rule(bandwidth_rad_s: float, design) -> dict[str, float]:
@@ -207,6 +356,16 @@ class ControllerEntry:
         """The scenario table of its gains, ``controllers.NAME``."""
         return f"controllers.{self.name}"
 
+    def key_of(self, parameter: str) -> str:
+        """The scenario key of ``parameter``: its :attr:`keys` entry, else its gain key.
+
+        Parameters
+        ----------
+        parameter : str
+            A parameter name of the controller.
+        """
+        return self.keys.get(parameter, f"{self.section}.{parameter}")
+
     def takes(self, parameter: str) -> bool:
         """Whether the factory takes ``parameter``.
 
@@ -257,16 +416,18 @@ class ComponentEntry:
         an irregular sea (``[sea] disturbance = "irregular"``), with the
         :class:`~seapilot.sea.waves.WaveSpectrum` of ``[sea]`` and the wave heading in rad.
         ``sensors.observer``: ``factory(scenario)`` gives the state observer, or None.
-    keys : mapping of str to str, optional
-        Parameter of the component -> the scenario key it comes from, so that a
-        :class:`~seapilot.errors.ParameterError` is reported on that key; a parameter not
-        in it is reported as the scenario reports its other errors (``sea.PARAMETER``).
+        A :class:`~seapilot.errors.ParameterError` of the component is reported on the
+        key its :class:`Recipe` gives it (a factory that builds through a recipe names any
+        key), else on the key of the same name in the kind's section (``sea.PARAMETER``).
     reads : tuple of str, optional
         The keys of its scenario section that act only with this entry (``rms_moment_Nm``
         of ``wave_shaped``): the others' are not written to a run's ``scenario.toml``.
-    library_ships : bool
-        ``sea.moment`` only: whether it applies to a ship of the library (whose hull the
-        scenario does not describe); default False.
+    plants : tuple of str
+        ``sea.moment`` only: the plant kinds it fits
+        (:attr:`~seapilot.io.scenario.VesselConfig.plant_kind`: ``yaw1dof``, ``fourdof``,
+        ``own``); default ``("yaw1dof",)``, the naval vessel's 1-DOF plant on the
+        scenario's particulars.  ``own`` is a ship of the library, whose hull the scenario
+        does not describe; ``fourdof`` needs sway and roll excitation too.
     label : str, optional
         Another accepted spelling, as a controller's label.
     origin : str
@@ -275,16 +436,15 @@ class ComponentEntry:
     Examples
     --------
     >>> entry = lookup("sea.moment", "wave_shaped")
-    >>> entry.reads, entry.library_ships
-    (('rms_moment_Nm',), True)
+    >>> entry.reads, entry.plants
+    (('rms_moment_Nm',), ('yaw1dof', 'own'))
     """
 
     kind: str
     name: str
     factory: Callable[..., Any]
-    keys: Mapping[str, str] = field(default_factory=dict)
     reads: tuple[str, ...] = ()
-    library_ships: bool = False
+    plants: tuple[str, ...] = ("yaw1dof",)
     label: str = ""
     origin: str = "seapilot"
 
@@ -294,8 +454,18 @@ class ComponentEntry:
                              f"sensors.observer, got {self.kind!r}")
         if not callable(self.factory):
             raise TypeError(f"ComponentEntry {self.name!r}: factory must be callable")
-        object.__setattr__(self, "keys", MappingProxyType(dict(self.keys)))
         object.__setattr__(self, "reads", tuple(self.reads))
+        object.__setattr__(self, "plants", tuple(self.plants))
+
+    def key_of(self, parameter: str) -> str:
+        """The key of ``parameter`` in the kind's section (``sea.PARAMETER``).
+
+        Parameters
+        ----------
+        parameter : str
+            A parameter name of the component.
+        """
+        return f"{KINDS[self.kind].field.partition('.')[0]}.{parameter}"
 
 
 class _Table:

@@ -2,9 +2,11 @@
 
 A controller's entry gives its gains, its design rule for a ship and its tuning bounds; an
 observer's (``[sensors] observer``, kind ``sensors.observer``) its factory from the
-scenario, the scenario keys of its parameters and the ``[sensors]`` keys it reads.  The
-scenario keys of the steering machine's, the reference model's and the sensors' parameters
-(:data:`STEERING_KEYS`, :data:`REFERENCE_KEYS`, :data:`SENSOR_KEYS`) are here too.
+scenario and the ``[sensors]`` keys it reads.  How the steering machine, the reference
+model, the sensors and the wave filter are built from a scenario (where each parameter
+comes from, so that a component's own error names its key) are the
+:class:`~seapilot.registry.Recipe` declarations :data:`STEERING`, :data:`REFERENCE`,
+:data:`SENSORS` and :data:`WAVE_FILTER`, here too.
 
 Each entry (:class:`seapilot.registry.ControllerEntry`) says what a scenario needs to know
 about its controller, so that no other module lists the controllers: its gains are the
@@ -26,14 +28,18 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any
 
+from ..models.steering import SteeringMachine
 from ..models.vessel import YawCoefficients
-from ..registry import ComponentEntry, ControllerEntry
+from ..registry import ComponentEntry, ControllerEntry, Recipe, Source, from_key
 from .baselines import LQR, PID
 from .controllers import ASMC, SMC, SMCNDO
-from .sensors import WaveFilter
+from .reference import ReferenceModel
+from .sensors import SensorModel, WaveFilter
 
-__all__ = ["REGISTRY_ENTRIES", "STEERING_KEYS", "REFERENCE_KEYS", "SENSOR_KEYS"]
+__all__ = ["REGISTRY_ENTRIES", "STEERING", "REFERENCE", "SENSORS", "WAVE_FILTER"]
 
 
 def _sliding_ship_gains(bandwidth_rad_s: float, design: YawCoefficients) -> dict[str, float]:
@@ -91,25 +97,56 @@ _CONTROLLERS = (
 ship rule (it keeps its own weights: its design is on the ship's Nomoto model)."""
 
 
-# Component parameter -> the scenario key it comes from (units may differ: radians in the
-# component, degrees in the file), so that a component's ParameterError names the key.
-STEERING_KEYS = {"max_angle_rad": "steering.max_angle_deg",
-                 "max_rate_rad_s": "steering.max_rate_deg_s",
-                 "dead_band_rad": "steering.dead_band_deg",
-                 "time_constant_s": "steering.time_constant_s"}
-"""Scenario keys of the :class:`~seapilot.models.steering.SteeringMachine`'s parameters."""
+def _check_servo(machine: SteeringMachine, scenario) -> None:
+    machine.check_step(scenario.simulation.dt_s)
 
-REFERENCE_KEYS = {"natural_frequency_rad_s": "reference.natural_frequency_rad_s",
-                  "damping": "reference.damping",
-                  "max_rate_rad_s": "reference.max_rate_deg_s",
-                  "max_accel_rad_s2": "reference.max_accel_deg_s2"}
-"""Scenario keys of the :class:`~seapilot.control.reference.ReferenceModel`'s parameters."""
 
-SENSOR_KEYS = {"heading_noise_rad": "sensors.heading_noise_deg",
-               "heading_bias_rad": "sensors.heading_bias_deg",
-               "yaw_rate_noise_rad_s": "sensors.yaw_rate_noise_deg_s",
-               "yaw_rate_bias_rad_s": "sensors.yaw_rate_bias_deg_s"}
-"""Scenario keys of the :class:`~seapilot.control.sensors.SensorModel`'s parameters."""
+STEERING = Recipe(section="steering", factory=SteeringMachine, check=_check_servo, parameters={
+    "max_angle_rad": from_key("steering.max_angle_deg", math.radians),
+    "max_rate_rad_s": from_key("steering.max_rate_deg_s", math.radians),
+    "dead_band_rad": from_key("steering.dead_band_deg", math.radians),
+    "time_constant_s": from_key("steering.time_constant_s")})
+"""The :class:`~seapilot.models.steering.SteeringMachine` of ``[steering]`` (a library ship's
+own limits while the section keeps its defaults), its servo checked against the step."""
+
+REFERENCE = Recipe(section="reference", factory=ReferenceModel, parameters={
+    "natural_frequency_rad_s": from_key("reference.natural_frequency_rad_s"),
+    "damping": from_key("reference.damping"),
+    "max_rate_rad_s": from_key("reference.max_rate_deg_s", math.radians),
+    "max_accel_rad_s2": from_key("reference.max_accel_deg_s2", math.radians)})
+"""The :class:`~seapilot.control.reference.ReferenceModel` of ``[reference]``."""
+
+SENSORS = Recipe(section="sensors", factory=SensorModel, parameters={
+    "heading_noise_rad": from_key("sensors.heading_noise_deg", math.radians),
+    "heading_bias_rad": from_key("sensors.heading_bias_deg", math.radians),
+    "yaw_rate_noise_rad_s": from_key("sensors.yaw_rate_noise_deg_s", math.radians),
+    "yaw_rate_bias_rad_s": from_key("sensors.yaw_rate_bias_deg_s", math.radians)})
+"""The :class:`~seapilot.control.sensors.SensorModel` of ``[sensors]``."""
+
+
+def _assumed(noise: str, floor: str) -> Callable[[Any], float]:
+    """The larger of a sensor's noise and the wave filter's least assumed one, rad."""
+    return lambda scenario: math.radians(max(getattr(scenario.sensors, noise),
+                                             getattr(scenario.sensors, floor)))
+
+
+WAVE_FILTER = Recipe(section="sensors", factory=WaveFilter, parameters={
+    # The design model's a1, which the filter checks, is the plant's: [particulars].
+    "design": Source("particulars", lambda scenario: scenario.plant().coefficients,
+                     names=("a1",)),
+    "wave_frequency_rad_s": Source("sensors.wave_frequency_rad_s",
+                                   lambda scenario: scenario.wave_filter_frequency_rad_s()),
+    "wave_damping": from_key("sensors.wave_damping"),
+    "wave_heading_rad": from_key("sensors.wave_heading_deg", math.radians),
+    "rate_noise_rad_s2": from_key("sensors.rate_noise_rad_s2"),
+    "bias_noise_rad_s": from_key("sensors.bias_noise_rad_s"),
+    "heading_sigma_rad": Source("sensors.filter_heading_sigma_deg",
+                                _assumed("heading_noise_deg", "filter_heading_sigma_deg")),
+    "yaw_rate_sigma_rad_s": Source("sensors.filter_yaw_rate_sigma_deg_s",
+                                   _assumed("yaw_rate_noise_deg_s",
+                                            "filter_yaw_rate_sigma_deg_s")),
+    "dt_s": from_key("simulation.dt_s")})
+"""The wave filter of ``[sensors]`` on the plant's design coefficients."""
 
 
 def _no_observer(scenario) -> None:
@@ -117,32 +154,10 @@ def _no_observer(scenario) -> None:
     return None
 
 
-def _wave_filter(scenario) -> WaveFilter:
-    """The wave filter of ``[sensors]`` on the plant's design coefficients."""
-    s = scenario.sensors
-    return WaveFilter(scenario.plant().coefficients, scenario.wave_filter_frequency_rad_s(),
-                      s.wave_damping, math.radians(s.wave_heading_deg),
-                      s.rate_noise_rad_s2, s.bias_noise_rad_s,
-                      math.radians(max(s.heading_noise_deg, s.filter_heading_sigma_deg)),
-                      math.radians(max(s.yaw_rate_noise_deg_s, s.filter_yaw_rate_sigma_deg_s)),
-                      scenario.simulation.dt_s)
-
-
-_WAVE_FILTER_KEYS = {"a1": "particulars",
-                     "wave_frequency_rad_s": "sensors.wave_frequency_rad_s",
-                     "wave_damping": "sensors.wave_damping",
-                     "wave_heading_rad": "sensors.wave_heading_deg",
-                     "rate_noise_rad_s2": "sensors.rate_noise_rad_s2",
-                     "bias_noise_rad_s": "sensors.bias_noise_rad_s",
-                     "heading_sigma_rad": "sensors.filter_heading_sigma_deg",
-                     "yaw_rate_sigma_rad_s": "sensors.filter_yaw_rate_sigma_deg_s",
-                     "dt_s": "simulation.dt_s"}
-
 REGISTRY_ENTRIES = (
     *_CONTROLLERS,
     ComponentEntry(kind="sensors.observer", name="none", factory=_no_observer),
-    ComponentEntry(kind="sensors.observer", name="wave_filter", factory=_wave_filter,
-                   keys=_WAVE_FILTER_KEYS,
+    ComponentEntry(kind="sensors.observer", name="wave_filter", factory=WAVE_FILTER.build,
                    reads=("wave_frequency_rad_s", "wave_damping", "wave_heading_deg",
                           "rate_noise_rad_s2", "bias_noise_rad_s", "filter_heading_sigma_deg",
                           "filter_yaw_rate_sigma_deg_s")),

@@ -23,27 +23,21 @@ from pathlib import Path
 from typing import Any
 
 from .. import registry
+from ..bounds import Range
 from ..control.controllers import PAPER_CONTROLLERS
-from ..control.entries import REFERENCE_KEYS, SENSOR_KEYS, STEERING_KEYS
+from ..control.entries import REFERENCE, SENSORS, STEERING
 from ..errors import ConfigError, ParameterError, SeapilotWarning
-from ..models.fourdof import NAVAL_VESSEL_4DOF, FourDofModel, FourDofWaveForces
+from ..models.fourdof import FourDofModel
 from ..models.steering import SteeringMachine
 from ..models.vessel import NAVAL_VESSEL, VesselParticulars, YawModel
 from ..names import safe_name
 from ..packaged import PACKAGED
-from ..registry import CONTROLLER_CONTEXT, canonical_name
-from ..sea.current import UniformCurrent
+from ..registry import CONTROLLER_CONTEXT, Recipe, canonical_name
 from ..sea.environment import Environment
-from ..sea.hydro import read_rao_table
-from ..sea.waves import (
-    SYNTHESES,
-    ConstantMoment,
-    NoDisturbance,
-    SinusoidalMoment,
-    WaveSpectrum,
-)
-from ..sea.wind import GUST_SPECTRA, NAVAL_VESSEL_WIND, WIND_MODELS, WindField, WindParticulars
-from ..ships.library import ship
+from ..sea.moments import CURRENT, DISTURBANCES, WIND
+from ..sea.waves import SYNTHESES, WaveSpectrum
+from ..sea.wind import GUST_SPECTRA, NAVAL_VESSEL_WIND, WIND_MODELS
+from ..ships.library import PLANT_KINDS, scenario_plant, ship
 from ..units import knots_to_m_s
 
 __all__ = ["PACKAGED", "READINGS", "PLANTS", "SimulationConfig", "VesselConfig", "SeaConfig",
@@ -71,7 +65,16 @@ PLANTS = ("yaw1dof", "fourdof")
 
 
 
-def _opt(doc: str, **rules: Any):
+def _opt(doc: str, *, gt: float | None = None, ge: float | None = None,
+         lt: float | None = None, le: float | None = None, **rules: Any) -> dict[str, Any]:
+    """A key's schema: its doc, its bounds as a :class:`~seapilot.bounds.Range` (``gt``:
+    ``> gt``, ``ge``: ``>= ge``, ``lt``, ``le``), and its other rules (``choices``,
+    ``registry``, ``list_of``)."""
+    if any(b is not None for b in (gt, ge, lt, le)):
+        low, high = (gt if gt is not None else ge), (lt if lt is not None else le)
+        rules["range"] = Range(-math.inf if low is None else low,
+                               math.inf if high is None else high,
+                               low_open=gt is not None, high_open=lt is not None)
     return {"doc": doc, **rules}
 
 
@@ -88,6 +91,11 @@ class SimulationConfig:
     controller_sampling: str = field(default="step", metadata=_opt(
         "step: command computed once per step and held (digital autopilot); stage: "
         "recomputed at every RK4 stage", choices=("step", "stage")))
+
+    @property
+    def held_per_step(self) -> bool:
+        """True when the command is computed once per step and held (``step`` sampling)."""
+        return self.controller_sampling == "step"
 
     @property
     def n_steps(self) -> int:
@@ -136,6 +144,11 @@ class VesselConfig:
         return "fourdof" if kind == "yaw1dof" and self.plant == "fourdof" else kind
 
     @property
+    def plant_given(self) -> bool:
+        """True when ``vessel.plant`` names another model than the default ``yaw1dof``."""
+        return self.plant != PLANTS[0]
+
+    @property
     def fourdof(self) -> bool:
         """True on the naval vessel's 4-DOF plant (:attr:`plant_kind`)."""
         return self.plant_kind == "fourdof"
@@ -156,8 +169,7 @@ class SeaConfig:
     """``[sea]``: the disturbance acting on the vessel."""
 
     disturbance: str = field(default="irregular", metadata=_opt(
-        "Kind of yaw-moment disturbance",
-        choices=("irregular", "constant", "sinusoidal", "none")))
+        "Kind of yaw-moment disturbance", choices=tuple(DISTURBANCES)))
     moment: str = field(default="rao", metadata=_opt(
         "Irregular wave moment: rao (the naval vessel's strip-theory RAO at encounter "
         "frequency), wave_shaped (the wave spectrum's shape scaled to rms_moment_Nm), or "
@@ -196,6 +208,25 @@ class SeaConfig:
         ge=-1e8, le=1e8))
     frequency_rad_s: float = field(default=0.5, metadata=_opt(
         "Frequency of the sinusoidal disturbance, rad/s", gt=0.0))
+
+    @property
+    def kind(self):
+        """The :class:`~seapilot.sea.moments.SeaDisturbance` of ``disturbance``."""
+        return DISTURBANCES[self.disturbance]
+
+    def acts(self, key: str) -> bool:
+        """Whether ``[sea]`` key ``key`` acts on the runs (a key of a wave-moment entry acts
+        with that entry only, and an empty file name is no file; ``gamma`` with the JONSWAP
+        spectrum only)."""
+        kind = self.kind
+        if key == "disturbance":
+            return True
+        if key in _entry_keys("sea.moment"):
+            entry = registry.lookup("sea.moment", self.moment)
+            return "moment" in kind.reads and key in entry.reads and getattr(self, key) != ""
+        if key == "gamma":
+            return key in kind.reads and self.spectrum == "jonswap"
+        return key in kind.reads
 
 
 @dataclass(frozen=True)
@@ -290,6 +321,12 @@ class SensorsConfig:
         """True for the paper's perfect sensors without an observer."""
         return self == SensorsConfig()
 
+    def acts(self, key: str) -> bool:
+        """Whether ``[sensors]`` key ``key`` acts on the runs (an observer's keys act with
+        that observer only)."""
+        return (key not in _entry_keys("sensors.observer")
+                or key in registry.lookup("sensors.observer", self.observer).reads)
+
 
 _NV = NAVAL_VESSEL
 
@@ -336,6 +373,11 @@ class ParticularsConfig:
     def vessel(self) -> VesselParticulars:
         """The particulars as a :class:`~seapilot.models.vessel.VesselParticulars`."""
         return VesselParticulars(**{f.name: getattr(self, f.name) for f in fields(self)})
+
+    @property
+    def changed(self) -> bool:
+        """True when any particular differs from the naval vessel's (the default)."""
+        return self != ParticularsConfig()
 
     def hull_changed(self) -> bool:
         """True when the hull differs from the naval vessel's (its RAO then does not apply)."""
@@ -480,37 +522,33 @@ class Scenario:
     source: str = "<built>"
 
     # -- building the components ----------------------------------------------------
+    # Each component is built by its own declaration (a registry entry or a Recipe of the
+    # module that declares it); the scenario only reads its tables and reports the
+    # component's own errors on their keys (_reported).
+    def table(self, section: str):
+        """Section ``section`` as it acts, which the components' sources read
+        (:func:`seapilot.registry.from_key`): ``[steering]`` is a library ship's own limits
+        while it keeps its defaults (:meth:`steering_config`).
+
+        Parameters
+        ----------
+        section : str
+            A section name of :data:`SECTIONS` (``"steering"``).
+        """
+        return self.steering_config() if section == "steering" else getattr(self, section)
+
+    def _build(self, recipe: Recipe, **given):
+        with _reported(recipe):
+            return recipe.build(self, **given)
+
     def plant(self) -> YawModel | FourDofModel:
         """The plant (``vessel.model``, ``vessel.plant``) at the scenario's speed."""
-        if self.vessel.library_ship:
-            if self.vessel.plant != "yaw1dof" or self.particulars != ParticularsConfig():
-                raise ConfigError("vessel.model", f"{self.vessel.model} has its own plant and "
-                                                  "hull: leave vessel.plant and [particulars] "
-                                                  "at their defaults")
-            entry = ship(self.vessel.model)
-            with _as_config_error(entry.keys):
-                return entry.plant(self.vessel.speed_m_s, self.vessel.water_depth_m)
-        if self.vessel.water_depth_m:
-            raise ConfigError("vessel.water_depth_m", "only the tanker has shallow-water terms; "
-                                                      "leave it at 0 (deep water)")
-        if self.vessel.fourdof:
-            if self.particulars != ParticularsConfig():
-                # The 4-DOF coefficients (sway, roll) are the naval vessel's alone.
-                raise ConfigError("particulars", "must be the naval vessel's with "
-                                                 "vessel.plant = fourdof")
-            with _as_config_error({"speed_m_s": "vessel.speed_kn"}):
-                return FourDofModel(NAVAL_VESSEL, NAVAL_VESSEL_4DOF, self.vessel.speed_m_s)
-        with _as_config_error({}, default_section="particulars"):
-            return YawModel(self.particulars.vessel(), self.vessel.speed_m_s)
+        with _reported():
+            return scenario_plant(self)
 
     def steering_machine(self) -> SteeringMachine:
         """The steering machine (a library ship's own while ``[steering]`` keeps its defaults)."""
-        s = self.steering_config()
-        with _as_config_error(STEERING_KEYS):
-            machine = SteeringMachine.from_degrees(s.max_angle_deg, s.max_rate_deg_s,
-                                                   s.dead_band_deg, s.time_constant_s)
-            machine.check_step(self.simulation.dt_s)
-        return machine
+        return self._build(STEERING)
 
     def steering_config(self) -> SteeringConfig:
         """``[steering]``, or a library ship's source limits while it keeps its defaults."""
@@ -521,77 +559,23 @@ class Scenario:
         return self.steering
 
     def disturbance(self):
-        """The disturbance of the scenario's sea (see :meth:`_disturbance`)."""
-        with _as_config_error({"kind": "sea.spectrum", "period": "sea.spectrum",
-                               "speed_m_s": "vessel.speed_kn"}, default_section="sea"):
-            return self._disturbance()
-
-    def _disturbance(self):
-        """The disturbance of the scenario's sea.
+        """The disturbance of the scenario's sea (``[sea] disturbance``).
 
         A yaw moment; for the 4-DOF plant in irregular waves the sway force, roll moment and
         yaw moment of :class:`~seapilot.models.fourdof.FourDofWaveForces`, drawn from the same
-        seeded waves as the 1-DOF yaw moment.  Constant and sinusoidal moments act in yaw
-        only on either plant.
+        seeded waves as the 1-DOF yaw moment (the plant kind's own excitation).  Constant and
+        sinusoidal moments act in yaw only on either plant.
         """
-        sea = self.sea
-        fourdof = self.vessel.fourdof
-        moment = registry.lookup("sea.moment", sea.moment)
-        if (self.vessel.library_ship and sea.disturbance == "irregular"
-                and not moment.library_ships):
-            # The RAOs and the Froude-Krylov box are the naval vessel's hull.
-            built_in = registry.entries("sea.moment")
-            fits = " or ".join(e.name for e in built_in if e.library_ships)
-            hulls = " and ".join(e.name for e in built_in
-                                 if not e.library_ships and e.origin == "seapilot")
-            raise ConfigError("sea.moment", f"must be {fits} with vessel.model = "
-                                            f"{self.vessel.model} (the {hulls} "
-                                            f"moments are the naval vessel's hull), got "
-                                            f"{sea.moment!r}")
-        if fourdof and sea.disturbance == "irregular" and sea.moment != "rao":
-            # A wave-shaped moment has no sway or roll counterpart; waves without roll
-            # excitation on a rolling ship would be a silently different sea.
-            raise ConfigError("sea.moment", f"must be rao with vessel.plant = fourdof (sway, "
-                                            f"roll and yaw from the RAOs), got {sea.moment!r}")
-        if sea.rao_file and sea.disturbance == "irregular" and sea.moment != "rao":
-            raise ConfigError("sea.rao_file", f"applies with moment = rao only (the table is "
-                                              f"the hull's RAO), got moment = {sea.moment!r}")
-        if sea.disturbance == "none":
-            return NoDisturbance()
-        if sea.disturbance == "constant":
-            return ConstantMoment(sea.moment_Nm)
-        if sea.disturbance == "sinusoidal":
-            return SinusoidalMoment(sea.moment_Nm, sea.frequency_rad_s)
-        spectrum = WaveSpectrum(sea.spectrum, sea.hs_m, sea.period_s, sea.gamma)
-        heading = math.radians(sea.heading_deg)
-        if fourdof:
-            if sea.rao_file:
-                raos = {f"{dof}_rao": read_rao_table(sea.rao_file, dof)
-                        for dof in ("sway", "roll", "yaw")}
-                return FourDofWaveForces(spectrum, heading, self.vessel.speed_m_s,
-                                         sea.n_components, **raos, synthesis=sea.synthesis)
-            return FourDofWaveForces(spectrum, heading, self.vessel.speed_m_s, sea.n_components,
-                                     synthesis=sea.synthesis)
-        # The entry's own parameters on its keys; the others on [sea] (disturbance()).
-        with _as_config_error(moment.keys):
-            return moment.factory(self, spectrum, heading)
+        with _reported(section="sea"):
+            return self.sea.kind.build(self, PLANT_KINDS[self.vessel.plant_kind].waves)
 
     def environment(self) -> Environment | None:
         """Wind and current of ``[wind]`` and ``[current]`` (None when neither acts).
 
         The wind's beam is the particulars' (``particulars.beam_m``).
         """
-        wind = current = None
-        w, c = self.wind, self.current
-        if w.is_on:
-            with _as_config_error({}, default_section="wind"):
-                particulars = WindParticulars(**{k: getattr(w, k) for k in w.PARTICULARS})
-                wind = WindField(w.speed_m_s, math.radians(w.direction_deg), w.model, w.gusts,
-                                 particulars, self.particulars.beam_m, w.n_components)
-        if c.speed_m_s > 0.0:
-            with _as_config_error({"towards_rad": "current.direction_deg"},
-                                  default_section="current"):
-                current = UniformCurrent(c.speed_m_s, math.radians(c.direction_deg))
+        wind = self._build(WIND) if self.wind.is_on else None
+        current = self._build(CURRENT) if self.current.speed_m_s > 0.0 else None
         if wind is None and current is None:
             return None
         return Environment(wind, current)
@@ -617,7 +601,7 @@ class Scenario:
         st = self.steering_config()
         rudder_limit_rad = math.radians(max(st.max_angle_deg - st.dead_band_deg,
                                             0.5 * st.max_angle_deg))
-        with _as_config_error(entry.keys, default_section=entry.section):
+        with _reported(entry):
             ctl = entry.build(self.plant().coefficients, rudder_limit_rad, gains)
             if hasattr(ctl, "check_step"):
                 ctl.check_step(self.simulation.dt_s)
@@ -636,53 +620,30 @@ class Scenario:
 
     def reference_model(self):
         """The :class:`~seapilot.control.reference.ReferenceModel` of ``[reference]``."""
-        from ..control.reference import ReferenceModel
-
-        ref = self.reference
-        with _as_config_error(REFERENCE_KEYS):
-            return ReferenceModel(ref.natural_frequency_rad_s, ref.damping,
-                                  math.radians(ref.max_rate_deg_s),
-                                  math.radians(ref.max_accel_deg_s2))
+        return self._build(REFERENCE)
 
     def sensor_model(self):
         """The :class:`~seapilot.control.sensors.SensorModel` (None for perfect sensors)."""
-        from ..control.sensors import SensorModel
-
-        s = self.sensors
-        with _as_config_error(SENSOR_KEYS):
-            model = SensorModel(math.radians(s.heading_noise_deg),
-                                math.radians(s.heading_bias_deg),
-                                math.radians(s.yaw_rate_noise_deg_s),
-                                math.radians(s.yaw_rate_bias_deg_s))
+        model = self._build(SENSORS)
         return None if model.is_perfect else model
 
     def wave_filter_frequency_rad_s(self) -> float:
-        """The wave filter's ``w0``: given, or from the sea (encounter peak frequency)."""
+        """The wave filter's ``w0``: given, or the sea's dominant frequency (the encounter
+        frequency of the spectral peak, or the sinusoidal disturbance's)."""
         if self.sensors.wave_frequency_rad_s > 0:
             return self.sensors.wave_frequency_rad_s
-        sea = self.sea
-        if sea.disturbance == "sinusoidal":
-            return sea.frequency_rad_s
-        if sea.disturbance == "irregular":
-            from ..sea.waves import encounter_frequency
-
-            with _as_config_error({"kind": "sea.spectrum"}, default_section="sea"):
-                spectrum = WaveSpectrum(sea.spectrum, sea.hs_m, sea.period_s, sea.gamma)
-            w0 = spectrum.peak_frequency_rad_s
-            we = abs(float(encounter_frequency(w0, self.vessel.speed_m_s,
-                                               math.radians(sea.heading_deg))))
-            if we < 0.05:
-                raise ConfigError("sensors.wave_frequency_rad_s",
-                                  f"must be given (> 0): the encounter frequency of the "
-                                  f"spectral peak is {we:.3f} rad/s, too low for a wave filter")
-            return we
-        raise ConfigError("sensors.wave_frequency_rad_s",
-                          f"must be > 0 for a sea without waves ({sea.disturbance!r})")
+        dominant = self.sea.kind.wave_frequency
+        if dominant is None:
+            raise ConfigError("sensors.wave_frequency_rad_s",
+                              f"must be > 0 for a sea without waves "
+                              f"({self.sea.disturbance!r})")
+        with _reported(section="sea"):
+            return dominant(self)
 
     def observer(self):
         """The state observer (:class:`~seapilot.control.sensors.WaveFilter`), or None."""
         entry = registry.lookup("sensors.observer", self.sensors.observer)
-        with _as_config_error(entry.keys):
+        with _reported(entry):
             return entry.factory(self)
 
     def with_overrides(self, **sections: dict[str, Any]) -> Scenario:
@@ -785,7 +746,7 @@ class Scenario:
             raise ConfigError("reference.heading_changes_deg",
                               f"each change must lie in [-360, 360] deg, "
                               f"got {list(ref.heading_changes_deg)}")
-        if not self.sensors.is_perfect and self.simulation.controller_sampling != "step":
+        if not self.sensors.is_perfect and not self.simulation.held_per_step:
             raise ConfigError("simulation.controller_sampling",
                               "must be 'step' when [sensors] adds noise, bias or an observer")
         self.observer()
@@ -807,30 +768,28 @@ def _schema_range(key: str) -> str | None:
     if cls is None:
         return None
     for f in fields(cls):
-        if f.name == name:
-            rules = [(r, t) for r, t in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<="))
-                     if r in f.metadata]
-            return ", ".join(f"{t} {f.metadata[r]:g}" for r, t in rules) or None
+        if f.name == name and "range" in f.metadata:
+            return ", ".join(f.metadata["range"].bounds()) or None
     return None
 
 
 @contextlib.contextmanager
-def _as_config_error(keys: dict[str, str], default_section: str | None = None) -> Iterator[None]:
+def _reported(entry=None, section: str | None = None) -> Iterator[None]:
     """Turn a component's :class:`ParameterError` into a :class:`ConfigError` on its key.
 
-    ``keys`` maps the component's parameter names to scenario keys; a parameter not in it
-    is ``default_section.<parameter>``.  When the key's unit differs from the
-    component's (degrees in the file, radians in the component), the message names both
-    and gives the file key's allowed range.
+    The key is the one the component's :class:`~seapilot.registry.Recipe` gave the error,
+    else ``entry.key_of(parameter)`` (a registry entry or recipe), else
+    ``section.<parameter>``.  When the key's unit differs from the component's (degrees in
+    the file, radians in the component), the message names both and gives the key's
+    allowed range.
     """
     try:
         yield
     except ParameterError as exc:
-        key = keys.get(exc.parameter)
+        key = exc.key or (entry.key_of(exc.parameter) if entry is not None else
+                          f"{section}.{exc.parameter}" if section is not None else None)
         if key is None:
-            if default_section is None:
-                raise
-            key = f"{default_section}.{exc.parameter}"
+            raise
         if key.rpartition(".")[2] == exc.parameter:
             message = exc.message
         else:
@@ -879,13 +838,9 @@ def _check_value(path: str, value: Any, kind: type, rules: dict[str, Any]) -> An
     if "choices" in rules and value not in rules["choices"]:
         raise ConfigError(path, f"must be one of {', '.join(map(str, rules['choices']))}, "
                                 f"got {value!r}")
-    checks = (("gt", lambda v, b: v > b, ">"), ("ge", lambda v, b: v >= b, ">="),
-              ("lt", lambda v, b: v < b, "<"), ("le", lambda v, b: v <= b, "<="))
-    if any(rule in rules and not test(value, rules[rule]) for rule, test, _ in checks):
+    if "range" in rules and not rules["range"].contains(value):
         # The whole allowed range, not only the bound crossed: the user picks a new value.
-        allowed = " and ".join(f"{text} {rules[rule]:g}" for rule, _, text in checks
-                               if rule in rules)
-        raise ConfigError(path, f"must be {allowed}, got {value!r}")
+        raise ConfigError(path, f"must be {rules['range'].text()}, got {value!r}")
     return value
 
 
@@ -1071,27 +1026,10 @@ def applies(scenario: Scenario, section: str, key: str) -> bool:
     >>> applies(s, "sea", "hs_m"), applies(s, "sea", "gamma"), applies(s, "sea", "moment_Nm")
     (True, False, False)
     """
-    if section == "sea":
-        sea = scenario.sea
-        if key == "disturbance":
-            return True
-        if sea.disturbance == "irregular":
-            if key == "gamma":
-                return sea.spectrum == "jonswap"
-            if key in _entry_keys("sea.moment"):
-                # A key of one moment acts with it only; an empty file name is no file.
-                read = registry.lookup("sea.moment", sea.moment).reads
-                return key in read and getattr(sea, key) != ""
-            return key not in ("moment_Nm", "frequency_rad_s")
-        if sea.disturbance == "constant":
-            return key == "moment_Nm"
-        if sea.disturbance == "sinusoidal":
-            return key in ("moment_Nm", "frequency_rad_s")
-        return False
-    if section == "sensors":
-        return (key not in _entry_keys("sensors.observer")
-                or key in registry.lookup("sensors.observer", scenario.sensors.observer).reads)
-    return True
+    table = getattr(scenario, section)
+    # A section whose keys act only with some choice says which (SeaConfig.acts,
+    # SensorsConfig.acts); every key of the others acts.
+    return table.acts(key) if hasattr(table, "acts") else True
 
 
 def _entry_keys(kind: str) -> set[str]:

@@ -1,10 +1,11 @@
 """The scenario file reference (``docs/scenarios.md``), generated from the validation schema.
 
 The schema is the field metadata of the section dataclasses in
-:data:`seapilot.io.scenario.SECTIONS` (a doc string and bounds or choices per field) and the
-gains of the controllers in :data:`seapilot.control.controllers.CONTROLLERS`, so the reference
-cannot drift from what :func:`~seapilot.io.scenario.load_scenario` accepts: a test compares
-the checked-in file with :func:`scenario_reference`.  Print it, or regenerate the
+:data:`seapilot.io.scenario.SECTIONS` (a doc string and a :class:`~seapilot.bounds.Range`
+or choices per field) and the gains of the controllers in
+:data:`seapilot.control.controllers.CONTROLLERS`, so the reference cannot drift from what
+:func:`~seapilot.io.scenario.load_scenario` accepts: a test compares the checked-in file
+with :func:`scenario_reference`.  Print it, or regenerate the
 checked-in file (an existing file is replaced only with ``--overwrite``)::
 
     python -m seapilot.cli.scenariodoc                                   # to stdout
@@ -21,9 +22,6 @@ from .scenario import PACKAGED, SECTIONS, controller_fields
 
 __all__ = ["scenario_reference", "gain_table", "GAIN_DOCS"]
 
-_RULES = (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<="))
-
-
 def _allowed(metadata) -> str:
     if "registry" in metadata:
         # The built-in entries; a user's registered ones join them at run time.
@@ -32,7 +30,7 @@ def _allowed(metadata) -> str:
         return ", ".join(f"`{c}`" for c in built_in) + ", or a registered one"
     if "choices" in metadata:
         return ", ".join(f"`{c}`" for c in metadata["choices"])
-    parts = [f"{text} {metadata[rule]:g}" for rule, text in _RULES if rule in metadata]
+    parts = metadata["range"].bounds() if "range" in metadata else []
     return ", ".join(parts) if parts else "any finite number"
 
 

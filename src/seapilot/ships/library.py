@@ -35,12 +35,16 @@ import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from functools import cache
+from types import MappingProxyType
+from typing import Any
 
 from .. import registry
 from ..errors import ConfigError
-from ..models.fourdof import NAVAL_VESSEL_4DOF, FourDofModel
+from ..models.fourdof import NAVAL_VESSEL_4DOF, FourDofModel, FourDofWaveForces
 from ..models.steering import SteeringMachine
 from ..models.vessel import NAVAL_VESSEL, YawCoefficients, YawModel
+from ..sea.hydro import read_rao_table
+from ..sea.moments import SPEED
 from ..units import KNOT_M_S, knots_to_m_s
 from .container import CONTAINER_LENGTH_M, CONTAINER_SERVICE_SPEED_M_S
 from .design import DesignModel, design_model
@@ -62,7 +66,8 @@ from .plant import (
 )
 from .tanker import TANKER_DRAFT_M, TANKER_LENGTH_M, TANKER_MASS_KG
 
-__all__ = ["ShipEntry", "PLANT_KINDS", "REGISTRY_ENTRIES", "SHIPS", "SHIP_NAMES", "ship"]
+__all__ = ["ShipEntry", "PlantKind", "PLANT_KINDS", "REGISTRY_ENTRIES", "SHIPS", "SHIP_NAMES",
+           "ship", "scenario_plant"]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -108,9 +113,6 @@ class ShipEntry:
         None: the controllers' own defaults (the paper's gains, for the naval vessel).
     shallow_water : bool
         True when the model has water-depth terms (the tanker).
-    keys : mapping of str to str
-        The factory's parameter -> the scenario key it comes from, for errors (a speed
-        the model cannot make names ``vessel.speed_kn``).
     origin : str
         Who declared it (``seapilot``, a module or a distribution).
 
@@ -142,7 +144,6 @@ class ShipEntry:
     steering_dead_band_deg: float = 0.0
     heading_bandwidth_rad_s: float | None = None
     shallow_water: bool = False
-    keys: Mapping[str, str] = field(default_factory=lambda: dict(_PLANT_KEYS), compare=False)
     origin: str = "seapilot"
 
     def __post_init__(self) -> None:
@@ -228,11 +229,110 @@ class ShipEntry:
         return {e.name: e.ship_gains(w, design) for e in registry.entries("controller")}
 
 
-_PLANT_KEYS = {"speed_m_s": "vessel.speed_kn", "shaft_speed_rpm": "vessel.speed_kn",
-               "U0": "vessel.speed_kn", "depth_m": "vessel.water_depth_m"}
+@dataclass(frozen=True, kw_only=True)
+class PlantKind:
+    """What a plant kind builds from a scenario, with its rules.
 
-PLANT_KINDS = ("own", "yaw1dof", "fourdof")
-"""What :attr:`ShipEntry.plant_kind` takes."""
+    Attributes
+    ----------
+    name : str
+        ``own``, ``yaw1dof`` or ``fourdof`` (:attr:`ShipEntry.plant_kind`).
+    plant : callable
+        ``plant(entry, scenario)``: the plant of ship ``entry`` on the scenario, after the
+        kind's rules (which keys it leaves at their defaults); raises ``ConfigError``.
+    waves : callable or None
+        ``waves(scenario, spectrum, heading_rad)``: the kind's own excitation in an
+        irregular sea (the 4-DOF plant's sway, roll and yaw from the RAOs); None: the
+        ``[sea] moment`` entry's yaw moment.
+    """
+
+    name: str
+    plant: Callable[[ShipEntry, Any], Any]
+    waves: Callable[[Any, Any, float], Any] | None = None
+
+
+_SHIP_PLANT = registry.Recipe(
+    section="vessel", factory=lambda entry, speed_m_s, depth_m: entry.plant(speed_m_s, depth_m),
+    parameters={"speed_m_s": SPEED, "depth_m": registry.from_key("vessel.water_depth_m")})
+
+
+def _own_plant(entry: ShipEntry, scenario):
+    """A ship with its own plant and hull: ``vessel.plant`` and ``[particulars]`` do not act."""
+    if scenario.vessel.plant_given or scenario.particulars.changed:
+        raise ConfigError("vessel.model", f"{entry.name} has its own plant and hull: leave "
+                                          "vessel.plant and [particulars] at their defaults")
+    return _SHIP_PLANT.build(scenario, entry=entry)
+
+
+def _deep_water(scenario) -> None:
+    if scenario.vessel.water_depth_m:
+        raise ConfigError("vessel.water_depth_m", "only the tanker has shallow-water terms; "
+                                                  "leave it at 0 (deep water)")
+
+
+_YAW1DOF = registry.Recipe(section="particulars", factory=YawModel, parameters={
+    "vessel": registry.Source("particulars", lambda scenario: scenario.particulars.vessel()),
+    "speed_m_s": SPEED})
+
+
+def _yaw1dof_plant(entry: ShipEntry, scenario) -> YawModel:
+    """The 1-DOF plant of eq. (6) on the scenario's particulars."""
+    _deep_water(scenario)
+    return _YAW1DOF.build(scenario)
+
+
+_FOURDOF = registry.Recipe(section="vessel", factory=lambda speed_m_s: FourDofModel(
+    NAVAL_VESSEL, NAVAL_VESSEL_4DOF, speed_m_s), parameters={"speed_m_s": SPEED})
+
+
+def _fourdof_plant(entry: ShipEntry, scenario) -> FourDofModel:
+    """The naval vessel's 4-DOF plant: its sway and roll coefficients are that hull's alone."""
+    _deep_water(scenario)
+    if scenario.particulars.changed:
+        raise ConfigError("particulars", "must be the naval vessel's with "
+                                         "vessel.plant = fourdof")
+    return _FOURDOF.build(scenario)
+
+
+_FOURDOF_WAVES = registry.Recipe(section="sea", factory=FourDofWaveForces, parameters={
+    "speed_m_s": SPEED, "n_components": registry.from_key("sea.n_components"),
+    "synthesis": registry.from_key("sea.synthesis")})
+
+
+def _fourdof_waves(scenario, spectrum, heading_rad: float) -> FourDofWaveForces:
+    """Sway force, roll and yaw moments from the RAOs (``sea.rao_file``'s, else the naval
+    vessel's), drawn from the same seeded waves as the 1-DOF yaw moment."""
+    rao_file = scenario.sea.rao_file
+    raos = ({f"{dof}_rao": read_rao_table(rao_file, dof) for dof in ("sway", "roll", "yaw")}
+            if rao_file else {})
+    return _FOURDOF_WAVES.build(scenario, spectrum=spectrum, heading_rad=heading_rad, **raos)
+
+
+PLANT_KINDS: Mapping[str, PlantKind] = MappingProxyType({k.name: k for k in (
+    PlantKind(name="own", plant=_own_plant),
+    PlantKind(name="yaw1dof", plant=_yaw1dof_plant),
+    PlantKind(name="fourdof", plant=_fourdof_plant, waves=_fourdof_waves),
+)})
+"""What :attr:`ShipEntry.plant_kind` takes, and what each kind builds."""
+
+
+def scenario_plant(scenario):
+    """The plant of a validated scenario (``vessel.model``, ``vessel.plant``, its speed).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario (:class:`~seapilot.io.scenario.Scenario`).
+
+    Raises
+    ------
+    ConfigError
+        For a key its plant kind does not take, or a value its plant refuses.
+    ParameterError
+        A component's own, with its scenario key (:class:`seapilot.registry.Recipe`).
+    """
+    vessel = scenario.vessel
+    return PLANT_KINDS[vessel.plant_kind].plant(ship(vessel.model), scenario)
 
 
 def ship(name: str, field: str = "vessel.model") -> ShipEntry:

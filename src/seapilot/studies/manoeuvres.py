@@ -56,7 +56,8 @@ __all__ = ["MAX_DURATION_S", "check_duration", "OpenLoopRun", "simulate_open_loo
            "first_crossing", "midship_track", "InitialTurning", "initial_turning",
            "draw_turning_circle", "draw_zigzag", "TURNING_DEFINITIONS"]
 
-MAX_DURATION_S = float(SimulationConfig.__dataclass_fields__["duration_s"].metadata["le"])
+MAX_DURATION_S = float(
+    SimulationConfig.__dataclass_fields__["duration_s"].metadata["range"].high)
 """Longest manoeuvre run, s: the bound of a scenario's ``simulation.duration_s`` (a run
 records every step, so its memory grows with its length)."""
 
