@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 import shutil
 import sys
@@ -296,6 +297,24 @@ def test_each_moment_and_observer_declares_its_keys_and_fits():
         registry.ComponentEntry(kind="ship", name="x", factory=print)
 
 
+def test_a_moment_s_plants_decide_where_it_fits_and_what_the_refusal_lists():
+    base = load_scenario("liu2019").with_overrides(simulation={"seeds": 1, "duration_s": 10.0})
+    mariner = {"vessel": {"model": "mariner"}}
+    with registry.isolated():
+        registry.register(registry.ComponentEntry(
+            kind="sea.moment", name="any_hull", plants=("yaw1dof", "own"),
+            factory=registry.lookup("sea.moment", "wave_shaped").factory))
+        with pytest.raises(ConfigError) as exc:
+            base.with_overrides(**mariner)
+        assert str(exc.value) == ("sea.moment: must be wave_shaped or any_hull with "
+                                  "vessel.model = mariner (the rao and froude_krylov moments "
+                                  "are the naval vessel's hull), got 'rao'")
+        assert base.with_overrides(**mariner, sea={"moment": "any_hull"}).disturbance()
+        with pytest.raises(ConfigError, match="^sea.moment: must be rao with vessel.plant = "
+                                              "fourdof .*got 'any_hull'$"):
+            base.with_overrides(vessel={"plant": "fourdof"}, sea={"moment": "any_hull"})
+
+
 def test_registered_moment_and_observer_leave_with_the_isolated_block():
     with registry.isolated():
         registry.register(registry.ComponentEntry(kind="sea.moment", name="calm_probe",
@@ -348,10 +367,13 @@ def test_each_recipe_reads_its_components_parameters_from_real_keys():
     from seapilot.control import entries
     from seapilot.io.scenario import (
         SECTIONS,
+        CurrentConfig,
         ReferenceConfig,
         Scenario,
+        SeaConfig,
         SensorsConfig,
         SteeringConfig,
+        WindConfig,
     )
     from seapilot.sea import moments
     from seapilot.ships import library
@@ -388,7 +410,14 @@ def test_each_recipe_reads_its_components_parameters_from_real_keys():
               .sensor_model, "sensors.heading_noise_deg"),
              (dataclasses.replace(base, sensors=SensorsConfig(observer="wave_filter",
                                                                wave_damping=-0.1))
-              .observer, "sensors.wave_damping")]
+              .observer, "sensors.wave_damping"),
+             (dataclasses.replace(base, current=CurrentConfig(speed_m_s=1.0,
+                                                              direction_deg=math.inf))
+              .environment, "current.direction_deg"),
+             (dataclasses.replace(base, wind=WindConfig(speed_m_s=5.0, loa_m=-1.0))
+              .environment, "wind.loa_m"),
+             (dataclasses.replace(base, sea=SeaConfig(spectrum="bad")).disturbance,
+              "sea.spectrum")]
     for build, key in cases:
         with pytest.raises(ConfigError) as info:
             build()
