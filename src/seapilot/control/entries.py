@@ -34,12 +34,14 @@ from typing import Any
 from ..models.steering import SteeringMachine
 from ..models.vessel import YawCoefficients
 from ..registry import ComponentEntry, ControllerEntry, Recipe, Source, from_key
+from ..ships.library import ship
 from .baselines import LQR, PID
 from .controllers import ASMC, SMC, SMCNDO
 from .reference import ReferenceModel
 from .sensors import SensorModel, WaveFilter
 
-__all__ = ["REGISTRY_ENTRIES", "STEERING", "REFERENCE", "SENSORS", "WAVE_FILTER"]
+__all__ = ["REGISTRY_ENTRIES", "STEERING", "REFERENCE", "SENSORS", "WAVE_FILTER",
+           "scenario_controller"]
 
 
 def _sliding_ship_gains(bandwidth_rad_s: float, design: YawCoefficients) -> dict[str, float]:
@@ -95,6 +97,42 @@ _CONTROLLERS = (
 )
 """The built-in controllers, in the paper's table order, then the baselines; the LQR has no
 ship rule (it keeps its own weights: its design is on the ship's Nomoto model)."""
+
+
+def scenario_controller(entry: ControllerEntry, scenario):
+    """Controller ``entry`` with the scenario's gains, designed on the plant's coefficients.
+
+    On a library ship the ship's design rule of this controller (``entry.ship_gains`` for
+    the ship's heading bandwidth, docs/ships.md) gives the gains the scenario leaves out.
+    A saturated command leaves the servo within its dead band of the stop: the controller's
+    rudder limit is the steering limit less the dead band (at least half the limit).  A
+    controller with a ``check_step`` checks itself against the step.
+
+    Parameters
+    ----------
+    entry : ControllerEntry
+        The controller's registry entry.
+    scenario : Scenario
+        The validated scenario (:class:`~seapilot.io.scenario.Scenario`).
+
+    Raises
+    ------
+    ParameterError
+        The controller's own (reported on ``entry.key_of(parameter)``).
+    """
+    gains = scenario.controllers.get(entry.name, {})
+    if scenario.vessel.library_ship:
+        e = ship(scenario.vessel.model)
+        if e.heading_bandwidth_rad_s is not None:
+            design = e.coefficients(scenario.vessel.speed_m_s, scenario.vessel.water_depth_m)
+            gains = {**entry.ship_gains(e.heading_bandwidth_rad_s, design), **gains}
+    st = scenario.table("steering")
+    rudder_limit_rad = math.radians(max(st.max_angle_deg - st.dead_band_deg,
+                                        0.5 * st.max_angle_deg))
+    ctl = entry.build(scenario.plant().coefficients, rudder_limit_rad, gains)
+    if hasattr(ctl, "check_step"):
+        ctl.check_step(scenario.simulation.dt_s)
+    return ctl
 
 
 def _check_servo(machine: SteeringMachine, scenario) -> None:

@@ -25,7 +25,7 @@ from typing import Any
 from .. import registry
 from ..bounds import Range
 from ..control.controllers import PAPER_CONTROLLERS
-from ..control.entries import REFERENCE, SENSORS, STEERING
+from ..control.entries import REFERENCE, SENSORS, STEERING, scenario_controller
 from ..errors import ConfigError, ParameterError, SeapilotWarning
 from ..models.fourdof import FourDofModel
 from ..models.steering import SteeringMachine
@@ -589,23 +589,8 @@ class Scenario:
             ``"smc_ndo"``, ``"asmc"`` or ``"smc"``.
         """
         entry = registry.lookup("controller", name, "controller")
-        gains = self.controllers.get(entry.name, {})
-        if self.vessel.library_ship:
-            # The ship's design rule of this controller (docs/ships.md), under the gains
-            # the scenario gives.
-            e = ship(self.vessel.model)
-            if e.heading_bandwidth_rad_s is not None:
-                design = e.coefficients(self.vessel.speed_m_s, self.vessel.water_depth_m)
-                gains = {**entry.ship_gains(e.heading_bandwidth_rad_s, design), **gains}
-        # A saturated command leaves the servo within its dead band of the stop.
-        st = self.steering_config()
-        rudder_limit_rad = math.radians(max(st.max_angle_deg - st.dead_band_deg,
-                                            0.5 * st.max_angle_deg))
         with _reported(entry):
-            ctl = entry.build(self.plant().coefficients, rudder_limit_rad, gains)
-            if hasattr(ctl, "check_step"):
-                ctl.check_step(self.simulation.dt_s)
-        return ctl
+            return scenario_controller(entry, self)
 
     def reference_signal(self):
         """The desired heading as an :class:`~seapilot.sim.engine.Reference` (None: course
