@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 import shutil
 import sys
@@ -251,10 +252,9 @@ def slow_filter(scenario):
 
 registry.register(registry.ComponentEntry(kind="sea.moment", name="half_shaped",
                                           factory=half_shaped, reads=("rms_moment_Nm",),
-                                          library_ships=True))
+                                          plants=("yaw1dof", "own")))
 registry.register(registry.ComponentEntry(kind="sensors.observer", name="slow_filter",
-                                          factory=slow_filter, keys=WAVE_FILTER.keys,
-                                          reads=WAVE_FILTER.reads))
+                                          factory=slow_filter, reads=WAVE_FILTER.reads))
 '''
 
 _COMPONENT_TOML = '''name = "own_components"
@@ -285,13 +285,38 @@ def test_unknown_moment_and_observer_are_one_line_listing_the_known():
         assert registry.lookup("sea.moment", "Froude-Krylov").name == "froude_krylov"
 
 
-def test_each_moment_and_observer_declares_its_keys():
+def test_each_moment_and_observer_declares_its_keys_and_fits():
+    from seapilot.control.entries import WAVE_FILTER
+
     assert registry.lookup("sea.moment", "wave_shaped").reads == ("rms_moment_Nm",)
-    assert registry.lookup("sea.moment", "froude_krylov").keys["length_m"] == "particulars.lpp_m"
-    assert registry.lookup("sensors.observer", "wave_filter").keys["dt_s"] == "simulation.dt_s"
+    # Which plants each moment fits is the entry's own rule (the RAO: the naval vessel's).
+    assert {e.name: e.plants for e in registry.entries("sea.moment")} == {
+        "rao": ("yaw1dof", "fourdof"), "wave_shaped": ("yaw1dof", "own"),
+        "froude_krylov": ("yaw1dof",)}
+    assert WAVE_FILTER.key_of("dt_s") == "simulation.dt_s"
+    assert WAVE_FILTER.key_of("a1") == "particulars"  # the design model's, from the plant
+    assert WAVE_FILTER.key_of("heading_sigma_rad") == "sensors.filter_heading_sigma_deg"
     assert registry.lookup("sensors.observer", "none").factory(load_scenario("liu2019")) is None
     with pytest.raises(ValueError, match="kind must be sea.moment or sensors.observer"):
         registry.ComponentEntry(kind="ship", name="x", factory=print)
+
+
+def test_a_moment_s_plants_decide_where_it_fits_and_what_the_refusal_lists():
+    base = load_scenario("liu2019").with_overrides(simulation={"seeds": 1, "duration_s": 10.0})
+    mariner = {"vessel": {"model": "mariner"}}
+    with registry.isolated():
+        registry.register(registry.ComponentEntry(
+            kind="sea.moment", name="any_hull", plants=("yaw1dof", "own"),
+            factory=registry.lookup("sea.moment", "wave_shaped").factory))
+        with pytest.raises(ConfigError) as exc:
+            base.with_overrides(**mariner)
+        assert str(exc.value) == ("sea.moment: must be wave_shaped or any_hull with "
+                                  "vessel.model = mariner (the rao and froude_krylov moments "
+                                  "are the naval vessel's hull), got 'rao'")
+        assert base.with_overrides(**mariner, sea={"moment": "any_hull"}).disturbance()
+        with pytest.raises(ConfigError, match="^sea.moment: must be rao with vessel.plant = "
+                                              "fourdof .*got 'any_hull'$"):
+            base.with_overrides(vessel={"plant": "fourdof"}, sea={"moment": "any_hull"})
 
 
 def test_registered_moment_and_observer_leave_with_the_isolated_block():
@@ -339,31 +364,46 @@ def test_a_registered_moment_and_observer_run_from_a_scenario_file(
     sys.modules.pop("own_components", None)
 
 
-def test_the_key_tables_live_with_their_components_and_name_real_keys():
+def test_each_recipe_reads_its_components_parameters_from_real_keys():
     import dataclasses
+    import inspect
 
-    from seapilot.control.entries import REFERENCE_KEYS, SENSOR_KEYS, STEERING_KEYS
-    from seapilot.control.reference import ReferenceModel
-    from seapilot.control.sensors import SensorModel, WaveFilter
+    from seapilot.control import entries
     from seapilot.io.scenario import (
         SECTIONS,
+        CurrentConfig,
         ReferenceConfig,
         Scenario,
+        SeaConfig,
         SensorsConfig,
         SteeringConfig,
+        WindConfig,
     )
-    from seapilot.models.steering import SteeringMachine
+    from seapilot.sea import moments
+    from seapilot.ships import library
 
-    wave_filter = registry.lookup("sensors.observer", "wave_filter").keys
-    for table, component in ((STEERING_KEYS, SteeringMachine), (REFERENCE_KEYS, ReferenceModel),
-                             (SENSOR_KEYS, SensorModel), (wave_filter, WaveFilter)):
-        # a1: the design model's, which the wave filter checks, reported on [particulars]
-        parameters = {f.name for f in dataclasses.fields(component)} | {"a1"}
-        assert set(table) <= parameters, set(table) - parameters
-        for key in table.values():
-            section, _, name = key.partition(".")
+    recipes = [v for module in (entries, moments, library) for v in vars(module).values()
+               if isinstance(v, registry.Recipe)]
+    assert len(recipes) >= 12, len(recipes)
+    for recipe in recipes:
+        assert recipe.section in SECTIONS, recipe.section
+        factory = recipe.factory
+        if dataclasses.is_dataclass(factory):
+            taken = {f.name for f in dataclasses.fields(factory)}
+        else:
+            signature = inspect.signature(factory).parameters
+            taken = (set(recipe.parameters) if any(p.kind is p.VAR_KEYWORD
+                                                   for p in signature.values())
+                     else set(signature))
+        assert set(recipe.parameters) <= taken, (factory, set(recipe.parameters) - taken)
+        for source in recipe.parameters.values():
+            section, _, name = source.key.partition(".")
             assert section in SECTIONS and (not name or name in {
-                f.name for f in dataclasses.fields(SECTIONS[section])}), key
+                f.name for f in dataclasses.fields(SECTIONS[section])}), source.key
+        # Every recipe builds from the default scenario (its sources read real values).
+        if recipe.factory.__name__ not in ("RaoWaveMoment", "WaveShapedMoment",
+                                           "FourDofWaveForces", "<lambda>"):
+            recipe.build(Scenario())
     # Built in code without the schema's checks: each component's error is on its key.
     base = Scenario()
     cases = [(dataclasses.replace(base, steering=SteeringConfig(max_rate_deg_s=-1.0))
@@ -374,7 +414,14 @@ def test_the_key_tables_live_with_their_components_and_name_real_keys():
               .sensor_model, "sensors.heading_noise_deg"),
              (dataclasses.replace(base, sensors=SensorsConfig(observer="wave_filter",
                                                                wave_damping=-0.1))
-              .observer, "sensors.wave_damping")]
+              .observer, "sensors.wave_damping"),
+             (dataclasses.replace(base, current=CurrentConfig(speed_m_s=1.0,
+                                                              direction_deg=math.inf))
+              .environment, "current.direction_deg"),
+             (dataclasses.replace(base, wind=WindConfig(speed_m_s=5.0, loa_m=-1.0))
+              .environment, "wind.loa_m"),
+             (dataclasses.replace(base, sea=SeaConfig(spectrum="bad")).disturbance,
+              "sea.spectrum")]
     for build, key in cases:
         with pytest.raises(ConfigError) as info:
             build()
