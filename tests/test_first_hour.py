@@ -135,9 +135,11 @@ def test_a_course_change_run_can_be_shortened(tmp_path, capsys):
                    "--no-report", "--out", str(tmp_path / "o")])
     out, err = capsys.readouterr()
     assert status == 0, err
-    assert err.splitlines() == ["seapilot: note: simulation.duration_s = 40 s: the heading "
-                                "changes ordered at 130, 250 s lie at or after the end and "
-                                "are dropped"]
+    # Besides what the kernel cache's state says (compiling, or the numpy path while cold):
+    lines = [line for line in err.splitlines()
+             if "compil" not in line and "not cached yet" not in line]
+    assert lines == ["seapilot: note: simulation.duration_s = 40 s: the heading changes "
+                     "ordered at 130, 250 s lie at or after the end and are dropped"]
     assert load_scenario(tmp_path / "o" / "scenario.toml").reference.change_times_s == (10.0,)
 
 

@@ -214,7 +214,9 @@ def test_other_controller_spellings_are_accepted_with_a_note(tmp_path, inproc):
     (tmp_path / "s.toml").write_text(text.replace('moment = "rao"', 'moment = "wave-shaped"'))
     proc = inproc(["run", "s.toml", *TINY, "--no-figures", "--no-report", "--out", "o"])
     assert proc.returncode == 0, proc.stderr
-    assert proc.stderr.splitlines() == [
+    # Besides what the kernel cache's state says (compiling, or the numpy path while cold):
+    assert [line for line in proc.stderr.splitlines()
+            if "compil" not in line and "not cached yet" not in line] == [
         "seapilot: note: sea.moment: 'wave-shaped' is spelled 'wave_shaped'; accepted",
         "seapilot: note: controllers.SMCNDO: 'SMCNDO' is spelled 'smc_ndo'; accepted"]
     written = load_scenario(tmp_path / "o" / "scenario.toml")
