@@ -190,11 +190,15 @@ def test_every_compiled_function_of_the_engines_is_cached_on_disk():
                 if isinstance(v, Dispatcher)]
     compiled.append(waves._phasor_kernel())
     assert len(compiled) > 5
+    # The general loop's stage is inlined into run() and cached with it, never apart
+    # (sim/loop.py says why).
+    inlined_only = {loop._rates}
     for dispatcher in compiled:
         name = dispatcher.py_func.__qualname__
         assert jitcache.kernel_hash(dispatcher) is not None, name
         if jitcache.cache_root() is not None:
-            assert type(dispatcher._cache).__name__ == "KernelCache", name
+            expected = "NullCache" if dispatcher in inlined_only else "KernelCache"
+            assert type(dispatcher._cache).__name__ == expected, name
 
 
 def test_a_kernel_without_a_source_file_compiles_in_memory():
