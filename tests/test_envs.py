@@ -17,14 +17,7 @@ import seapilot
 from seapilot.control.policy import ObservationSpec, PolicyController, check_actions
 from seapilot.errors import ConfigError
 from seapilot.sim.engine import PurePythonWarning, simulate_batch
-from seapilot.sim.stepper import (
-    fourdof_parameters,
-    step_fourdof_ships,
-    step_fourdof_ships_reference,
-    step_ships,
-    step_ships_reference,
-    stepper_parameters,
-)
+from seapilot.sim.stepper import step, step_reference, stepper
 from seapilot.studies.runner import realise_disturbance
 
 gym = pytest.importorskip("gymnasium", reason="the environments need the optional gymnasium "
@@ -72,29 +65,30 @@ def test_stepping_the_smc_law_reproduces_simulate_batch(time_constant_s, rtol):
     batch = simulate_batch(plant, steering, smc, moments, dt, n, seeds=seeds)
     numpy_loop = simulate_batch(plant, steering, smc, moments, dt, n, seeds=seeds,
                                 path="reference")
-    q = stepper_parameters(plant, steering, dt)
-    for step in (step_ships, step_ships_reference):
-        r, psi, delta = np.zeros(2), np.zeros(2), np.zeros(2)
+    stp = stepper(plant, steering, dt)
+    for advance in (step, step_reference):
+        x, delta = np.zeros((2, 2)), np.zeros(2)
         k, on = np.zeros(2, dtype=np.int64), np.ones(2, dtype=bool)
         series = {"yaw_rad": np.zeros((2, n + 1)), "yaw_rate_rad_s": np.zeros((2, n + 1)),
                   "rudder_rad": np.zeros((2, n + 1))}
         for i in range(n + 1):
-            series["yaw_rad"][:, i], series["yaw_rate_rad_s"][:, i] = psi, r
+            series["yaw_rad"][:, i], series["yaw_rate_rad_s"][:, i] = x[1], x[0]
             series["rudder_rad"][:, i] = delta
             if i < n:
-                dc = smc.command(r, psi, delta, np.zeros((0, 2)), 0.0, 0.0, 0.0)[0]
-                step(r, psi, delta, dc, moments, k, on, q, dt)
-        for name, x in series.items():
-            np.testing.assert_array_equal(x, numpy_loop.signals[name])
+                dc = smc.command(x[0], x[1], delta, np.zeros((0, 2)), 0.0, 0.0, 0.0)[0]
+                advance(stp, x, delta, dc, moments, k, on)
+        for name, got in series.items():
+            np.testing.assert_array_equal(got, numpy_loop.signals[name])
             ref = batch.signals[name]
-            assert np.abs(x - ref).max() <= rtol * np.abs(ref).max(), (step.__name__, name)
+            assert np.abs(got - ref).max() <= rtol * np.abs(ref).max(), (advance.__name__,
+                                                                          name)
         assert k.tolist() == [n, n]
 
 
 def test_compiled_step_equals_its_numpy_reference_and_leaves_inactive_ships():
     rng = np.random.default_rng(1)
     s = SCENARIO.with_overrides(steering={"dead_band_deg": 0.0})
-    q = stepper_parameters(s.plant(), s.steering_machine(), 0.1)
+    stp = stepper(s.plant(), s.steering_machine(), 0.1)
     n = 64
     state = [rng.normal(0, 0.05, n), rng.normal(0, 0.3, n), rng.uniform(-0.4, 0.4, n)]
     exc = rng.normal(0, 5e5, (n, 41))
@@ -102,11 +96,11 @@ def test_compiled_step_equals_its_numpy_reference_and_leaves_inactive_ships():
     k0 = rng.integers(0, 20, n)
     active = rng.random(n) < 0.8
     out = []
-    for step in (step_ships, step_ships_reference):
-        r, psi, delta = (x.copy() for x in state)
+    for advance in (step, step_reference):
+        x, delta = np.stack([state[0], state[1]]), state[2].copy()
         k = k0.copy()
-        step(r, psi, delta, command, exc, k, active, q, 0.1)
-        out.append((r, psi, delta, k))
+        advance(stp, x, delta, command, exc, k, active)
+        out.append((x[0], x[1], delta, k))
     for a, b in zip(out[0][:3], out[1][:3], strict=True):
         np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-15)
     np.testing.assert_array_equal(out[0][3], k0 + active)
@@ -123,9 +117,8 @@ def test_stepping_the_fourdof_ship_with_the_smc_law_reproduces_simulate_batch():
     batch = simulate_batch(plant, steering, smc, moments, dt, n, seeds=seeds)
     numpy_loop = simulate_batch(plant, steering, smc, moments, dt, n, seeds=seeds,
                                 path="reference")
-    q = stepper_parameters(plant, steering, dt)
-    f, m, c = fourdof_parameters(plant)
-    for compiled in (True, False):
+    stp = stepper(plant, steering, dt)
+    for advance in (step, step_reference):
         x, delta = plant.initial_state(2), np.zeros(2)
         k, on = np.zeros(2, dtype=np.int64), np.ones(2, dtype=bool)
         yaw, roll = np.zeros((2, n + 1)), np.zeros((2, n + 1))
@@ -133,21 +126,31 @@ def test_stepping_the_fourdof_ship_with_the_smc_law_reproduces_simulate_batch():
             yaw[:, i], roll[:, i] = x[5], x[4]
             if i < n:
                 dc = smc.command(x[3], x[5], delta, np.zeros((0, 2)), 0.0, 0.0, 0.0)[0]
-                if compiled:
-                    step_fourdof_ships(x, delta, dc, moments, k, on, f, m, c, q, dt)
-                else:
-                    step_fourdof_ships_reference(x, delta, dc, moments, k, on, plant, q, dt)
+                advance(stp, x, delta, dc, moments, k, on)
         for name, got in (("yaw_rad", yaw), ("roll_rad", roll)):
             np.testing.assert_array_equal(got, numpy_loop.signals[name])
             ref = batch.signals[name]
             assert np.abs(got - ref).max() <= 1e-12 * np.abs(ref).max(), name
 
 
-def test_stepper_takes_only_the_built_in_plants():
-    with pytest.raises(TypeError, match="YawModel and FourDofModel"):
-        stepper_parameters(object(), SCENARIO.steering_machine(), 0.1)
-    with pytest.raises(TypeError, match="FourDofModel"):
-        fourdof_parameters(SCENARIO.plant())
+def test_stepper_takes_a_plant_with_a_kernel_spec_and_steps_a_library_ship():
+    with pytest.raises(TypeError, match="kernel spec"):
+        stepper(object(), SCENARIO.steering_machine(), 0.1)
+    s = SCENARIO.with_overrides(vessel={"model": "mariner"}, sea={"moment": "wave_shaped"})
+    plant = s.plant()
+    stp = stepper(plant, s.steering_machine(), 0.1)
+    x, delta = plant.initial_state(3), np.zeros(3)
+    ref_x, ref_delta = x.copy(), delta.copy()
+    rng = np.random.default_rng(3)
+    exc = rng.normal(0, 1e5, (3, 3, 21))
+    command = np.array([0.1, -0.2, 0.3])
+    k, k_ref, on = np.zeros(3, dtype=np.int64), np.zeros(3, dtype=np.int64), np.ones(3, bool)
+    for _ in range(10):
+        step(stp, x, delta, command, exc, k, on)
+        step_reference(stp, ref_x, ref_delta, command, exc, k_ref, on)
+    np.testing.assert_allclose(x, ref_x, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(delta, ref_delta, rtol=1e-12, atol=1e-15)
+    assert k.tolist() == [10, 10, 10] and np.all(x != plant.initial_state(3))
 
 
 def test_compiled_outcome_equals_the_numpy_observation_and_reward():

@@ -33,12 +33,7 @@ from ..angles import heading_error
 from ..control.policy import ObservationSpec
 from ..errors import ConfigError
 from ..io.scenario import Scenario, load_scenario
-from ..sim.stepper import (
-    fourdof_parameters,
-    step_fourdof_ships,
-    step_ships,
-    stepper_parameters,
-)
+from ..sim.stepper import step, stepper
 from ..studies.runner import realise_disturbance
 from .outcome import outcome_kernel
 
@@ -181,8 +176,8 @@ class HeadingTask:
         The scenario's components (``sensor_model`` None for perfect sensors).
     reference_heading_rad, reference_rate_rad_s, reference_acceleration_rad_s2 : ndarray
         The reference at the ``n_steps + 1`` step times (zeros for course keeping at 0).
-    step_parameters : tuple
-        :func:`~seapilot.sim.stepper.stepper_parameters` of the plant and steering.
+    stepper : Stepper
+        :func:`~seapilot.sim.stepper.stepper` of the plant and steering.
     fourdof : bool
         True for the 4-DOF plant.
     yaw_rows : tuple of int
@@ -291,13 +286,11 @@ class HeadingTask:
         object.__setattr__(self, "reference_heading_rad", heading)
         object.__setattr__(self, "reference_rate_rad_s", rate)
         object.__setattr__(self, "reference_acceleration_rad_s2", accel)
-        object.__setattr__(self, "step_parameters", stepper_parameters(
-            self.plant, self.steering, s.simulation.dt_s))
+        object.__setattr__(self, "stepper", stepper(self.plant, self.steering,
+                                                    s.simulation.dt_s))
         fourdof = s.vessel.fourdof
         object.__setattr__(self, "fourdof", fourdof)
         object.__setattr__(self, "yaw_rows", (3, 5) if fourdof else (0, 1))
-        object.__setattr__(self, "_fourdof_parameters",
-                           fourdof_parameters(self.plant) if fourdof else None)
         object.__setattr__(self, "_with_reward", self.outcome_parameters(True))
         object.__setattr__(self, "_without_reward", self.outcome_parameters(False))
 
@@ -426,8 +419,7 @@ class HeadingTask:
         x : ndarray, shape (n_states, n)
             Plant states (C order; rows are the plant's ``state_names``).
         delta, command, moments, k, active
-            As :func:`~seapilot.sim.stepper.step_ships` (``moments`` of
-            :meth:`realise`).
+            As :func:`~seapilot.sim.stepper.step` (``moments`` of :meth:`realise`).
 
         Examples
         --------
@@ -437,13 +429,7 @@ class HeadingTask:
         >>> k.tolist(), bool(delta[0] > 0)
         ([1], True)
         """
-        if self.fourdof:
-            f, m, c = self._fourdof_parameters
-            step_fourdof_ships(x, delta, command, moments, k, active, f, m, c,
-                               self.step_parameters, self.dt_s)
-        else:
-            step_ships(x[0], x[1], delta, command, moments, k, active, self.step_parameters,
-                       self.dt_s)
+        step(self.stepper, x, delta, command, moments, k, active)
 
     def observe(self, r, psi, delta, k, heading_error_rad=None,
                 yaw_rate_error_rad_s=None) -> np.ndarray:

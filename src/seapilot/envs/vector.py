@@ -1,8 +1,8 @@
 """``N`` ships in one Gymnasium ``VectorEnv``, stepped by one compiled call.
 
 :class:`HeadingVectorEnv` is ``N`` copies of :class:`~seapilot.envs.heading.HeadingEnv`
-advanced together: one call of :func:`seapilot.sim.stepper.step_ships` (or
-:func:`~seapilot.sim.stepper.step_fourdof_ships`) steps every ship,
+advanced together: one call of :func:`seapilot.sim.stepper.step` (the engine's stage
+function, for the scenario's plant) steps every ship,
 the observations and rewards one more (:func:`~seapilot.envs.outcome.outcome_kernel`),
 the same calls as a single environment's on arrays of ``N``.  Each episode's wave
 excitation is synthesised once, at its reset, for all the episodes that start at that

@@ -34,14 +34,14 @@ import numpy as np
 from .. import angles as an
 from ..control import sensors as se
 from ..jitcache import inline_jit, kernel_jit
-from ..kernels import MAX_CONTROLLER_STATES, MAX_PLANT_STATES
+from ..kernels import MAX_CONTROLLER_STATES, MAX_PLANT_STATES, compiled, no_state_rate
 from ..models import steering as st
 from ..sea import current as cu
 from ..sea import wind as wi
 from .metrics import RATE_LIMIT_TOLERANCE
 
 __all__ = ["CATALOGUE", "SUMS", "N_SUMS", "AT_LIMIT", "LoopOptions", "ReferenceSeries",
-           "ObserverMatrices", "EnvironmentParameters", "RunInputs", "run"]
+           "ObserverMatrices", "EnvironmentParameters", "RunInputs", "run", "step_all"]
 
 CATALOGUE = ("yaw_rad", "yaw_rate_rad_s", "rudder_rad", "rudder_command_rad", "wave_moment_Nm",
              "heading_reference_rad", "sliding_variable", "adaptive_gain",
@@ -443,3 +443,84 @@ def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inpu
         if abs(y[ir]) > opt.max_yaw_rate_rad_s:
             return k + 1, -1, abs(y[ir])
     return 0, 0, 0.0
+
+
+def held_command(q, r, psi, delta, c, psi_d, r_d, a_d):
+    """The command of a step whose rudder command comes from outside (:func:`step_all`):
+    never called, since the command is held over the step."""
+    return 0.0, math.nan, math.nan, math.nan
+
+
+_HELD = compiled(held_command)
+_NO_STATE_RATE = compiled(no_state_rate)
+
+
+@_jit
+def step_all(derivative, p, lay, s, x, delta, command, excitation, k, active, dt):
+    """Advance every active ship one step, in place: the stage of :func:`run` with the
+    rudder command given (an agent's), no controller state, no track.
+
+    ``derivative, p, lay``: the plant's kernel spec; ``s``: the steering machine; ``x``
+    ``(n_states, n)`` and ``delta`` ``(n,)`` the plant states and rudder angles
+    (overwritten); ``command`` ``(n,)`` held over the step; ``excitation``
+    ``(n, n_dof, n_samples)`` each ship's sea every ``dt/2`` (ship ``j`` at step ``k[j]``
+    reads samples ``2 k[j]`` to ``2 k[j] + 2``); ``k`` incremented for the ``active`` ships.
+    """
+    n_exc = excitation.shape[1]
+    nx = lay.n_states
+    ny = nx + 1
+    half = 0.5 * dt
+    sixth = dt / 6.0
+    opt = LoopOptions(dt, 0, False, False, math.inf, False, False, False)
+    env = EnvironmentParameters(0, 0.0, 0.0, 0.0, 0.0, 0.0, np.zeros(1))
+    y = np.zeros(Y_SIZE)
+    tmp = np.zeros(Y_SIZE)
+    k1 = np.zeros(Y_SIZE)
+    k2 = np.zeros(Y_SIZE)
+    k3 = np.zeros(Y_SIZE)
+    k4 = np.zeros(Y_SIZE)
+    c = np.zeros(MAX_CONTROLLER_STATES)
+    c_rate = np.zeros(MAX_CONTROLLER_STATES)
+    loads = np.zeros(4)
+    for j in range(delta.shape[0]):
+        if not active[j]:
+            continue
+        for i in range(nx):
+            y[i] = x[i, j]
+        y[nx] = delta[j]
+        dc = command[j]
+        rate = 0.0
+        if s.holds_rate:
+            rate = rudder_rate(y[nx], dc, s.max_angle_rad, s.max_rate_rad_s, s.dead_band_rad,
+                               s.time_constant_s)
+        i0 = 2 * k[j]
+        if n_exc == 3:
+            y0, kk0, n0 = excitation[j, 0, i0], excitation[j, 1, i0], excitation[j, 2, i0]
+            y1, kk1, n1 = (excitation[j, 0, i0 + 1], excitation[j, 1, i0 + 1],
+                           excitation[j, 2, i0 + 1])
+            y2, kk2, n2 = (excitation[j, 0, i0 + 2], excitation[j, 1, i0 + 2],
+                           excitation[j, 2, i0 + 2])
+        else:
+            y0, kk0, n0 = 0.0, 0.0, excitation[j, 0, i0]
+            y1, kk1, n1 = 0.0, 0.0, excitation[j, 0, i0 + 1]
+            y2, kk2, n2 = 0.0, 0.0, excitation[j, 0, i0 + 2]
+        _rates(derivative, p, lay, _HELD, _NO_STATE_RATE, 0.0, s, opt, env, 0.0, y, c, loads,
+               y0, kk0, n0, 0.0, dc, rate, 0.0, 0.0, 0.0, 0.0, 0.0, k1, c_rate)
+        for i in range(ny):
+            tmp[i] = y[i] + half * k1[i]
+        _rates(derivative, p, lay, _HELD, _NO_STATE_RATE, 0.0, s, opt, env, 0.0, tmp, c,
+               loads, y1, kk1, n1, 0.0, dc, rate, 0.0, 0.0, 0.0, 0.0, 0.0, k2, c_rate)
+        for i in range(ny):
+            tmp[i] = y[i] + half * k2[i]
+        _rates(derivative, p, lay, _HELD, _NO_STATE_RATE, 0.0, s, opt, env, 0.0, tmp, c,
+               loads, y1, kk1, n1, 0.0, dc, rate, 0.0, 0.0, 0.0, 0.0, 0.0, k3, c_rate)
+        for i in range(ny):
+            tmp[i] = y[i] + dt * k3[i]
+        _rates(derivative, p, lay, _HELD, _NO_STATE_RATE, 0.0, s, opt, env, 0.0, tmp, c,
+               loads, y2, kk2, n2, 0.0, dc, rate, 0.0, 0.0, 0.0, 0.0, 0.0, k4, c_rate)
+        for i in range(ny):
+            y[i] = y[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        for i in range(nx):
+            x[i, j] = y[i]
+        delta[j] = rudder_stop(y[nx], s.max_angle_rad)
+        k[j] += 1
