@@ -217,3 +217,16 @@ def test_seapilot_run_on_a_library_ship_leaves_out_the_naval_vessels_moment_figu
 def test_the_tanker_s_written_out_nominal_speed_is_the_root_the_plant_solves_for():
     assert TANKER_NOMINAL_SPEED_M_S == tanker_plant(80.0).nominal_speed_m_s
     assert SHIPS["tanker"].nominal_speed_m_s == TANKER_NOMINAL_SPEED_M_S
+
+
+@pytest.mark.parametrize(("model", "speed_kn", "top"), [("container", 40.0, "160 rpm"),
+                                                         ("tanker", 30.0, "80 rpm")])
+def test_a_speed_the_ship_cannot_make_is_one_line_on_the_speed(tmp_path, capsys, model,
+                                                                speed_kn, top):
+    (tmp_path / "s.toml").write_text(f'[vessel]\nmodel = "{model}"\nspeed_kn = {speed_kn}\n'
+                                     '[sea]\nmoment = "wave_shaped"\n')
+    assert main(["run", str(tmp_path / "s.toml"), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("seapilot: error: vessel.speed_kn: "), err
+    assert top in err[0] and "Traceback" not in err[0]
+    assert not (tmp_path / "o").exists()

@@ -175,6 +175,10 @@ class SlidingModeParameters(NamedTuple):
     a4: float
     initial: float
     """The controller state at ``t = 0`` (ASMC's ``eta0``; 0 for SMC+NDO's ``z``)."""
+    adaptive: bool
+    """The switching gain is the state, adapted by eq. (20) (ASMC)."""
+    observer: bool
+    """The disturbance observer's estimate feeds the command (SMC+NDO)."""
 
 
 def smc_command(q, r, psi, delta, c, psi_d, r_d, a_d):
@@ -320,7 +324,8 @@ class _SlidingModeBase:
             eta_max=float(getattr(self, "eta_max", 0.0)),
             ndo_gain=float(getattr(self, "ndo_gain", 0.0)), a1=float(d.a1), a2=float(d.a2),
             a3=float(d.a3), a4=float(d.a4), initial=float(self.initial_state(1)[0, 0])
-            if self.state_names else 0.0)
+            if self.state_names else 0.0, adaptive=isinstance(self, ASMC),
+            observer=isinstance(self, SMCNDO))
 
 
 @dataclass(frozen=True)

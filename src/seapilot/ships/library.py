@@ -360,7 +360,14 @@ def _mariner(speed_m_s, depth_m):
 
 
 def _container(speed_m_s, depth_m):
-    return container_plant(container_shaft_speed_for(speed_m_s), math.radians(10.0))
+    try:
+        shaft = container_shaft_speed_for(speed_m_s)
+    except ValueError:  # beyond the engine's 160 rpm (or below its idle)
+        top = container_plant(160.0).nominal_speed_m_s / KNOT_M_S
+        raise ConfigError("vessel.speed_kn", f"the container ship makes at most {top:.2f} kn "
+                                             f"(160 rpm), got {speed_m_s / KNOT_M_S:.2f}"
+                          ) from None
+    return container_plant(shaft, math.radians(10.0))
 
 
 def _tanker(speed_m_s, depth_m):

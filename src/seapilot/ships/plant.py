@@ -236,15 +236,24 @@ def mariner_plant(U0: float = MARINER_NOMINAL_SPEED_M_S,
                      design_rudder_rad=design_rudder_rad)
 
 
-def _root(f: Callable[[float], float], low: float, high: float) -> float:
+def _root(f: Callable[[float], float], low: float, high: float, ship: str = "ship",
+          speed_m_s: float | None = None) -> float:
     """The root of ``f`` in ``[low, high]`` to 1e-12 (Brent's method).
 
     ``scipy.optimize`` is imported here rather than with the module: it costs a tenth of a
-    second, and only the ships whose trim is solved for need it.
+    second, and only the ships whose trim is solved for need it.  No root in the bracket
+    (a speed the ship cannot hold with its engine's range) is a
+    :class:`~seapilot.errors.ParameterError` on ``speed_m_s``, not scipy's message.
     """
     from scipy.optimize import brentq
 
-    return brentq(f, low, high, xtol=1e-12)
+    try:
+        return brentq(f, low, high, xtol=1e-12)
+    except ValueError:
+        speed = "the speed" if speed_m_s is None else f"{speed_m_s:g} m/s"
+        raise ParameterError(ship, "speed_m_s",
+                             f"the {ship} cannot hold {speed} straight ahead within its "
+                             f"engine's range", "a speed the ship can hold") from None
 
 
 def _surge_acceleration(kernel, p, x) -> float:
@@ -267,7 +276,7 @@ def container_shaft_speed_for(speed_m_s: float) -> float:
         return _surge_acceleration(container_derivative, p,
                                    [speed_m_s, 0.0, 0.0, 0.0, 0.0, 0.0, n_rps])
 
-    return 60.0 * _root(surge, 0.31, 160.0 / 60.0)
+    return 60.0 * _root(surge, 0.31, 160.0 / 60.0, "container ship", speed_m_s)
 
 
 def container_plant(shaft_speed_rpm: float | None = None,
@@ -336,7 +345,8 @@ def tanker_plant(shaft_speed_rpm: float = 80.0, depth_m: float = 1e6,
 def tanker_shaft_speed_for(speed_m_s: float, depth_m: float = 1e6) -> float:
     """Shaft speed (rpm) at which the tanker holds ``speed_m_s`` straight ahead.
 
-    ``ValueError`` if the speed needs more than the 80 rpm limit.
+    :class:`~seapilot.errors.ParameterError` (a ``ValueError``) on ``speed_m_s`` if the
+    speed needs more than the 80 rpm limit.
 
     Examples
     --------
@@ -348,7 +358,7 @@ def tanker_shaft_speed_for(speed_m_s: float, depth_m: float = 1e6) -> float:
     def surge(n_rps):
         return _surge_acceleration(tanker_derivative, p, [speed_m_s, 0.0, 0.0, 0.0, n_rps])
 
-    return 60.0 * _root(surge, 0.05, 4.0)
+    return 60.0 * _root(surge, 0.05, 4.0, "tanker", speed_m_s)
 
 
 def kvlcc2_propeller_speed_for(speed_m_s: float = KVLCC2_SERVICE_SPEED_M_S) -> float:
@@ -365,7 +375,7 @@ def kvlcc2_propeller_speed_for(speed_m_s: float = KVLCC2_SERVICE_SPEED_M_S) -> f
         p[0] = n_rps
         return _surge_acceleration(kvlcc2_derivative, p, [speed_m_s, 0.0, 0.0, 0.0])
 
-    return _root(surge, 0.05, 20.0)
+    return _root(surge, 0.05, 20.0, "KVLCC2", speed_m_s)
 
 
 def kvlcc2_plant(speed_m_s: float = KVLCC2_SERVICE_SPEED_M_S,

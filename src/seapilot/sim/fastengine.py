@@ -1,24 +1,26 @@
-"""The compiled path of the engine: every built-in component, metrics inside the loop.
+"""The compiled path of the engine: every component with a kernel spec, metrics in the loop.
 
 The same closed loop as the numpy path of :mod:`seapilot.sim.engine` (zero-order-hold command
 at the start of each step, classical RK4 over plant, rudder, controller state and track
 with the wave excitation at ``t``, ``t + dt/2``, ``t + dt``, then the rudder stop and the
-controller's projection), compiled with numba.  The equations are not rewritten: the
-kernels of :mod:`seapilot.models.vessel`, :mod:`seapilot.models.fourdof`,
-:mod:`seapilot.models.steering`, :mod:`seapilot.control.controllers`,
-:mod:`seapilot.control.baselines` and :mod:`seapilot.control.sensors` are compiled
-as they are and called here.
+controller's projection), compiled with numba.  The equations are not rewritten: each
+component's kernel spec (:mod:`seapilot.kernels`) is compiled as it is and called here.
 
-Three loops share those kernels:
+Three loops:
 
-* the *lane* loop, for the paper's case (1-DOF plant, SMC/ASMC/SMC+NDO, perfect sensors):
-  runs with identical parameters are integrated together in lanes of :data:`LANES`, the
-  four RK4 stages as one loop over the lanes that the compiler vectorises;
+* the *general* loop, :func:`seapilot.sim.loop.run`, for any plant and controller with a
+  spec (the library ships, PID, LQR, open loop, a user's own; sensors, the wave filter,
+  the track, an initial state, wind and current), one run at a time, specialised by
+  numba on the components' kernels.  A lane run that fails is run again there, which
+  names the failing state;
+* the *lane* loop, the hand-tuned specialisation of the paper's case (the 1-DOF plant with
+  the sliding-mode kernels ``smc_command``, ``asmc_command``, ``ndo_command``, perfect
+  sensors): runs with identical parameters are integrated together in lanes of
+  :data:`LANES`, the four RK4 stages as one loop over the lanes that the compiler
+  vectorises; it reads :class:`LaneParameters` (the variant is the controller
+  parameters' ``adaptive`` and ``observer``);
 * the *4-DOF lane* loop, the same for the 4-DOF plant (sway, roll and yaw excitation;
-  without the rudder flow angle): :func:`_lane4_all`;
-* the *general* loop, for everything else (the library ships, PID, LQR, open loop,
-  sensors, the wave filter, the track, an initial state, wind and current), one run at a
-  time.  A lane run that fails is run again here, which names the failing state.
+  without the rudder flow angle): :func:`_lane4_all`.
 
 Every run has its own parameters (plant, gains, steering machine) and its own row of the
 excitation table.  The Table 2 metrics (and roll and speed loss) are accumulated inside the
@@ -106,8 +108,9 @@ ndo_estimate = _inline(ctl.ndo_estimate)
 # The lane loops are hand-tuned specialisations for the sliding-mode family on the 1-DOF
 # and 4-DOF plants: the variant, a constant in each specialised branch, is the one choice
 # they make inside (everything else runs on the general loop, sim.loop).
-SMC, ASMC, SMCNDO = 0, 1, 2
-_LANE_VARIANTS = {ctl.SMC: SMC, ctl.ASMC: ASMC, ctl.SMCNDO: SMCNDO}
+_LANE_COMMANDS = (ctl.smc_command, ctl.asmc_command, ctl.ndo_command)
+"""The controller kernels the lane loops are hand-tuned specialisations of (the variant
+is the parameters' ``adaptive`` and ``observer``)."""
 _OTHERS = (st.SteeringMachine, se.WaveFilter)
 
 
@@ -216,15 +219,15 @@ def _gear_rate(delta, delta_c, gear):
 
 
 @_inline
-def _sm_command(kind, r, e, c, r_d, a_d, q):
+def _sm_command(r, e, c, r_d, a_d, q):
     """Sliding-mode command, sliding variable and NDO estimate for heading error ``e``."""
     s = sliding_variable(r - r_d, e, q.ctl.h1, q.ctl.h2)
     d_hat = math.nan
     d_bar = 0.0
     gain = q.ctl.gain
-    if kind == ASMC:
+    if q.ctl.adaptive:
         gain = c
-    elif kind == SMCNDO:
+    elif q.ctl.observer:
         d_hat = ndo_estimate(c, r, q.ctl.ndo_gain, q.ctl.a4)
         d_bar = q.ctl.a4 * d_hat
     dc = sliding_mode_command(r, r_d, a_d, s, d_bar, gain, q.ctl.k, q.ctl.phi, q.ctl.h1, q.ctl.h2,
@@ -233,18 +236,18 @@ def _sm_command(kind, r, e, c, r_d, a_d, q):
 
 
 @_inline
-def _lane_control_rate(kind, q, r, psi, delta, c, psi_d, r_d):
+def _lane_control_rate(q, r, psi, delta, c, psi_d, r_d):
     """Derivative of a sliding-mode controller's state (none for SMC)."""
-    if kind == ASMC:
+    if q.ctl.adaptive:
         s = sliding_variable(r - r_d, heading_error(psi, psi_d), q.ctl.h1, q.ctl.h2)
         return adaptive_gain_rate(s, c, q.ctl.alpha, q.ctl.eta_max)
-    if kind == SMCNDO:
+    if q.ctl.observer:
         return ndo_state_rate(c, r, delta, q.ctl.ndo_gain, q.ctl.a1, q.ctl.a2, q.ctl.a3, q.ctl.a4)
     return 0.0
 
 
 @_inline
-def _lane_commands(kind, q, n, r_, psi_, delta_, c_, d0_, dc_, rate_, sums, worst_, psi_d, r_d,
+def _lane_commands(q, n, r_, psi_, delta_, c_, d0_, dc_, rate_, sums, worst_, psi_d, r_d,
                    a_d):
     """Every lane's command (and held rudder rate) at the start of a step, and the sums.
 
@@ -254,14 +257,14 @@ def _lane_commands(kind, q, n, r_, psi_, delta_, c_, d0_, dc_, rate_, sums, wors
     for j in range(n):
         r, psi, delta, c = r_[j], psi_[j], delta_[j], c_[j]
         e = heading_error(psi, psi_d)
-        dcj, _, d_hat = _sm_command(kind, r, e, c, r_d, a_d, q)
+        dcj, _, d_hat = _sm_command(r, e, c, r_d, a_d, q)
         d0 = d0_[j]
         sums[S_YAW, j] += e * e
         worst_[j] = max(worst_[j], abs(e))
         sums[S_RATE, j] += r * r
         sums[S_RUDDER, j] += delta * delta
         sums[S_WAVE, j] += d0 * d0
-        if kind == SMCNDO:
+        if q.ctl.observer:
             sums[S_NDO, j] += d_hat * d_hat
         dc_[j] = dcj
         if q.gear.holds_rate:
@@ -269,41 +272,42 @@ def _lane_commands(kind, q, n, r_, psi_, delta_, c_, d0_, dc_, rate_, sums, wors
 
 
 @_inline
-def _lane_rhs(kind, per_stage, r, psi, delta, c, d, delta_c, rate, psi_d, r_d, a_d, q):
+def _lane_rhs(per_stage, r, psi, delta, c, d, delta_c, rate, psi_d, r_d, a_d, q):
     """Derivatives of ``(r, psi, delta, controller state)`` of one run."""
     if per_stage:
-        delta_c = _sm_command(kind, r, heading_error(psi, psi_d), c, r_d, a_d, q)[0]
+        delta_c = _sm_command(r, heading_error(psi, psi_d), c, r_d, a_d, q)[0]
     if q.gear.holds_rate:
         ddelta = rate
     else:
         ddelta = _gear_rate(delta, delta_c, q.gear)
     dr = yaw_acceleration(r, delta, d, q.plant.a1, q.plant.a2, q.plant.a3, q.plant.a4)
-    return dr, r, ddelta, _lane_control_rate(kind, q, r, psi, delta, c, psi_d, r_d)
+    return dr, r, ddelta, _lane_control_rate(q, r, psi, delta, c, psi_d, r_d)
 
 
 @_inline
-def _rk4_lanes(kind, per_stage, q, r_, psi_, delta_, c_, rates_, limit_, bad_, d0_, dm_, d1_,
+def _rk4_lanes(per_stage, q, r_, psi_, delta_, c_, rates_, limit_, bad_, d0_, dm_, d1_,
                dc_, rate_, n, k, psi_d, r_d, a_d, dt):
     """One RK4 step of every lane, then the rudder stop and the controller's bounds.
 
     All lanes share the parameters ``q``, so the divisions of the kernels by parameters
-    are loop-invariant; the per-lane state and inputs are 1-D arrays, and ``kind`` and
-    ``per_stage`` are constants here, so that the compiler can vectorise across lanes.
+    are loop-invariant (the variant, ``q.ctl.adaptive`` and ``q.ctl.observer``, among
+    them); the per-lane state and inputs are 1-D arrays, so that the compiler can
+    vectorise across lanes.
     """
     half = 0.5 * dt
     sixth = dt / 6.0
     for j in range(n):
         r, psi, delta, c = r_[j], psi_[j], delta_[j], c_[j]
         d0, dm, d1, dcj, rate = d0_[j], dm_[j], d1_[j], dc_[j], rate_[j]
-        a_r, a_p, a_d_, a_c = _lane_rhs(kind, per_stage, r, psi, delta, c, d0, dcj, rate,
+        a_r, a_p, a_d_, a_c = _lane_rhs(per_stage, r, psi, delta, c, d0, dcj, rate,
                                         psi_d, r_d, a_d, q)
-        b_r, b_p, b_d, b_c = _lane_rhs(kind, per_stage, r + half * a_r, psi + half * a_p,
+        b_r, b_p, b_d, b_c = _lane_rhs(per_stage, r + half * a_r, psi + half * a_p,
                                        delta + half * a_d_, c + half * a_c, dm, dcj, rate,
                                        psi_d, r_d, a_d, q)
-        c_r, c_p, c_d, c_c = _lane_rhs(kind, per_stage, r + half * b_r, psi + half * b_p,
+        c_r, c_p, c_d, c_c = _lane_rhs(per_stage, r + half * b_r, psi + half * b_p,
                                        delta + half * b_d, c + half * b_c, dm, dcj, rate,
                                        psi_d, r_d, a_d, q)
-        e_r, e_p, e_d, e_c = _lane_rhs(kind, per_stage, r + dt * c_r, psi + dt * c_p,
+        e_r, e_p, e_d, e_c = _lane_rhs(per_stage, r + dt * c_r, psi + dt * c_p,
                                        delta + dt * c_d, c + dt * c_c, d1, dcj, rate, psi_d,
                                        r_d, a_d, q)
         # k1 + 2 k2 + 2 k3 + k4, summed in that order as the numpy path does.
@@ -311,7 +315,7 @@ def _rk4_lanes(kind, per_stage, q, r_, psi_, delta_, c_, rates_, limit_, bad_, d
         pn = psi + sixth * (a_p + 2.0 * b_p + 2.0 * c_p + e_p)
         dn = rudder_stop(delta + sixth * (a_d_ + 2.0 * b_d + 2.0 * c_d + e_d), q.gear.max_angle_rad)
         cn = c + sixth * (a_c + 2.0 * b_c + 2.0 * c_c + e_c)
-        if kind == ASMC:
+        if q.ctl.adaptive:
             cn = min(max(cn, q.ctl.eta_min), q.ctl.eta_max)
         rate_real = (dn - delta) / dt
         rates_[j] += rate_real * rate_real
@@ -325,9 +329,9 @@ def _rk4_lanes(kind, per_stage, q, r_, psi_, delta_, c_, rates_, limit_, bad_, d
 
 
 @_jit
-def _lane_block(kind, q, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, per_stage,
+def _lane_block(q, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, per_stage,
                 slots, rec, acc, status):
-    """Integrate the runs ``runs`` (same parameters ``q``, controller ``kind``) together.
+    """Integrate the runs ``runs`` (same parameters ``q``, controller among them) together.
 
     ``q`` comes in as an argument, a tuple of scalars, so that the compiler knows it
     invariant and hoists the kernels' divisions by parameters out of the loops.
@@ -363,8 +367,8 @@ def _lane_block(kind, q, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, pe
                 dm_[j] = exc[rows[j], yaw, 2 * k + 1]
                 d1_[j] = exc[rows[j], yaw, 2 * k + 2]
         # The commands and the metric sums: one loop over the lanes without branches,
-        # which the compiler vectorises (the kind a constant in each call).
-        _lane_commands(kind, q, n, r_, psi_, delta_, c_, d0_, dc_, rate_, sums, worst_,
+        # which the compiler vectorises (the variant loop-invariant).
+        _lane_commands(q, n, r_, psi_, delta_, c_, d0_, dc_, rate_, sums, worst_,
                        psi_d, r_d, a_d)
         if records:
             for j in range(n):
@@ -373,16 +377,16 @@ def _lane_block(kind, q, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, pe
                     rj, pj, cj = r_[j], psi_[j], c_[j]
                     ej = heading_error(pj, psi_d)
                     # Recomputed (the same bits) rather than stored by the loop above.
-                    _, sj, hj = _sm_command(kind, rj, ej, cj, r_d, a_d, q)
+                    _, sj, hj = _sm_command(rj, ej, cj, r_d, a_d, q)
                     # Plain locals as arguments: with the array reads and the conditional
                     # written into the call, the inlined _record's writes were lost (numba
                     # 0.68, caught by tests/test_core.py).
                     dj, uj, wj = delta_[j], dc_[j], d0_[j]
-                    gj = cj if kind == ASMC else math.nan
+                    gj = cj if q.ctl.adaptive else math.nan
                     _record(rec, slot, k, pj, rj, dj, uj, wj, psi_d, sj, gj, hj)
         if k == n_steps:
             break
-        _rk4_lanes(kind, per_stage, q, r_, psi_, delta_, c_, rates_, limit_, bad_, d0_, dm_,
+        _rk4_lanes(per_stage, q, r_, psi_, delta_, c_, rates_, limit_, bad_, d0_, dm_,
                    d1_, dc_, rate_, n, k, psi_d, r_d, a_d, dt)
     for j in range(n):
         i = runs[j]
@@ -423,21 +427,22 @@ def _lane_params(a):
     return LaneParameters(
         ctl.SlidingModeParameters(a[c], a[c + 1], a[c + 2], a[c + 3], a[c + 4], a[c + 5],
                                   a[c + 6], a[c + 7], a[c + 8], a[c + 9], a[c + 10],
-                                  a[c + 11], a[c + 12], a[c + 13]),
+                                  a[c + 11], a[c + 12], a[c + 13], a[c + 14] > 0.0,
+                                  a[c + 15] > 0.0),
         ve.YawParameters(a[p], a[p + 1], a[p + 2], a[p + 3]),
         kn.SteeringParameters(a[g], a[g + 1], a[g + 2], a[g + 3], a[g + 4] > 0.0),
         a[ROW_MAX_R])
 
 
 @_jit
-def _lane_all(groups, kinds, params, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, per_stage,
+def _lane_all(groups, params, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, per_stage,
               slots, rec, acc, status, lanes):
     """Blocks of up to ``lanes`` runs with identical parameters (``groups``), in turn."""
     order, bounds = _blocks(groups, lanes)
     for b in range(bounds.shape[0]):
         runs = order[bounds[b, 0]:bounds[b, 1]].copy()
         q = _lane_params(params[runs[0]])
-        _lane_block(kinds[runs[0]], q, runs, rows[runs], exc, psi_ref, r_ref, a_ref, dt,
+        _lane_block(q, runs, rows[runs], exc, psi_ref, r_ref, a_ref, dt,
                     n_steps, per_stage, slots, rec, acc, status)
 
 
@@ -454,7 +459,7 @@ def _row22(a, o):
 
 
 @_llvm_inline
-def _lane4_rhs(kind, per_stage, u, v, p, r, b, psi, delta, c, dy, dk, dn, delta_c, rate,
+def _lane4_rhs(per_stage, u, v, p, r, b, psi, delta, c, dy, dk, dn, delta_c, rate,
                psi_d, r_d, a_d, q, w, f, mi):
     """Derivatives of ``(u, v, p, r, phi, psi, delta, controller state)`` of one run.
 
@@ -462,7 +467,7 @@ def _lane4_rhs(kind, per_stage, u, v, p, r, b, psi, delta, c, dy, dk, dn, delta_
     plant's scalars, ``f`` and ``mi`` its force and inverse mass matrices as tuples.
     """
     if per_stage:
-        delta_c = _sm_command(kind, r, heading_error(psi, psi_d), c, r_d, a_d, q)[0]
+        delta_c = _sm_command(r, heading_error(psi, psi_d), c, r_d, a_d, q)[0]
     if q.gear.holds_rate:
         ddelta = rate
     else:
@@ -474,26 +479,32 @@ def _lane4_rhs(kind, per_stage, u, v, p, r, b, psi, delta, c, dy, dk, dn, delta_
                                      w.pressure_area_per_u2, w.lift_slope_per_rad, w.cd0,
                                      w.induced_drag_factor)
     return (au, av, ap, ar, p, r, ddelta,
-            _lane_control_rate(kind, q, r, psi, delta, c, psi_d, r_d))
+            _lane_control_rate(q, r, psi, delta, c, psi_d, r_d))
 
 
 # Rows of the 4-DOF lane loop's work array (each row LANES wide): the eight states, the
 # sums the RK4 step accumulates, the excitation at t, t + dt/2, t + dt and the command.
-Z_U, Z_V, Z_P, Z_R, Z_PHI, Z_PSI, Z_DELTA, Z_C = range(8)
-Z_RATES, Z_LIMIT, Z_BAD, Z_EX, Z_DC, Z_RATE = 8, 9, 10, 11, 20, 21
-Z_S, Z_DHAT, Z_SUM = 22, 23, 24
-"""Rows of the sliding variable, the NDO estimate and the N_SUMS accumulators."""
-N_Z = Z_SUM + N_SUMS
+Z_ROWS = ("u", "v", "p", "r", "phi", "psi", "delta", "c", "rates", "limit", "bad",
+          *(f"excitation_{i}" for i in range(9)), "command", "rate", "s", "d_hat",
+          *(f"sum_{name}" for name in SUMS))
+"""The rows by name: the eight states, the sums the RK4 step accumulates, the excitation
+(sway, roll, yaw) at ``t``, ``t + dt/2``, ``t + dt``, the command and held rate, the
+sliding variable and NDO estimate, then the :data:`SUMS` accumulators."""
+(Z_U, Z_V, Z_P, Z_R, Z_PHI, Z_PSI, Z_DELTA, Z_C, Z_RATES, Z_LIMIT, Z_BAD, Z_EX, Z_DC, Z_RATE,
+ Z_S, Z_DHAT, Z_SUM) = (Z_ROWS.index(name) for name in (
+     "u", "v", "p", "r", "phi", "psi", "delta", "c", "rates", "limit", "bad", "excitation_0",
+     "command", "rate", "s", "d_hat", f"sum_{SUMS[0]}"))
+N_Z = len(Z_ROWS)
 
 
 @_inline
-def _rk4_lanes4(kind, per_stage, q, w, f, mi, z, k, psi_d, r_d, a_d, dt):
+def _rk4_lanes4(per_stage, q, w, f, mi, z, k, psi_d, r_d, a_d, dt):
     """One RK4 step of all :data:`LANES` lanes of the 4-DOF plant, rudder stop and bounds.
 
     ``z`` is the work array, row ``i`` of lane ``j`` at ``z[i * LANES + j]``: one array
     and a constant trip count, so that the compiler can prove the rows apart and
     vectorise across lanes without run-time alias checks (with a row per array there are
-    too many).  As :func:`_rk4_lanes`: shared parameters, constant ``kind``.
+    too many).  As :func:`_rk4_lanes`: shared parameters, the variant among them.
     """
     half = 0.5 * dt
     sixth = dt / 6.0
@@ -504,17 +515,17 @@ def _rk4_lanes4(kind, per_stage, q, w, f, mi, z, k, psi_d, r_d, a_d, dt):
                             z[Z_C * n + j])
         dcj, rate = z[Z_DC * n + j], z[Z_RATE * n + j]
         e0 = Z_EX * n + j
-        k1 = _lane4_rhs(kind, per_stage, u, v, p, r, b, psi, delta, c, z[e0], z[e0 + n],
+        k1 = _lane4_rhs(per_stage, u, v, p, r, b, psi, delta, c, z[e0], z[e0 + n],
                         z[e0 + 2 * n], dcj, rate, psi_d, r_d, a_d, q, w, f, mi)
-        k2 = _lane4_rhs(kind, per_stage, u + half * k1[0], v + half * k1[1], p + half * k1[2],
+        k2 = _lane4_rhs(per_stage, u + half * k1[0], v + half * k1[1], p + half * k1[2],
                         r + half * k1[3], b + half * k1[4], psi + half * k1[5],
                         delta + half * k1[6], c + half * k1[7], z[e0 + 3 * n], z[e0 + 4 * n],
                         z[e0 + 5 * n], dcj, rate, psi_d, r_d, a_d, q, w, f, mi)
-        k3 = _lane4_rhs(kind, per_stage, u + half * k2[0], v + half * k2[1], p + half * k2[2],
+        k3 = _lane4_rhs(per_stage, u + half * k2[0], v + half * k2[1], p + half * k2[2],
                         r + half * k2[3], b + half * k2[4], psi + half * k2[5],
                         delta + half * k2[6], c + half * k2[7], z[e0 + 3 * n], z[e0 + 4 * n],
                         z[e0 + 5 * n], dcj, rate, psi_d, r_d, a_d, q, w, f, mi)
-        k4 = _lane4_rhs(kind, per_stage, u + dt * k3[0], v + dt * k3[1], p + dt * k3[2],
+        k4 = _lane4_rhs(per_stage, u + dt * k3[0], v + dt * k3[1], p + dt * k3[2],
                         r + dt * k3[3], b + dt * k3[4], psi + dt * k3[5], delta + dt * k3[6],
                         c + dt * k3[7], z[e0 + 6 * n], z[e0 + 7 * n], z[e0 + 8 * n], dcj,
                         rate, psi_d, r_d, a_d, q, w, f, mi)
@@ -528,7 +539,7 @@ def _rk4_lanes4(kind, per_stage, q, w, f, mi, z, k, psi_d, r_d, a_d, dt):
         dn = rudder_stop(delta + sixth * (k1[6] + 2.0 * k2[6] + 2.0 * k3[6] + k4[6]),
                          q.gear.max_angle_rad)
         cn = c + sixth * (k1[7] + 2.0 * k2[7] + 2.0 * k3[7] + k4[7])
-        if kind == ASMC:
+        if q.ctl.adaptive:
             cn = min(max(cn, q.ctl.eta_min), q.ctl.eta_max)
         rate_real = (dn - delta) / dt
         z[Z_RATES * n + j] += rate_real * rate_real
@@ -545,11 +556,11 @@ def _rk4_lanes4(kind, per_stage, q, w, f, mi, z, k, psi_d, r_d, a_d, dt):
 
 
 @_inline
-def _lane4_command(kind, q, z, psi_d, r_d, a_d, u0):
+def _lane4_command(q, z, psi_d, r_d, a_d, u0):
     """The command of every lane at the step's start, and the sums of the state there.
 
     A loop over all :data:`LANES` lanes with a constant trip count and no branch that
-    depends on a lane (the kind is the same in all), so that it vectorises as far as its
+    depends on a lane (the variant is the same in all), so that it vectorises as far as its
     kernels do (``tanh`` is the one call).  Sums in the order of the general loop.
     """
     n = LANES
@@ -557,14 +568,14 @@ def _lane4_command(kind, q, z, psi_d, r_d, a_d, u0):
         u, r, b = z[Z_U * n + j], z[Z_R * n + j], z[Z_PHI * n + j]
         psi, delta, c = z[Z_PSI * n + j], z[Z_DELTA * n + j], z[Z_C * n + j]
         e = heading_error(psi, psi_d)
-        dcj, s, d_hat = _sm_command(kind, r, e, c, r_d, a_d, q)
+        dcj, s, d_hat = _sm_command(r, e, c, r_d, a_d, q)
         d0 = z[(Z_EX + 2) * n + j]
         z[(Z_SUM + S_YAW) * n + j] += e * e
         z[(Z_SUM + S_MAX) * n + j] = max(z[(Z_SUM + S_MAX) * n + j], abs(e))
         z[(Z_SUM + S_RATE) * n + j] += r * r
         z[(Z_SUM + S_RUDDER) * n + j] += delta * delta
         z[(Z_SUM + S_WAVE) * n + j] += d0 * d0
-        z[(Z_SUM + S_NDO) * n + j] += d_hat * d_hat if kind == SMCNDO else 0.0
+        z[(Z_SUM + S_NDO) * n + j] += d_hat * d_hat if q.ctl.observer else 0.0
         z[(Z_SUM + S_ROLL) * n + j] += b * b
         z[(Z_SUM + S_SPEED) * n + j] += u0 - u
         z[Z_DC * n + j] = dcj
@@ -575,10 +586,10 @@ def _lane4_command(kind, q, z, psi_d, r_d, a_d, u0):
 
 
 @_jit
-def _lane4_block(kind, q, w, f, mi, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps,
+def _lane4_block(q, w, f, mi, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps,
                  per_stage, slots, rec, acc, status):
     """Integrate the 4-DOF runs ``runs`` (at most :data:`LANES`; same parameters,
-    controller ``kind``) together.
+    controller among them) together.
 
     ``q`` (controller and steering machine, as :func:`_lane_block`), ``w`` (the plant's
     scalars) and the matrices ``f`` and ``mi`` come in as tuples of scalars: loop-invariant.
@@ -611,7 +622,7 @@ def _lane4_block(kind, q, w, f, mi, runs, rows, exc, psi_ref, r_ref, a_ref, dt, 
                     z[at] = exc[row, 0, 2 * k + i]
                     z[at + L] = exc[row, 1, 2 * k + i]
                 z[at + 2 * L] = exc[row, n_exc - 1, 2 * k + i]
-        _lane4_command(kind, q, z, psi_d, r_d, a_d, u0)
+        _lane4_command(q, z, psi_d, r_d, a_d, u0)
         if recorded:
             for j in range(n):
                 slot = slots[runs[j]]
@@ -619,7 +630,7 @@ def _lane4_block(kind, q, w, f, mi, runs, rows, exc, psi_ref, r_ref, a_ref, dt, 
                     c = z[Z_C * L + j]
                     _record(rec, slot, k, z[Z_PSI * L + j], z[Z_R * L + j],
                             z[Z_DELTA * L + j], z[Z_DC * L + j], z[(Z_EX + 2) * L + j], psi_d,
-                            z[Z_S * L + j], c if kind == ASMC else math.nan,
+                            z[Z_S * L + j], c if q.ctl.adaptive else math.nan,
                             z[Z_DHAT * L + j])
                     rec[slot, R_SURGE, k] = z[Z_U * L + j]
                     rec[slot, R_SWAY, k] = z[Z_V * L + j]
@@ -628,11 +639,11 @@ def _lane4_block(kind, q, w, f, mi, runs, rows, exc, psi_ref, r_ref, a_ref, dt, 
         if k == n_steps:
             break
         # Constant sampling in each branch (the per-stage command's tanh is a call); the
-        # kind, the same in every lane, is left to the compiler.
+        # variant, the same in every lane, is left to the compiler.
         if per_stage:
-            _rk4_lanes4(kind, True, q, w, f, mi, z, k, psi_d, r_d, a_d, dt)
+            _rk4_lanes4(True, q, w, f, mi, z, k, psi_d, r_d, a_d, dt)
         else:
-            _rk4_lanes4(kind, False, q, w, f, mi, z, k, psi_d, r_d, a_d, dt)
+            _rk4_lanes4(False, q, w, f, mi, z, k, psi_d, r_d, a_d, dt)
     for j in range(n):
         i = runs[j]
         status[i] = int(z[Z_BAD * L + j])
@@ -643,7 +654,7 @@ def _lane4_block(kind, q, w, f, mi, runs, rows, exc, psi_ref, r_ref, a_ref, dt, 
 
 
 @_jit
-def _lane4_all(groups, kinds, params, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, per_stage,
+def _lane4_all(groups, params, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, per_stage,
                slots, rec, acc, status, lanes):
     """Blocks of up to ``lanes`` 4-DOF runs with identical parameters (``groups``), in turn."""
     order, bounds = _blocks(groups, lanes)
@@ -660,7 +671,7 @@ def _lane4_all(groups, kinds, params, rows, exc, psi_ref, r_ref, a_ref, dt, n_st
         mi = ((a[o], a[o + 1], a[o + 2], a[o + 3]), (a[o + 4], a[o + 5], a[o + 6], a[o + 7]),
               (a[o + 8], a[o + 9], a[o + 10], a[o + 11]),
               (a[o + 12], a[o + 13], a[o + 14], a[o + 15]))
-        _lane4_block(kinds[runs[0]], q, w, f, mi, runs, rows[runs], exc, psi_ref, r_ref, a_ref,
+        _lane4_block(q, w, f, mi, runs, rows[runs], exc, psi_ref, r_ref, a_ref,
                      dt, n_steps, per_stage, slots, rec, acc, status)
 
 
@@ -742,8 +753,9 @@ class _Batch:
         self.step = np.zeros(n_runs, np.int64)
         self.state = np.zeros(n_runs, np.int64)
         self.value = np.zeros(n_runs)
-        self.variants = np.array([_LANE_VARIANTS.get(type(c), -1) for c in controllers],
-                                 dtype=np.int64)
+        specs = _by_id(controllers, kn.controller_kernel)
+        sliding = np.array([specs[id(c)] is not None and specs[id(c)].command in _LANE_COMMANDS
+                            for c in controllers], dtype=bool)
         plain = (sensors is None and observer is None and not track
                  and initial_state is None and environment is None)
         yaw = np.array([type(p) is ve.YawModel for p in plants], dtype=bool)
@@ -751,8 +763,8 @@ class _Batch:
         # vectorising): such a plant takes the general loop.
         fourdof = np.array([type(p) is fd.FourDofModel and not p.rudder_flow_angle
                             for p in plants], dtype=bool)
-        self.lane = yaw & (self.variants >= 0) & plain
-        self.lane4 = fourdof & (self.variants >= 0) & plain & FOURDOF_LANES
+        self.lane = yaw & sliding & plain
+        self.lane4 = fourdof & sliding & plain & FOURDOF_LANES
         self.opt = lp.LoopOptions(self.dt_s, self.n_steps, self.per_stage, bool(track),
                                   float(self.max_r), sensors is not None,
                                   observer is not None, environment is not None)
@@ -766,7 +778,7 @@ class _Batch:
         self.x0 = (None if initial_state is None
                    else np.ascontiguousarray(initial_state, dtype=float))
         self._plant_specs = _by_id(plants, kn.plant_kernel)
-        self._con_specs = _by_id(controllers, kn.controller_kernel)
+        self._con_specs = specs
         self._steer = _by_id(steerings, lambda m: m.kernel_parameters(self.dt_s))
 
     def lane_calls(self):
@@ -779,9 +791,8 @@ class _Batch:
             params = np.stack([build(self.controllers[i], self.plants[i], self.steerings[i],
                                      self.dt_s, self.max_r) for i in idx])
             # Runs with equal parameters and controller share a block of lanes.
-            _, groups = np.unique(np.column_stack([params, self.variants[idx]]), axis=0,
-                                  return_inverse=True)
-            args = (groups.reshape(-1).astype(np.int64), self.variants[idx], params,
+            _, groups = np.unique(params, axis=0, return_inverse=True)
+            args = (groups.reshape(-1).astype(np.int64), params,
                     self.rows[idx], self.table, *self.ref, self.dt_s, self.n_steps,
                     self.per_stage, self.slots[idx], self.rec, np.zeros((idx.size, N_SUMS)),
                     np.zeros(idx.size, dtype=np.int64), LANES)
