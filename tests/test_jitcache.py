@@ -222,3 +222,37 @@ def test_cache_location_clear_and_off(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("SEAPILOT_CACHE_DIR", "off")
     assert jitcache.cache_root() is None and jitcache.cache_dir(loop.run) is None
     assert cache_cli.main(["--bogus"]) == 2
+
+
+MAIN_SCRIPT = """
+from typing import NamedTuple
+
+from seapilot.jitcache import kernel_jit, kernel_hash
+
+
+class Gains(NamedTuple):
+    k: float
+
+
+def law(q, x):
+    return q.k * x
+
+
+compiled = kernel_jit()(law)
+print(compiled(Gains(2.0), 3.0), kernel_hash(law))
+"""
+
+
+def test_a_scripts_own_kernels_compile_in_memory_and_run_again(tmp_path):
+    """A kernel of ``__main__`` (a script) is not kept on disk: in the next process its
+    classes are other objects, which a cached signature would not match."""
+    script = tmp_path / "script.py"
+    script.write_text(MAIN_SCRIPT)
+    env = dict(os.environ, SEAPILOT_CACHE_DIR=str(tmp_path / "cache"),
+               PYTHONPATH=str(PACKAGE.parent))
+    for _ in range(2):
+        proc = subprocess.run([sys.executable, str(script)], env=env, capture_output=True,
+                              text=True, timeout=300, cwd=tmp_path)
+        assert proc.returncode == 0, proc.stderr
+        assert proc.stdout.split() == ["6.0", "None"] and not proc.stderr, proc.stderr
+    assert not list((tmp_path / "cache").glob("kernels-*/*.nbi"))

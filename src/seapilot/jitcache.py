@@ -30,7 +30,8 @@ Going back to earlier sources (a branch switch, a reverted edit) finds their fol
 again, and copies of the package with the same sources share them.  ``seapilot cache``
 prints where the cache is and its size; ``seapilot cache --clear`` (or
 :func:`clear_cache`) removes it; ``SEAPILOT_CACHE_DIR=off`` compiles in memory only.  A
-function whose module has no source file (typed at a prompt) compiles in memory only.
+function whose module has no source file (typed at a prompt), or that uses ``__main__`` (a
+script's own code), compiles in memory only.
 
 numba freezes the values of globals into the machine code; they are read from the same
 modules, so the key covers them too.
@@ -175,7 +176,9 @@ def _kernel_hash(py_func) -> str | None:
     versions = f"python {sys.version_info[:3]} numba {numba.__version__} numpy {numpy.__version__}"
     digest.update(versions.encode())
     for name in (__name__, *dependency_modules(py_func)):
-        text = _source(name)
+        # A script's or a prompt's own code: its classes are found again only in the
+        # process that defined them, so its compiled code is not kept.
+        text = None if name == "__main__" else _source(name)
         if text is None:
             return None
         digest.update(f"\0{name}\0".encode())
@@ -357,12 +360,15 @@ def _caching_classes():
 
         def load_overload(self, sig, target_context):
             cres = super().load_overload(sig, target_context) if self._ready() else None
-            if cres is not None and _signature_kernels(sig):
-                # The loaded signature holds the kernels as unpickled, new dispatcher
-                # objects; numba files the overload under it, so the live call would never
-                # find it and load from disk at every call.  The machine code does not
-                # depend on those objects (a kernel argument carries no data).
-                cres = cres._replace(signature=cres.signature.replace(args=tuple(sig)))
+            if cres is not None:
+                # The loaded signature holds its types as unpickled: a kernel argument as a
+                # new dispatcher object, a class as whatever the name finds now.  numba
+                # files the overload under it, so the live call might never find it (and
+                # load from disk at every call, or fail to type).  The key matched the
+                # live types by module, name and fields, and the machine code depends on
+                # nothing else (a kernel argument carries no data).
+                args = tuple(getattr(sig, "args", sig))
+                cres = cres._replace(signature=cres.signature.replace(args=args))
             return cres
 
         def save_overload(self, sig, data):

@@ -36,7 +36,6 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .. import angles as an
 from .. import kernels as kn
 from ..control import controllers as ctl
 from ..control import sensors as se
@@ -53,19 +52,10 @@ from .loop import (
     AT_LIMIT,
     CATALOGUE,
     N_SUMS,
-    R_COMMAND,
-    R_DHAT,
-    R_GAIN,
-    R_RATE,
-    R_REF,
     R_ROLL,
     R_ROLL_RATE,
-    R_RUDDER,
-    R_S,
     R_SURGE,
     R_SWAY,
-    R_WAVE,
-    R_YAW,
     S_LIMIT,
     S_MAX,
     S_NDO,
@@ -77,6 +67,10 @@ from .loop import (
     S_WAVE,
     S_YAW,
     SUMS,
+    heading_error,
+    record_signals,
+    rudder_rate,
+    rudder_stop,
 )
 from .results import ENVIRONMENT_SIGNALS, recorded_signal_names
 
@@ -96,9 +90,6 @@ _llvm_inline = kernel_jit(nogil=True, error_model="numpy", forceinline=True)
 # (and its helpers) all the same, and numba types it once rather than at every stage.
 _fourdof_called = _jit(fd.fourdof_accelerations)
 yaw_acceleration = _inline(ve.yaw_acceleration)
-rudder_rate = _inline(st.rudder_rate)
-rudder_stop = _inline(st.rudder_stop)
-heading_error = _inline(an.heading_error)
 sliding_variable = _inline(ctl.sliding_variable)
 sliding_mode_command = _inline(ctl.sliding_mode_command)
 adaptive_gain_rate = _inline(ctl.adaptive_gain_rate)
@@ -126,20 +117,12 @@ class LaneParameters(NamedTuple):
     max_yaw_rate_rad_s: float
 
 
-class FourDofScalars(NamedTuple):
-    """The 4-DOF plant's scalars as its lane loop reads them (after :class:`LaneParameters`
-    in a row; then the force matrix and the inverse mass matrix, row by row)."""
-
-    thrust_n: float
-    flow_angle: float
-    lever_m: float
-    depth_m: float
-    stall_rad: float
-    pressure_area_per_u2: float
-    lift_slope_per_rad: float
-    cd0: float
-    induced_drag_factor: float
-    speed_m_s: float
+FourDofScalars = NamedTuple("FourDofScalars", [
+    *((name, float) for name in fd.FourDofParameters._fields[2:]), ("speed_m_s", float)])
+"""The 4-DOF plant's scalars as its lane loop reads them: the fields of
+:class:`~seapilot.models.fourdof.FourDofParameters` after its two matrices (the flow angle
+as a float), then the speed (after :class:`LaneParameters` in a row; then the force
+matrix and the inverse mass matrix, row by row)."""
 
 
 # Where each part of a row starts.
@@ -196,20 +179,6 @@ def is_compiled(component) -> bool:
 # ---------------------------------------------------------------------------------------
 # The lane loop: 1-DOF plant, sliding-mode family, perfect sensors
 # ---------------------------------------------------------------------------------------
-
-@_inline
-def _record(rec, slot, k, psi, r, delta, dc, d_yaw, psi_d, s, gain, d_hat):
-    """The signals every run records, at step ``k``, in the rows of :data:`CATALOGUE`."""
-    rec[slot, R_YAW, k] = psi
-    rec[slot, R_RATE, k] = r
-    rec[slot, R_RUDDER, k] = delta
-    rec[slot, R_COMMAND, k] = dc
-    rec[slot, R_WAVE, k] = d_yaw
-    rec[slot, R_REF, k] = psi_d
-    rec[slot, R_S, k] = s
-    rec[slot, R_GAIN, k] = gain
-    rec[slot, R_DHAT, k] = d_hat
-
 
 @_inline
 def _gear_rate(delta, delta_c, gear):
@@ -379,11 +348,11 @@ def _lane_block(q, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_steps, per_stag
                     # Recomputed (the same bits) rather than stored by the loop above.
                     _, sj, hj = _sm_command(rj, ej, cj, r_d, a_d, q)
                     # Plain locals as arguments: with the array reads and the conditional
-                    # written into the call, the inlined _record's writes were lost (numba
+                    # written into the call, the inlined record's writes were lost (numba
                     # 0.68, caught by tests/test_core.py).
                     dj, uj, wj = delta_[j], dc_[j], d0_[j]
                     gj = cj if q.ctl.adaptive else math.nan
-                    _record(rec, slot, k, pj, rj, dj, uj, wj, psi_d, sj, gj, hj)
+                    record_signals(rec, slot, k, pj, rj, dj, uj, wj, psi_d, sj, gj, hj)
         if k == n_steps:
             break
         _rk4_lanes(per_stage, q, r_, psi_, delta_, c_, rates_, limit_, bad_, d0_, dm_,
@@ -628,7 +597,7 @@ def _lane4_block(q, w, f, mi, runs, rows, exc, psi_ref, r_ref, a_ref, dt, n_step
                 slot = slots[runs[j]]
                 if slot >= 0:
                     c = z[Z_C * L + j]
-                    _record(rec, slot, k, z[Z_PSI * L + j], z[Z_R * L + j],
+                    record_signals(rec, slot, k, z[Z_PSI * L + j], z[Z_R * L + j],
                             z[Z_DELTA * L + j], z[Z_DC * L + j], z[(Z_EX + 2) * L + j], psi_d,
                             z[Z_S * L + j], c if q.ctl.adaptive else math.nan,
                             z[Z_DHAT * L + j])

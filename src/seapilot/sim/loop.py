@@ -237,6 +237,21 @@ def _rates(derivative, p, lay, command, state_rate, q, s, opt, env, speed, y, c,
             out[nx + 2] += env.current_east_m_s
 
 
+@_inline
+def record_signals(rec, slot, k, psi, r, delta, dc, d_yaw, psi_d, s, gain, d_hat):
+    """The signals every run records, at step ``k``, in the rows of :data:`CATALOGUE`
+    (every loop's, the lane loops' too)."""
+    rec[slot, R_YAW, k] = psi
+    rec[slot, R_RATE, k] = r
+    rec[slot, R_RUDDER, k] = delta
+    rec[slot, R_COMMAND, k] = dc
+    rec[slot, R_WAVE, k] = d_yaw
+    rec[slot, R_REF, k] = psi_d
+    rec[slot, R_S, k] = s
+    rec[slot, R_GAIN, k] = gain
+    rec[slot, R_DHAT, k] = d_hat
+
+
 @_jit
 def _record(rec, slot, k, lay, y, opt, psi_d, dc, d_yaw, signals, seen, est, env, speed,
             wind_speed):
@@ -244,15 +259,8 @@ def _record(rec, slot, k, lay, y, opt, psi_d, dc, d_yaw, signals, seen, est, env
     nx = lay.n_states
     _, s, gain, d_hat = signals
     r_m, psi_m, r_c, psi_c = seen
-    rec[slot, R_YAW, k] = y[lay.yaw]
-    rec[slot, R_RATE, k] = y[lay.yaw_rate]
-    rec[slot, R_RUDDER, k] = y[nx]
-    rec[slot, R_COMMAND, k] = dc
-    rec[slot, R_WAVE, k] = d_yaw
-    rec[slot, R_REF, k] = psi_d
-    rec[slot, R_S, k] = s
-    rec[slot, R_GAIN, k] = gain
-    rec[slot, R_DHAT, k] = d_hat
+    psi, r, delta = y[lay.yaw], y[lay.yaw_rate], y[nx]
+    record_signals(rec, slot, k, psi, r, delta, dc, d_yaw, psi_d, s, gain, d_hat)
     if lay.surge >= 0:
         rec[slot, R_SURGE, k] = y[lay.surge]
         rec[slot, R_SWAY, k] = y[lay.sway]
