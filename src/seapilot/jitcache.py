@@ -30,8 +30,8 @@ Going back to earlier sources (a branch switch, a reverted edit) finds their fol
 again, and copies of the package with the same sources share them.  ``seapilot cache``
 prints where the cache is and its size; ``seapilot cache --clear`` (or
 :func:`clear_cache`) removes it; ``SEAPILOT_CACHE_DIR=off`` compiles in memory only.  A
-function whose module has no source file (typed at a prompt), or that uses ``__main__`` (a
-script's own code), compiles in memory only.
+function whose module has no source file (typed at a prompt), or that uses a script's own
+code (the main module), compiles in memory only.
 
 numba freezes the values of globals into the machine code; they are read from the same
 modules, so the key covers them too.
@@ -176,9 +176,10 @@ def _kernel_hash(py_func) -> str | None:
     versions = f"python {sys.version_info[:3]} numba {numba.__version__} numpy {numpy.__version__}"
     digest.update(versions.encode())
     for name in (__name__, *dependency_modules(py_func)):
-        # A script's or a prompt's own code: its classes are found again only in the
-        # process that defined them, so its compiled code is not kept.
-        text = None if name == "__main__" else _source(name)
+        # A script's own code (the dunder-named main module, or multiprocessing's copy of
+        # it): its classes are found again only in the process that defined them, so its
+        # compiled code is not kept.
+        text = None if name.startswith("__") else _source(name)
         if text is None:
             return None
         digest.update(f"\0{name}\0".encode())
