@@ -249,7 +249,7 @@ class HeadingTask:
             raise ConfigError("simulation.controller_sampling",
                               "must be step for the environments (the action is held over "
                               "each step)")
-        if s.sensors.observer != "none":
+        if s.observer() is not None:  # the registry's entry says whether there is one
             raise ConfigError("sensors.observer", f"must be none for the environments, got "
                                                   f"{s.sensors.observer!r}")
         changes = bool(s.reference.heading_changes_deg)
