@@ -71,6 +71,21 @@ def test_cache_warm_runs_the_loop_of_reproduce(capsys):
     assert capsys.readouterr().err.strip() == "seapilot: error: --all: goes with --warm"
 
 
+def test_cache_warm_all_covers_every_registered_ship_and_controller(capsys):
+    from seapilot import registry
+    from seapilot.cli.cache import combinations, warm_combinations
+
+    pairs = combinations()
+    assert len(pairs) == len(registry.names("ship")) * len(registry.names("controller"))
+    assert ("kvlcc2", "asmc") in pairs and ("naval_vessel_4dof", "pid") in pairs
+    lines = []
+    assert warm_combinations([("mariner", "pid")], log=lines.append) == 1
+    assert lines[0].startswith("mariner with pid: ready (")
+    from seapilot.cli.cache import warm
+
+    assert warm(("general",), log=lines.append) == ["general"]  # PID on the naval vessel
+
+
 def test_the_console_script_freezes_the_collector_at_its_end_and_main_does_not(monkeypatch):
     import gc
 

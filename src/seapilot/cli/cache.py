@@ -12,7 +12,8 @@ from pathlib import Path
 
 from ..jitcache import ENV_VAR, cache_root, clear_cache
 
-__all__ = ["add_cache_arguments", "cmd_cache", "warm", "compile_notices", "main"]
+__all__ = ["add_cache_arguments", "cmd_cache", "warm", "combinations", "warm_combinations",
+           "compile_notices", "main"]
 
 LOOPS = {
     "lanes": ("the 1-DOF lane loop (reproduce, the naval vessel with SMC, ASMC, SMC+NDO)",
@@ -20,7 +21,7 @@ LOOPS = {
     "lanes4": ("the 4-DOF lane loop (reproduce --plant fourdof, naval_vessel_4dof)",
                {"vessel": {"plant": "fourdof"}}, None),
     "general": ("the general loop (PID, LQR, library ships, sensors, wind and current)",
-                {}, ["pid"]),
+                {"controllers": {"pid": {}}}, ["pid"]),
 }
 """The compiled loops ``--warm`` compiles: what each serves, and the change of ``liu2019``
 (one seed, one second) and the controllers that run on it."""
@@ -36,8 +37,9 @@ def add_cache_arguments(parser: argparse.ArgumentParser) -> None:
                            "even its first run is compiled (12 s of CPU, docs/performance.md; "
                            "default: print where the cache is)")
     parser.add_argument("--all", action="store_true",
-                        help="with --warm: also the 4-DOF lane loop and the general loop "
-                             "(default: the 1-DOF lane loop only)")
+                        help="with --warm: also the 4-DOF lane loop and the general loop of "
+                             "every registered ship with every registered controller, one "
+                             "compile each (minutes; default: the 1-DOF lane loop only)")
 
 
 def warm(loops=("lanes",), log=print) -> list[str]:
@@ -54,6 +56,41 @@ def warm(loops=("lanes",), log=print) -> list[str]:
         log(f"{name}: {text}: ready ({time.perf_counter() - start:.1f} s)")
         done.append(name)
     return done
+
+
+def combinations() -> list[tuple[str, str]]:
+    """Every registered ship with every registered controller: the general loop is
+    compiled once for each pair of their kernels (``--warm --all``).
+
+    Examples
+    --------
+    >>> ("mariner", "pid") in combinations()
+    True
+    """
+    from .. import registry
+
+    return [(ship, controller) for ship in registry.names("ship")
+            for controller in registry.names("controller")]
+
+
+def warm_combinations(pairs, log=print) -> int:
+    """Run each ``(ship, controller)`` of ``pairs`` for one second (one seed), compiling
+    its loop if not cached; returns how many ran."""
+    from ..errors import ConfigError
+    from ..io.scenario import load_scenario
+    from ..studies.runner import simulate_scenario
+
+    base = load_scenario("liu2019").with_overrides(simulation={"seeds": 1, "duration_s": 1.0})
+    for ship, controller in pairs:
+        start = time.perf_counter()
+        chosen = {"vessel": {"model": ship}, "controllers": {controller: {}}}
+        try:
+            scenario = base.with_overrides(**chosen)
+        except ConfigError:  # a library ship: not the naval vessel's RAO moments
+            scenario = base.with_overrides(**chosen, sea={"moment": "wave_shaped"})
+        simulate_scenario(scenario, [controller], record="none")
+        log(f"{ship} with {controller}: ready ({time.perf_counter() - start:.1f} s)")
+    return len(pairs)
 
 
 def _folder_size(folder: Path) -> int:
@@ -74,6 +111,8 @@ def cmd_cache(args) -> int:
         if cache_root() is None:
             print(f"disk cache off ({ENV_VAR}=off): nothing to keep", file=sys.stderr)
         warm(tuple(LOOPS) if args.all else ("lanes",))
+        if args.all:
+            warm_combinations(combinations())
         print(f"cached in {cache_root()}")
         return 0
     root = cache_root()
