@@ -243,26 +243,6 @@ def clear_cache() -> list[Path]:
     return removed
 
 
-def _signature_kernels(sig) -> tuple:
-    """Hashes of the kernels passed as arguments in a signature (numba specialises a loop
-    for each), nested tuples included."""
-    from numba.core import types as nbtypes
-
-    found = []
-
-    def visit(ty) -> None:
-        if isinstance(ty, nbtypes.Dispatcher):
-            py_func = ty.dispatcher.py_func
-            found.append((py_func.__module__, py_func.__qualname__, kernel_hash(py_func)))
-        elif isinstance(ty, nbtypes.BaseTuple):
-            for inner in ty.types:
-                visit(inner)
-
-    for ty in getattr(sig, "args", sig) or ():
-        visit(ty)
-    return tuple(found)
-
-
 def _stable_type(ty):
     """``ty`` as plain strings and kernel hashes, the same in every process.
 
@@ -282,6 +262,7 @@ def _stable_type(ty):
     return str(ty)
 
 
+@cache
 def _caching_classes():
     """numba cache classes keyed on :func:`kernel_hash` (built on first use)."""
     from numba.core.caching import CompileResultCacheImpl, FunctionCache, _CacheLocator
@@ -381,19 +362,15 @@ def _caching_classes():
                 super().flush()
 
         def _index_key(self, sig, codegen):
-            # A kernel passed as an argument is named in the key by its module, name and
-            # sources (numba's own key holds the dispatcher object, which differs in each
-            # process); the kernel hash is in the key too, so that no locator
-            # (NUMBA_CACHE_LOCATOR_CLASSES overrides ours) can hand back code compiled
-            # from other sources.
-            kernels = _signature_kernels(sig)
+            # The signature as _stable_type writes it: a kernel passed as an argument by its
+            # module, name and sources (numba's own key holds the dispatcher object, which
+            # differs in each process).  The function's own hash is in the key too, so that
+            # no locator (NUMBA_CACHE_LOCATOR_CLASSES overrides ours) can hand back code
+            # compiled from other sources.
             sig = tuple(_stable_type(t) for t in getattr(sig, "args", sig))
-            return (*super()._index_key(sig, codegen), kernel_hash(self._py_func), kernels)
+            return (*super()._index_key(sig, codegen), kernel_hash(self._py_func))
 
     return KernelCache
-
-
-_KERNEL_CACHE = None
 
 
 def kernel_jit(**options):
@@ -421,17 +398,14 @@ def kernel_jit(**options):
     use_cache = options.pop("cache", True)
 
     def decorate(func):
-        global _KERNEL_CACHE
         import numba
         from numba.core.dispatcher import Dispatcher
 
         dispatcher = numba.njit(**options)(func)
         if not use_cache or not isinstance(dispatcher, Dispatcher) or cache_root() is None:
             return dispatcher  # NUMBA_DISABLE_JIT gives back the function itself
-        if _KERNEL_CACHE is None:
-            _KERNEL_CACHE = _caching_classes()
         # What numba's enable_caching() does, with our cache class.
-        dispatcher._cache = _KERNEL_CACHE(func)
+        dispatcher._cache = _caching_classes()(func)
         return dispatcher
 
     return decorate
@@ -475,7 +449,7 @@ def loadable(dispatcher, args) -> bool:
     if sig in dispatcher.overloads:
         return True
     cache = getattr(dispatcher, "_cache", None)
-    if not isinstance(cache, _caching_classes_cached()):
+    if not isinstance(cache, _caching_classes()):
         return False
     with global_compiler_lock:
         cres = cache.load_overload(sig, dispatcher.targetctx)
@@ -488,9 +462,3 @@ def loadable(dispatcher, args) -> bool:
         dispatcher.add_overload(cres)
     return True
 
-
-def _caching_classes_cached():
-    global _KERNEL_CACHE
-    if _KERNEL_CACHE is None:
-        _KERNEL_CACHE = _caching_classes()
-    return _KERNEL_CACHE

@@ -871,7 +871,8 @@ def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, refere
         rec[kept[kept >= 0]] = np.nan
         acc[redo] = 0.0
         _run_general(batch, redo)
-    metrics = _metrics(acc, plants, controllers, n_steps)
+    layouts = [batch._plant_specs[id(p)].layout for p in plants]
+    metrics = _metrics(acc, layouts, controllers, n_steps)
     signals = _signals(rec, plants, controllers, keep, sensors, observer, track)
     if environment is not None and keep.size:
         signals.update({sig.name: np.ascontiguousarray(rec[:, CATALOGUE.index(sig.name), :])
@@ -879,7 +880,7 @@ def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, refere
     return metrics, {"step": step, "state": batch.state, "value": batch.value}, signals
 
 
-def _metrics(acc, plants, controllers, n_steps: int) -> dict[str, np.ndarray]:
+def _metrics(acc, layouts, controllers, n_steps: int) -> dict[str, np.ndarray]:
     n = n_steps + 1
     col = {name: acc[:, i] for i, name in enumerate(SUMS)}
     estimates = np.array([any(s.name == "disturbance_estimate_Nm" for s in c.signals)
@@ -892,9 +893,8 @@ def _metrics(acc, plants, controllers, n_steps: int) -> dict[str, np.ndarray]:
         "wave_moment_Nm": np.sqrt(col["wave_moment"] / n),
         "ndo_estimate_Nm": np.where(estimates, np.sqrt(col["ndo_estimate"] / n), np.nan),
     }
-    layouts = {id(p): _layout(p) for p in plants}
-    rolls = np.array([layouts[id(p)].roll >= 0 for p in plants], dtype=bool)
-    surges = np.array([layouts[id(p)].surge >= 0 for p in plants], dtype=bool)
+    rolls = np.array([lay.roll >= 0 for lay in layouts], dtype=bool)
+    surges = np.array([lay.surge >= 0 for lay in layouts], dtype=bool)
     if rolls.any():
         out["roll_deg"] = np.where(rolls, np.degrees(np.sqrt(col["roll"] / n)), np.nan)
     if surges.any():
@@ -902,11 +902,6 @@ def _metrics(acc, plants, controllers, n_steps: int) -> dict[str, np.ndarray]:
     out["max_heading_deviation_deg"] = np.degrees(col["max_heading_deviation"])
     out["rate_limit_fraction"] = col["at_rate_limit"] / max(n_steps, 1)
     return out
-
-
-def _layout(plant) -> kn.StateLayout:
-    spec = kn.plant_kernel(plant)
-    return spec.layout
 
 
 def _signals(rec, plants, controllers, keep, sensors, observer, track) -> dict[str, np.ndarray]:
