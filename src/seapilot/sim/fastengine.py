@@ -10,8 +10,9 @@ Five loops:
 
 * the *general* loop, :func:`seapilot.sim.loop.run`, for any plant and controller with a
   spec (the library ships, PID, LQR, open loop, a user's own; sensors, the wave filter,
-  the track, an initial state, wind and current), one run at a time, specialised by
-  numba on the components' kernels.  A lane run that fails is run again there, which
+  the track, an initial state, wind and current), the runs of one plant, controller and
+  steering machine in blocks of :data:`GENERAL_BLOCK`, specialised by numba on the
+  components' kernels.  A lane run that fails is run again there, which
   names the failing state;
 * the *lane* loop, the hand-tuned specialisation of the paper's case (the 1-DOF plant with
   the sliding-mode kernels ``smc_command``, ``asmc_command``, ``ndo_command``, perfect
@@ -96,8 +97,8 @@ from .loop import (
 from .metrics import track_metrics
 from .results import ENVIRONMENT_SIGNALS, GUIDANCE_SIGNALS, recorded_signal_names
 
-__all__ = ["LANES", "FOURDOF_LANES", "GUIDED_LANES", "CATALOGUE", "KernelCompileError",
-           "is_compiled", "ready", "integrate", "environment_parameters"]
+__all__ = ["LANES", "GENERAL_BLOCK", "FOURDOF_LANES", "GUIDED_LANES", "CATALOGUE",
+           "KernelCompileError", "is_compiled", "ready", "integrate", "environment_parameters"]
 
 # One implementation of each equation: the library's own kernels, compiled.  Cached on
 # disk under a hash of the sources they use (seapilot.jitcache).  nogil: chunks of runs
@@ -136,7 +137,8 @@ _NO_GUIDANCE = (kn.compiled(lp.no_guidance),
                 GuidanceParameters(1.0, 0.0, True, 0.0, False, False, 0.0, 0.0, 0.0, 1.0, 1.0,
                                    1.0, 1),
                 lp.GuidanceInputs(RouteArrays(np.zeros(2), np.ones(2), np.zeros(2)),
-                                  np.zeros(N_GUIDANCE_STATES), 0.0, 0.0, np.zeros(0)))
+                                  np.zeros((1, N_GUIDANCE_STATES)), 0.0, 0.0,
+                                  np.zeros((1, 0))))
 
 
 
@@ -172,6 +174,10 @@ N_LANE4_PARAMS = P4_MASS + 16
 
 LANES = 32
 """Runs integrated together, stage by stage (their arithmetic overlaps in the processor)."""
+
+GENERAL_BLOCK = 4
+"""Runs the general loop integrates together, phase by phase (their dependent chains
+overlap in the processor; 1: one run at a time, as before, for A/B timing and tests)."""
 
 FOURDOF_LANES = True
 """Whether the 4-DOF plant with a sliding-mode controller and perfect sensors takes its
@@ -1165,14 +1171,16 @@ class _Batch:
         self._guidance_spec = guidance.kernel_spec(self.dt_s) if guidance is not None else None
         self.xte = np.zeros((n_runs, n_steps + 1) if guidance is not None else (n_runs, 0))
 
-    def guidance_args(self, j) -> tuple:
-        """``(law, g, gin)`` of run ``j`` for :func:`seapilot.sim.loop.run` (a dummy law
-        that is never called, without guidance)."""
+    def guidance_args(self, idx) -> tuple:
+        """``(law, g, gin)`` of the runs ``idx`` for :func:`seapilot.sim.loop.run` (a dummy
+        law that is never called, without guidance); ``gin.cross_track_m`` is theirs, to
+        copy back."""
         spec = self._guidance_spec
         if spec is None:
             return _NO_GUIDANCE
-        gin = lp.GuidanceInputs(spec.route, np.array(spec.initial_state, dtype=float),
-                                float(spec.start_m[0]), float(spec.start_m[1]), self.xte[j])
+        state = np.tile(np.array(spec.initial_state, dtype=float), (len(idx), 1))
+        gin = lp.GuidanceInputs(spec.route, state, float(spec.start_m[0]),
+                                float(spec.start_m[1]), np.zeros((len(idx), self.n_steps + 1)))
         return kn.compiled(spec.law), spec.parameters, gin
 
     def lane_calls(self):
@@ -1209,25 +1217,50 @@ class _Batch:
                         self.n_steps, self.per_stage, *out)
             yield loop, args, idx
 
-    def general_call(self, j):
-        """``(lp.run, args, specs)`` of run ``j`` on the general loop."""
+    def general_blocks(self, idx) -> list[np.ndarray]:
+        """The runs ``idx`` in blocks of at most :data:`GENERAL_BLOCK` whose plant,
+        controller and steering machine have equal kernel specs (kernels, parameters and
+        initial states: :func:`seapilot.sim.loop.run` integrates a block together), in
+        the order of ``idx`` within each."""
+        groups: dict = {}
+        for j in idx:
+            key = (self._plant_specs[id(self.plants[j])],
+                   self._con_specs[id(self.controllers[j])],
+                   self._steer[id(self.steerings[j])])
+            try:
+                hash(key)
+            except TypeError:  # a user's parameters that cannot be hashed: a block alone
+                key = (id(self.plants[j]), id(self.controllers[j]), id(self.steerings[j]))
+            groups.setdefault(key, []).append(j)
+        return [np.array(runs[i:i + GENERAL_BLOCK], dtype=np.int64)
+                for runs in groups.values() for i in range(0, len(runs), GENERAL_BLOCK)]
+
+    def general_call(self, idx):
+        """``(lp.run, args, specs)`` of the block of runs ``idx`` on the general loop
+        (:meth:`general_blocks`); ``args[-4]`` is their :class:`~seapilot.sim.loop.RunStatus`
+        and ``args[-5]`` their sums, which the loop fills."""
+        j = idx[0]
         pk = self._plant_specs[id(self.plants[j])]
         ck = self._con_specs[id(self.controllers[j])]
-        row = self.rows[j]
-        none = np.zeros(0)
+        rows = self.rows[idx]
+        n = len(idx)
+        none = np.zeros((n, 0))
         sensors, environment = self.sensors, self.environment
+        x0 = self.x0 if self.x0 is not None else np.array(pk.initial_state, dtype=float)
         inputs = lp.RunInputs(
-            self.table[row],
-            np.ascontiguousarray(sensors.heading_rad[j], dtype=float) if sensors else none,
-            np.ascontiguousarray(sensors.yaw_rate_rad_s[j], dtype=float) if sensors else none,
-            np.ascontiguousarray(environment.wind_speed_m_s[row], dtype=float)
+            np.ascontiguousarray(self.table[rows]),
+            np.ascontiguousarray(sensors.heading_rad[idx], dtype=float) if sensors else none,
+            np.ascontiguousarray(sensors.yaw_rate_rad_s[idx], dtype=float) if sensors
+            else none,
+            np.ascontiguousarray(environment.wind_speed_m_s[rows], dtype=float)
             if environment is not None else none,
-            self.x0 if self.x0 is not None else np.array(pk.initial_state, dtype=float),
-            np.array(ck.initial_state, dtype=float), float(pk.speed_m_s))
+            np.tile(x0, (n, 1)), np.tile(np.array(ck.initial_state, dtype=float), (n, 1)),
+            float(pk.speed_m_s))
+        status = lp.RunStatus(np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n))
         args = (*_spec_functions(pk), pk.parameters, pk.layout, *_spec_functions(ck),
                 ck.parameters, len(ck.initial_state), self._steer[id(self.steerings[j])],
-                inputs, self.opt, self.ref, self.obs, self.env, int(self.slots[j]), self.rec,
-                self.acc[j], *self.guidance_args(j))
+                inputs, self.opt, self.ref, self.obs, self.env, self.slots[idx], self.rec,
+                np.zeros((n, N_SUMS)), status, *self.guidance_args(idx))
         return lp.run, args, (pk, ck)
 
     def general_runs(self) -> np.ndarray:
@@ -1235,11 +1268,12 @@ class _Batch:
 
 
 def _run_general(batch: _Batch, idx) -> None:
-    """Runs ``idx`` on the general loop (:func:`seapilot.sim.loop.run`), one at a time."""
-    for j in idx:
-        loop, args, (pk, ck) = batch.general_call(j)
+    """Runs ``idx`` on the general loop (:func:`seapilot.sim.loop.run`), a block at a
+    time."""
+    for block in batch.general_blocks(idx):
+        loop, args, (pk, ck) = batch.general_call(block)
         try:
-            result = loop(*args)
+            loop(*args)
         except Exception as exc:
             from numba.core.errors import NumbaError
 
@@ -1248,7 +1282,11 @@ def _run_general(batch: _Batch, idx) -> None:
             if isinstance(exc, NumbaError) and not own:
                 raise KernelCompileError(str(exc).splitlines()[0]) from exc
             raise
-        batch.step[j], batch.state[j], batch.value[j] = result
+        status, gin = args[-4], args[-1]
+        batch.acc[block] = args[-5]
+        batch.step[block], batch.state[block], batch.value[block] = status
+        if batch.guidance is not None:
+            batch.xte[block] = gin.cross_track_m
 
 
 def ready(*args, environment=None, guidance=None) -> bool:
@@ -1261,13 +1299,13 @@ def ready(*args, environment=None, guidance=None) -> bool:
     batch = _Batch(*args, environment, guidance)
     calls = [(loop, call) for loop, call, _ in batch.lane_calls()]
     seen: set = set()
-    for j in batch.general_runs():
-        pk = batch._plant_specs[id(batch.plants[j])]
-        ck = batch._con_specs[id(batch.controllers[j])]
+    for block in batch.general_blocks(batch.general_runs()):
+        pk = batch._plant_specs[id(batch.plants[block[0]])]
+        ck = batch._con_specs[id(batch.controllers[block[0]])]
         key = (id(pk.derivative), type(pk.parameters), id(ck.command), type(ck.parameters))
         if key not in seen:
             seen.add(key)
-            loop, call, _ = batch.general_call(j)
+            loop, call, _ = batch.general_call(block)
             calls.append((loop, call))
     return all(loadable(loop, call) for loop, call in calls)
 

@@ -43,7 +43,7 @@ from .metrics import RATE_LIMIT_TOLERANCE
 
 __all__ = ["CATALOGUE", "SUMS", "N_SUMS", "AT_LIMIT", "LoopOptions", "ReferenceSeries",
            "ObserverMatrices", "observer_matrices", "EnvironmentParameters", "RunInputs",
-           "GuidanceInputs", "run",
+           "GuidanceInputs", "RunStatus", "run",
            "step_all", "step_all_track", "no_guidance"]
 
 CATALOGUE = ("yaw_rad", "yaw_rate_rad_s", "rudder_rad", "rudder_command_rad", "wave_moment_Nm",
@@ -171,18 +171,21 @@ class EnvironmentParameters(NamedTuple):
 
 
 class RunInputs(NamedTuple):
-    """One run's own inputs."""
+    """The inputs of a block of runs (:func:`run`), a row per run."""
 
     excitation: np.ndarray
-    """``(n_dof, 2 n_steps + 1)``: yaw moment, or sway force, roll and yaw moment."""
+    """``(n_runs, n_dof, 2 n_steps + 1)``: yaw moment, or sway force, roll and yaw moment."""
     heading_error_rad: np.ndarray
-    """Sensor errors of each step (empty without sensors)."""
+    """``(n_runs, n_steps + 1)``: sensor errors of each step (``(n_runs, 0)`` without
+    sensors)."""
     yaw_rate_error_rad_s: np.ndarray
     wind_speed_m_s: np.ndarray
-    """The wind speed on the excitation's grid (empty without wind)."""
+    """``(n_runs, 2 n_steps + 1)``: the wind speed on the excitation's grid (``(n_runs, 0)``
+    without wind)."""
     plant_state: np.ndarray
-    """Plant state at ``t = 0``."""
+    """``(n_runs, n_states)``: plant state at ``t = 0``."""
     controller_state: np.ndarray
+    """``(n_runs, n_controller_states)``."""
     speed_m_s: float
     """Forward speed of a plant without a surge state (for the track and the wind)."""
 
@@ -193,12 +196,13 @@ class GuidanceInputs(NamedTuple):
     route: object
     """The law's :class:`~seapilot.control.guidance.RouteArrays`."""
     state: np.ndarray
-    """The guidance state at ``t = 0`` (:data:`~seapilot.control.guidance.GUIDANCE_STATE`),
-    advanced in place."""
+    """``(n_runs, n)``: each run's guidance state at ``t = 0``
+    (:data:`~seapilot.control.guidance.GUIDANCE_STATE`), advanced in place."""
     start_north_m: float
     start_east_m: float
     cross_track_m: np.ndarray
-    """The cross-track error of every step, written by the loop (for the metrics)."""
+    """``(n_runs, n_steps + 1)``: each run's cross-track error at every step, written by
+    the loop (for the metrics)."""
 
 
 _jit = kernel_jit(nogil=True, error_model="numpy")
@@ -448,17 +452,17 @@ def course_over_ground(lay, speed, y, env, opt):
 
 
 @_stage
-def _guide(law, g, gin, lay, speed, y, env, opt):
+def _guide(law, g, route, start_north_m, start_east_m, state, lay, speed, y, env, opt):
     """``(psi_d, r_d, a_d, y_e, along, leg, chi)`` of the step from the state ``y``:
     :func:`seapilot.control.guidance.guidance_step` at the position (the track plus the
     route's start), the course over ground (through the water plus the current) and the
-    heading, as the numpy path's ``_Guide``."""
+    heading, the guidance ``state`` advanced in place, as the numpy path's ``_Guide``."""
     nx = lay.n_states
     psi = y[lay.yaw]
     chi = course_over_ground(lay, speed, y, env, opt)
     psi_d, r_d, a_d, y_e, along, leg = guidance_step(
-        law, g, gin.route, gin.start_north_m + y[nx + 1], gin.start_east_m + y[nx + 2], chi,
-        psi, gin.state, opt.dt_s)
+        law, g, route, start_north_m + y[nx + 1], start_east_m + y[nx + 2], chi, psi, state,
+        opt.dt_s)
     return psi_d, r_d, a_d, y_e, along, leg, chi
 
 
@@ -477,10 +481,61 @@ def no_guidance(g, route, n, e, chi, psi, state, dt):
 
 
 # ------------------------------------------------------------------------------------------
+class RunStatus(NamedTuple):
+    """How each run of a block ended, written by :func:`run`: all 0 for a run that ran to
+    the end."""
+
+    step: np.ndarray
+    """int64: the step after which the run failed."""
+    state: np.ndarray
+    """int64: the first non-finite entry of the state (plant, rudder, controller, track, in
+    that order); -1: the yaw rate passed ``opt.max_yaw_rate_rad_s``."""
+    value: np.ndarray
+    """``|r|`` at the failure."""
+
+
+@_inline
+def _excitation_at(exc, j, i):
+    """Run ``j``'s sea ``(Y, K, N)`` at sample ``i`` (a yaw moment alone: no sway, no
+    roll)."""
+    if exc.shape[1] == 3:
+        return exc[j, 0, i], exc[j, 1, i], exc[j, 2, i]
+    return 0.0, 0.0, exc[j, 0, i]
+
+
+@_stage
+def _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env, speed, exc, wind, j,
+               i, ys, cs, loads, held, out, out_c, near):
+    """Run ``j``'s stage of :func:`_rates` at the state ``ys[j], cs[j]`` and sample ``i``
+    of its sea and wind, into ``out[j], out_c[j]``; ``held[j]`` is its step's
+    ``(dc, rate, r_c, psi_c, psi_d, r_d, a_d)``.  Returns the stage's ``near``."""
+    d_y, d_k, d_n = _excitation_at(exc, j, i)
+    w = wind[j, i] if opt.has_environment else 0.0
+    h = held[j]
+    return _rates(derivative, p, lay, command, state_rate, q, s, opt, env, speed, ys[j],
+                  cs[j], loads[j], d_y, d_k, d_n, w, h[H_COMMAND], h[H_RATE], h[H_RATE_SEEN],
+                  h[H_YAW_SEEN], h[H_YAW_REF], h[H_RATE_REF], h[H_ACC_REF], out[j], out_c[j],
+                  near)
+
+
+HELD = ("command", "rate", "rate_seen", "yaw_seen", "yaw_ref", "rate_ref", "acc_ref")
+"""What :func:`run` holds of each run over a step's stages, in ``held[j]``: the rudder
+command and the rudder's rate (a machine that holds it), what the controller saw (yaw rate,
+yaw) and the reference (heading, rate, acceleration)."""
+H_COMMAND, H_RATE, H_RATE_SEEN, H_YAW_SEEN, H_YAW_REF, H_RATE_REF, H_ACC_REF = range(len(HELD))
+
+
 @_jit
 def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inputs, opt, ref,
-        obs, env, slot, rec, sums, law, g, gin):
-    """Integrate one run; returns ``(step, state, value)``, all 0 if it ran to the end.
+        obs, env, slots, rec, sums, status, law, g, gin):
+    """Integrate a block of runs of one plant, controller and steering machine together.
+
+    The runs differ only in their :class:`RunInputs` (each array with a leading axis of
+    one row per run: their seas, sensor errors, winds and initial states).  Each phase of a
+    step (the controller's, then each RK4 stage, then the update) is done for every run of
+    the block before the next phase: the runs' dependent chains are independent of each
+    other, so the processor overlaps them (a run alone waits on its stages' latency:
+    docs/performance.md).  Each run's arithmetic is the same as alone, bit for bit.
 
     ``derivative, p, lay``: the plant's :class:`~seapilot.kernels.PlantKernel`;
     ``command, state_rate, project, update, q``: the controller's
@@ -488,17 +543,16 @@ def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inpu
     machine (:class:`~seapilot.kernels.SteeringParameters`); ``inputs``
     (:class:`RunInputs`), ``opt`` (:class:`LoopOptions`), ``ref``
     (:class:`ReferenceSeries`), ``obs`` (:class:`ObserverMatrices`), ``env``
-    (:class:`EnvironmentParameters`).  The run's :data:`SUMS` go to ``sums``, its signals
-    to ``rec[slot]`` when ``slot >= 0``.  With ``opt.guided`` the guidance ``law`` with its
-    parameters ``g`` (:class:`~seapilot.control.guidance.GuidanceParameters`) and
-    :class:`GuidanceInputs` ``gin`` gives the heading reference (``ref`` is not read).
-    A run that fails stops at the failing step:
-    ``step`` is the step after which it failed, ``state`` the first non-finite entry of
-    the state (plant, rudder, controller, track, in that order; -1: the yaw rate passed
-    ``opt.max_yaw_rate_rad_s``), ``value`` ``|r|``.
+    (:class:`EnvironmentParameters`).  Run ``j``'s :data:`SUMS` go to ``sums[j]``, its
+    signals to ``rec[slots[j]]`` when ``slots[j] >= 0``, how it ended to ``status``
+    (:class:`RunStatus`).  With ``opt.guided`` the guidance ``law`` with its parameters
+    ``g`` (:class:`~seapilot.control.guidance.GuidanceParameters`) and
+    :class:`GuidanceInputs` ``gin`` (``state`` and ``cross_track_m`` a row per run) gives
+    the heading reference (``ref`` is not read).  A run that fails stops at the failing
+    step; the others go on.
     """
     exc = inputs.excitation
-    n_exc = exc.shape[0]
+    n = exc.shape[0]
     nx = lay.n_states
     ir = lay.yaw_rate
     ip = lay.yaw
@@ -507,27 +561,32 @@ def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inpu
     half = 0.5 * dt
     sixth = dt / 6.0
     speed = inputs.speed_m_s
-    # Plant, rudder and track in y; the controller's state in c.
-    y = np.zeros(Y_SIZE)
-    tmp = np.zeros(Y_SIZE)
-    k1 = np.zeros(Y_SIZE)
-    k2 = np.zeros(Y_SIZE)
-    k3 = np.zeros(Y_SIZE)
-    k4 = np.zeros(Y_SIZE)
-    c = np.zeros(MAX_CONTROLLER_STATES)
-    ctmp = np.zeros(MAX_CONTROLLER_STATES)
-    c1 = np.zeros(MAX_CONTROLLER_STATES)
-    c2 = np.zeros(MAX_CONTROLLER_STATES)
-    c3 = np.zeros(MAX_CONTROLLER_STATES)
-    c4 = np.zeros(MAX_CONTROLLER_STATES)
-    loads = np.zeros(4)
-    est = np.zeros(5)
-    for i in range(nx):
-        y[i] = inputs.plant_state[i]
-    for i in range(nc):
-        c[i] = inputs.controller_state[i]
-    u0 = y[lay.surge] if lay.surge >= 0 else 0.0
-    previous_delta = 0.0
+    # Plant, rudder and track in y[j]; the controller's state in c[j].
+    y = np.zeros((n, Y_SIZE))
+    tmp = np.zeros((n, Y_SIZE))
+    k1 = np.zeros((n, Y_SIZE))
+    k2 = np.zeros((n, Y_SIZE))
+    k3 = np.zeros((n, Y_SIZE))
+    k4 = np.zeros((n, Y_SIZE))
+    c = np.zeros((n, MAX_CONTROLLER_STATES))
+    ctmp = np.zeros((n, MAX_CONTROLLER_STATES))
+    c1 = np.zeros((n, MAX_CONTROLLER_STATES))
+    c2 = np.zeros((n, MAX_CONTROLLER_STATES))
+    c3 = np.zeros((n, MAX_CONTROLLER_STATES))
+    c4 = np.zeros((n, MAX_CONTROLLER_STATES))
+    loads = np.zeros((n, 4))
+    est = np.zeros((n, 5))
+    held = np.zeros((n, len(HELD)))
+    near = np.zeros((n, len(NO_NEAR)))
+    u0 = np.zeros(n)
+    previous_delta = np.zeros(n)
+    alive = np.ones(n, dtype=np.bool_)
+    for j in range(n):
+        for i in range(nx):
+            y[j, i] = inputs.plant_state[j, i]
+        for i in range(nc):
+            c[j, i] = inputs.controller_state[j, i]
+        u0[j] = y[j, lay.surge] if lay.surge >= 0 else 0.0
     # Arrays read out of the tuples once: one taken from a tuple inside the loop, or a tuple
     # of arrays handed to a function there, costs two atomic reference-count operations
     # each time (44 % of the loop's time before, measured with perf).
@@ -537,97 +596,143 @@ def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inpu
     heading_errors = inputs.heading_error_rad
     rate_errors = inputs.yaw_rate_error_rad_s
     wind = inputs.wind_speed_m_s
+    guidance_state = gin.state
+    cross_track = gin.cross_track_m
+    failed_step = status.step
+    failed_state = status.state
+    failed_value = status.value
     sensing = opt.has_sensors or opt.has_observer
+    n_alive = n
     for k in range(opt.n_steps + 1):
-        r = y[ir]
-        psi = y[ip]
-        delta = y[nx]
-        psi_d = psi_ref[k]
-        r_d = r_ref[k]
-        a_d = a_ref[k]
-        if opt.guided:
-            psi_d, r_d, a_d, y_e, along, leg, chi = _guide(law, g, gin, lay, speed, y, env, opt)
-            gin.cross_track_m[k] = y_e
-            if slot >= 0:
-                _record_guidance(rec, slot, k, y_e, along, leg, chi)
-        seen = (r, psi, r, psi)
-        if sensing:
-            seen = _observe(opt, heading_errors, rate_errors, obs, est, k, r, psi, delta,
-                            previous_delta)
-        r_c, psi_c = seen[2], seen[3]
-        previous_delta = delta
-        update(q, c, r_c, psi_c, psi_d)
-        signals = command(q, r_c, psi_c, delta, c, psi_d, r_d, a_d)
-        dc = signals[0]
-        d_yaw = exc[n_exc - 1, 2 * k]
-        _accumulate(sums, lay, y, psi, psi_d, r, delta, d_yaw, signals[3], u0)
-        if slot >= 0:
-            w = wind[2 * k] if opt.has_environment else 0.0
-            _record(rec, slot, k, lay, y, opt, psi_d, dc, d_yaw, signals, seen, est, env,
-                    speed, w)
+        i0 = 2 * k
+        for j in range(n):
+            if not alive[j]:
+                continue
+            yj = y[j]
+            r = yj[ir]
+            psi = yj[ip]
+            delta = yj[nx]
+            psi_d = psi_ref[k]
+            r_d = r_ref[k]
+            a_d = a_ref[k]
+            if opt.guided:
+                psi_d, r_d, a_d, y_e, along, leg, chi = _guide(
+                    law, g, gin.route, gin.start_north_m, gin.start_east_m, guidance_state[j],
+                    lay, speed, yj, env, opt)
+                cross_track[j, k] = y_e
+                if slots[j] >= 0:
+                    _record_guidance(rec, slots[j], k, y_e, along, leg, chi)
+            seen = (r, psi, r, psi)
+            if sensing:
+                seen = _observe(opt, heading_errors[j], rate_errors[j], obs, est[j], k, r,
+                                psi, delta, previous_delta[j])
+            r_c, psi_c = seen[2], seen[3]
+            previous_delta[j] = delta
+            cj = c[j]
+            update(q, cj, r_c, psi_c, psi_d)
+            signals = command(q, r_c, psi_c, delta, cj, psi_d, r_d, a_d)
+            dc = signals[0]
+            d_yaw = exc[j, exc.shape[1] - 1, i0]
+            _accumulate(sums[j], lay, yj, psi, psi_d, r, delta, d_yaw, signals[3], u0[j])
+            if slots[j] >= 0:
+                w = wind[j, i0] if opt.has_environment else 0.0
+                _record(rec, slots[j], k, lay, yj, opt, psi_d, dc, d_yaw, signals, seen,
+                        est[j], env, speed, w)
+            rate = 0.0
+            if s.holds_rate:
+                rate = rudder_rate(delta, dc, s.max_angle_rad, s.max_rate_rad_s,
+                                   s.dead_band_rad, s.time_constant_s)
+            hj = held[j]
+            hj[H_COMMAND] = dc
+            hj[H_RATE] = rate
+            hj[H_RATE_SEEN] = r_c
+            hj[H_YAW_SEEN] = psi_c
+            hj[H_YAW_REF] = psi_d
+            hj[H_RATE_REF] = r_d
+            hj[H_ACC_REF] = a_d
         if k == opt.n_steps:
             break
-        rate = 0.0
-        if s.holds_rate:
-            rate = rudder_rate(delta, dc, s.max_angle_rad, s.max_rate_rad_s, s.dead_band_rad,
-                               s.time_constant_s)
-        i0 = 2 * k
-        if n_exc == 3:
-            y0, kk0, n0 = exc[0, i0], exc[1, i0], exc[2, i0]
-            y1, kk1, n1 = exc[0, i0 + 1], exc[1, i0 + 1], exc[2, i0 + 1]
-            y2, kk2, n2 = exc[0, i0 + 2], exc[1, i0 + 2], exc[2, i0 + 2]
-        else:
-            y0, kk0, n0 = 0.0, 0.0, exc[0, i0]
-            y1, kk1, n1 = 0.0, 0.0, exc[0, i0 + 1]
-            y2, kk2, n2 = 0.0, 0.0, exc[0, i0 + 2]
-        w0 = w1 = w2 = 0.0
-        if opt.has_environment:
-            w0, w1, w2 = wind[i0], wind[i0 + 1], wind[i0 + 2]
-        near = _rates(derivative, p, lay, command, state_rate, q, s, opt, env, speed, y, c,
-                      loads, y0, kk0, n0, w0, dc, rate, r_c, psi_c, psi_d, r_d, a_d, k1, c1,
-                      NO_NEAR)
-        for i in range(ny):
-            tmp[i] = y[i] + half * k1[i]
-        for i in range(nc):
-            ctmp[i] = c[i] + half * c1[i]
-        _rates(derivative, p, lay, command, state_rate, q, s, opt, env, speed, tmp, ctmp,
-               loads, y1, kk1, n1, w1, dc, rate, r_c, psi_c, psi_d, r_d, a_d, k2, c2,
-               near)
-        for i in range(ny):
-            tmp[i] = y[i] + half * k2[i]
-        for i in range(nc):
-            ctmp[i] = c[i] + half * c2[i]
-        _rates(derivative, p, lay, command, state_rate, q, s, opt, env, speed, tmp, ctmp,
-               loads, y1, kk1, n1, w1, dc, rate, r_c, psi_c, psi_d, r_d, a_d, k3, c3,
-               near)
-        for i in range(ny):
-            tmp[i] = y[i] + dt * k3[i]
-        for i in range(nc):
-            ctmp[i] = c[i] + dt * c3[i]
-        _rates(derivative, p, lay, command, state_rate, q, s, opt, env, speed, tmp, ctmp,
-               loads, y2, kk2, n2, w2, dc, rate, r_c, psi_c, psi_d, r_d, a_d, k4, c4,
-               near)
-        for i in range(ny):
-            y[i] = y[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-        for i in range(nc):
-            c[i] = c[i] + sixth * (c1[i] + 2.0 * c2[i] + 2.0 * c3[i] + c4[i])
-        y[nx] = rudder_stop(y[nx], s.max_angle_rad)
-        project(q, c)
-        rate_real = (y[nx] - delta) / dt
-        sums[S_RUDDER_RATE] += rate_real * rate_real
-        sums[S_LIMIT] += abs(rate_real) >= AT_LIMIT * s.max_rate_rad_s
-        for i in range(nx + 1):
-            if not math.isfinite(y[i]):
-                return k + 1, i, abs(y[ir])
-        for i in range(nc):
-            if not math.isfinite(c[i]):
-                return k + 1, nx + 1 + i, abs(y[ir])
-        for i in range(nx + 1, ny):
-            if not math.isfinite(y[i]):
-                return k + 1, i + nc, abs(y[ir])
-        if abs(y[ir]) > opt.max_yaw_rate_rad_s:
-            return k + 1, -1, abs(y[ir])
-    return 0, 0, 0.0
+        for j in range(n):
+            if alive[j]:
+                here = _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env,
+                                  speed, exc, wind, j, i0, y, c, loads, held, k1, c1, NO_NEAR)
+                nj = near[j]
+                nj[0], nj[1], nj[2], nj[3], nj[4], nj[5] = here
+                for i in range(ny):
+                    tmp[j, i] = y[j, i] + half * k1[j, i]
+                for i in range(nc):
+                    ctmp[j, i] = c[j, i] + half * c1[j, i]
+        for j in range(n):
+            if alive[j]:
+                nj = near[j]
+                _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env, speed,
+                           exc, wind, j, i0 + 1, tmp, ctmp, loads, held, k2, c2,
+                           (nj[0], nj[1], nj[2], nj[3], nj[4], nj[5]))
+                for i in range(ny):
+                    tmp[j, i] = y[j, i] + half * k2[j, i]
+                for i in range(nc):
+                    ctmp[j, i] = c[j, i] + half * c2[j, i]
+        for j in range(n):
+            if alive[j]:
+                nj = near[j]
+                _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env, speed,
+                           exc, wind, j, i0 + 1, tmp, ctmp, loads, held, k3, c3,
+                           (nj[0], nj[1], nj[2], nj[3], nj[4], nj[5]))
+                for i in range(ny):
+                    tmp[j, i] = y[j, i] + dt * k3[j, i]
+                for i in range(nc):
+                    ctmp[j, i] = c[j, i] + dt * c3[j, i]
+        for j in range(n):
+            if not alive[j]:
+                continue
+            nj = near[j]
+            _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env, speed, exc,
+                       wind, j, i0 + 2, tmp, ctmp, loads, held, k4, c4,
+                       (nj[0], nj[1], nj[2], nj[3], nj[4], nj[5]))
+            delta = y[j, nx]
+            for i in range(ny):
+                y[j, i] = y[j, i] + sixth * (k1[j, i] + 2.0 * k2[j, i] + 2.0 * k3[j, i]
+                                             + k4[j, i])
+            cj = c[j]
+            for i in range(nc):
+                cj[i] = cj[i] + sixth * (c1[j, i] + 2.0 * c2[j, i] + 2.0 * c3[j, i] + c4[j, i])
+            y[j, nx] = rudder_stop(y[j, nx], s.max_angle_rad)
+            project(q, cj)
+            rate_real = (y[j, nx] - delta) / dt
+            sj = sums[j]
+            sj[S_RUDDER_RATE] += rate_real * rate_real
+            sj[S_LIMIT] += abs(rate_real) >= AT_LIMIT * s.max_rate_rad_s
+            bad = _failure(y[j], cj, nx, nc, ny, ir, opt.max_yaw_rate_rad_s)
+            if bad != FINITE:
+                alive[j] = False
+                n_alive -= 1
+                failed_step[j] = k + 1
+                failed_state[j] = bad
+                failed_value[j] = abs(y[j, ir])
+        if n_alive == 0:
+            break
+
+
+FINITE = -2
+"""What :func:`_failure` returns of a state that is finite and within the yaw-rate limit."""
+
+
+@_inline
+def _failure(y, c, nx, nc, ny, ir, max_yaw_rate):
+    """The first non-finite entry of the state (plant, rudder, controller, track, in that
+    order), -1 for a yaw rate beyond ``max_yaw_rate``, else :data:`FINITE`."""
+    for i in range(nx + 1):
+        if not math.isfinite(y[i]):
+            return i
+    for i in range(nc):
+        if not math.isfinite(c[i]):
+            return nx + 1 + i
+    for i in range(nx + 1, ny):
+        if not math.isfinite(y[i]):
+            return i + nc
+    if abs(y[ir]) > max_yaw_rate:
+        return -1
+    return FINITE
 
 
 def held_command(q, r, psi, delta, c, psi_d, r_d, a_d):

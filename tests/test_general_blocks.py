@@ -1,0 +1,117 @@
+"""The general loop integrates the runs of one plant and controller in blocks
+(``fastengine.GENERAL_BLOCK``): each run's bits are those it has alone, with sensors, the
+wave filter, wind and current, a route, stage sampling, and when a run of its block
+fails."""
+
+import math
+
+import numpy as np
+import pytest
+
+from seapilot.errors import SimulationError
+from seapilot.io.scenario import load_scenario
+from seapilot.sim import engine, fastengine
+from seapilot.studies.runner import realise_disturbance, realise_environment
+
+SEEDS = tuple(range(6))
+"""Six runs: a block of four and one of two."""
+
+BASE = load_scenario("liu2019").with_overrides(simulation={"duration_s": 30.0,
+                                                           "seeds": len(SEEDS)})
+WIND = {"wind": {"speed_m_s": 15.0, "direction_deg": 60.0, "gusts": "norsok"},
+        "current": {"speed_m_s": 1.0, "direction_deg": 120.0}}
+ROUTE = {"route": {"waypoints_m": [[0, 0], [150, 30], [150, 400]],
+                   "acceptance_radius_m": 50.0, "start_m": [10.0, -20.0]},
+         "guidance": {"law": "ilos"}}
+SENSORS = {"sensors": {"heading_noise_deg": 0.2, "yaw_rate_noise_deg_s": 0.05,
+                       "observer": "wave_filter"}}
+CASES = {
+    "mariner pid": (BASE.with_overrides(vessel={"model": "mariner"},
+                                        sea={"moment": "wave_shaped"}), "pid", {}),
+    "4-DOF lqr, stage sampling": (BASE.with_overrides(vessel={"plant": "fourdof"}), "lqr",
+                                  {"controller_sampling": "stage"}),
+    "sensors and the wave filter": (BASE.with_overrides(**SENSORS), "smc_ndo", {}),
+    "wind and current": (BASE.with_overrides(**WIND), "pid", {"track": True}),
+    "route in wind": (BASE.with_overrides(**WIND, **ROUTE), "smc_ndo", {}),
+}
+
+
+def _batch(s, controller, moments=None, **kwargs):
+    sim = s.simulation
+    if moments is None:
+        moments, _ = realise_disturbance(s, SEEDS, elevation=False)
+    extra = {}
+    sensors = s.sensor_model()
+    if sensors is not None:
+        extra = {"sensors": sensors.realise(SEEDS, sim.n_steps), "observer": s.observer()}
+    return engine.simulate_batch(
+        s.plant(), s.steering_machine(), s.controller(controller), moments, sim.dt_s,
+        sim.n_steps, seeds=SEEDS, path="compiled", record=[0, 3, 5],
+        environment=realise_environment(s, SEEDS), guidance=s.guidance_law(), **extra,
+        **kwargs)
+
+
+def _same(a, b, runs=slice(None)):
+    """Bit-for-bit equal metrics of ``runs`` and series (NaN where NaN)."""
+    assert a.metrics.keys() == b.metrics.keys() and a.signals.keys() == b.signals.keys()
+    for key in b.metrics:
+        assert np.array_equal(a.metrics[key][runs], b.metrics[key][runs], equal_nan=True), key
+    for key in b.signals:
+        assert np.array_equal(a.signals[key], b.signals[key], equal_nan=True), key
+
+
+@pytest.fixture
+def blocks(monkeypatch):
+    """The sizes of the blocks the general loop was called with."""
+    sizes = []
+    run = fastengine.lp.run
+
+    def counted(*args):
+        sizes.append(args[10].excitation.shape[0])
+        return run(*args)
+
+    monkeypatch.setattr(fastengine.lp, "run", counted)
+    return sizes
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_a_run_in_a_block_has_its_bits_alone(case, blocks, monkeypatch):
+    s, controller, kwargs = CASES[case]
+    together = _batch(s, controller, **kwargs)
+    assert blocks == [4, 2]
+    monkeypatch.setattr(fastengine, "GENERAL_BLOCK", 1)
+    alone = _batch(s, controller, **kwargs)
+    assert blocks[2:] == [1] * len(SEEDS)
+    _same(together, alone)
+
+
+def test_a_failing_run_leaves_its_block_alone(blocks, monkeypatch):
+    s, controller, _ = CASES["mariner pid"]
+    moments, _ = realise_disturbance(s, SEEDS, elevation=False)
+    moments[2, 101] = math.inf
+    with pytest.raises(SimulationError, match=r"diverged at t = 5.10 s \(seed 2\)"):
+        _batch(s, controller, moments)
+    together = _batch(s, controller, moments, on_divergence="nan")
+    monkeypatch.setattr(fastengine, "GENERAL_BLOCK", 1)
+    alone = _batch(s, controller, moments, on_divergence="nan")
+    assert np.isnan(together.metrics["yaw_deg"][2])
+    assert np.isfinite(np.delete(together.metrics["yaw_deg"], 2)).all()
+    _same(together, alone)
+    assert blocks[:2] == [4, 2]
+
+
+def test_runs_of_different_controllers_take_their_own_blocks(blocks):
+    s = BASE.with_overrides(vessel={"model": "tanker"}, sea={"moment": "wave_shaped"})
+    sim = s.simulation
+    moments, _ = realise_disturbance(s, SEEDS, elevation=False)
+    controllers = [s.controller(name) for name in ("pid", "lqr", "pid", "lqr", "pid", "pid")]
+    mixed = engine.simulate_batch(s.plant(), s.steering_machine(), controllers, moments,
+                                  sim.dt_s, sim.n_steps, path="compiled")
+    assert sorted(blocks) == [2, 4]
+    for name in ("pid", "lqr"):
+        idx = [i for i, c in enumerate(controllers) if c is controllers[0 if name == "pid"
+                                                                        else 1]]
+        one = engine.simulate_batch(s.plant(), s.steering_machine(), controllers[idx[0]],
+                                    moments[idx], sim.dt_s, sim.n_steps, path="compiled")
+        for key, value in one.metrics.items():
+            assert np.array_equal(mixed.metrics[key][idx], value, equal_nan=True), key
