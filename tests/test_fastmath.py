@@ -1,5 +1,5 @@
 """seapilot.fastmath: tanh (accuracy against mpmath and math.tanh, special values, SIMD);
-sin, cos and atan against mpmath and libm."""
+sin, cos, atan, atan2 and exp against mpmath and libm."""
 
 import math
 import re
@@ -188,3 +188,90 @@ def test_atan_is_within_1_ulp_of_libm_below_7_16(x):
     y, ref = fastmath.atan(x), math.atan(x)
     assert abs(y - ref) <= math.ulp(ref)
 
+
+
+@numba.njit(error_model="numpy")
+def _compiled_atan2_and_exp(y, x, out):
+    for i in range(x.size):
+        out[0, i] = fastmath.atan2(y[i], x[i])
+        out[1, i] = fastmath.exp(y[i])
+
+
+def _atan2_and_exp_sample():
+    rng = np.random.default_rng(20261226)
+    x = np.exp(rng.uniform(-5.0, 5.0, 2000))
+    t = np.concatenate([rng.uniform(-0.4375, 0.4375, 1500),
+                        0.25 * (1.0 + rng.uniform(0.0, 0.02, 500))])  # the worst quotients
+    y = t * x
+    # exp's arguments: the branch without reduction and its seam, the reduced range, libm's.
+    e = np.concatenate([rng.uniform(-0.34, 0.34, 800), rng.uniform(-708.0, 708.0, 1000),
+                        [0.34, -0.34, np.nextafter(0.34, 0.0), 708.0, -708.0, -0.0, 0.0,
+                         -710.0, -745.0, 1e-300, -1e-300]])
+    return y, x, e
+
+
+def test_atan2_and_exp_are_within_their_ulps_of_the_exact_value_and_compile_to_the_same_bits():
+    mp = pytest.importorskip("mpmath")
+    mp.mp.prec = 120
+    y, x, e = _atan2_and_exp_sample()
+    out = np.empty((2, x.size))
+    _compiled_atan2_and_exp(y, x, out)
+    compiled_exp = np.empty((2, e.size))
+    _compiled_atan2_and_exp(e, np.ones_like(e), compiled_exp)
+    for i in range(x.size):
+        a = fastmath.atan2(float(y[i]), float(x[i]))
+        assert out[0, i] == a
+        exact = mp.atan2(mp.mpf(float(y[i])), mp.mpf(float(x[i])))
+        assert abs(mp.mpf(a) - exact) <= fastmath.ATAN2_MAX_ULP * math.ulp(float(exact))
+    for i in range(e.size):
+        v = fastmath.exp(float(e[i]))
+        assert compiled_exp[1, i] == v
+        exact = mp.exp(mp.mpf(float(e[i])))
+        assert abs(mp.mpf(v) - exact) <= math.ulp(float(exact)), e[i]
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(1e-3, 1e3), st.floats(-0.4374, 0.4374))
+def test_atan2_is_within_its_ulps_of_mpmath_and_of_libm(x, t):
+    mp = pytest.importorskip("mpmath")
+    mp.mp.prec = 120
+    y = t * x
+    a = fastmath.atan2(y, x)
+    exact = mp.atan2(mp.mpf(y), mp.mpf(x))
+    assert abs(mp.mpf(a) - exact) <= fastmath.ATAN2_MAX_ULP * math.ulp(float(exact))
+    assert ulp_distance(a, math.atan2(y, x)) <= 2
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(-fastmath.EXP_POLY_MAX, fastmath.EXP_POLY_MAX))
+def test_exp_is_within_1_ulp_of_mpmath_and_of_libm(x):
+    mp = pytest.importorskip("mpmath")
+    mp.mp.prec = 120
+    v = fastmath.exp(x)
+    exact = mp.exp(mp.mpf(x))
+    assert abs(mp.mpf(v) - exact) <= math.ulp(float(exact))
+    assert ulp_distance(v, math.exp(x)) <= 1
+
+
+def test_exp_without_reduction_is_the_reductions_result():
+    # Below 0.34 exp skips the reduction because it would give k = 0 and r = x exactly.
+    for x in np.linspace(-0.34, 0.34, 1001):
+        scale, r = fastmath._exp_reduction(float(x))
+        assert float(scale) == 1.0 and r == x
+
+
+def test_atan2_and_exp_special_values_and_libm_beyond_the_polynomials():
+    for y, x in ((1.0, -1.0), (-0.3, -2.0), (0.5, 1.0), (1.0, 0.0), (-1.0, 0.0), (0.0, -1.0),
+                 (math.inf, math.inf), (1.0, math.inf), (-1.0, math.inf)):
+        assert fastmath.atan2(y, x) == math.atan2(y, x), (y, x)
+    assert math.copysign(1.0, fastmath.atan2(-0.0, 1.0)) == -1.0
+    assert math.copysign(1.0, fastmath.atan2(0.0, 1.0)) == 1.0
+    assert math.isnan(fastmath.atan2(math.nan, 1.0)) and math.isnan(fastmath.atan2(1.0, math.nan))
+    assert fastmath.exp(0.0) == fastmath.exp(-0.0) == 1.0
+    assert fastmath.exp(-math.inf) == 0.0 and fastmath.exp(math.inf) == math.inf
+    assert math.isnan(fastmath.exp(math.nan))
+    assert fastmath.exp(-745.0) == math.exp(-745.0) and fastmath.exp(-800.0) == 0.0
+    assert isinstance(fastmath.exp(0.1), float) and isinstance(fastmath.exp(1.0), float)
+    out = np.empty((2, 3))
+    _compiled_atan2_and_exp(np.array([1000.0, -1000.0, math.nan]), np.ones(3), out)
+    assert out[1, 0] == math.inf and out[1, 1] == 0.0 and math.isnan(out[1, 2])

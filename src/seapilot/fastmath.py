@@ -28,7 +28,8 @@ from .jitcache import kernel_jit
 
 __all__ = ["tanh", "tanh_arithmetic", "TANH_MAX_ULP", "TANH_SMALL", "TANH_SATURATED",
            "TANH_POLY", "EXPM1_POLY", "sin", "cos", "atan", "SINCOS_POLY_MAX",
-           "SIN_POLY", "COS_POLY", "ATAN_POLY_MAX", "ATAN_POLY"]
+           "SIN_POLY", "COS_POLY", "ATAN_POLY_MAX", "ATAN_POLY", "atan2", "ATAN2_MAX_ULP",
+           "exp", "EXP_POLY_MAX"]
 
 TANH_MAX_ULP = 1.0
 """Largest error of :func:`tanh` against the exact ``tanh``, in units in the last place,
@@ -91,6 +92,17 @@ ATAN_POLY = (3.33333333333329318027e-01, -1.99999999998764832476e-01,
 """``atan(x) = x - x z (T0 + T1 z + ... + T10 z^10)``, ``z = x^2``, on ``|x| < 7/16``:
 fdlibm's ``atan`` (its ``aT``), lowest degree first."""
 
+ATAN2_MAX_ULP = 2.0
+"""Largest error of :func:`atan2` against the exact value, in ulps, that
+``tests/test_fastmath.py`` asserts: :func:`atan`'s and the quotient's roundings (the
+quotient's half ulp can be nearly one of the result where ``|y / x|`` is just above a power
+of two, as 1/4; ``scripts/ship_math_accuracy.py`` measures 1.46 there).  fdlibm's own ``atan2``
+computes the same quotient."""
+
+EXP_POLY_MAX = 708.0
+"""Up to this ``|x|`` :func:`exp` is arithmetic (``e^-708`` is still a normal float);
+beyond it ``math.exp``."""
+
 (_S1, _S2, _S3, _S4, _S5, _S6) = SIN_POLY
 (_C1, _C2, _C3, _C4, _C5, _C6) = COS_POLY
 (_T0, _T1, _T2, _T3, _T4, _T5, _T6, _T7, _T8, _T9, _T10) = ATAN_POLY
@@ -101,6 +113,8 @@ _LN2_LO = 1.90821492927058770002e-10
 _INV_LN2 = 1.4426950408889634
 _SHIFT = 6755399441055744.0  # 1.5 * 2^52
 _SHIFT_BITS = 0x4338000000000000  # its bits
+# Below this |x| the reduction rounds x / ln 2 to k = 0 (|x / ln 2| < 0.4906) and gives r = x.
+_EXP_UNREDUCED = 0.34
 # Scalars for the compiled code (numba freezes module globals into it).
 (_P0, _P1, _P2, _P3, _P4, _P5, _P6, _P7, _P8, _P9, _P10) = TANH_POLY
 (_Q0, _Q1, _Q2, _Q3, _Q4, _Q5, _Q6, _Q7, _Q8, _Q9, _Q10) = EXPM1_POLY
@@ -159,6 +173,36 @@ def _tanh_compiled(x):
 
 
 @register_jitable(inline="always")
+def _exp_reduction(y):
+    """``(2^k, r)`` with ``y = k ln 2 + r``, ``|r| <= ln(2)/2`` (float or array; ``|y| < 708``).
+
+    Adding 1.5 2^52 rounds ``y / ln 2`` to the integer ``k`` in the low bits of the sum;
+    ``2^k`` is then ``k + 1023`` written into the exponent bits, and ``r`` is ``y - k ln 2``
+    with ``ln 2`` in two parts, the first exact times ``k``.  The reduction of
+    :func:`tanh_arithmetic` and :func:`exp`.
+    """
+    shifted = y * _INV_LN2 + _SHIFT
+    k = shifted - _SHIFT
+    scale = np.int64((np.float64(shifted).view(np.int64) - _SHIFT_BITS + 1023) << 52).view(
+        np.float64)
+    return scale, (y - k * _LN2_HI) - k * _LN2_LO
+
+
+@register_jitable(inline="always")
+def _expm1_polynomial(r):
+    """``e^r - 1 = r + r^2 Q(r)`` on ``|r| <= ln(2)/2`` (:data:`EXPM1_POLY`; float or array).
+
+    Estrin's scheme: a dependency chain of 6 operations from ``r``, not Horner's 20.
+    """
+    r2 = r * r
+    r4 = r2 * r2
+    q = (((_Q10 + _Q9 * r) + (_Q8 + _Q7 * r) * r2)
+         + ((_Q6 + _Q5 * r) + (_Q4 + _Q3 * r) * r2) * r4
+         + ((_Q2 + _Q1 * r) + _Q0 * r2) * (r4 * r4))
+    return r + r2 * q
+
+
+@register_jitable(inline="always")
 def tanh_arithmetic(x):
     """The arithmetic of :func:`tanh`, on a float or (with numpy's functions) an array.
 
@@ -195,21 +239,11 @@ def tanh_arithmetic(x):
          + ((_P6 + _P5 * z) + (_P4 + _P3 * z) * z2) * z4
          + ((_P2 + _P1 * z) + _P0 * z2) * (z4 * z4))
     small = xs + xs * (z * p)
-    # Large |x|: e^y = 2^k e^r, y = 2 |x| = k ln 2 + r.  Adding 1.5 2^52 rounds y / ln 2 to
-    # the integer k in the low bits of the sum; 2^k is then k + 1023 in the exponent bits.
-    # Not clamped below: for |x| < 0.55 (not selected) the values stay finite.
+    # Large |x|: e^y = 2^k e^r, y = 2 |x| = k ln 2 + r (_exp_reduction, as exp's).  Not
+    # clamped below: for |x| < 0.55 (not selected) the values stay finite.
     y = 2.0 * np.minimum(a, TANH_SATURATED)
-    shifted = y * _INV_LN2 + _SHIFT
-    k = shifted - _SHIFT
-    scale = np.int64((np.float64(shifted).view(np.int64) - _SHIFT_BITS + 1023) << 52).view(
-        np.float64)
-    r = (y - k * _LN2_HI) - k * _LN2_LO
-    r2 = r * r
-    r4 = r2 * r2
-    q = (((_Q10 + _Q9 * r) + (_Q8 + _Q7 * r) * r2)
-         + ((_Q6 + _Q5 * r) + (_Q4 + _Q3 * r) * r2) * r4
-         + ((_Q2 + _Q1 * r) + _Q0 * r2) * (r4 * r4))
-    em1 = r + r2 * q
+    scale, r = _exp_reduction(y)
+    em1 = _expm1_polynomial(r)
     # e^y + 1 = (2^k + 1) + 2^k (e^r - 1) = s + s_lo exactly (2^k + 1 exact, k <= 58 and
     # the product a power-of-two scaling; |2^k (e^r - 1)| < 2^k + 1, so Fast2Sum applies).
     head = scale + 1.0
@@ -324,3 +358,62 @@ def atan(x):
         y = x - x * (z * q)
         return y if y != 0.0 else x  # atan(-0.0) is -0.0 (the difference gives +0.0)
     return math.atan(x)
+
+
+@register_jitable
+def atan2(y, x):
+    """``atan2(y, x)`` of floats, without libm for ``x > 0`` and ``|y / x| < 7/16``.
+
+    There it is :func:`atan` of the quotient, as fdlibm's ``atan2`` computes it (its
+    ordinary case); elsewhere (``x <= 0``, a wider angle, NaN, infinite quotients)
+    ``math.atan2`` itself.  ``tests/test_fastmath.py`` checks it within
+    :data:`ATAN2_MAX_ULP` of ``mpmath`` and of ``math.atan2``.
+
+    Why: KVLCC2's drift angle ``beta = atan2(-v, u)`` heads the longest chain of its kernel
+    at every Runge-Kutta stage; the division starts from the state, beside ``U``'s square
+    root, and the polynomial is a short chain where libm's is a call.
+
+    Examples
+    --------
+    >>> import math
+    >>> abs(atan2(-0.3, 2.0) - math.atan2(-0.3, 2.0)) <= math.ulp(math.atan2(-0.3, 2.0))
+    True
+    >>> atan2(-0.0, 1.0), atan2(1.0, -1.0) == math.atan2(1.0, -1.0)
+    (-0.0, True)
+    """
+    if x > 0.0:
+        t = y / x
+        if abs(t) < ATAN_POLY_MAX:
+            return atan(t)
+    return math.atan2(y, x)
+
+
+@register_jitable
+def exp(x):
+    """``e^x`` of a float, without libm for ``|x| <= 708`` (:data:`EXP_POLY_MAX`).
+
+    ``e^x = 2^k (1 + (e^r - 1))``, ``x = k ln 2 + r``: the range reduction and the
+    polynomial of :func:`tanh_arithmetic` (:data:`EXPM1_POLY`), then one rounding of
+    ``1 + (e^r - 1)`` and an exact scaling by ``2^k``; ``math.exp`` beyond (underflow to
+    subnormals, overflow), and for NaN and infinities.  ``tests/test_fastmath.py`` checks
+    it within 1 ulp of ``mpmath`` and of ``math.exp``.
+
+    Why: KVLCC2's wake ``w_P`` falls off with the exponential of the propeller's drift
+    angle (:func:`seapilot.ships.kvlcc2.mmg_wake_factor`), on its kernel's longest chain.
+
+    Examples
+    --------
+    >>> import math
+    >>> abs(exp(-0.4) - math.exp(-0.4)) <= math.ulp(math.exp(-0.4))
+    True
+    >>> exp(0.0), exp(-math.inf), exp(-745.0) == math.exp(-745.0)
+    (1.0, 0.0, True)
+    """
+    if abs(x) < _EXP_UNREDUCED:
+        # k = 0 and r = x here: the reduction's result, without its chain of six operations
+        # (a ship's wake argument is small in course keeping).
+        return 1.0 + _expm1_polynomial(x)
+    if abs(x) <= EXP_POLY_MAX:
+        scale, r = _exp_reduction(x)
+        return float(scale) * (1.0 + _expm1_polynomial(r))
+    return math.exp(x)
