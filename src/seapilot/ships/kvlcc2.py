@@ -184,7 +184,10 @@ def mmg_wake_factor(beta_P, w_P0, C1, C2_plus, C2_minus):
     0.619781
     """
     C2 = C2_plus if beta_P > 0.0 else C2_minus
-    return (1.0 - w_P0) * (1.0 + (1.0 - math.exp(-C1 * abs(beta_P))) * (C2 - 1.0))
+    # Written (1 - w_P0) C2 - (1 - w_P0)(C2 - 1) exp(...): the products are parameters', so
+    # the exponential, on the kernel's longest chain, is two operations from the result.
+    # fastmath.exp: no libm call.
+    return (1.0 - w_P0) * C2 - ((1.0 - w_P0) * (C2 - 1.0)) * fastmath.exp(-C1 * abs(beta_P))
 
 
 @register_jitable
@@ -271,25 +274,28 @@ def kvlcc2_derivative(x, delta, tau, p, out):
     s = u * u + v_drift * v_drift
     U = math.sqrt(s)
     inv_U = U * (1.0 / s)  # 1/U with the division beside the square root, not after it
-    beta = math.atan2(-v_drift, u)
+    beta = fastmath.atan2(-v_drift, u)  # no libm call for a drift angle (fastmath)
     v = vm * inv_U
     rr = (r * L) * inv_U
 
-    # Hull forces (eq. 8).
+    # Hull forces (eq. 8); the monomials once for the three polynomials (fewer products).
     q = half_rho_Ld * s
     vv = v * v
-    XH = q * ((-R0 + Xvv * vv) + (Xvr * v * rr + Xrr * rr * rr) + Xvvvv * vv * vv)
-    YH = q * ((Yv * v + Yr * rr) + (Yvvv * vv * v + Yvvr * vv * rr)
-              + (Yvrr * v * rr * rr + Yrrr * rr * rr * rr))
-    NH = (q * L) * ((Nv * v + Nr * rr) + (Nvvv * vv * v + Nvvr * vv * rr)
-                    + (Nvrr * v * rr * rr + Nrrr * rr * rr * rr))
+    rr2 = rr * rr
+    vvv = vv * v
+    vvr = vv * rr
+    vrr = v * rr2
+    rrr = rr2 * rr
+    XH = q * ((-R0 + Xvv * vv) + (Xvr * (v * rr) + Xrr * rr2) + Xvvvv * (vv * vv))
+    YH = q * ((Yv * v + Yr * rr) + (Yvvv * vvv + Yvvr * vvr) + (Yvrr * vrr + Yrrr * rrr))
+    NH = (q * L) * ((Nv * v + Nr * rr) + (Nvvv * vvv + Nvvr * vvr) + (Nvrr * vrr + Nrrr * rrr))
 
     # Propeller (eqs. 10-16): the wake at the propeller's own drift angle.
     betaP = beta - xP * rr
     if wake_model == 0.0:
         one_minus_wP = mmg_wake_factor(betaP, wP0, C1, C2_plus, C2_minus)
     else:
-        one_minus_wP = 1.0 - wP0 * math.exp(-4.0 * betaP * betaP)
+        one_minus_wP = 1.0 - wP0 * fastmath.exp(-4.0 * betaP * betaP)
     uw = u * one_minus_wP  # the propeller's inflow u (1 - w_P)
     nDP = nP * DP
     JP = uw * (1.0 / nDP)
@@ -297,26 +303,36 @@ def kvlcc2_derivative(x, delta, tau, p, out):
     XP = ((1.0 - tP) * rho * nDP * nDP * DP * DP) * KT
 
     # Rudder (eqs. 17-31).  The paper's race factor 1 + kappa (sqrt(1 + 8 KT / (pi JP^2))
-    # - 1) times u (1 - w_P) is (1 - kappa) uw + kappa sign(uw) sqrt(uw^2 + 8 KT (nP DP)^2
-    # / pi) (JP = uw / (nP DP)), and u_R = eps uw sqrt(eta race^2 + 1 - eta) is
-    # eps sign(uw) sqrt(eta (uw race)^2 + (1 - eta) uw^2): no division by JP.
+    # - 1) times u (1 - w_P) is sign(uw) ((1 - kappa) |uw| + kappa S) with S^2 = uw^2 +
+    # 8 KT (nP DP)^2 / pi (JP = uw / (nP DP)), and u_R = eps uw sqrt(eta race^2 + 1 - eta)
+    # is eps sign(uw) sqrt(A), A = eta (uw race)^2 + (1 - eta) uw^2: no division by JP.
+    # With KT's polynomial in JP, S^2 is a quadratic in uw with parameters' coefficients
+    # (three operations after uw, not seven through JP and KT), and A, expanded, is
+    # P + Q S with P = (eta (1 - kappa)^2 + 1 - eta) uw^2 + eta kappa^2 S^2 and
+    # Q = 2 eta kappa (1 - kappa) |uw| ready before the square root S is (all terms >= 0).
     eta = DP / HR
-    uw_race = (1.0 - kappa) * uw + kappa * math.copysign(
-        math.sqrt(uw * uw + (8.0 / math.pi) * nDP * nDP * KT), uw)
-    uR2 = (epsilon * epsilon) * (eta * uw_race * uw_race + (1.0 - eta) * uw * uw)
-    uR = epsilon * math.copysign(math.sqrt(eta * uw_race * uw_race + (1.0 - eta) * uw * uw), uw)
+    c8 = 8.0 / math.pi
+    S2 = ((1.0 + c8 * k2) * uw + c8 * k1 * nDP) * uw + c8 * k0 * nDP * nDP
+    uu = uw * uw
+    A = (((eta * (1.0 - kappa) * (1.0 - kappa) + (1.0 - eta)) * uu
+          + (eta * kappa * kappa) * S2)
+         + ((2.0 * eta * kappa * (1.0 - kappa)) * abs(uw)) * math.sqrt(S2))
+    uR2 = (epsilon * epsilon) * A
+    uR = epsilon * math.copysign(math.sqrt(A), uw)
     betaR = beta - lR * rr
     vR = U * mmg_flow_straightening(betaR, gammaR_minus, gammaR_plus) * betaR
     # The paper's (uR^2 + vR^2) sin(delta - atan2(vR, uR)) is rho (uR sin(delta) - vR
     # cos(delta)) with rho = sqrt(uR^2 + vR^2): one square root beside the other in place
-    # of an atan2 and a sin in series.
+    # of an atan2 and a sin in series.  FN = (rho/2 A_R f_alpha) FN_unit; the constant goes
+    # into the coefficients of FN below, off the chain.
     sin_dl = fastmath.sin(dl)  # no libm call for a rudder angle (fastmath)
     cos_dl = fastmath.cos(dl)
-    FN = (0.5 * rho * AR * f_alpha) * math.sqrt(uR2 + vR * vR) * (uR * sin_dl - vR * cos_dl)
-    # The rudder's forces per unit FN (XR = fX FN, ...), known before FN is.
-    fX = -(1.0 - tR) * sin_dl
-    fY = -(1.0 + aH) * cos_dl
-    fN = -(xR + aH * xH) * cos_dl
+    FN_unit = math.sqrt(uR2 + vR * vR) * (uR * sin_dl - vR * cos_dl)
+    # The rudder's forces per unit FN_unit (XR = fX FN_unit, ...), known before it is.
+    cF = 0.5 * rho * AR * f_alpha
+    fX = -(1.0 - tR) * cF * sin_dl
+    fY = -(1.0 + aH) * cF * cos_dl
+    fN = -(xR + aH * xH) * cF * cos_dl
 
     # Motion about midship (eq. 4), solved for the accelerations: the inverse of the mass
     # matrix is made of parameters, and the rudder's force, the end of the chain, comes in
@@ -331,8 +347,8 @@ def kvlcc2_derivative(x, delta, tau, p, out):
     ay = (YH + tau[1]) - (m + mx) * u * r
     an = (NH + tau[3]) - xG * m * u * r
     out[0] = ((XH + XP + tau[0]) + (m + my) * vm * r + xG * m * r * r) * inv_mx \
-        + (fX * inv_mx) * FN
-    out[1] = (cyy * ay + cyn * an) + (cyy * fY + cyn * fN) * FN
-    out[2] = (cny * ay + cnn * an) + (cny * fY + cnn * fN) * FN
+        + (fX * inv_mx) * FN_unit
+    out[1] = (cyy * ay + cyn * an) + (cyy * fY + cyn * fN) * FN_unit
+    out[2] = (cny * ay + cnn * an) + (cny * fY + cnn * fN) * FN_unit
     out[3] = r
     return U
