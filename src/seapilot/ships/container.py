@@ -205,48 +205,68 @@ def container_derivative(x, delta, tau, p, out):
     n_dot = (n * (1.0 / 5.65) if n > 0.3 else 1.0 / 18.83) * (n_c - n)  # (n_c - n) / Tm
 
     vR = (ga * v + cRr * r) + r * r * (cRrrr * r + cRrrv * v)
-    vxr = v + xp * r
-    uP = u * ((1.0 - wp) + tau_p * (vxr * vxr + (cpv * v + cpr * r)))
+    # The source's uP = u ((1 - wp) + tau ((v + xp r)^2 + cpv v + cpr r)) in the prime
+    # system; (v + xp r)^2 is (v_s + xp L r_s)^2 / U^2 of the state's dimensional speeds, a
+    # square taken beside U's square root and multiplied by 1/U^2, not after 1/U.
+    vxr = x[1] + (xp * L) * x[3]
+    uP = u * ((1.0 - wp) + tau_p * ((vxr * vxr) * inv_s + (cpv * x[1] + (cpr * L) * x[3]) * inv_U))
     nD = n * D
     J = uP * (U * (1.0 / nD))  # 1/(n D) beside the chain of uP, not after it
     KT = 0.527 - 0.455 * J
     # The source's uR = uP eps sqrt(1 + 8 kk KT / (pi J^2)) with J = uP U / (n D) is
-    # eps sign(uP) sqrt(w), w = uP^2 + (8 kk / pi) KT (n D / U)^2: no division by J.
-    w = uP * uP + (8.0 * kk / math.pi) * KT * (nD * nD * inv_s)
-    uR = epsilon * math.copysign(math.sqrt(w), uP)
+    # eps sign(uP) sqrt(w), w = uP^2 + (8 kk / pi) KT (n D / U)^2: no division by J; with
+    # KT's line in J, w = (uP - (8 kk / pi) 0.455 nDU) uP + (8 kk / pi) 0.527 nDU^2, nDU =
+    # n D / U known before uP (three operations after uP, not six).
+    nDU = nD * inv_U
+    w = (uP - ((8.0 * kk / math.pi) * 0.455) * nDU) * uP \
+        + ((8.0 * kk / math.pi) * 0.527) * (nDU * nDU)
+    sqrt_w = math.sqrt(w)  # |uR| / eps
     # The source's (uR^2 + vR^2) sin(dr + atan(vR / uR)), with rho^2 = uR^2 + vR^2, is
     # rho (|uR| sin(dr) + sign(uR) vR cos(dr)) (cos(atan t) = 1/sqrt(1 + t^2) > 0): one
-    # square root in place of a division, an atan and a sin in series.
+    # square root in place of a division, an atan and a sin in series; sign(uR) is
+    # sign(uP), so each product's constant factor is known before the square root.  FN is
+    # FN_unit times a constant, which goes into the coefficients of FN below.
     rho_R = math.sqrt((epsilon * epsilon) * w + vR * vR)
     sin_dr = fastmath.sin(dr)  # no libm call for a rudder angle (fastmath)
     cos_dr = fastmath.cos(dr)
-    FN = (-((6.13 * Delta) / (Delta + 2.25)) * (AR / (L * L))) * rho_R \
-        * (abs(uR) * sin_dr + math.copysign(1.0, uR) * vR * cos_dr)
+    FN_unit = rho_R * (sqrt_w * (epsilon * sin_dr) + (math.copysign(1.0, uP) * cos_dr) * vR)
+    cF = -((6.13 * Delta) / (Delta + 2.25)) * (AR / (L * L))
     T = (2.0 * D ** 4 / (L * L)) * inv_s * KT * n * abs(n)
 
     # The sums of the source without the rudder's force, in pairs (a shorter chain of
     # additions than left to right), then the rudder's force: each acceleration is
     # A + B FN, B a constant times the rudder angle's cosine or sine.
+    # The third-order monomials once for the three sums (fewer products).
     vv = v * v
     rr = r * r
     phph = phi * phi
-    X = ((Xuu * u * u + (1.0 - t) * T) + (Xvr * v * r + Xvv * vv))
-    X = X + ((Xrr * rr + Xphiphi * phph) + (m + my) * v * r)
+    vr = v * r
+    ur = u * r
+    vvv = vv * v
+    rrr = rr * r
+    vvr = vv * r
+    vrr = v * rr
+    vvphi = vv * phi
+    vphph = v * phph
+    rrphi = rr * phi
+    rphph = r * phph
+    X = ((Xuu * (u * u) + (1.0 - t) * T) + (Xvr * vr + Xvv * vv))
+    X = X + ((Xrr * rr + Xphiphi * phph) + (m + my) * vr)
     Y = ((Yv * v + Yr * r) + (Yp * pp + Yphi * phi)) \
-        + ((Yvvv * vv * v + Yrrr * rr * r) + (Yvvr * vv * r + Yvrr * v * rr)) \
-        + ((Yvvphi * vv * phi + Yvphiphi * v * phph) + (Yrrphi * rr * phi + Yrphiphi * r * phph)) \
-        - (m + mx) * u * r
+        + ((Yvvv * vvv + Yrrr * rrr) + (Yvvr * vvr + Yvrr * vrr)) \
+        + ((Yvvphi * vvphi + Yvphiphi * vphph) + (Yrrphi * rrphi + Yrphiphi * rphph)) \
+        - (m + mx) * ur
     K = ((Kv * v + Kr * r) + (Kp * pp + Kphi * phi)) \
-        + ((Kvvv * vv * v + Krrr * rr * r) + (Kvvr * vv * r + Kvrr * v * rr)) \
-        + ((Kvvphi * vv * phi + Kvphiphi * v * phph) + (Krrphi * rr * phi + Krphiphi * r * phph)) \
-        + (mx * lx * u * r - W * GM * phi)
+        + ((Kvvv * vvv + Krrr * rrr) + (Kvvr * vvr + Kvrr * vrr)) \
+        + ((Kvvphi * vvphi + Kvphiphi * vphph) + (Krrphi * rrphi + Krphiphi * rphph)) \
+        + ((mx * lx) * ur - W * GM * phi)
     N = ((Nv * v + Nr * r) + (Np * pp + Nphi * phi)) \
-        + ((Nvvv * vv * v + Nrrr * rr * r) + (Nvvr * vv * r + Nvrr * v * rr)) \
-        + ((Nvvphi * vv * phi + Nvphiphi * v * phph) + (Nrrphi * rr * phi + Nrphiphi * r * phph))
-    fY = (1.0 + aH) * cos_dr       # the rudder's force in each sum, per unit FN
-    fK = -(1.0 + aH) * zR * cos_dr
-    fN = (xR + aH * xH) * cos_dr
-    fX = cRX * sin_dr
+        + ((Nvvv * vvv + Nrrr * rrr) + (Nvvr * vvr + Nvrr * vrr)) \
+        + ((Nvvphi * vvphi + Nvphiphi * vphph) + (Nrrphi * rrphi + Nrphiphi * rphph))
+    fY = (1.0 + aH) * cF * cos_dr       # the rudder's force in each sum, per unit FN_unit
+    fK = -(1.0 + aH) * zR * cF * cos_dr
+    fN = (xR + aH * xH) * cF * cos_dr
+    fX = cRX * cF * sin_dr
 
     m11 = m + mx
     m22 = m + my
@@ -273,13 +293,13 @@ def container_derivative(x, delta, tau, p, out):
     tK = tau[2] * lm
     tN = tau[3] * lm
     sL = s * (1.0 / (L * m11))
-    out[0] = (sL * X + (1.0 / (L * m11)) * tX) + (sL * fX) * FN
+    out[0] = (sL * X + (1.0 / (L * m11)) * tX) + (sL * fX) * FN_unit
     out[1] = (s * (cY1 * Y + cK1 * K + cN1 * N) + (cY1 * tY + cK1 * tK + cN1 * tN)) \
-        + (s * (cY1 * fY + cK1 * fK + cN1 * fN)) * FN
+        + (s * (cY1 * fY + cK1 * fK + cN1 * fN)) * FN_unit
     out[2] = (s * (cY2 * Y + cK2 * K + cN2 * N) + (cY2 * tY + cK2 * tK + cN2 * tN)) \
-        + (s * (cY2 * fY + cK2 * fK + cN2 * fN)) * FN
+        + (s * (cY2 * fY + cK2 * fK + cN2 * fN)) * FN_unit
     out[3] = (s * (cY3 * Y + cK3 * K + cN3 * N) + (cY3 * tY + cK3 * tK + cN3 * tN)) \
-        + (s * (cY3 * fY + cK3 * fK + cN3 * fN)) * FN
+        + (s * (cY3 * fY + cK3 * fK + cN3 * fN)) * FN_unit
     out[4] = x[2]
     out[5] = fastmath.cos(phi) * x[3]
     out[6] = n_dot
