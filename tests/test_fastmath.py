@@ -275,3 +275,27 @@ def test_atan2_and_exp_special_values_and_libm_beyond_the_polynomials():
     out = np.empty((2, 3))
     _compiled_atan2_and_exp(np.array([1000.0, -1000.0, math.nan]), np.ones(3), out)
     assert out[1, 0] == math.inf and out[1, 1] == 0.0 and math.isnan(out[1, 2])
+
+
+@numba.njit
+def _clip_compiled(x, low, high):
+    return fastmath.clip(x, low, high)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(allow_infinity=True), st.floats(-1e3, 0.0), st.floats(0.0, 1e3))
+def test_clip_compiled_is_numpys_clip_to_the_bit(x, low, high):
+    # Two comparisons compiled, numpy's NaN-propagating maximum and minimum on arrays:
+    # the same value (NaN in NaN out, a signed zero inside the bounds kept).
+    want = np.minimum(np.maximum(np.float64(x), low), high)
+    got = _clip_compiled(x, low, high)
+    assert np.float64(got).tobytes() == np.float64(want).tobytes() or (
+        math.isnan(got) and math.isnan(want))
+    assert np.array_equal(fastmath.clip(np.array([x]), low, high), [want], equal_nan=True)
+
+
+def test_clip_compiled_has_no_nan_test():
+    # What it is for: no NaN-propagating select in the compiled clip (ucomisd/cmpunord).
+    _clip_compiled(0.0, -1.0, 1.0)
+    asm = _clip_compiled.inspect_asm(_clip_compiled.signatures[0])
+    assert "cmpunord" not in asm and "cmpord" not in asm

@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba.core import types
 from numba.extending import overload, register_jitable
 
 from .jitcache import kernel_jit
@@ -29,7 +30,7 @@ from .jitcache import kernel_jit
 __all__ = ["tanh", "tanh_arithmetic", "TANH_MAX_ULP", "TANH_SMALL", "TANH_SATURATED",
            "TANH_POLY", "EXPM1_POLY", "sin", "cos", "atan", "SINCOS_POLY_MAX",
            "SIN_POLY", "COS_POLY", "ATAN_POLY_MAX", "ATAN_POLY", "atan2", "ATAN2_MAX_ULP",
-           "exp", "EXP_POLY_MAX"]
+           "exp", "EXP_POLY_MAX", "clip"]
 
 TANH_MAX_ULP = 1.0
 """Largest error of :func:`tanh` against the exact ``tanh``, in units in the last place,
@@ -417,3 +418,44 @@ def exp(x):
         scale, r = _exp_reduction(x)
         return float(scale) * (1.0 + _expm1_polynomial(r))
     return math.exp(x)
+
+
+def clip(x, low, high):
+    """``x`` clipped to ``[low, high]``, on floats and arrays; NaN in NaN out.
+
+    ``np.minimum(np.maximum(x, low), high)`` for bounds that are not NaN, ``low <= high``.
+    Compiled on a float it is two comparisons, ``high if x > high else (low if x < low
+    else x)``: numpy's NaN-propagating ``maximum`` and ``minimum`` compile to a comparison,
+    two NaN tests and three selects each, and the steering machine's clips were about a
+    sixth of the general loop's instructions (``callgrind``, docs/performance.md).  The
+    value is the same for every ``x``: a NaN fails both comparisons and comes out, a
+    signed zero inside the bounds stays itself.
+
+    Examples
+    --------
+    >>> clip(0.7, -0.5, 0.5), clip(-0.7, -0.5, 0.5), clip(-0.0, -0.5, 0.5)
+    (0.5, -0.5, -0.0)
+    >>> clip(np.array([-1.0, 0.2, 3.0]), -0.5, 0.5).tolist()
+    [-0.5, 0.2, 0.5]
+    >>> import math; math.isnan(clip(math.nan, -0.5, 0.5))
+    True
+    """
+    return np.minimum(np.maximum(x, low), high)
+
+
+def _clip_float(x, low, high):
+    if x > high:
+        return high
+    if x < low:
+        return low
+    return x
+
+
+def _clip_array(x, low, high):
+    return np.minimum(np.maximum(x, low), high)
+
+
+@overload(clip)
+def _clip_compiled(x, low, high):
+    """In compiled code on a float, :func:`clip` is two comparisons (the same value)."""
+    return _clip_float if isinstance(x, types.Float) else _clip_array

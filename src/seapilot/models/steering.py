@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError
+from ..fastmath import clip
 from ..kernels import SteeringParameters
 from ..protocols import Signal
 
@@ -159,11 +160,11 @@ def rudder_rate(delta, delta_c, max_angle, max_rate, dead_band, time_constant):
 
     Works on floats and arrays and compiles with numba (one implementation for all engines).
     """
-    error = np.minimum(np.maximum(delta_c, -max_angle), max_angle) - delta
+    error = clip(delta_c, -max_angle, max_angle) - delta
     error = error * (np.abs(error) >= dead_band)
-    return np.minimum(np.maximum(error / time_constant, -max_rate), max_rate)
+    return clip(error / time_constant, -max_rate, max_rate)
 
 
 def rudder_stop(delta, max_angle):
     """Mechanical stop: clip the rudder angle to ``+-max_angle``."""
-    return np.minimum(np.maximum(delta, -max_angle), max_angle)
+    return clip(delta, -max_angle, max_angle)
