@@ -1,4 +1,4 @@
-"""angles.cos_sin_near and atan2_near (the compiled loop's later Runge-Kutta stages) against
+"""angles.cos_sin_near, atan2 and atan2_near (the compiled loop's Runge-Kutta stages) against
 libm, and Blendermann's coefficients in the relative wind's components against the angle's."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from seapilot.angles import NEAR_MAX, atan2_near, cos_sin_near
+from seapilot.angles import NEAR_MAX, atan2, atan2_near, cos_sin_near
 from seapilot.sea import wind as w
 
 ULP_1 = 2.0 ** -52
@@ -50,6 +50,39 @@ def test_atan2_near_is_within_a_few_ulp_of_libm_off_the_branch_cut(theta0, r0, d
     assert -math.pi < got <= math.pi
     diff = abs(got - want)
     assert min(diff, abs(diff - 2 * math.pi)) <= 4 * ULP_1 * max(1.0, abs(want))
+
+
+@settings(max_examples=1000, deadline=None)
+@given(st.floats(-math.pi, math.pi), st.floats(1e-300, 1e300))
+def test_atan2_is_within_two_ulp_of_libm(theta, r):
+    x, y = r * math.cos(theta), r * math.sin(theta)
+    want = math.atan2(y, x)
+    assert abs(atan2(y, x) - want) <= 2 * math.ulp(want)
+
+
+@given(st.floats(allow_nan=False, allow_infinity=False),
+       st.floats(allow_nan=False, allow_infinity=False))
+def test_atan2_of_any_finite_pair_is_within_two_ulp_of_libm(y, x):
+    want = math.atan2(y, x)
+    assert abs(atan2(y, x) - want) <= 2 * math.ulp(want)
+
+
+def test_atan2_keeps_libms_signs_of_zero_and_its_special_cases():
+    for y, x in ((0.0, 1.0), (-0.0, 1.0), (0.0, -1.0), (-0.0, -1.0), (1.0, 0.0),
+                 (1.0, -0.0), (-1.0, 0.0), (0.0, 0.0), (-0.0, -0.0), (math.inf, 1.0),
+                 (1.0, -math.inf), (math.inf, math.inf)):
+        assert math.copysign(1.0, atan2(y, x)) == math.copysign(1.0, math.atan2(y, x))
+        assert atan2(y, x) == math.atan2(y, x)
+    assert math.isnan(atan2(math.nan, 1.0)) and math.isnan(atan2(1.0, math.nan))
+
+
+def test_atan2_compiled_gives_the_bits_of_plain_python():
+    from numba import njit
+
+    compiled = njit(lambda y, x: atan2(y, x))
+    rng = np.random.default_rng(21)
+    for y, x in rng.normal(0.0, 10.0, (2000, 2)):
+        assert compiled(y, x) == atan2(y, x)
 
 
 def test_atan2_near_takes_libm_for_a_zero_reference_or_a_large_turn():

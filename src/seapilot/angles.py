@@ -7,7 +7,8 @@ import math
 import numpy as np
 from numba.extending import register_jitable
 
-__all__ = ["heading_error", "NEAR_MAX", "cos_sin_near", "atan2_near"]
+__all__ = ["heading_error", "NEAR_MAX", "cos_sin_near", "atan2", "atan2_near", "ATAN_STEPS",
+           "ATAN_OF_STEPS"]
 
 
 @register_jitable
@@ -32,7 +33,8 @@ def heading_error(psi, psi_d):
 
 NEAR_MAX = 0.02
 """Largest angle (rad) between an angle and its reference for which :func:`cos_sin_near`
-and :func:`atan2_near` use their series (beyond, libm).  At 0.02 the first neglected term
+and :func:`atan2_near` use their series (beyond, libm's ``cos`` and ``sin``, and
+:func:`atan2`).  At 0.02 the first neglected term
 is below 1e-18 of the result, under a hundredth of an ulp."""
 
 
@@ -62,12 +64,75 @@ def cos_sin_near(psi, psi0, cos0, sin0):
     return cos0 * cos_d - sin0 * sin_d, sin0 * cos_d + cos0 * sin_d
 
 
+ATAN_STEPS = 8
+""":func:`atan2` reduces the tangent ``t`` in [0, 1] to that of the angle from the nearest
+``k / ATAN_STEPS``: at most ``1 / (2 ATAN_STEPS)``, where :func:`_atan_series` is exact to
+below a hundredth of an ulp."""
+
+ATAN_OF_STEPS = tuple(math.atan(k / ATAN_STEPS) for k in range(ATAN_STEPS + 1))
+"""``atan(k / ATAN_STEPS)``, ``k = 0 .. ATAN_STEPS`` (libm's, correctly rounded or within
+half an ulp)."""
+
+_ATAN_OF_STEPS = np.array(ATAN_OF_STEPS)
+# An array, which numba freezes into the compiled code: a tuple indexed at run time is a
+# switch, whose blocks keep numba from pruning reference counts in a compiled loop's stage.
+
+
+@register_jitable
+def _atan_series(t):
+    """``atan(t)`` for ``|t| <= 1/16`` (floats; compiles): its Taylor series to ``t^13``,
+    whose first neglected term ``t^15 / 15`` is below ``2^-56 t / 15``."""
+    z = t * t
+    return t - t * z * (1.0 / 3.0 - z * (1.0 / 5.0 - z * (1.0 / 7.0 - z * (
+        1.0 / 9.0 - z * (1.0 / 11.0 - z * (1.0 / 13.0))))))
+
+
+@register_jitable
+def atan2(y, x):
+    """``atan2(y, x)`` without libm (floats; compiles; the same bits as plain Python),
+    within 2 ulp of libm's, with its signs of zero; libm's for a zero, infinite or NaN
+    vector (or one whose ``|x| + |y|`` overflows).
+
+    The octant folds the tangent into ``t = min(|x|, |y|) / max(|x|, |y|)`` in [0, 1], and
+    ``atan(t) = atan(c) + atan((t - c) / (1 + t c))`` with ``c = k / ATAN_STEPS`` the
+    nearest step (:data:`ATAN_OF_STEPS`) leaves :func:`_atan_series` of at most 1/16.
+
+    Why: the wind loads take the relative wind's angle at every Runge-Kutta stage, and
+    libm's ``atan2`` (that of the step's first stage, :func:`atan2_near` for the others)
+    was an eighth of the compiled loop's time in wind and current (``perf record``); this
+    is two divisions and a polynomial, inlined, with no call (which also makes the compiler
+    save and restore registers around it).  Its few branches are selects once compiled:
+    more blocks in a stage (a tuple indexed at run time is a switch) kept numba from
+    pruning the stage's reference counts (``benchmarks/bench_general_loop.py``).
+
+    Examples
+    --------
+    >>> abs(atan2(1.0, -3.0) - math.atan2(1.0, -3.0)) <= 2 * math.ulp(math.atan2(1.0, -3.0))
+    True
+    >>> atan2(-0.0, 2.0), atan2(0.0, -2.0) == math.pi, atan2(0.0, 0.0)
+    (-0.0, True, 0.0)
+    """
+    ax = abs(x)
+    ay = abs(y)
+    steep = ay > ax
+    low = min(ax, ay)
+    high = max(ax, ay)
+    if not ((high > 0.0) & (ax + ay < math.inf)):  # a zero, an infinity or a NaN
+        return math.atan2(y, x)
+    k = int(low / high * ATAN_STEPS + 0.5)
+    c = k * (1.0 / ATAN_STEPS)
+    a = _ATAN_OF_STEPS[k] + _atan_series((low - c * high) / (high + c * low))
+    a = 0.5 * math.pi - a if steep else a
+    a = math.pi - a if x < 0.0 else a
+    return math.copysign(a, y)
+
+
 @register_jitable
 def atan2_near(y, x, y0, x0, theta0):
     """``atan2(y, x)`` from ``theta0 = atan2(y0, x0)`` of a nearby direction (floats;
     compiles): ``theta0 + atan(t)`` with ``t`` the tangent of the angle between the two
     vectors (their cross over their dot product) and ``atan`` its Taylor series, wrapped
-    to (-pi, pi]; libm's ``atan2`` when that angle is above :data:`NEAR_MAX` (or the
+    to (-pi, pi]; :func:`atan2` when that angle is above :data:`NEAR_MAX` (or the
     reference is the zero vector).  Within a few ulp of libm's, except across the branch
     cut at ``+-pi``, where the two may differ by ``2 pi`` (give it to functions continuous
     there, as the wind loads are).
@@ -83,11 +148,8 @@ def atan2_near(y, x, y0, x0, theta0):
     cross = x0 * y - y0 * x
     dot = x0 * x + y0 * y
     if not (dot > 0.0 and abs(cross) <= NEAR_MAX * dot):
-        return math.atan2(y, x)
-    t = cross / dot
-    t2 = t * t
-    theta = theta0 + (t - t * t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0
-                                                                      - t2 * (1.0 / 9.0)))))
+        return atan2(y, x)
+    theta = theta0 + _atan_series(cross / dot)
     if theta > math.pi:
         theta -= 2.0 * math.pi
     elif theta <= -math.pi:

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba.extending import register_jitable
 
+from ..angles import atan2
 from ..bounds import Range, check_ranges
 from ..errors import ParameterError
 
@@ -228,17 +229,25 @@ def blendermann_scaled(gamma_r, x, y, afw, alw, sh, sl, loa, cdt, cdl_bow, cdl_s
     = 4 x^2 y^2 / V^4``, so ``V^2 CY = CD_t y V V^4 / (V^4 - 2 delta (1 - CD_l/CD_t) x^2
     y^2)``, one square root and one division, in parallel, where the angle's cosine and
     sine would take a root and then three divisions one after the other (the compiled
-    loop's wind at every Runge-Kutta stage: ``(x, y)`` is the relative wind).  Zero when
-    ``V`` is.
+    loop's wind at every Runge-Kutta stage: ``(x, y)`` is the relative wind).  The bow's
+    ``CD_lAF`` applies where ``x >= 0`` (``|gamma_r| <= pi/2``), and the factor of
+    ``x^2 y^2`` of each end is a loop invariant.  The angle itself is only in ``CN``'s
+    lever ``sl / loa - 0.18 (gamma_r - pi/2)``.  Zero when ``V`` is.
     """
     v2 = x * x + y * y
     if not v2 > 0.0:
         return 0.0, 0.0, 0.0, 0.0
-    cdl_af = cdl_bow if abs(gamma_r) <= 0.5 * math.pi else cdl_stern
+    # Each end's factor a select of invariants (a division of the selected CD_lAF would
+    # be one per stage).
+    bow_factor = 2.0 * delta * (1.0 - cdl_bow * afw / alw / cdt)
+    stern_factor = 2.0 * delta * (1.0 - cdl_stern * afw / alw / cdt)
+    if x >= 0.0:
+        cdl_af, factor = cdl_bow, bow_factor
+    else:
+        cdl_af, factor = cdl_stern, stern_factor
     hm = alw / loa
-    cdl = cdl_af * afw / alw
     v4 = v2 * v2
-    scale = math.sqrt(v2) * v4 / (v4 - 2.0 * delta * (1.0 - cdl / cdt) * (x * x) * (y * y))
+    scale = math.sqrt(v2) * v4 / (v4 - factor * (x * x) * (y * y))
     cx = -cdl_af * x * scale
     cy = cdt * y * scale
     ck = kappa * (sh / hm) * cy
@@ -311,17 +320,18 @@ def _wind_force_at(g, x, y, v2, model, p):
     sin g)`` and ``v2 = V^2``."""
     if model == 0:
         return 0.0, 0.0, 0.0, 0.0
-    side = 1.0 if g >= 0.0 else -1.0
     a = abs(g)
     loa, alw, afw, sh = p[0], p[2], p[3], p[8]
     q0 = 0.5 * p[14]
     if model == 1:
         sl = 0.5 * loa - p[6]
-        # The coefficients times V^2: q = q0 V^2 is in them.
-        cx, cy, ck, cn = blendermann_scaled(a, x, abs(y), afw, alw, sh, sl, loa, p[9], p[10],
+        # The coefficients times V^2 (q = q0 V^2 is in them), at |g| and the signed y: CY,
+        # CK and CN are odd in y, the sign of g; the forces' factors are loop invariants.
+        cx, cy, ck, cn = blendermann_scaled(a, x, y, afw, alw, sh, sl, loa, p[9], p[10],
                                             p[11], p[12], p[13])
-        return (q0 * cx * afw, side * q0 * cy * alw, side * q0 * ck * alw * (alw / loa),
-                side * q0 * cn * alw * loa)
+        return ((q0 * afw) * cx, (q0 * alw) * cy, (q0 * alw * (alw / loa)) * ck,
+                (q0 * alw * loa) * cn)
+    side = 1.0 if g >= 0.0 else -1.0
     q = q0 * v2
     cx, cy, cn = isherwood_coefficients(a, loa, p[1], alw, afw, p[4], p[5], p[6], p[7])
     f_y = q * cy * alw
@@ -336,10 +346,11 @@ def wind_loads(u, v, psi, speed_m_s, from_rad, model, p):
 
     The angle's cosine and sine are the relative wind's components over its speed, and
     its wrap to (-pi, pi] is a comparison (``atan2`` is in [-pi, pi]): two libm calls and
-    a modulo fewer per stage than :func:`wind_force` of the angle.
+    a modulo fewer per stage than :func:`wind_force` of the angle, which is
+    :func:`seapilot.angles.atan2` (libm-free, as the compiled loop's).
     """
     u_rw, v_rw = relative_wind_components(u, v, psi, speed_m_s, from_rad)
-    return wind_loads_relative(u_rw, v_rw, math.atan2(v_rw, u_rw), model, p)
+    return wind_loads_relative(u_rw, v_rw, atan2(v_rw, u_rw), model, p)
 
 
 @register_jitable
@@ -355,7 +366,8 @@ def wind_loads_relative(u_rw, v_rw, theta, model, p):
     g = -theta
     if g <= -math.pi:
         g = math.pi
-    return _wind_force_at(g, u_rw, -v_rw, u_rw * u_rw + v_rw * v_rw, model, p)
+    # 0 - v_rw, not -v_rw: a head wind's Y, K and N are +0.0, as those of wind_force.
+    return _wind_force_at(g, u_rw, 0.0 - v_rw, u_rw * u_rw + v_rw * v_rw, model, p)
 
 
 def _batch(u, v, psi, speed, from_rad, model, p, out):
