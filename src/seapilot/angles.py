@@ -59,14 +59,16 @@ def cos_sin_near(psi, psi0, cos0, sin0):
     if not abs(d) <= NEAR_MAX:
         return math.cos(psi), math.sin(psi)
     d2 = d * d
-    cos_d = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0)))
-    sin_d = d - d * d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0)))
+    d4 = d2 * d2
+    # Estrin's scheme: the heading is on the stage's chain (to the wind and the track).
+    cos_d = (1.0 - 0.5 * d2) + d4 * ((1.0 / 24.0) - d2 * (1.0 / 720.0))
+    sin_d = d - (d * d2) * (((1.0 / 6.0) - d2 * (1.0 / 120.0)) + d4 * (1.0 / 5040.0))
     return cos0 * cos_d - sin0 * sin_d, sin0 * cos_d + cos0 * sin_d
 
 
 ATAN_STEPS = 8
 """:func:`atan2` reduces the tangent ``t`` in [0, 1] to that of the angle from the nearest
-``k / ATAN_STEPS``: at most ``1 / (2 ATAN_STEPS)``, where :func:`_atan_series` is exact to
+``k / ATAN_STEPS``: at most ``1 / (2 ATAN_STEPS)``, where :func:`_atan_tail` is exact to
 below a hundredth of an ulp."""
 
 ATAN_OF_STEPS = tuple(math.atan(k / ATAN_STEPS) for k in range(ATAN_STEPS + 1))
@@ -79,12 +81,18 @@ _ATAN_OF_STEPS = np.array(ATAN_OF_STEPS)
 
 
 @register_jitable
-def _atan_series(t):
-    """``atan(t)`` for ``|t| <= 1/16`` (floats; compiles): its Taylor series to ``t^13``,
-    whose first neglected term ``t^15 / 15`` is below ``2^-56 t / 15``."""
+def _atan_tail(t):
+    """``t - atan(t)`` for ``|t| <= 1/16`` (floats; compiles): its Taylor series to
+    ``t^13``, whose first neglected term ``t^15 / 15`` is below ``2^-56 t / 15``.
+
+    In Estrin's scheme (powers of ``z = t^2``, the pairs in parallel): in a compiled
+    Runge-Kutta stage the angle is on the chain from the state to the wind's yaw moment,
+    and Horner's six steps of a multiplication and an addition are twice as long."""
     z = t * t
-    return t - t * z * (1.0 / 3.0 - z * (1.0 / 5.0 - z * (1.0 / 7.0 - z * (
-        1.0 / 9.0 - z * (1.0 / 11.0 - z * (1.0 / 13.0))))))
+    z2 = z * z
+    z4 = z2 * z2
+    return (t * z) * (((1.0 / 3.0) - z * (1.0 / 5.0)) + z2 * ((1.0 / 7.0) - z * (1.0 / 9.0))
+                      + z4 * ((1.0 / 11.0) - z * (1.0 / 13.0)))
 
 
 @register_jitable
@@ -95,7 +103,8 @@ def atan2(y, x):
 
     The octant folds the tangent into ``t = min(|x|, |y|) / max(|x|, |y|)`` in [0, 1], and
     ``atan(t) = atan(c) + atan((t - c) / (1 + t c))`` with ``c = k / ATAN_STEPS`` the
-    nearest step (:data:`ATAN_OF_STEPS`) leaves :func:`_atan_series` of at most 1/16.
+    nearest step (:data:`ATAN_OF_STEPS`) leaves the series (:func:`_atan_tail`) of at
+    most 1/16.
 
     Why: the wind loads take the relative wind's angle at every Runge-Kutta stage, and
     libm's ``atan2`` (that of the step's first stage, :func:`atan2_near` for the others)
@@ -121,7 +130,8 @@ def atan2(y, x):
         return math.atan2(y, x)
     k = int(low / high * ATAN_STEPS + 0.5)
     c = k * (1.0 / ATAN_STEPS)
-    a = _ATAN_OF_STEPS[k] + _atan_series((low - c * high) / (high + c * low))
+    t = (low - c * high) / (high + c * low)
+    a = _ATAN_OF_STEPS[k] + (t - _atan_tail(t))
     a = 0.5 * math.pi - a if steep else a
     a = math.pi - a if x < 0.0 else a
     return math.copysign(a, y)
@@ -149,7 +159,8 @@ def atan2_near(y, x, y0, x0, theta0):
     dot = x0 * x + y0 * y
     if not (dot > 0.0 and abs(cross) <= NEAR_MAX * dot):
         return atan2(y, x)
-    theta = theta0 + _atan_series(cross / dot)
+    t = cross / dot
+    theta = (theta0 + t) - _atan_tail(t)  # the sum in parallel with the tail
     if theta > math.pi:
         theta -= 2.0 * math.pi
     elif theta <= -math.pi:

@@ -231,23 +231,19 @@ def blendermann_scaled(gamma_r, x, y, afw, alw, sh, sl, loa, cdt, cdl_bow, cdl_s
     sine would take a root and then three divisions one after the other (the compiled
     loop's wind at every Runge-Kutta stage: ``(x, y)`` is the relative wind).  The bow's
     ``CD_lAF`` applies where ``x >= 0`` (``|gamma_r| <= pi/2``), and the factor of
-    ``x^2 y^2`` of each end is a loop invariant.  The angle itself is only in ``CN``'s
-    lever ``sl / loa - 0.18 (gamma_r - pi/2)``.  Zero when ``V`` is.
+    ``x^2 y^2`` is written without a division, as ``D V^4 CD_t A_L``.  The angle itself is
+    only in ``CN``'s lever ``sl / loa - 0.18 (gamma_r - pi/2)``.  Zero when ``V`` is.
     """
     v2 = x * x + y * y
     if not v2 > 0.0:
         return 0.0, 0.0, 0.0, 0.0
-    # Each end's factor a select of invariants (a division of the selected CD_lAF would
-    # be one per stage).
-    bow_factor = 2.0 * delta * (1.0 - cdl_bow * afw / alw / cdt)
-    stern_factor = 2.0 * delta * (1.0 - cdl_stern * afw / alw / cdt)
-    if x >= 0.0:
-        cdl_af, factor = cdl_bow, bow_factor
-    else:
-        cdl_af, factor = cdl_stern, stern_factor
+    cdl_af = cdl_bow if x >= 0.0 else cdl_stern
+    # D V^4 times CD_t A_L, in which 1 - CD_l / CD_t = (CD_t A_L - CD_lAF A_F) / (CD_t A_L)
+    # takes no division (a division of the chosen end's CD_lAF is two per stage).
+    drag_l = cdt * alw
+    d_v4 = v2 * v2 * drag_l - 2.0 * delta * (drag_l - cdl_af * afw) * (x * x) * (y * y)
+    scale = math.sqrt(v2) * (v2 * v2 * drag_l / d_v4)  # the root and the division in parallel
     hm = alw / loa
-    v4 = v2 * v2
-    scale = math.sqrt(v2) * v4 / (v4 - factor * (x * x) * (y * y))
     cx = -cdl_af * x * scale
     cy = cdt * y * scale
     ck = kappa * (sh / hm) * cy
