@@ -247,7 +247,7 @@ def blendermann_scaled(gamma_r, x, y, afw, alw, sh, sl, loa, cdt, cdl_bow, cdl_s
     cx = -cdl_af * x * scale
     cy = cdt * y * scale
     ck = kappa * (sh / hm) * cy
-    cn = (sl / loa - 0.18 * (gamma_r - 0.5 * math.pi)) * cy
+    cn = ((sl / loa + 0.09 * math.pi) - 0.18 * gamma_r) * cy  # the angle's chain one shorter
     return cx, cy, ck, cn
 
 
