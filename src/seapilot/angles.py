@@ -34,8 +34,8 @@ def heading_error(psi, psi_d):
 NEAR_MAX = 0.02
 """Largest angle (rad) between an angle and its reference for which :func:`cos_sin_near`
 and :func:`atan2_near` use their series (beyond, libm's ``cos`` and ``sin``, and
-:func:`atan2`).  At 0.02 the first neglected term
-is below 1e-18 of the result, under a hundredth of an ulp."""
+:func:`atan2`).  At 0.02 the first neglected term is below 1e-18 of the result, under a
+hundredth of an ulp."""
 
 
 @register_jitable
@@ -72,8 +72,7 @@ ATAN_STEPS = 8
 below a hundredth of an ulp."""
 
 ATAN_OF_STEPS = tuple(math.atan(k / ATAN_STEPS) for k in range(ATAN_STEPS + 1))
-"""``atan(k / ATAN_STEPS)``, ``k = 0 .. ATAN_STEPS`` (libm's, correctly rounded or within
-half an ulp)."""
+"""``atan(k / ATAN_STEPS)``, ``k = 0 .. ATAN_STEPS`` (libm's ``atan``, within an ulp)."""
 
 _ATAN_OF_STEPS = np.array(ATAN_OF_STEPS)
 # An array, which numba freezes into the compiled code: a tuple indexed at run time is a
