@@ -90,12 +90,13 @@ NO_WIND = (0.0,) * len(wi.WIND_PARAMETERS)
 """:attr:`EnvironmentParameters.wind_parameters` without wind."""
 
 NO_NEAR_WIND = (0.0, 0.0, 0.0)
-"""The ``near`` of :func:`environment_loads` that has it take libm's ``atan2`` (the zero
-vector is near no direction)."""
+"""The ``near`` of :func:`environment_loads` that has it take
+:func:`seapilot.angles.atan2` (the zero vector is near no direction)."""
 
 NO_NEAR = (math.nan, 0.0, 0.0) + NO_NEAR_WIND
-"""The ``near`` of :func:`_rates` that has it take libm's ``cos``, ``sin`` and ``atan2``
-(a NaN heading is near no heading): that of a step's first stage."""
+"""The ``near`` of :func:`_rates` that has it take libm's ``cos`` and ``sin`` and
+:func:`seapilot.angles.atan2` (a NaN heading is near no heading): that of a step's first
+stage."""
 
 Y_SIZE = MAX_PLANT_STATES + 1 + 2
 """Length of the state array of plant, rudder and track (the controller's is apart)."""
@@ -259,9 +260,9 @@ def environment_loads(u, v, cos_psi, sin_psi, env, wind_speed, near):
     and the relative wind ``(u_rw, v_rw, theta)`` they come from.
 
     The relative wind sees the velocity over ground, i.e. plus the current's velocity in
-    body axes.  Its angle ``theta = atan2(v_rw, u_rw)`` is libm's when ``near`` is
-    :data:`NO_NEAR_WIND`, else :func:`seapilot.angles.atan2_near` of the relative wind
-    ``near`` of the step's first stage (:func:`_rates`).
+    body axes.  Its angle ``theta = atan2(v_rw, u_rw)`` is :func:`seapilot.angles.atan2`
+    when ``near`` is :data:`NO_NEAR_WIND`, else :func:`seapilot.angles.atan2_near` of the
+    relative wind ``near`` of the step's first stage (:func:`_rates`).
     """
     if env.wind_model == 0:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
@@ -303,12 +304,12 @@ def _rates(derivative, p, lay, command, state_rate, q, s, opt, env, speed, y, c,
 
     Returns ``(psi, cos psi, sin psi, u_rw, v_rw, theta)``, the stage's heading and
     relative wind (:func:`environment_loads`), the ``near`` of the step's next stages: the
-    first stage, given :data:`NO_NEAR`, takes libm's ``cos``, ``sin`` and ``atan2``, the
-    three others have them from the first's in a few multiplications
-    (:func:`seapilot.angles.cos_sin_near`, :func:`seapilot.angles.atan2_near`; within a
-    few ulp), where libm's ``sincos`` and ``atan2`` at every stage were the loop's hottest
-    functions in wind (an array in which to leave them would cost its reference counting
-    at every stage).
+    first stage, given :data:`NO_NEAR`, takes libm's ``cos`` and ``sin`` and
+    :func:`seapilot.angles.atan2`, the three others have them from the first's in a few
+    multiplications (:func:`seapilot.angles.cos_sin_near`,
+    :func:`seapilot.angles.atan2_near`; within a few ulp), where libm's ``sincos`` and
+    ``atan2`` at every stage were the loop's hottest functions in wind (an array in which
+    to leave them would cost its reference counting at every stage).
     """
     nx = lay.n_states
     here = NO_NEAR
