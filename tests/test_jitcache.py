@@ -191,10 +191,11 @@ def test_every_compiled_function_of_the_engines_is_cached_on_disk():
     compiled.append(waves._phasor_kernel())
     assert len(compiled) > 5
     # The general loop's stages are inlined into run() and cached with it, never apart
-    # (sim/loop.py says why): the RK4 stage, the guidance stage and the stepper's body
-    # (inlined into step_all and step_all_track); so is the guided lane loops' law stage.
-    inlined_only = {loop._rates, loop._guide, loop.guidance_step, loop._step_ships,
-                    fastengine.guidance_order}
+    # (sim/loop.py says why): the RK4 stage and a run's stage of a block, the guidance
+    # stage and the stepper's body (inlined into step_all and step_all_track); so is the
+    # guided lane loops' law stage.
+    inlined_only = {loop._rates, loop._run_stage, loop._guide, loop.guidance_step,
+                    loop._step_ships, fastengine.guidance_order}
     for dispatcher in compiled:
         name = dispatcher.py_func.__qualname__
         assert jitcache.kernel_hash(dispatcher) is not None, name

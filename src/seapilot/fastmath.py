@@ -433,8 +433,8 @@ def clip(x, low, high):
 
     Examples
     --------
-    >>> clip(0.7, -0.5, 0.5), clip(-0.7, -0.5, 0.5), clip(-0.0, -0.5, 0.5)
-    (0.5, -0.5, -0.0)
+    >>> [float(clip(x, -0.5, 0.5)) for x in (0.7, -0.7, -0.0)]
+    [0.5, -0.5, -0.0]
     >>> clip(np.array([-1.0, 0.2, 3.0]), -0.5, 0.5).tolist()
     [-0.5, 0.2, 0.5]
     >>> import math; math.isnan(clip(math.nan, -0.5, 0.5))

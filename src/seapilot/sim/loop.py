@@ -1,8 +1,9 @@
 """The general compiled loop, assembled from the components' kernel specs.
 
 One closed loop for any plant and controller that declares its compiled form
-(:mod:`seapilot.kernels`): a run at a time, the plant's ``derivative`` and the controller's
-``command``, ``state_rate``, ``project`` and ``update`` passed in as compiled functions.
+(:mod:`seapilot.kernels`): the plant's ``derivative`` and the controller's ``command``,
+``state_rate``, ``project`` and ``update`` passed in as compiled functions, a block of runs
+at a time (phase by phase, so that the processor overlaps their dependent chains).
 numba specialises :func:`run` for each combination of functions the first time it meets
 it, and :mod:`seapilot.jitcache` caches that specialisation on disk under the sources of
 exactly those functions: a new ship or controller compiles its own loop, once, and an edit
