@@ -12,10 +12,13 @@ run-steps per second for each.
 The last line is ``general_loop_min_run_steps_per_s=<the slowest case>``.
 
     taskset -c 1 python benchmarks/bench_general_loop.py [--runs 32] [--repeats 3] \
-        [--cases WORD ...]
+        [--cases WORD ...] [--blocks N ...]
 
 ``--cases`` keeps the cases whose name contains one of the words (``--cases mariner kvlcc2``:
-those ships with PID and LQR); the last line is then the slowest of those.
+those ships with PID and LQR); the last line is then the slowest of those.  ``--blocks 1 2
+4 8`` times each case with each size of the general loop's blocks of runs
+(``fastengine.GENERAL_BLOCK``; 1: one run at a time), the figures on one line per case, and
+the last line is the slowest case at the first size given.
 """
 
 from __future__ import annotations
@@ -31,7 +34,7 @@ import warnings  # noqa: E402
 from loopbatch import batch_call, best_cpu  # noqa: E402
 
 from seapilot.io.scenario import load_scenario  # noqa: E402
-from seapilot.sim import engine  # noqa: E402
+from seapilot.sim import engine, fastengine  # noqa: E402
 
 SHIPS = ("mariner", "container", "tanker", "kvlcc2")
 WIND_CURRENT = {"wind": {"speed_m_s": 15.0, "direction_deg": 60.0, "gusts": "norsok"},
@@ -61,6 +64,10 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--cases", nargs="+", metavar="WORD",
                         help="only the cases whose name contains one of these words")
+    parser.add_argument("--blocks", nargs="+", type=int, metavar="N",
+                        default=[fastengine.GENERAL_BLOCK],
+                        help="sizes of the general loop's blocks of runs to time "
+                             f"(default {fastengine.GENERAL_BLOCK})")
     args = parser.parse_args()
     chosen = [c for c in cases() if not args.cases or any(w in c[0] for w in args.cases)]
     if not chosen:
@@ -68,18 +75,27 @@ def main() -> None:
                      f"are: {', '.join(c[0] for c in cases())}")
     base = load_scenario("liu2019").with_overrides(simulation={"seeds": args.runs,
                                                                "duration_s": 600.0})
+    if any(n < 1 for n in args.blocks):
+        parser.error(f"--blocks: sizes must be >= 1, got {args.blocks}")
     slowest = float("inf")
     for name, change, controller, options in chosen:
         s = base.with_overrides(**change)
         call = batch_call(s, controller, args.runs, **options)
-        with warnings.catch_warnings():
-            warnings.simplefilter("error", engine.PurePythonWarning)  # compiled, or fail
-            first = best_cpu(call, 1)
-            loop = best_cpu(call, args.repeats)
-        rate = args.runs * s.simulation.n_steps / loop
-        slowest = min(slowest, rate)
-        print(f"{name:45s} {rate:10.4g} run-steps/s   (first call {first:.2f} s CPU)",
-              flush=True)
+        rates, first = [], 0.0
+        for size in args.blocks:
+            fastengine.GENERAL_BLOCK = size
+            with warnings.catch_warnings():
+                warnings.simplefilter("error", engine.PurePythonWarning)  # compiled, or fail
+                first = max(first, best_cpu(call, 1))
+                rates.append(args.runs * s.simulation.n_steps / best_cpu(call, args.repeats))
+        slowest = min(slowest, rates[0])
+        if len(args.blocks) == 1:
+            print(f"{name:45s} {rates[0]:10.4g} run-steps/s   (first call {first:.2f} s CPU)",
+                  flush=True)
+        else:
+            sizes = "  ".join(f"block {n}: {r:.3g}"
+                              for n, r in zip(args.blocks, rates, strict=True))
+            print(f"{name:45s} {sizes}", flush=True)
     print(f"general_loop_min_run_steps_per_s={slowest:.4g}")
 
 

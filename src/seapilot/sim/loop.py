@@ -520,6 +520,12 @@ def _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env, speed, e
                   near)
 
 
+@_inline
+def _near_of(near, j):
+    """Run ``j``'s ``near`` (:func:`_rates`) as the tuple the stages take."""
+    return near[j, 0], near[j, 1], near[j, 2], near[j, 3], near[j, 4], near[j, 5]
+
+
 HELD = ("command", "rate", "rate_seen", "yaw_seen", "yaw_ref", "rate_ref", "acc_ref")
 """What :func:`run` holds of each run over a step's stages, in ``held[j]``: the rudder
 command and the rudder's rate (a machine that holds it), what the controller saw (yaw rate,
@@ -610,17 +616,16 @@ def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inpu
         for j in range(n):
             if not alive[j]:
                 continue
-            yj = y[j]
-            r = yj[ir]
-            psi = yj[ip]
-            delta = yj[nx]
+            r = y[j, ir]
+            psi = y[j, ip]
+            delta = y[j, nx]
             psi_d = psi_ref[k]
             r_d = r_ref[k]
             a_d = a_ref[k]
             if opt.guided:
                 psi_d, r_d, a_d, y_e, along, leg, chi = _guide(
                     law, g, gin.route, gin.start_north_m, gin.start_east_m, guidance_state[j],
-                    lay, speed, yj, env, opt)
+                    lay, speed, y[j], env, opt)
                 cross_track[j, k] = y_e
                 if slots[j] >= 0:
                     _record_guidance(rec, slots[j], k, y_e, along, leg, chi)
@@ -630,56 +635,51 @@ def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inpu
                                 psi, delta, previous_delta[j])
             r_c, psi_c = seen[2], seen[3]
             previous_delta[j] = delta
-            cj = c[j]
-            update(q, cj, r_c, psi_c, psi_d)
-            signals = command(q, r_c, psi_c, delta, cj, psi_d, r_d, a_d)
+            update(q, c[j], r_c, psi_c, psi_d)
+            signals = command(q, r_c, psi_c, delta, c[j], psi_d, r_d, a_d)
             dc = signals[0]
             d_yaw = exc[j, exc.shape[1] - 1, i0]
-            _accumulate(sums[j], lay, yj, psi, psi_d, r, delta, d_yaw, signals[3], u0[j])
+            _accumulate(sums[j], lay, y[j], psi, psi_d, r, delta, d_yaw, signals[3], u0[j])
             if slots[j] >= 0:
                 w = wind[j, i0] if opt.has_environment else 0.0
-                _record(rec, slots[j], k, lay, yj, opt, psi_d, dc, d_yaw, signals, seen,
+                _record(rec, slots[j], k, lay, y[j], opt, psi_d, dc, d_yaw, signals, seen,
                         est[j], env, speed, w)
             rate = 0.0
             if s.holds_rate:
                 rate = rudder_rate(delta, dc, s.max_angle_rad, s.max_rate_rad_s,
                                    s.dead_band_rad, s.time_constant_s)
-            hj = held[j]
-            hj[H_COMMAND] = dc
-            hj[H_RATE] = rate
-            hj[H_RATE_SEEN] = r_c
-            hj[H_YAW_SEEN] = psi_c
-            hj[H_YAW_REF] = psi_d
-            hj[H_RATE_REF] = r_d
-            hj[H_ACC_REF] = a_d
+            held[j, H_COMMAND] = dc
+            held[j, H_RATE] = rate
+            held[j, H_RATE_SEEN] = r_c
+            held[j, H_YAW_SEEN] = psi_c
+            held[j, H_YAW_REF] = psi_d
+            held[j, H_RATE_REF] = r_d
+            held[j, H_ACC_REF] = a_d
         if k == opt.n_steps:
             break
         for j in range(n):
             if alive[j]:
                 here = _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env,
                                   speed, exc, wind, j, i0, y, c, loads, held, k1, c1, NO_NEAR)
-                nj = near[j]
-                nj[0], nj[1], nj[2], nj[3], nj[4], nj[5] = here
+                near[j, 0], near[j, 1], near[j, 2], near[j, 3], near[j, 4], near[j, 5] = here
                 for i in range(ny):
                     tmp[j, i] = y[j, i] + half * k1[j, i]
                 for i in range(nc):
                     ctmp[j, i] = c[j, i] + half * c1[j, i]
         for j in range(n):
             if alive[j]:
-                nj = near[j]
                 _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env, speed,
                            exc, wind, j, i0 + 1, tmp, ctmp, loads, held, k2, c2,
-                           (nj[0], nj[1], nj[2], nj[3], nj[4], nj[5]))
+                           _near_of(near, j))
                 for i in range(ny):
                     tmp[j, i] = y[j, i] + half * k2[j, i]
                 for i in range(nc):
                     ctmp[j, i] = c[j, i] + half * c2[j, i]
         for j in range(n):
             if alive[j]:
-                nj = near[j]
                 _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env, speed,
                            exc, wind, j, i0 + 1, tmp, ctmp, loads, held, k3, c3,
-                           (nj[0], nj[1], nj[2], nj[3], nj[4], nj[5]))
+                           _near_of(near, j))
                 for i in range(ny):
                     tmp[j, i] = y[j, i] + dt * k3[j, i]
                 for i in range(nc):
@@ -687,24 +687,22 @@ def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inpu
         for j in range(n):
             if not alive[j]:
                 continue
-            nj = near[j]
             _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env, speed, exc,
                        wind, j, i0 + 2, tmp, ctmp, loads, held, k4, c4,
-                       (nj[0], nj[1], nj[2], nj[3], nj[4], nj[5]))
+                       _near_of(near, j))
             delta = y[j, nx]
             for i in range(ny):
                 y[j, i] = y[j, i] + sixth * (k1[j, i] + 2.0 * k2[j, i] + 2.0 * k3[j, i]
                                              + k4[j, i])
-            cj = c[j]
             for i in range(nc):
-                cj[i] = cj[i] + sixth * (c1[j, i] + 2.0 * c2[j, i] + 2.0 * c3[j, i] + c4[j, i])
+                c[j, i] = c[j, i] + sixth * (c1[j, i] + 2.0 * c2[j, i] + 2.0 * c3[j, i]
+                                             + c4[j, i])
             y[j, nx] = rudder_stop(y[j, nx], s.max_angle_rad)
-            project(q, cj)
+            project(q, c[j])
             rate_real = (y[j, nx] - delta) / dt
-            sj = sums[j]
-            sj[S_RUDDER_RATE] += rate_real * rate_real
-            sj[S_LIMIT] += abs(rate_real) >= AT_LIMIT * s.max_rate_rad_s
-            bad = _failure(y[j], cj, nx, nc, ny, ir, opt.max_yaw_rate_rad_s)
+            sums[j, S_RUDDER_RATE] += rate_real * rate_real
+            sums[j, S_LIMIT] += abs(rate_real) >= AT_LIMIT * s.max_rate_rad_s
+            bad = _failure(y[j], c[j], nx, nc, ny, ir, opt.max_yaw_rate_rad_s)
             if bad != FINITE:
                 alive[j] = False
                 n_alive -= 1
