@@ -521,6 +521,16 @@ def _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env, speed, e
 
 
 @_inline
+def _euler_row(out, out_c, y, c, h, k, k_c, j, ny, nc):
+    """Run ``j``'s state ``h`` along the rates ``k[j], k_c[j]`` from ``y[j], c[j]``, into
+    ``out[j], out_c[j]`` (the next RK4 stage's state)."""
+    for i in range(ny):
+        out[j, i] = y[j, i] + h * k[j, i]
+    for i in range(nc):
+        out_c[j, i] = c[j, i] + h * k_c[j, i]
+
+
+@_inline
 def _near_of(near, j):
     """Run ``j``'s ``near`` (:func:`_rates`) as the tuple the stages take."""
     return near[j, 0], near[j, 1], near[j, 2], near[j, 3], near[j, 4], near[j, 5]
@@ -662,28 +672,19 @@ def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inpu
                 here = _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env,
                                   speed, exc, wind, j, i0, y, c, loads, held, k1, c1, NO_NEAR)
                 near[j, 0], near[j, 1], near[j, 2], near[j, 3], near[j, 4], near[j, 5] = here
-                for i in range(ny):
-                    tmp[j, i] = y[j, i] + half * k1[j, i]
-                for i in range(nc):
-                    ctmp[j, i] = c[j, i] + half * c1[j, i]
+                _euler_row(tmp, ctmp, y, c, half, k1, c1, j, ny, nc)
         for j in range(n):
             if alive[j]:
                 _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env, speed,
                            exc, wind, j, i0 + 1, tmp, ctmp, loads, held, k2, c2,
                            _near_of(near, j))
-                for i in range(ny):
-                    tmp[j, i] = y[j, i] + half * k2[j, i]
-                for i in range(nc):
-                    ctmp[j, i] = c[j, i] + half * c2[j, i]
+                _euler_row(tmp, ctmp, y, c, half, k2, c2, j, ny, nc)
         for j in range(n):
             if alive[j]:
                 _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env, speed,
                            exc, wind, j, i0 + 1, tmp, ctmp, loads, held, k3, c3,
                            _near_of(near, j))
-                for i in range(ny):
-                    tmp[j, i] = y[j, i] + dt * k3[j, i]
-                for i in range(nc):
-                    ctmp[j, i] = c[j, i] + dt * c3[j, i]
+                _euler_row(tmp, ctmp, y, c, dt, k3, c3, j, ny, nc)
         for j in range(n):
             if not alive[j]:
                 continue
