@@ -417,25 +417,35 @@ def _accumulate(sums, lay, y, psi, psi_d, r, delta, d_yaw, d_hat, u0):
 
 
 @_llvm_inline
-def _observe(opt, heading_errors, rate_errors, obs, est, k, r, psi, delta, previous_delta):
-    """What the controller sees at step ``k``: ``(r_m, psi_m, r_c, psi_c)``, measured
-    (the sensor errors ``heading_errors[k]``, ``rate_errors[k]`` added) and after the wave
-    filter (updated in place in ``est``: its updates read the state before they write).
-    The error arrays come read out of :class:`RunInputs` before the loop (an array taken
-    from a tuple here costs its reference counting)."""
+def _observe(opt, heading_errors, rate_errors, obs, est, scratch, j, k, r, psi, delta,
+             previous_delta):
+    """What run ``j``'s controller sees at step ``k``: ``(r_m, psi_m, r_c, psi_c)``,
+    measured (the sensor errors ``heading_errors[j, k]``, ``rate_errors[j, k]`` added)
+    and after the wave filter (updated in place in ``est[j]``: its updates read the state
+    before they write; the filter runs on ``scratch``, a copy of ``est[j]``).  The error
+    arrays come read out of :class:`RunInputs` before the loop (an array taken from a tuple
+    here costs its reference counting), and they and ``est`` are indexed here: a row of
+    each handed in would be a view whose reference counting numba cannot prune across
+    this function's branches (a quarter of the time of a loop with sensors, a tenth with
+    the wave filter, measured with ``perf``)."""
     r_m = r
     psi_m = psi
     if opt.has_sensors:
-        r_m = r + rate_errors[k]
-        psi_m = psi + heading_errors[k]
+        r_m = r + rate_errors[j, k]
+        psi_m = psi + heading_errors[j, k]
     r_c = r_m
     psi_c = psi_m
     if opt.has_observer:
+        for i in range(5):
+            scratch[i] = est[j, i]
         if k > 0:
-            wave_filter_predict(est, 0.5 * (previous_delta + delta), obs.phi, obs.gamma, est)
-        wave_filter_correct(est, r_m, psi_m, obs.h, obs.gain, est)
-        r_c = est[3]
-        psi_c = est[2]
+            wave_filter_predict(scratch, 0.5 * (previous_delta + delta), obs.phi, obs.gamma,
+                                scratch)
+        wave_filter_correct(scratch, r_m, psi_m, obs.h, obs.gain, scratch)
+        for i in range(5):
+            est[j, i] = scratch[i]
+        r_c = scratch[3]
+        psi_c = scratch[2]
     return r_m, psi_m, r_c, psi_c
 
 
@@ -594,6 +604,7 @@ def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inpu
     c4 = np.zeros((n, MAX_CONTROLLER_STATES))
     loads = np.zeros((n, 4))
     est = np.zeros((n, 5))
+    scratch = np.zeros(5)
     held = np.zeros((n, len(HELD)))
     near = np.zeros((n, len(NO_NEAR)))
     u0 = np.zeros(n)
@@ -641,8 +652,8 @@ def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inpu
                     _record_guidance(rec, slots[j], k, y_e, along, leg, chi)
             seen = (r, psi, r, psi)
             if sensing:
-                seen = _observe(opt, heading_errors[j], rate_errors[j], obs, est[j], k, r,
-                                psi, delta, previous_delta[j])
+                seen = _observe(opt, heading_errors, rate_errors, obs, est, scratch, j, k,
+                                r, psi, delta, previous_delta[j])
             r_c, psi_c = seen[2], seen[3]
             previous_delta[j] = delta
             update(q, c[j], r_c, psi_c, psi_d)
