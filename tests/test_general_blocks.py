@@ -13,8 +13,9 @@ from seapilot.io.scenario import load_scenario
 from seapilot.sim import engine, fastengine
 from seapilot.studies.runner import realise_disturbance, realise_environment
 
-SEEDS = tuple(range(6))
-"""Six runs: a block of four and one of two."""
+SEEDS = tuple(range(fastengine.GENERAL_BLOCK + 2))
+"""A full block and one of two runs."""
+BLOCKS = [fastengine.GENERAL_BLOCK, 2]
 
 BASE = load_scenario("liu2019").with_overrides(simulation={"duration_s": 30.0,
                                                            "seeds": len(SEEDS)})
@@ -78,7 +79,7 @@ def blocks(monkeypatch):
 def test_a_run_in_a_block_has_its_bits_alone(case, blocks, monkeypatch):
     s, controller, kwargs = CASES[case]
     together = _batch(s, controller, **kwargs)
-    assert blocks == [4, 2]
+    assert blocks == BLOCKS
     monkeypatch.setattr(fastengine, "GENERAL_BLOCK", 1)
     alone = _batch(s, controller, **kwargs)
     assert blocks[2:] == [1] * len(SEEDS)
@@ -97,21 +98,21 @@ def test_a_failing_run_leaves_its_block_alone(blocks, monkeypatch):
     assert np.isnan(together.metrics["yaw_deg"][2])
     assert np.isfinite(np.delete(together.metrics["yaw_deg"], 2)).all()
     _same(together, alone)
-    assert blocks[:2] == [4, 2]
+    assert blocks[:2] == BLOCKS
 
 
 def test_runs_of_different_controllers_take_their_own_blocks(blocks):
     s = BASE.with_overrides(vessel={"model": "tanker"}, sea={"moment": "wave_shaped"})
     sim = s.simulation
-    moments, _ = realise_disturbance(s, SEEDS, elevation=False)
-    controllers = [s.controller(name) for name in ("pid", "lqr", "pid", "lqr", "pid", "pid")]
+    moments, _ = realise_disturbance(s, SEEDS[:6], elevation=False)
+    names = ("pid", "lqr", "pid", "lqr", "pid", "pid")
+    controllers = [s.controller(name) for name in names]
     mixed = engine.simulate_batch(s.plant(), s.steering_machine(), controllers, moments,
                                   sim.dt_s, sim.n_steps, path="compiled")
-    assert sorted(blocks) == [2, 4]
+    assert sorted(blocks) == [2, 4]  # equal specs share a block, not equal objects
     for name in ("pid", "lqr"):
-        idx = [i for i, c in enumerate(controllers) if c is controllers[0 if name == "pid"
-                                                                        else 1]]
-        one = engine.simulate_batch(s.plant(), s.steering_machine(), controllers[idx[0]],
+        idx = [i for i, n in enumerate(names) if n == name]
+        one = engine.simulate_batch(s.plant(), s.steering_machine(), s.controller(name),
                                     moments[idx], sim.dt_s, sim.n_steps, path="compiled")
         for key, value in one.metrics.items():
             assert np.array_equal(mixed.metrics[key][idx], value, equal_nan=True), key

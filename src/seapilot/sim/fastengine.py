@@ -175,9 +175,11 @@ N_LANE4_PARAMS = P4_MASS + 16
 LANES = 32
 """Runs integrated together, stage by stage (their arithmetic overlaps in the processor)."""
 
-GENERAL_BLOCK = 4
+GENERAL_BLOCK = 8
 """Runs the general loop integrates together, phase by phase (their dependent chains
-overlap in the processor; 1: one run at a time, as before, for A/B timing and tests)."""
+overlap in the processor; 1: one run at a time, as before, for A/B timing and tests).
+Eight measured 2-5 % above four for the container ship and in wind, the same for the
+others (``bench_general_loop.py --blocks 4 8 4 8``, docs/performance.md)."""
 
 FOURDOF_LANES = True
 """Whether the 4-DOF plant with a sliding-mode controller and perfect sensors takes its
