@@ -451,11 +451,7 @@ def _clip_float(x, low, high):
     return x
 
 
-def _clip_array(x, low, high):
-    return np.minimum(np.maximum(x, low), high)
-
-
 @overload(clip)
 def _clip_compiled(x, low, high):
     """In compiled code on a float, :func:`clip` is two comparisons (the same value)."""
-    return _clip_float if isinstance(x, types.Float) else _clip_array
+    return _clip_float if isinstance(x, types.Float) else clip

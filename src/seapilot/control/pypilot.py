@@ -85,6 +85,7 @@ import numpy as np
 from ..angles import heading_error
 from ..bounds import RK4_REAL_STABILITY, Range, check_ranges
 from ..errors import ParameterError
+from ..fastmath import clip
 from ..kernels import ControllerKernel, no_update
 from ..models.vessel import YawCoefficients
 from ..protocols import Signal
@@ -128,7 +129,7 @@ def pypilot_motor_command(e_rad, r, r_dot, r_d, p, pr, d, dd, ff):
     e = DEG_PER_RAD * e_rad
     u = (p * e + pr * np.sign(e) * np.sqrt(np.abs(e)) + d * DEG_PER_RAD * r
          + dd * DEG_PER_RAD * r_dot - ff * DEG_PER_RAD * r_d)
-    return np.minimum(np.maximum(u, -1.0), 1.0)
+    return clip(u, -1.0, 1.0)
 
 
 def filtered_rate(r, r_filtered, tau_s):

@@ -50,6 +50,7 @@ import numpy as np
 from numba.extending import register_jitable
 
 from ..errors import ConfigError, ParameterError
+from ..fastmath import clip
 from ..kernels import PlantKernel, StateLayout
 from ..protocols import Signal
 from ..sea.waves import (
@@ -112,7 +113,7 @@ def rudder_lift_drag(u, v, p, r, delta, flow_angle, lever_m, depth_m, stall_rad,
     alpha = delta
     if flow_angle:
         alpha = alpha - np.arctan2(v - lever_m * r - depth_m * p, u)
-    alpha = np.minimum(np.maximum(alpha, -stall_rad), stall_rad)
+    alpha = clip(alpha, -stall_rad, stall_rad)
     pressure_area = pressure_area_per_u2 * u * u
     lift_coefficient = lift_slope_per_rad * alpha
     lift = pressure_area * lift_coefficient
