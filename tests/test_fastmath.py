@@ -9,7 +9,7 @@ from pathlib import Path
 import numba
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from seapilot import fastmath
@@ -284,6 +284,8 @@ def _clip_compiled(x, low, high):
 
 @settings(max_examples=300, deadline=None)
 @given(st.floats(allow_infinity=True), st.floats(-1e3, 0.0), st.floats(0.0, 1e3))
+@example(-0.0, 0.0, 0.0)  # a signed zero against a bound of the other sign: the bound's
+@example(0.0, -0.0, -0.0)
 def test_clip_compiled_is_numpys_clip_to_the_bit(x, low, high):
     # Two comparisons compiled, numpy's NaN-propagating maximum and minimum on arrays:
     # the same value (NaN in NaN out, a signed zero inside the bounds kept).

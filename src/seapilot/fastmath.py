@@ -424,12 +424,14 @@ def clip(x, low, high):
     """``x`` clipped to ``[low, high]``, on floats and arrays; NaN in NaN out.
 
     ``np.minimum(np.maximum(x, low), high)`` for bounds that are not NaN, ``low <= high``.
-    Compiled on a float it is two comparisons, ``high if x > high else (low if x < low
-    else x)``: numpy's NaN-propagating ``maximum`` and ``minimum`` compile to a comparison,
-    two NaN tests and three selects each, and the steering machine's clips were about a
-    sixth of the general loop's instructions (``callgrind``, docs/performance.md).  The
-    value is the same for every ``x``: a NaN fails both comparisons and comes out, a
-    signed zero inside the bounds stays itself.
+    Compiled on a float it is two comparisons, ``m = low if x <= low else x`` and
+    ``high if m >= high else m``: numpy's NaN-propagating ``maximum`` and ``minimum``
+    compile to a comparison, two NaN tests and three selects each, and the steering
+    machine's clips were about a sixth of the general loop's instructions (``callgrind``,
+    docs/performance.md).  The value is numpy's, bit for bit, for every ``x`` and bounds
+    that are not NaN: a NaN fails both comparisons and comes out, and an ``x`` equal to a
+    bound gives the bound, as numpy gives its second argument (``-0.0`` against a bound
+    of ``0.0`` gives ``0.0``).
 
     Examples
     --------
@@ -444,11 +446,11 @@ def clip(x, low, high):
 
 
 def _clip_float(x, low, high):
-    if x > high:
-        return high
-    if x < low:
-        return low
-    return x
+    # numpy's maximum and minimum with a NaN test taken out: a NaN fails both comparisons
+    # and comes out, and an x equal to a bound gives the bound (numpy's second argument:
+    # its sign of zero).
+    at_least_low = low if x <= low else x
+    return high if at_least_low >= high else at_least_low
 
 
 @overload(clip)
