@@ -189,6 +189,26 @@ def test_atan_is_within_1_ulp_of_libm_below_7_16(x):
     assert abs(y - ref) <= math.ulp(ref)
 
 
+def test_atan_below_1_16_is_its_taylor_polynomial_within_0_51_ulp_and_monotone_at_the_seam():
+    mp = pytest.importorskip("mpmath")
+    mp.mp.prec = 120
+    rng = np.random.default_rng(20261227)
+    edge = fastmath.ATAN_SMALL
+    seam = [edge, np.nextafter(edge, 0.0), np.nextafter(edge, 1.0)]
+    x = np.concatenate([rng.uniform(-edge, edge, 3000), np.exp(rng.uniform(-30.0, -2.8, 500)),
+                        seam, np.negative(seam)])
+    out = np.empty((3, x.size))
+    _compiled_ship_functions(x, out)
+    for i, v in enumerate(x):
+        y = fastmath.atan(float(v))
+        assert out[2, i] == y
+        exact = mp.atan(mp.mpf(float(v)))
+        limit = 0.51 if abs(v) < edge else 1.0
+        assert abs(mp.mpf(y) - exact) <= limit * math.ulp(float(exact)), v
+    below, at, above = (fastmath.atan(float(v)) for v in sorted(seam))
+    assert below <= at <= above
+
+
 
 @numba.njit(error_model="numpy")
 def _compiled_atan2_and_exp(y, x, out):

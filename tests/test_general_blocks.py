@@ -4,13 +4,17 @@ wave filter, wind and current, a route, stage sampling, and when a run of its bl
 fails."""
 
 import math
+import platform
 
+import numba
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from seapilot.errors import SimulationError
 from seapilot.io.scenario import load_scenario
-from seapilot.sim import engine, fastengine
+from seapilot.sim import engine, fastengine, loop
 from seapilot.studies.runner import realise_disturbance, realise_environment
 
 SEEDS = tuple(range(fastengine.GENERAL_BLOCK + 2))
@@ -116,3 +120,31 @@ def test_runs_of_different_controllers_take_their_own_blocks(blocks):
                                     moments[idx], sim.dt_s, sim.n_steps, path="compiled")
         for key, value in one.metrics.items():
             assert np.array_equal(mixed.metrics[key][idx], value, equal_nan=True), key
+
+
+@numba.njit
+def _rows_through_scalar(out, y, k, h):
+    for i in range(y.shape[0]):
+        out[i] = y[i] + h * loop._scalar(k[i])
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(allow_nan=True, allow_infinity=True))
+def test_scalar_is_its_argument_to_the_bit(x):
+    # The rates pass through _scalar in the Euler rows: it must change no bit, NaN and the
+    # sign of zero included.
+    out = np.empty(1)
+    _rows_through_scalar(out, np.zeros(1), np.array([x]), 1.0)
+    assert out[0].tobytes() == (0.0 + 1.0 * np.float64(x)).tobytes() or (
+        math.isnan(x) and math.isnan(out[0]))
+
+
+@pytest.mark.skipif(loop._FLOAT_REGISTER is None,
+                    reason=f"no float register class known for {platform.machine()}")
+def test_a_loop_through_scalar_stays_scalar():
+    # What _scalar is for: the loop reads its rates one by one (packed multiplies or adds
+    # would be the wide loads that stores cannot forward to).
+    _rows_through_scalar(np.empty(9), np.zeros(9), np.ones(9), 0.1)
+    asm = _rows_through_scalar.inspect_asm(_rows_through_scalar.signatures[0])
+    assert "mulsd" in asm
+    assert "mulpd" not in asm and "addpd" not in asm and "fmul\tv" not in asm

@@ -29,7 +29,8 @@ from .jitcache import kernel_jit
 
 __all__ = ["tanh", "tanh_arithmetic", "TANH_MAX_ULP", "TANH_SMALL", "TANH_SATURATED",
            "TANH_POLY", "EXPM1_POLY", "sin", "cos", "atan", "SINCOS_POLY_MAX",
-           "SIN_POLY", "COS_POLY", "ATAN_POLY_MAX", "ATAN_POLY", "atan2", "ATAN2_MAX_ULP",
+           "SIN_POLY", "COS_POLY", "ATAN_POLY_MAX", "ATAN_POLY", "ATAN_SMALL",
+           "ATAN_SMALL_POLY", "atan2", "ATAN2_MAX_ULP",
            "exp", "EXP_POLY_MAX", "clip"]
 
 TANH_MAX_ULP = 1.0
@@ -104,9 +105,19 @@ EXP_POLY_MAX = 708.0
 """Up to this ``|x|`` :func:`exp` is arithmetic (``e^-708`` is still a normal float);
 beyond it ``math.exp``."""
 
+ATAN_SMALL = 0.0625
+"""Below this ``|x|`` :func:`atan` is a shorter polynomial (:data:`ATAN_SMALL_POLY`): a
+drift angle up to 3.6 deg, a ship keeping its course."""
+
+ATAN_SMALL_POLY = (1.0 / 3.0, -1.0 / 5.0, 1.0 / 7.0, -1.0 / 9.0, 1.0 / 11.0, -1.0 / 13.0)
+"""``atan(x) = x - x z (A0 + A1 z + ... + A5 z^5)``, ``z = x^2``, for ``|x| < 1/16``: the
+Taylor series, whose first term left out is ``x^15 / 15``, below ``2^-56`` of the result
+there; ``scripts/ship_math_accuracy.py`` measures 0.51 ulp, lowest degree first."""
+
 (_S1, _S2, _S3, _S4, _S5, _S6) = SIN_POLY
 (_C1, _C2, _C3, _C4, _C5, _C6) = COS_POLY
 (_T0, _T1, _T2, _T3, _T4, _T5, _T6, _T7, _T8, _T9, _T10) = ATAN_POLY
+(_A0, _A1, _A2, _A3, _A4, _A5) = ATAN_SMALL_POLY
 
 # ln 2 split so that k * _LN2_HI is exact for the k here (its last 21 bits are zero).
 _LN2_HI = 6.93147180369123816490e-01
@@ -337,9 +348,13 @@ def atan(x):
     :data:`ATAN_POLY_MAX` and for NaN.  ``tests/test_fastmath.py`` checks it within 1 ulp
     of ``mpmath`` and of ``math.atan``.
 
+    Below :data:`ATAN_SMALL` (1/16) a Taylor polynomial of 6 terms (:data:`ATAN_SMALL_POLY`)
+    takes its place: 8 operations from ``x`` where fdlibm's takes 11, within 0.51 ulp.
+
     Why: the tanker's drift angle ``atan(v / u)`` is the longest chain of its kernel, at
     every Runge-Kutta stage (libm's ``atan`` is a call; this is a chain of 11 multiplications
-    and additions after the comparison).
+    and additions after the comparison), and KVLCC2's heads its own (:func:`atan2`); a ship
+    keeping its course drifts by less than 3.6 deg.
 
     Examples
     --------
@@ -349,6 +364,13 @@ def atan(x):
     >>> atan(-0.0), atan(2.0) == math.atan(2.0)
     (-0.0, True)
     """
+    if abs(x) < ATAN_SMALL:
+        z = x * x
+        w = z * z
+        q = ((_A0 + _A1 * z) + (_A2 + _A3 * z) * w) + (_A4 + _A5 * z) * (w * w)
+        # x z beside q, not z q after it: one multiplication off the chain.
+        y = x - (x * z) * q
+        return y if y != 0.0 else x
     if abs(x) < ATAN_POLY_MAX:
         z = x * x
         w = z * z

@@ -150,8 +150,13 @@ class ShipPlant:
 
         The parameters are the source's vector as a tuple of floats: the loop then holds
         them as constants, where an array argument costs reference counting and its loads
-        cannot be hoisted past the stores to the state arrays.
+        cannot be hoisted past the stores to the state arrays.  Made once per plant (the
+        engine asks for it per run).
         """
+        return self._kernel_spec
+
+    @cached_property
+    def _kernel_spec(self) -> PlantKernel:
         rows = self._rows
         layout = StateLayout(
             n_states=len(self.state_names), yaw_rate=rows["yaw_rate_rad_s"],

@@ -134,7 +134,9 @@ def engine_path(plants, steerings, controllers, observer=None, environment=None,
     """
     parts = [*plants, *steerings, *controllers] + [c for c in (observer, environment, guidance)
                                                    if c is not None]
-    return "compiled" if all(fastengine.is_compiled(c) for c in parts) else "reference"
+    # Each distinct component once: a batch's runs usually share theirs.
+    distinct = {id(c): c for c in parts}.values()
+    return "compiled" if all(fastengine.is_compiled(c) for c in distinct) else "reference"
 
 
 def _per_run(value, n_runs: int, name: str) -> list:

@@ -1225,14 +1225,18 @@ class _Batch:
         initial states: :func:`seapilot.sim.loop.run` integrates a block together), in
         the order of ``idx`` within each."""
         groups: dict = {}
+        keys: dict = {}  # the key of each distinct triple of components, made once
         for j in idx:
-            key = (self._plant_specs[id(self.plants[j])],
-                   self._con_specs[id(self.controllers[j])],
-                   self._steer[id(self.steerings[j])])
-            try:
-                hash(key)
-            except TypeError:  # a user's parameters that cannot be hashed: a block alone
-                key = (id(self.plants[j]), id(self.controllers[j]), id(self.steerings[j]))
+            ids = (id(self.plants[j]), id(self.controllers[j]), id(self.steerings[j]))
+            key = keys.get(ids)
+            if key is None:
+                key = (self._plant_specs[ids[0]], self._con_specs[ids[1]],
+                       self._steer[ids[2]])
+                try:
+                    hash(key)
+                except TypeError:  # a user's parameters that cannot be hashed: by identity
+                    key = ids
+                keys[ids] = key
             groups.setdefault(key, []).append(j)
         return [np.array(runs[i:i + GENERAL_BLOCK], dtype=np.int64)
                 for runs in groups.values() for i in range(0, len(runs), GENERAL_BLOCK)]

@@ -28,9 +28,13 @@ Examples
 from __future__ import annotations
 
 import math
+import platform
 from typing import NamedTuple
 
 import numpy as np
+from llvmlite import ir
+from numba.core import types
+from numba.extending import intrinsic
 
 from .. import angles as an
 from ..control import guidance as gd
@@ -530,14 +534,41 @@ def _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env, speed, e
                   near)
 
 
+# The register class of a float in an inline assembly statement, by processor.
+_FLOAT_REGISTER = {"x86_64": "x", "AMD64": "x", "aarch64": "w", "arm64": "w"}.get(
+    platform.machine())
+
+
+@intrinsic
+def _scalar(typingctx, x):
+    """``x``, compiled through an empty assembly statement: a loop reading it stays scalar.
+
+    The rates a stage has just written, one store each, are read back by the next stage's
+    Euler row and by the step's update; LLVM vectorises those loops, and a load of four
+    entries at once cannot be forwarded from four stores: it waits until they reach the
+    cache, on the stages' dependent chain (8 % of KVLCC2's loop time, perf;
+    docs/performance.md).  The statement is empty (no instruction) and LLVM does not
+    vectorise it.  On a processor not listed in ``_FLOAT_REGISTER`` it is ``x`` itself.
+    """
+    def codegen(context, builder, signature, args):
+        if _FLOAT_REGISTER is None:
+            return args[0]
+        return builder.asm(ir.FunctionType(ir.DoubleType(), [ir.DoubleType()]), "",
+                           f"={_FLOAT_REGISTER},0", [args[0]], side_effect=False)
+    if isinstance(x, types.Float):
+        return types.float64(types.float64), codegen
+    return None
+
+
 @_inline
 def _euler_row(out, out_c, y, c, h, k, k_c, j, ny, nc):
     """Run ``j``'s state ``h`` along the rates ``k[j], k_c[j]`` from ``y[j], c[j]``, into
-    ``out[j], out_c[j]`` (the next RK4 stage's state)."""
+    ``out[j], out_c[j]`` (the next RK4 stage's state; the rates read one by one, as they
+    were written: :func:`_scalar`)."""
     for i in range(ny):
-        out[j, i] = y[j, i] + h * k[j, i]
+        out[j, i] = y[j, i] + h * _scalar(k[j, i])
     for i in range(nc):
-        out_c[j, i] = c[j, i] + h * k_c[j, i]
+        out_c[j, i] = c[j, i] + h * _scalar(k_c[j, i])
 
 
 @_inline
@@ -705,10 +736,10 @@ def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inpu
             delta = y[j, nx]
             for i in range(ny):
                 y[j, i] = y[j, i] + sixth * (k1[j, i] + 2.0 * k2[j, i] + 2.0 * k3[j, i]
-                                             + k4[j, i])
+                                             + _scalar(k4[j, i]))
             for i in range(nc):
                 c[j, i] = c[j, i] + sixth * (c1[j, i] + 2.0 * c2[j, i] + 2.0 * c3[j, i]
-                                             + c4[j, i])
+                                             + _scalar(c4[j, i]))
             y[j, nx] = rudder_stop(y[j, nx], s.max_angle_rad)
             project(q, c[j])
             rate_real = (y[j, nx] - delta) / dt
@@ -842,22 +873,22 @@ def _step_ships(derivative, p, lay, s, opt, env, speed, x, delta, track, chi, co
                       c, loads, y0, kk0, n0, w0, dc, rate, 0.0, 0.0, 0.0, 0.0, 0.0, k1,
                       c_rate, NO_NEAR)
         for i in range(ny):
-            tmp[i] = y[i] + half * k1[i]
+            tmp[i] = y[i] + half * _scalar(k1[i])
         _rates(derivative, p, lay, _HELD, _NO_STATE_RATE, 0.0, s, opt, env, speed, tmp, c,
                loads, y1, kk1, n1, w1, dc, rate, 0.0, 0.0, 0.0, 0.0, 0.0, k2, c_rate,
                near)
         for i in range(ny):
-            tmp[i] = y[i] + half * k2[i]
+            tmp[i] = y[i] + half * _scalar(k2[i])
         _rates(derivative, p, lay, _HELD, _NO_STATE_RATE, 0.0, s, opt, env, speed, tmp, c,
                loads, y1, kk1, n1, w1, dc, rate, 0.0, 0.0, 0.0, 0.0, 0.0, k3, c_rate,
                near)
         for i in range(ny):
-            tmp[i] = y[i] + dt * k3[i]
+            tmp[i] = y[i] + dt * _scalar(k3[i])
         _rates(derivative, p, lay, _HELD, _NO_STATE_RATE, 0.0, s, opt, env, speed, tmp, c,
                loads, y2, kk2, n2, w2, dc, rate, 0.0, 0.0, 0.0, 0.0, 0.0, k4, c_rate,
                near)
         for i in range(ny):
-            y[i] = y[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            y[i] = y[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + _scalar(k4[i]))
         for i in range(nx):
             x[i, j] = y[i]
         delta[j] = rudder_stop(y[nx], s.max_angle_rad)
