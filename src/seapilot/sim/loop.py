@@ -521,17 +521,17 @@ def _excitation_at(exc, j, i):
 
 @_stage
 def _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env, speed, exc, wind, j,
-               i, ys, cs, loads, held, out, out_c, near):
+               i, ys, cs, loads, held, out, out_c, stage, near):
     """Run ``j``'s stage of :func:`_rates` at the state ``ys[j], cs[j]`` and sample ``i``
-    of its sea and wind, into ``out[j], out_c[j]``; ``held[j]`` is its step's
-    ``(dc, rate, r_c, psi_c, psi_d, r_d, a_d)``.  Returns the stage's ``near``."""
+    of its sea and wind, into ``out[stage, j], out_c[stage, j]``; ``held[j]`` is its
+    step's ``(dc, rate, r_c, psi_c, psi_d, r_d, a_d)``.  Returns the stage's ``near``."""
     d_y, d_k, d_n = _excitation_at(exc, j, i)
     w = wind[j, i] if opt.has_environment else 0.0
     h = held[j]
     return _rates(derivative, p, lay, command, state_rate, q, s, opt, env, speed, ys[j],
                   cs[j], loads[j], d_y, d_k, d_n, w, h[H_COMMAND], h[H_RATE], h[H_RATE_SEEN],
-                  h[H_YAW_SEEN], h[H_YAW_REF], h[H_RATE_REF], h[H_ACC_REF], out[j], out_c[j],
-                  near)
+                  h[H_YAW_SEEN], h[H_YAW_REF], h[H_RATE_REF], h[H_ACC_REF], out[stage, j],
+                  out_c[stage, j], near)
 
 
 # The register class of a float in an inline assembly statement, by processor.
@@ -561,14 +561,14 @@ def _scalar(typingctx, x):
 
 
 @_inline
-def _euler_row(out, out_c, y, c, h, k, k_c, j, ny, nc):
-    """Run ``j``'s state ``h`` along the rates ``k[j], k_c[j]`` from ``y[j], c[j]``, into
-    ``out[j], out_c[j]`` (the next RK4 stage's state; the rates read one by one, as they
-    were written: :func:`_scalar`)."""
+def _euler_row(out, out_c, y, c, h, k, k_c, stage, j, ny, nc):
+    """Run ``j``'s state ``h`` along the rates ``k[stage, j], k_c[stage, j]`` from ``y[j],
+    c[j]``, into ``out[j], out_c[j]`` (the next RK4 stage's state; the rates read one by
+    one, as they were written: :func:`_scalar`)."""
     for i in range(ny):
-        out[j, i] = y[j, i] + h * _scalar(k[j, i])
+        out[j, i] = y[j, i] + h * _scalar(k[stage, j, i])
     for i in range(nc):
-        out_c[j, i] = c[j, i] + h * _scalar(k_c[j, i])
+        out_c[j, i] = c[j, i] + h * _scalar(k_c[stage, j, i])
 
 
 @_inline
@@ -623,16 +623,10 @@ def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inpu
     # Plant, rudder and track in y[j]; the controller's state in c[j].
     y = np.zeros((n, Y_SIZE))
     tmp = np.zeros((n, Y_SIZE))
-    k1 = np.zeros((n, Y_SIZE))
-    k2 = np.zeros((n, Y_SIZE))
-    k3 = np.zeros((n, Y_SIZE))
-    k4 = np.zeros((n, Y_SIZE))
+    ks = np.zeros((4, n, Y_SIZE))  # the rates of RK4's stages, a row per run
     c = np.zeros((n, MAX_CONTROLLER_STATES))
     ctmp = np.zeros((n, MAX_CONTROLLER_STATES))
-    c1 = np.zeros((n, MAX_CONTROLLER_STATES))
-    c2 = np.zeros((n, MAX_CONTROLLER_STATES))
-    c3 = np.zeros((n, MAX_CONTROLLER_STATES))
-    c4 = np.zeros((n, MAX_CONTROLLER_STATES))
+    cks = np.zeros((4, n, MAX_CONTROLLER_STATES))
     loads = np.zeros((n, 4))
     est = np.zeros((n, 5))
     scratch = np.zeros(5)
@@ -709,37 +703,36 @@ def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inpu
             held[j, H_ACC_REF] = a_d
         if k == opt.n_steps:
             break
-        for j in range(n):
-            if alive[j]:
-                here = _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env,
-                                  speed, exc, wind, j, i0, y, c, loads, held, k1, c1, NO_NEAR)
-                near[j, 0], near[j, 1], near[j, 2], near[j, 3], near[j, 4], near[j, 5] = here
-                _euler_row(tmp, ctmp, y, c, half, k1, c1, j, ny, nc)
-        for j in range(n):
-            if alive[j]:
-                _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env, speed,
-                           exc, wind, j, i0 + 1, tmp, ctmp, loads, held, k2, c2,
-                           _near_of(near, j))
-                _euler_row(tmp, ctmp, y, c, half, k2, c2, j, ny, nc)
-        for j in range(n):
-            if alive[j]:
-                _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env, speed,
-                           exc, wind, j, i0 + 1, tmp, ctmp, loads, held, k3, c3,
-                           _near_of(near, j))
-                _euler_row(tmp, ctmp, y, c, dt, k3, c3, j, ny, nc)
+        # RK4's four stages, one copy of the stage's code for all four: inlined four times
+        # it was 40 kB of machine code a step, more than the processor's instruction cache.
+        for stage in range(4):
+            i_stage = i0 + (stage + 1) // 2  # the sea at t, t + dt/2 twice, t + dt
+            for j in range(n):
+                if not alive[j]:
+                    continue
+                if stage == 0:
+                    here = _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env,
+                                      speed, exc, wind, j, i_stage, y, c, loads, held, ks,
+                                      cks, stage, NO_NEAR)
+                    near[j, 0], near[j, 1], near[j, 2] = here[0], here[1], here[2]
+                    near[j, 3], near[j, 4], near[j, 5] = here[3], here[4], here[5]
+                else:
+                    _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env, speed,
+                               exc, wind, j, i_stage, tmp, ctmp, loads, held, ks, cks, stage,
+                               _near_of(near, j))
+                if stage < 3:
+                    _euler_row(tmp, ctmp, y, c, half if stage < 2 else dt, ks, cks, stage, j,
+                               ny, nc)
         for j in range(n):
             if not alive[j]:
                 continue
-            _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env, speed, exc,
-                       wind, j, i0 + 2, tmp, ctmp, loads, held, k4, c4,
-                       _near_of(near, j))
             delta = y[j, nx]
             for i in range(ny):
-                y[j, i] = y[j, i] + sixth * (k1[j, i] + 2.0 * k2[j, i] + 2.0 * k3[j, i]
-                                             + _scalar(k4[j, i]))
+                y[j, i] = y[j, i] + sixth * (ks[0, j, i] + 2.0 * ks[1, j, i]
+                                             + 2.0 * ks[2, j, i] + _scalar(ks[3, j, i]))
             for i in range(nc):
-                c[j, i] = c[j, i] + sixth * (c1[j, i] + 2.0 * c2[j, i] + 2.0 * c3[j, i]
-                                             + _scalar(c4[j, i]))
+                c[j, i] = c[j, i] + sixth * (cks[0, j, i] + 2.0 * cks[1, j, i]
+                                             + 2.0 * cks[2, j, i] + _scalar(cks[3, j, i]))
             y[j, nx] = rudder_stop(y[j, nx], s.max_angle_rad)
             project(q, c[j])
             rate_real = (y[j, nx] - delta) / dt
