@@ -64,7 +64,7 @@ from ..errors import ParameterError
 
 __all__ = ["KVLCC2_LENGTH_M", "KVLCC2_BEAM_M", "KVLCC2_DRAFT_M", "KVLCC2_VOLUME_M3",
            "KVLCC2_SERVICE_SPEED_M_S", "KVLCC2_MODEL_LENGTH_M", "KVLCC2_PARAMETER_NAMES",
-           "kvlcc2_parameters", "kvlcc2_froude_scaled", "mmg_wake_factor", "mmg_wake_terms",
+           "kvlcc2_parameters", "kvlcc2_froude_scaled", "mmg_wake_factor",
            "mmg_flow_straightening", "kvlcc2_derivative"]
 
 KVLCC2_LENGTH_M = 320.0
@@ -168,25 +168,6 @@ def kvlcc2_froude_scaled(model_speed_m_s: float, model_propeller_rps: float,
 
 
 @register_jitable
-def mmg_wake_terms(beta_P, w_P0, C1, C2_plus, C2_minus):
-    """``(a, b, e)`` with ``1 - w_P = a - b e`` at the propeller's drift angle ``beta_P``.
-
-    ``a = (1 - w_P0) C2``, ``b = (1 - w_P0)(C2 - 1)`` and ``e = exp(-C1 |beta_P|)``
-    (:func:`mmg_wake_factor`): the wake's parameters apart from its exponential, so that
-    the kernel can fold them into the propeller's terms before the exponential is known.
-
-    Examples
-    --------
-    >>> a, b, e = mmg_wake_terms(0.2, 0.40, 2.0, 1.6, 1.1)
-    >>> round(a, 2), round(b, 2), round(a - b * e, 6)
-    (0.96, 0.36, 0.718685)
-    """
-    C2 = C2_plus if beta_P > 0.0 else C2_minus
-    # fastmath.exp: no libm call.
-    return (1.0 - w_P0) * C2, (1.0 - w_P0) * (C2 - 1.0), fastmath.exp(-C1 * abs(beta_P))
-
-
-@register_jitable
 def mmg_wake_factor(beta_P, w_P0, C1, C2_plus, C2_minus):
     """``1 - w_P`` at the propeller's drift angle ``beta_P`` (rad), the MMG standard's form.
 
@@ -202,10 +183,11 @@ def mmg_wake_factor(beta_P, w_P0, C1, C2_plus, C2_minus):
     >>> round(mmg_wake_factor(-0.2, 0.40, 2.0, 1.6, 1.1), 6)
     0.619781
     """
+    C2 = C2_plus if beta_P > 0.0 else C2_minus
     # Written (1 - w_P0) C2 - (1 - w_P0)(C2 - 1) exp(...): the products are parameters', so
     # the exponential, on the kernel's longest chain, is two operations from the result.
-    a, b, e = mmg_wake_terms(beta_P, w_P0, C1, C2_plus, C2_minus)
-    return a - b * e
+    # fastmath.exp: no libm call.
+    return (1.0 - w_P0) * C2 - ((1.0 - w_P0) * (C2 - 1.0)) * fastmath.exp(-C1 * abs(beta_P))
 
 
 @register_jitable
@@ -308,18 +290,13 @@ def kvlcc2_derivative(x, delta, tau, p, out):
     YH = q * ((Yv * v + Yr * rr) + (Yvvv * vvv + Yvvr * vvr) + (Yvrr * vrr + Yrrr * rrr))
     NH = (q * L) * ((Nv * v + Nr * rr) + (Nvvv * vvv + Nvvr * vvr) + (Nvrr * vrr + Nrrr * rrr))
 
-    # Propeller (eqs. 10-16): the wake at the propeller's own drift angle, 1 - w_P =
-    # a - b e with e its exponential (mmg_wake_terms; shipmmg's: a = 1, b = w_P0).  The
-    # propeller's inflow u (1 - w_P) is then A0 - B0 e, A0 = u a and B0 = u b made before
-    # e is.
+    # Propeller (eqs. 10-16): the wake at the propeller's own drift angle.
     betaP = beta - xP * rr
     if wake_model == 0.0:
-        wa, wb, we = mmg_wake_terms(betaP, wP0, C1, C2_plus, C2_minus)
+        one_minus_wP = mmg_wake_factor(betaP, wP0, C1, C2_plus, C2_minus)
     else:
-        wa, wb, we = 1.0, wP0, fastmath.exp(-4.0 * betaP * betaP)
-    A0 = u * wa
-    B0 = u * wb
-    uw = A0 - B0 * we
+        one_minus_wP = 1.0 - wP0 * fastmath.exp(-4.0 * betaP * betaP)
+    uw = u * one_minus_wP  # the propeller's inflow u (1 - w_P)
     nDP = nP * DP
     JP = uw * (1.0 / nDP)
     KT = k0 + k1 * JP + k2 * JP * JP
@@ -333,21 +310,15 @@ def kvlcc2_derivative(x, delta, tau, p, out):
     # (three operations after uw, not seven through JP and KT), and A, expanded, is
     # P + Q S with P = (eta (1 - kappa)^2 + 1 - eta) uw^2 + eta kappa^2 S^2 and
     # Q = 2 eta kappa (1 - kappa) |uw| ready before the square root S is (all terms >= 0).
-    # S^2 = c2 uw^2 + c1 uw + c0 with uw = A0 - B0 e is in turn a quadratic in the wake's
-    # exponential e, whose coefficients are made before e is: four operations after it,
-    # not seven through 1 - w_P and uw.
     eta = DP / HR
     c8 = 8.0 / math.pi
-    c2 = 1.0 + c8 * k2
-    c1 = c8 * k1 * nDP
-    c0 = c8 * k0 * nDP * nDP
-    S2 = ((c2 * B0 * B0) * we - B0 * (2.0 * c2 * A0 + c1)) * we + ((c2 * A0 + c1) * A0 + c0)
+    S2 = ((1.0 + c8 * k2) * uw + c8 * k1 * nDP) * uw + c8 * k0 * nDP * nDP
     uu = uw * uw
     A = (((eta * (1.0 - kappa) * (1.0 - kappa) + (1.0 - eta)) * uu
           + (eta * kappa * kappa) * S2)
          + ((2.0 * eta * kappa * (1.0 - kappa)) * abs(uw)) * math.sqrt(S2))
     uR2 = (epsilon * epsilon) * A
-    uR_unit = math.copysign(math.sqrt(A), uw)  # u_R / epsilon: epsilon goes with sin(delta)
+    uR = epsilon * math.copysign(math.sqrt(A), uw)
     betaR = beta - lR * rr
     vR = U * mmg_flow_straightening(betaR, gammaR_minus, gammaR_plus) * betaR
     # The paper's (uR^2 + vR^2) sin(delta - atan2(vR, uR)) is rho (uR sin(delta) - vR
@@ -356,7 +327,7 @@ def kvlcc2_derivative(x, delta, tau, p, out):
     # into the coefficients of FN below, off the chain.
     sin_dl = fastmath.sin(dl)  # no libm call for a rudder angle (fastmath)
     cos_dl = fastmath.cos(dl)
-    FN_unit = math.sqrt(uR2 + vR * vR) * (uR_unit * (epsilon * sin_dl) - vR * cos_dl)
+    FN_unit = math.sqrt(uR2 + vR * vR) * (uR * sin_dl - vR * cos_dl)
     # The rudder's forces per unit FN_unit (XR = fX FN_unit, ...), known before it is.
     cF = 0.5 * rho * AR * f_alpha
     fX = -(1.0 - tR) * cF * sin_dl
