@@ -18,6 +18,11 @@ Needs ``perf`` and ``objdump`` (Debian: ``apt-get install linux-perf binutils``)
     python benchmarks/loop_profile.py --case "kvlcc2 pid" [--reps 2000] [--top 30]
 
 The last line is ``loop_share=<share of all samples that fell in the loop's code>``.
+``--time`` runs the same block without ``perf`` and prints its speed instead, the last
+line ``block_run_steps_per_s=<run-steps per CPU second of the --reps calls>``: one block
+of warm data integrated again and again, a figure for A/B comparisons of the loop itself
+(``bench_general_loop.py`` integrates 32 runs of 600 s, whose seas do not stay in the
+processor's caches).
 """
 
 from __future__ import annotations
@@ -36,13 +41,15 @@ import shutil  # noqa: E402
 import subprocess  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
+import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 DURATION_S = 100.0
 
 
-def child(case: str, runs: int, reps: int, code_bytes: int, out: Path) -> None:
-    """Integrate the case's first block ``reps`` times, then dump the loop's code."""
+def child(case: str, runs: int, reps: int, code_bytes: int, out: Path | None) -> None:
+    """Integrate the case's first block ``reps`` times, then dump the loop's code into
+    ``out`` (without ``out``: print the speed of those calls)."""
     from bench_general_loop import cases
     from loopbatch import batch_call
     from numba.core.runtime import nrt
@@ -64,8 +71,16 @@ def child(case: str, runs: int, reps: int, code_bytes: int, out: Path) -> None:
     fastengine.lp.run = capture
     call()
     fastengine.lp.run = run
+    start = time.process_time()
     for _ in range(reps):
         run(*captured[0])
+    elapsed = time.process_time() - start
+    if out is None:
+        run_steps = reps * runs * round(DURATION_S / 0.1)
+        print(f"{name}: {reps} calls of a block of {runs} runs of {DURATION_S:g} s in "
+              f"{elapsed:.2f} s of CPU")
+        print(f"block_run_steps_per_s={run_steps / elapsed:.4g}")
+        return
     (sig,) = [s for s in run.signatures if run.overloads[s].entry_point is not None][-1:]
     overload = run.overloads[sig]
     entry = overload.library.get_pointer_to_function(overload.fndesc.mangled_name)
@@ -85,9 +100,11 @@ def main() -> None:
                         help="bytes of machine code to dump from the loop's entry")
     parser.add_argument("--top", type=int, default=30, help="hottest instructions to print")
     parser.add_argument("--out", type=Path, default=Path("loop_profile.txt"))
+    parser.add_argument("--time", action="store_true",
+                        help="time the block's calls without perf (see above)")
     parser.add_argument("--child", type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args()
-    if args.child:
+    if args.child or args.time:
         child(args.case, args.runs, args.reps, args.code_bytes, args.child)
         return
     for tool in ("perf", "objdump"):

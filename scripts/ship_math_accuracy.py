@@ -1,16 +1,16 @@
-"""Accuracy of ``seapilot.fastmath.atan2``, ``atan`` and ``exp``: the largest error on
-their ranges.
+"""Accuracy of ``seapilot.fastmath``'s ship functions: the largest error on their ranges.
 
 Against ``mpmath`` at 120 bits (in ulps of the exact value's float) and against ``math``
 (the platform's libm; distance in ulps), ``N`` random arguments per range: for ``atan2``,
 ``x`` log-uniform in [e^-5, e^5] with ``y / x`` uniform in (-7/16, 7/16) and, apart, just
-above 1/4, 1/8 and 1/16 (where the quotient's rounding costs most); for ``atan``, uniform
-in (-1/16, 1/16) (its Taylor branch); for ``exp``, uniform
-in [-708, 708] and in [-0.34, 0.34] (the branch without range reduction)::
+above 1/4, 1/8 and 1/16 (where the quotient's rounding costs most); for ``sin``, ``cos``
+and ``atan``, uniform over their Taylor branches (``|x| < 1/8, 1/8, 1/16``); for ``exp``,
+uniform in [-708, 708] and in [-0.34, 0.34] (the branch without range reduction)::
 
     PYTHONPATH=src python scripts/ship_math_accuracy.py [N]
 
-The figures of ``fastmath.ATAN2_MAX_ULP``'s docstring (N = 100000, about ten seconds).
+The figures of ``fastmath.ATAN2_MAX_ULP``'s docstring and of the small branches'
+(N = 100000, about ten seconds).
 """
 
 from __future__ import annotations
@@ -44,11 +44,14 @@ def main(n: int) -> None:
             ref = math.atan2(yi, xi)
             libm = max(libm, abs(got - ref) / math.ulp(ref))
         print(f"{name:40s} mpmath {worst:.2f} ulp   libm {libm:.0f} ulp")
-    worst = 0.0
-    for v in rng.uniform(-1.0, 1.0, n) * fastmath.ATAN_SMALL:
-        got = fastmath.atan(float(v))
-        worst = max(worst, ulp_error(got, mp.atan(mp.mpf(float(v)))))
-    print(f"{'atan |x| < 1/16':40s} mpmath {worst:.2f} ulp")
+    for name, fast, exact, edge in (("sin |x| < 1/8", fastmath.sin, mp.sin, fastmath.SINCOS_SMALL),
+                                    ("cos |x| < 1/8", fastmath.cos, mp.cos, fastmath.SINCOS_SMALL),
+                                    ("atan |x| < 1/16", fastmath.atan, mp.atan,
+                                     fastmath.ATAN_SMALL)):
+        worst = 0.0
+        for v in rng.uniform(-1.0, 1.0, n) * edge:
+            worst = max(worst, ulp_error(fast(float(v)), exact(mp.mpf(float(v)))))
+        print(f"{name:40s} mpmath {worst:.2f} ulp")
     for name, lo in (("exp [-708, 708]", -708.0), ("exp [-0.34, 0.34]", -0.34)):
         worst = libm = 0.0
         for v in rng.uniform(lo, -lo, n):

@@ -189,24 +189,38 @@ def test_atan_is_within_1_ulp_of_libm_below_7_16(x):
     assert abs(y - ref) <= math.ulp(ref)
 
 
-def test_atan_below_1_16_is_its_taylor_polynomial_within_0_51_ulp_and_monotone_at_the_seam():
+SMALL_BRANCHES = {  # function, exact, its branch's edge, the ulps measured there
+    "sin": (0, fastmath.sin, "sin", fastmath.SINCOS_SMALL, 0.71),
+    "cos": (1, fastmath.cos, "cos", fastmath.SINCOS_SMALL, 0.51),
+    "atan": (2, fastmath.atan, "atan", fastmath.ATAN_SMALL, 0.51),
+}
+
+
+@pytest.mark.parametrize("name", SMALL_BRANCHES)
+def test_the_small_argument_branches_are_their_taylor_polynomials_and_monotone_at_the_seam(
+        name):
+    # A ship keeping its course stays in these branches: within their measured ulps of the
+    # exact value, the same bits compiled, and no step back where the wider one takes over.
     mp = pytest.importorskip("mpmath")
     mp.mp.prec = 120
+    row, fast, exact_name, edge, ulps = SMALL_BRANCHES[name]
+    exact_of = getattr(mp, exact_name)
     rng = np.random.default_rng(20261227)
-    edge = fastmath.ATAN_SMALL
     seam = [edge, np.nextafter(edge, 0.0), np.nextafter(edge, 1.0)]
-    x = np.concatenate([rng.uniform(-edge, edge, 3000), np.exp(rng.uniform(-30.0, -2.8, 500)),
-                        seam, np.negative(seam)])
+    x = np.concatenate([rng.uniform(-edge, edge, 3000), np.exp(rng.uniform(-30.0, -2.1, 500)),
+                        seam, np.negative(seam), [0.0, -0.0]])
     out = np.empty((3, x.size))
     _compiled_ship_functions(x, out)
     for i, v in enumerate(x):
-        y = fastmath.atan(float(v))
-        assert out[2, i] == y
-        exact = mp.atan(mp.mpf(float(v)))
-        limit = 0.51 if abs(v) < edge else 1.0
+        y = fast(float(v))
+        assert out[row, i] == y
+        exact = exact_of(mp.mpf(float(v)))
+        limit = ulps if abs(v) < edge else 1.0
         assert abs(mp.mpf(y) - exact) <= limit * math.ulp(float(exact)), v
-    below, at, above = (fastmath.atan(float(v)) for v in sorted(seam))
-    assert below <= at <= above
+    for side in (1.0, -1.0):
+        values = [fast(side * float(v)) for v in sorted(seam)]
+        assert values == sorted(values) or values == sorted(values, reverse=True)
+    assert math.copysign(1.0, fast(-0.0)) == (1.0 if name == "cos" else -1.0)
 
 
 
