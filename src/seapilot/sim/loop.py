@@ -546,7 +546,7 @@ def _scalar(typingctx, x):
     The rates a stage has just written, one store each, are read back by the next stage's
     Euler row and by the step's update; LLVM vectorises those loops, and a load of four
     entries at once cannot be forwarded from four stores: it waits until they reach the
-    cache, on the stages' dependent chain (8 % of KVLCC2's loop time, perf;
+    cache, on the stages' dependent chain (6 % of KVLCC2's loop time on that load, perf;
     docs/performance.md).  The statement is empty (no instruction) and LLVM does not
     vectorise it.  On a processor not listed in ``_FLOAT_REGISTER`` it is ``x`` itself.
     """
