@@ -101,3 +101,25 @@ def test_the_console_script_freezes_the_collector_at_its_end_and_main_does_not(m
     proc = subprocess.run([sys.executable, "-m", "seapilot.cli", "--version"],
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0 and proc.stdout.startswith("seapilot ")
+
+
+def test_cache_warm_all_compiles_the_guided_lane_loops(monkeypatch):
+    # --warm --all fills the cache for a route too: each guidance law's guided lane loop,
+    # on the 1-DOF and the 4-DOF plant.
+    from seapilot.cli.cache import LOOPS, warm
+    from seapilot.sim import fastengine
+
+    assert {n for n in LOOPS if n.startswith("guided")} == {
+        f"guided{dof}_{law}" for dof in ("", "4") for law in ("los", "ilos", "alos")}
+    calls = []
+    inner = fastengine._lane_guided_all
+
+    def counted(*args):
+        calls.append(args[0].size)
+        return inner(*args)
+
+    monkeypatch.setattr(fastengine, "_lane_guided_all", counted)
+    lines = []
+    assert warm(("guided_ilos",), log=lines.append) == ["guided_ilos"]
+    # One run of each of the three controllers, each in the guided lane loop.
+    assert calls == [1, 1, 1] and lines[0].startswith("guided_ilos: the 1-DOF guided lane loop")

@@ -15,6 +15,17 @@ from ..jitcache import ENV_VAR, cache_root, clear_cache
 __all__ = ["add_cache_arguments", "cmd_cache", "warm", "combinations", "warm_combinations",
            "compile_notices", "main"]
 
+def _guided(plant: str, law: str) -> tuple[str, dict, None]:
+    """The :data:`LOOPS` entry of the guided lane loop of ``plant`` with the guidance
+    ``law``: a route of one leg."""
+    text = (f"the {'4' if plant == 'fourdof' else '1'}-DOF guided lane loop with "
+            f"{law.upper()} (a route: the naval vessel with SMC, ASMC, SMC+NDO)")
+    change = {"route": {"waypoints_m": [[0.0, 0.0], [500.0, 0.0]],
+                        "acceptance_radius_m": 50.0},
+              "guidance": {"law": law}, "vessel": {"plant": plant}}
+    return text, change, None
+
+
 LOOPS = {
     "lanes": ("the 1-DOF lane loop (reproduce, the naval vessel with SMC, ASMC, SMC+NDO)",
               {}, None),
@@ -22,9 +33,12 @@ LOOPS = {
                {"vessel": {"plant": "fourdof"}}, None),
     "general": ("the general loop (PID, LQR, library ships, sensors, wind and current)",
                 {"controllers": {"pid": {}}}, ["pid"]),
+    **{f"guided_{law}": _guided("yaw1dof", law) for law in ("los", "ilos", "alos")},
+    **{f"guided4_{law}": _guided("fourdof", law) for law in ("los", "ilos", "alos")},
 }
 """The compiled loops ``--warm`` compiles: what each serves, and the change of ``liu2019``
-(one seed, one second) and the controllers that run on it."""
+(one seed, one second) and the controllers that run on it.  A guided lane loop is
+compiled once for each guidance law (its kernel is the loop's argument)."""
 
 
 def add_cache_arguments(parser: argparse.ArgumentParser) -> None:
@@ -37,9 +51,10 @@ def add_cache_arguments(parser: argparse.ArgumentParser) -> None:
                            "even its first run is compiled (12 s of CPU, docs/performance.md; "
                            "default: print where the cache is)")
     parser.add_argument("--all", action="store_true",
-                        help="with --warm: also the 4-DOF lane loop and the general loop of "
-                             "every registered ship with every registered controller, one "
-                             "compile each (minutes; default: the 1-DOF lane loop only)")
+                        help="with --warm: also the 4-DOF lane loop, the guided lane loops of "
+                             "each guidance law and the general loop of every registered ship "
+                             "with every registered controller, one compile each (minutes; "
+                             "default: the 1-DOF lane loop only)")
 
 
 def warm(loops=("lanes",), log=print) -> list[str]:

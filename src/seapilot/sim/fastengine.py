@@ -1114,6 +1114,23 @@ def _spec_functions(spec) -> tuple:
                                           spec.update))
 
 
+class _LoopCall(NamedTuple):
+    """One call of a compiled loop and where it leaves its results (arrays in ``args``
+    that the loop fills)."""
+
+    loop: object
+    args: tuple
+    idx: np.ndarray
+    """The batch's runs it integrates."""
+    sums: np.ndarray
+    """Their :data:`SUMS`, ``(len(idx), N_SUMS)``."""
+    status: object
+    """How they ended: the step of failure per run (lane loops), or a
+    :class:`~seapilot.sim.loop.RunStatus` (the general loop)."""
+    cross_track_m: np.ndarray | None = None
+    """Their cross-track errors at every step, for a guided loop."""
+
+
 class _Batch:
     """The arguments of every loop call of one :func:`integrate`, built once: what
     :func:`integrate` runs and what :func:`ready` asks the cache for."""
@@ -1186,9 +1203,7 @@ class _Batch:
         return kn.compiled(spec.law), spec.parameters, gin
 
     def lane_calls(self):
-        """``(loop, args, idx)`` of each lane loop the batch uses (its runs ``idx``);
-        ``args[-3:-1]`` are the runs' sums and status, and a guided loop's ``args[-4]``
-        their cross-track errors, which the loop fills."""
+        """The :class:`_LoopCall` of each lane loop the batch uses."""
         for mask, loop, build in ((self.lane, _lane_all, _lane_row),
                                   (self.lane4, _lane4_all, _lane4_row),
                                   (self.lane_guided, _lane_guided_all, _lane_guided_row),
@@ -1201,23 +1216,25 @@ class _Batch:
             # Runs with equal parameters and controller share a block of lanes.
             _, groups = np.unique(params, axis=0, return_inverse=True)
             groups = groups.reshape(-1).astype(np.int64)
-            out = (self.slots[idx], self.rec, np.zeros((idx.size, N_SUMS)),
-                   np.zeros(idx.size, dtype=np.int64), LANES)
+            sums, failed = np.zeros((idx.size, N_SUMS)), np.zeros(idx.size, dtype=np.int64)
+            out = (self.slots[idx], self.rec, sums, failed, LANES)
+            cross_track = None
             if loop in (_lane_guided_all, _lane4_guided_all):
                 spec = self._guidance_spec
                 lay = self._plant_specs[id(self.plants[idx[0]])].layout
                 x0 = (self.x0 if self.x0 is not None
                       else np.array(self._plant_specs[id(self.plants[idx[0]])].initial_state,
                                     dtype=float))
+                cross_track = np.zeros((idx.size, self.n_steps + 1))
                 args = (groups, params, self.rows[idx], self.table, x0, lay,
                         kn.compiled(spec.law), spec.parameters, spec.route,
                         np.array(spec.initial_state, dtype=float),
                         tuple(float(v) for v in spec.start_m), self.env, self.opt, *out[:2],
-                        np.zeros((idx.size, self.n_steps + 1)), *out[2:])
+                        cross_track, *out[2:])
             else:
                 args = (groups, params, self.rows[idx], self.table, *self.ref, self.dt_s,
                         self.n_steps, self.per_stage, *out)
-            yield loop, args, idx
+            yield _LoopCall(loop, args, idx, sums, failed, cross_track)
 
     def general_blocks(self, idx) -> list[np.ndarray]:
         """The runs ``idx`` in blocks of at most :data:`GENERAL_BLOCK` whose plant,
@@ -1241,10 +1258,9 @@ class _Batch:
         return [np.array(runs[i:i + GENERAL_BLOCK], dtype=np.int64)
                 for runs in groups.values() for i in range(0, len(runs), GENERAL_BLOCK)]
 
-    def general_call(self, idx):
-        """``(lp.run, args, specs)`` of the block of runs ``idx`` on the general loop
-        (:meth:`general_blocks`); ``args[-4]`` is their :class:`~seapilot.sim.loop.RunStatus`
-        and ``args[-5]`` their sums, which the loop fills."""
+    def general_call(self, idx) -> _LoopCall:
+        """The :class:`_LoopCall` of the block of runs ``idx`` on the general loop
+        (:meth:`general_blocks`)."""
         j = idx[0]
         pk = self._plant_specs[id(self.plants[j])]
         ck = self._con_specs[id(self.controllers[j])]
@@ -1263,11 +1279,14 @@ class _Batch:
             np.tile(x0, (n, 1)), np.tile(np.array(ck.initial_state, dtype=float), (n, 1)),
             float(pk.speed_m_s))
         status = lp.RunStatus(np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n))
+        sums = np.zeros((n, N_SUMS))
+        law, g, gin = self.guidance_args(idx)
         args = (*_spec_functions(pk), pk.parameters, pk.layout, *_spec_functions(ck),
                 ck.parameters, len(ck.initial_state), self._steer[id(self.steerings[j])],
                 inputs, self.opt, self.ref, self.obs, self.env, self.slots[idx], self.rec,
-                np.zeros((n, N_SUMS)), status, *self.guidance_args(idx))
-        return lp.run, args, (pk, ck)
+                sums, status, law, g, gin)
+        return _LoopCall(lp.run, args, idx, sums, status,
+                         gin.cross_track_m if self.guidance is not None else None)
 
     def general_runs(self) -> np.ndarray:
         return np.flatnonzero(~self.in_lanes)
@@ -1277,22 +1296,23 @@ def _run_general(batch: _Batch, idx) -> None:
     """Runs ``idx`` on the general loop (:func:`seapilot.sim.loop.run`), a block at a
     time."""
     for block in batch.general_blocks(idx):
-        loop, args, (pk, ck) = batch.general_call(block)
+        call = batch.general_call(block)
         try:
-            loop(*args)
+            call.loop(*call.args)
         except Exception as exc:
             from numba.core.errors import NumbaError
 
+            pk = batch._plant_specs[id(batch.plants[block[0]])]
+            ck = batch._con_specs[id(batch.controllers[block[0]])]
             own = all(f.__module__.startswith("seapilot.") for f in
                       (pk.derivative, ck.command, ck.state_rate, ck.project, ck.update))
             if isinstance(exc, NumbaError) and not own:
                 raise KernelCompileError(str(exc).splitlines()[0]) from exc
             raise
-        status, gin = args[-4], args[-1]
-        batch.acc[block] = args[-5]
-        batch.step[block], batch.state[block], batch.value[block] = status
-        if batch.guidance is not None:
-            batch.xte[block] = gin.cross_track_m
+        batch.acc[block] = call.sums
+        batch.step[block], batch.state[block], batch.value[block] = call.status
+        if call.cross_track_m is not None:
+            batch.xte[block] = call.cross_track_m
 
 
 def ready(*args, environment=None, guidance=None) -> bool:
@@ -1303,7 +1323,7 @@ def ready(*args, environment=None, guidance=None) -> bool:
     from ..jitcache import loadable
 
     batch = _Batch(*args, environment, guidance)
-    calls = [(loop, call) for loop, call, _ in batch.lane_calls()]
+    calls = [(call.loop, call.args) for call in batch.lane_calls()]
     seen: set = set()
     for block in batch.general_blocks(batch.general_runs()):
         pk = batch._plant_specs[id(batch.plants[block[0]])]
@@ -1311,8 +1331,8 @@ def ready(*args, environment=None, guidance=None) -> bool:
         key = (id(pk.derivative), type(pk.parameters), id(ck.command), type(ck.parameters))
         if key not in seen:
             seen.add(key)
-            loop, call, _ = batch.general_call(block)
-            calls.append((loop, call))
+            call = batch.general_call(block)
+            calls.append((call.loop, call.args))
     return all(loadable(loop, call) for loop, call in calls)
 
 
@@ -1341,13 +1361,12 @@ def integrate(plants, steerings, controllers, table, rows, dt_s, n_steps, refere
                    sampling, max_yaw_rate_rad_s, sensors, observer, keep, track,
                    initial_state, environment, guidance)
     acc, step, rec, slots = batch.acc, batch.step, batch.rec, batch.slots
-    for loop, args, idx in batch.lane_calls():
-        loop(*args)
-        sub_acc, sub_status = args[-3], args[-2]
-        acc[idx] = sub_acc
-        step[idx] = sub_status
-        if loop in (_lane_guided_all, _lane4_guided_all):
-            batch.xte[idx] = args[-4]
+    for call in batch.lane_calls():
+        call.loop(*call.args)
+        acc[call.idx] = call.sums
+        step[call.idx] = call.status
+        if call.cross_track_m is not None:
+            batch.xte[call.idx] = call.cross_track_m
     in_lanes = batch.in_lanes
     # The lane loops only say when a run failed; the general loop names the state.  A lane
     # run redone here is recorded afresh: its series end at the failure (NaN after it, as
