@@ -68,28 +68,13 @@ def main() -> None:
     if args.other_kernel is None and args.other_fastmath is None:
         parser.error("give --other-kernel, --other-fastmath or both")
     sys.path.insert(0, str(Path(__file__).parent))
-    from bench_general_loop import cases
-    from loopbatch import batch_call
+    from bench_general_loop import first_block
 
     from seapilot import kernels
-    from seapilot.io.scenario import load_scenario
     from seapilot.sim import fastengine
 
-    name, change, controller, options = next(c for c in cases() if args.case in c[0])
-    base = load_scenario("liu2019").with_overrides(simulation={"seeds": RUNS,
-                                                               "duration_s": DURATION_S})
-    call = batch_call(base.with_overrides(**change), controller, RUNS, **options)
-    captured = []
+    name, this = first_block(args.case, RUNS, DURATION_S)
     run = fastengine.lp.run
-
-    def capture(*loop_args):
-        captured.append(loop_args)
-        return run(*loop_args)
-
-    fastengine.lp.run = capture
-    call()
-    fastengine.lp.run = run
-    this = captured[0]
     kernel = this[0].py_func
     own = sys.modules[kernel.__module__]
     extra = {}

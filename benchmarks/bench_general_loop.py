@@ -58,6 +58,31 @@ def cases():
                                            "sea": {"moment": "wave_shaped"}}, controller, {}
 
 
+def first_block(case: str, runs: int, duration_s: float) -> tuple[str, tuple]:
+    """The name of the first case whose name contains ``case``, and the arguments of the
+    general loop's call (``fastengine.lp.run``) for its first block of ``runs`` runs of
+    ``duration_s``, captured from one ``simulate_batch`` (which compiles or loads the
+    loop): ``lp.run(*args)`` integrates that block again (``loop_instructions.py``,
+    ``loop_profile.py``, ``ab_kernel.py``)."""
+    name, change, controller, options = next(c for c in cases() if case in c[0])
+    base = load_scenario("liu2019").with_overrides(simulation={"seeds": runs,
+                                                               "duration_s": duration_s})
+    call = batch_call(base.with_overrides(**change), controller, runs, **options)
+    captured = []
+    run = fastengine.lp.run
+
+    def capture(*args):
+        captured.append(args)
+        return run(*args)
+
+    fastengine.lp.run = capture
+    try:
+        call()
+    finally:
+        fastengine.lp.run = run
+    return name, captured[0]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=32)

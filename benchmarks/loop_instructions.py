@@ -37,28 +37,14 @@ DURATION_S = 100.0
 
 def child(case: str, runs: int, reps: int) -> None:
     """Integrate the case's first block ``reps`` times after one call (under valgrind)."""
-    from bench_general_loop import cases
-    from loopbatch import batch_call
+    from bench_general_loop import first_block
 
-    from seapilot.io.scenario import load_scenario
     from seapilot.sim import fastengine
 
-    name, change, controller, options = next(c for c in cases() if case in c[0])
-    base = load_scenario("liu2019").with_overrides(simulation={"seeds": runs,
-                                                               "duration_s": DURATION_S})
-    call = batch_call(base.with_overrides(**change), controller, runs, **options)
-    captured = []
+    _, args = first_block(case, runs, DURATION_S)
     run = fastengine.lp.run
-
-    def capture(*args):
-        captured.append(args)
-        return run(*args)
-
-    fastengine.lp.run = capture
-    call()
-    fastengine.lp.run = run
     for _ in range(reps):
-        run(*captured[0])
+        run(*args)
 
 
 def count(case: str, runs: int, reps: int, out: Path) -> int:

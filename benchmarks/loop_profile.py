@@ -50,30 +50,16 @@ DURATION_S = 100.0
 def child(case: str, runs: int, reps: int, code_bytes: int, out: Path | None) -> None:
     """Integrate the case's first block ``reps`` times, then dump the loop's code into
     ``out`` (without ``out``: print the speed of those calls)."""
-    from bench_general_loop import cases
-    from loopbatch import batch_call
+    from bench_general_loop import first_block
     from numba.core.runtime import nrt
 
-    from seapilot.io.scenario import load_scenario
     from seapilot.sim import fastengine
 
-    name, change, controller, options = next(c for c in cases() if case in c[0])
-    base = load_scenario("liu2019").with_overrides(simulation={"seeds": runs,
-                                                               "duration_s": DURATION_S})
-    call = batch_call(base.with_overrides(**change), controller, runs, **options)
-    captured = []
+    name, args = first_block(case, runs, DURATION_S)
     run = fastengine.lp.run
-
-    def capture(*args):
-        captured.append(args)
-        return run(*args)
-
-    fastengine.lp.run = capture
-    call()
-    fastengine.lp.run = run
     start = time.process_time()
     for _ in range(reps):
-        run(*captured[0])
+        run(*args)
     elapsed = time.process_time() - start
     if out is None:
         run_steps = reps * runs * round(DURATION_S / 0.1)
