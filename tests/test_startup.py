@@ -103,7 +103,7 @@ def test_the_console_script_freezes_the_collector_at_its_end_and_main_does_not(m
     assert proc.returncode == 0 and proc.stdout.startswith("seapilot ")
 
 
-def test_cache_warm_all_compiles_the_guided_lane_loops(monkeypatch):
+def test_cache_warm_all_compiles_the_guided_lane_loops(count_calls):
     # --warm --all fills the cache for a route too: each guidance law's guided lane loop,
     # on the 1-DOF and the 4-DOF plant.
     from seapilot.cli.cache import LOOPS, warm
@@ -111,14 +111,7 @@ def test_cache_warm_all_compiles_the_guided_lane_loops(monkeypatch):
 
     assert {n for n in LOOPS if n.startswith("guided")} == {
         f"guided{dof}_{law}" for dof in ("", "4") for law in ("los", "ilos", "alos")}
-    calls = []
-    inner = fastengine._lane_guided_all
-
-    def counted(*args):
-        calls.append(args[0].size)
-        return inner(*args)
-
-    monkeypatch.setattr(fastengine, "_lane_guided_all", counted)
+    calls = count_calls(fastengine, "_lane_guided_all")
     lines = []
     assert warm(("guided_ilos",), log=lines.append) == ["guided_ilos"]
     # One run of each of the three controllers, each in the guided lane loop.
