@@ -198,10 +198,24 @@ def test_the_signalk_tcp_stream_answers_autopilot_puts_and_publishes_the_state(t
     port = wire.ports["signalk_tcp"]
     lines: list[dict] = []
 
+    def state_values(message):
+        return [v["value"] for v in message.get("updates", [{}])[0].get("values", [])
+                if v["path"] == "steering.autopilot.state"]
+
     def plugin():
         with socket.create_connection(("127.0.0.1", port), timeout=5) as c:
             reader = c.makefile("r", encoding="utf-8")
             lines.append(json.loads(reader.readline()))  # the hello
+            # A plugin acts on the state it has seen: the first delta before the first PUT
+            # (sent at once, a PUT can reach the run before its first step is published).
+            deadline = time.monotonic() + 20
+            while time.monotonic() < deadline:
+                line = reader.readline()
+                if not line:
+                    break
+                lines.append(json.loads(line))
+                if state_values(lines[-1]):
+                    break
             for i, (path, value) in enumerate([
                     ("state", "auto"), ("target.headingTrue", 0.4), ("mode", "gps"),
                     ("actions.adjustHeading", -0.1), ("actions.dodge", 0.05),
@@ -215,8 +229,7 @@ def test_the_signalk_tcp_stream_answers_autopilot_puts_and_publishes_the_state(t
                 if not line:
                     break
                 lines.append(json.loads(line))
-                states += [v["value"] for v in lines[-1].get("updates", [{}])[0].get(
-                    "values", []) if v["path"] == "steering.autopilot.state"]
+                states += state_values(lines[-1])
                 if sum("requestId" in m for m in lines) == 7 and "auto" in states \
                         and states[-1] == "standby":
                     break
