@@ -103,15 +103,18 @@ def test_the_console_script_freezes_the_collector_at_its_end_and_main_does_not(m
     assert proc.returncode == 0 and proc.stdout.startswith("seapilot ")
 
 
-def test_cache_warm_all_compiles_the_guided_lane_loops(count_calls):
+def test_cache_warm_all_reaches_the_guided_lane_loops(monkeypatch):
     # --warm --all fills the cache for a route too: each guidance law's guided lane loop,
-    # on the 1-DOF and the 4-DOF plant.
+    # on the 1-DOF and the 4-DOF plant.  The loop is not run here (a cold compile is half a
+    # minute): what matters is that the entry reaches it.
     from seapilot.cli.cache import LOOPS, warm
     from seapilot.sim import fastengine
 
     assert {n for n in LOOPS if n.startswith("guided")} == {
         f"guided{dof}_{law}" for dof in ("", "4") for law in ("los", "ilos", "alos")}
-    calls = count_calls(fastengine, "_lane_guided_all")
+    calls = []
+    monkeypatch.setattr(fastengine, "_lane_guided_all", lambda *args: calls.append(
+        args[0].size))
     lines = []
     assert warm(("guided_ilos",), log=lines.append) == ["guided_ilos"]
     # One run of each of the three controllers, each in the guided lane loop.
