@@ -148,3 +148,27 @@ def test_a_loop_through_scalar_stays_scalar():
     asm = _rows_through_scalar.inspect_asm(_rows_through_scalar.signatures[0])
     assert "mulsd" in asm
     assert "mulpd" not in asm and "addpd" not in asm and "fmul\tv" not in asm
+
+
+@pytest.mark.parametrize(("machine", "triple"), [("x86_64", "x86_64-unknown-linux-gnu"),
+                                                 ("aarch64", "aarch64-unknown-linux-gnu"),
+                                                 ("arm64", "aarch64-apple-darwin")])
+def test_scalar_s_assembly_statement_compiles_for_each_listed_processor(machine, triple):
+    # The register class of each processor _scalar lists is one its LLVM back end accepts
+    # (a wrong one fails to compile the general loop there): emitted here for that target.
+    from llvmlite import binding, ir
+
+    binding.initialize_all_targets()  # the other processors' back ends too
+    binding.initialize_all_asmprinters()
+    try:
+        target = binding.Target.from_triple(triple)
+    except RuntimeError as exc:
+        pytest.skip(f"llvmlite has no {triple} back end: {exc}")
+    module = ir.Module(name="scalar")
+    module.triple = triple
+    f = ir.Function(module, ir.FunctionType(ir.DoubleType(), [ir.DoubleType()]), name="f")
+    builder = ir.IRBuilder(f.append_basic_block())
+    builder.ret(builder.fadd(loop._empty_asm(builder, f.args[0],
+                                             loop._FLOAT_REGISTERS[machine]), f.args[0]))
+    asm = target.create_target_machine().emit_assembly(binding.parse_assembly(str(module)))
+    assert "add" in asm

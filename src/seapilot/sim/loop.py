@@ -534,9 +534,17 @@ def _run_stage(derivative, p, lay, command, state_rate, q, s, opt, env, speed, e
                   out_c[stage, j], near)
 
 
-# The register class of a float in an inline assembly statement, by processor.
-_FLOAT_REGISTER = {"x86_64": "x", "AMD64": "x", "aarch64": "w", "arm64": "w"}.get(
-    platform.machine())
+_FLOAT_REGISTERS = {"x86_64": "x", "AMD64": "x", "aarch64": "w", "arm64": "w"}
+"""The register class of a float in an inline assembly statement, by processor
+(``platform.machine()``)."""
+_FLOAT_REGISTER = _FLOAT_REGISTERS.get(platform.machine())
+
+
+def _empty_asm(builder, value, register):
+    """``value`` (an LLVM double) through an empty assembly statement that keeps it in a
+    register of class ``register``."""
+    return builder.asm(ir.FunctionType(ir.DoubleType(), [ir.DoubleType()]), "",
+                       f"={register},0", [value], side_effect=False)
 
 
 @intrinsic
@@ -553,8 +561,7 @@ def _scalar(typingctx, x):
     def codegen(context, builder, signature, args):
         if _FLOAT_REGISTER is None:
             return args[0]
-        return builder.asm(ir.FunctionType(ir.DoubleType(), [ir.DoubleType()]), "",
-                           f"={_FLOAT_REGISTER},0", [args[0]], side_effect=False)
+        return _empty_asm(builder, args[0], _FLOAT_REGISTER)
     if isinstance(x, types.Float):
         return types.float64(types.float64), codegen
     return None
