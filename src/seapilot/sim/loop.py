@@ -556,7 +556,7 @@ def _scalar(typingctx, x):
     entries at once cannot be forwarded from four stores: it waits until they reach the
     cache, on the stages' dependent chain (6 % of KVLCC2's loop time on that load, perf;
     docs/performance.md).  The statement is empty (no instruction) and LLVM does not
-    vectorise it.  On a processor not listed in ``_FLOAT_REGISTER`` it is ``x`` itself.
+    vectorise it.  On a processor not listed in ``_FLOAT_REGISTERS`` it is ``x`` itself.
     """
     def codegen(context, builder, signature, args):
         if _FLOAT_REGISTER is None:
@@ -710,8 +710,11 @@ def run(derivative, p, lay, command, state_rate, project, update, q, nc, s, inpu
             held[j, H_ACC_REF] = a_d
         if k == opt.n_steps:
             break
-        # RK4's four stages, one copy of the stage's code for all four: inlined four times
-        # it was 40 kB of machine code a step, more than the processor's instruction cache.
+        # RK4's four stages in a loop: two copies of the stage's code (the first stage's,
+        # from the step's state, and the three others'), where four inlined ones were a
+        # fifth more machine code and a third more compile time for the same speed.  One
+        # call for all four, choosing its state and near per stage, ran 3-7 % slower in
+        # alternated runs.
         for stage in range(4):
             i_stage = i0 + (stage + 1) // 2  # the sea at t, t + dt/2 twice, t + dt
             for j in range(n):
