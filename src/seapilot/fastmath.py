@@ -312,7 +312,7 @@ def sin(x):
 
     Below :data:`SINCOS_SMALL` (1/8) a Taylor polynomial of 4 terms
     (:data:`SIN_SMALL_POLY`) takes the place of fdlibm's 6 (within 0.71 ulp): KVLCC2's
-    loop runs 4 % faster with it, the container ship's 2 % (``benchmarks/ab_kernel.py``).
+    loop runs 3 % faster with it, the container ship's 2 % (``benchmarks/ab_kernel.py``).
 
     Why: a library ship's kernel takes the sine and cosine of the rudder angle at every
     Runge-Kutta stage, on the stages' dependent chain; libm's are calls (``sincos``) that
