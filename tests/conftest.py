@@ -28,23 +28,3 @@ def pytest_collection_modifyitems(config, items):
         page = getattr(block, "page", None)
         group = item.path.name if page is None else f"{item.path.name}::{page.name}"
         item.add_marker(pytest.mark.xdist_group(group))
-
-
-@pytest.fixture
-def count_calls(monkeypatch):
-    """``count_calls(owner, name)`` wraps ``owner.name`` for the test and returns the list
-    to which each call appends the size of its first argument (a loop's runs), so that a
-    test knows which loop ran, and how often."""
-
-    def wrap(owner, name):
-        calls = []
-        inner = getattr(owner, name)
-
-        def counted(*args):
-            calls.append(args[0].size)
-            return inner(*args)
-
-        monkeypatch.setattr(owner, name, counted)
-        return calls
-
-    return wrap

@@ -29,9 +29,17 @@ def _same(a, b):
 
 
 @pytest.fixture
-def lane_calls(count_calls):
+def lane_calls(monkeypatch):
     """Counts the calls of the 4-DOF lane loop (so that a test knows it ran)."""
-    return count_calls(fastengine, "_lane4_all")
+    calls = []
+    inner = fastengine._lane4_all
+
+    def counted(*args):
+        calls.append(args[0].size)
+        return inner(*args)
+
+    monkeypatch.setattr(fastengine, "_lane4_all", counted)
+    return calls
 
 
 @pytest.mark.parametrize("name", ["smc", "asmc", "smc_ndo"])

@@ -15,6 +15,7 @@ from ..jitcache import ENV_VAR, cache_root, clear_cache
 __all__ = ["add_cache_arguments", "cmd_cache", "warm", "combinations", "warm_combinations",
            "compile_notices", "main"]
 
+
 def _guided(plant: str, law: str) -> tuple[str, dict, None]:
     """The :data:`LOOPS` entry of the guided lane loop of ``plant`` with the guidance
     ``law``: a route of one leg."""
