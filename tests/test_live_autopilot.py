@@ -202,20 +202,24 @@ def test_the_signalk_tcp_stream_answers_autopilot_puts_and_publishes_the_state(t
         return [v["value"] for v in message.get("updates", [{}])[0].get("values", [])
                 if v["path"] == "steering.autopilot.state"]
 
+    def read_until(reader, done):
+        """Read messages into ``lines`` until ``done()`` (a safety limit of 20 s)."""
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline:
+            line = reader.readline()
+            if not line:
+                return
+            lines.append(json.loads(line))
+            if done():
+                return
+
     def plugin():
         with socket.create_connection(("127.0.0.1", port), timeout=5) as c:
             reader = c.makefile("r", encoding="utf-8")
             lines.append(json.loads(reader.readline()))  # the hello
             # A plugin acts on the state it has seen: the first delta before the first PUT
             # (sent at once, a PUT can reach the run before its first step is published).
-            deadline = time.monotonic() + 20
-            while time.monotonic() < deadline:
-                line = reader.readline()
-                if not line:
-                    break
-                lines.append(json.loads(line))
-                if state_values(lines[-1]):
-                    break
+            read_until(reader, lambda: bool(state_values(lines[-1])))
             for i, (path, value) in enumerate([
                     ("state", "auto"), ("target.headingTrue", 0.4), ("mode", "gps"),
                     ("actions.adjustHeading", -0.1), ("actions.dodge", 0.05),
@@ -223,16 +227,14 @@ def test_the_signalk_tcp_stream_answers_autopilot_puts_and_publishes_the_state(t
                 c.sendall((put(path, value, f"r{i}") + "\n").encode())
                 time.sleep(0.05)
             c.sendall(b'{"requestId": "bad", "put": not json}\n')
-            deadline, states = time.monotonic() + 20, []
-            while time.monotonic() < deadline:
-                line = reader.readline()
-                if not line:
-                    break
-                lines.append(json.loads(line))
-                states += state_values(lines[-1])
-                if sum("requestId" in m for m in lines) == 7 and "auto" in states \
-                        and states[-1] == "standby":
-                    break
+            states: list = []
+
+            def answered_and_back_in_standby():
+                states.extend(state_values(lines[-1]))
+                return (sum("requestId" in m for m in lines) == 7 and "auto" in states
+                        and states[-1] == "standby")
+
+            read_until(reader, answered_and_back_in_standby)
 
     thread = threading.Thread(target=plugin, daemon=True)
     thread.start()
