@@ -40,17 +40,18 @@ DURATION_S = 100.0
 RUNS = 8
 
 
-def _module_from(path: Path, name: str, package: str, **attributes) -> types.ModuleType:
+def _module_from(path: Path, name: str, package: str,
+                 fastmath: types.ModuleType | None = None) -> types.ModuleType:
     """The module of the source file ``path``, its relative imports resolved in
-    ``package``, with ``attributes`` set after it ran (``fastmath``: the one it uses)."""
+    ``package``; with ``fastmath``, that module in place of the package's (a kernel's
+    module imports it as ``from .. import fastmath``)."""
     module = types.ModuleType(name)
     module.__package__ = package
     module.__file__ = str(path)
     source = path.read_text()
-    if "fastmath" in attributes:
-        # The other fastmath in place of the package's: the kernel's module names it so.
+    if fastmath is not None:
         source = source.replace("from .. import fastmath", "")
-        module.fastmath = attributes["fastmath"]
+        module.fastmath = fastmath
     exec(compile(source, str(path), "exec"), module.__dict__)
     return module
 
@@ -77,12 +78,10 @@ def main() -> None:
     run = fastengine.lp.run
     kernel = this[0].py_func
     own = sys.modules[kernel.__module__]
-    extra = {}
-    if args.other_fastmath is not None:
-        extra["fastmath"] = _module_from(args.other_fastmath, "seapilot._other_fastmath",
-                                         "seapilot")
+    fastmath = (None if args.other_fastmath is None else
+                _module_from(args.other_fastmath, "seapilot._other_fastmath", "seapilot"))
     other_module = _module_from(args.other_kernel or Path(own.__file__),
-                                own.__name__ + "_other", own.__package__, **extra)
+                                own.__name__ + "_other", own.__package__, fastmath)
     other = (kernels.compiled(getattr(other_module, kernel.__name__)),) + tuple(this[1:])
     run(*other)  # compile the loop with the other kernel
     rates = {"this": [], "other": []}
